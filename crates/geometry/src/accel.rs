@@ -1,0 +1,399 @@
+//! The acceleration structure: every world-space triangle of the scene in one BVH built
+//! by obvhs, with closest-hit and occlusion queries that intersect through the
+//! watertight test of [`crate::triangle`].
+//!
+//! obvhs's traversal hands the callback an index into its own leaf order; the triangles
+//! are copied into that order once after the build so the callback indexes them directly.
+
+use std::time::{Duration, Instant};
+
+use glam::{Vec2, Vec3, Vec3A};
+use obvhs::{
+    Boundable, BvhBuildParams,
+    aabb::Aabb,
+    bvh2::{Bvh2, builder::build_bvh2},
+    cwbvh::{CwBvh, builder::build_cwbvh},
+    ray::{Ray as BvhRay, RayHit},
+};
+
+use crate::{Mesh, Ray, offset::gamma, triangle::WatertightRay};
+
+/// Which obvhs tree to build. See docs/bvh.md for the measurements behind the default.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum BvhKind {
+    /// Binary tree.
+    Bvh2,
+    /// Compressed 8-wide tree (Ylitie, Karras, Laine 2017).
+    #[default]
+    CwBvh,
+}
+
+/// Build effort: obvhs's `fast_build`, `medium_build` and `slow_build` presets.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum BvhQuality {
+    Fast,
+    #[default]
+    Medium,
+    High,
+}
+
+impl BvhQuality {
+    fn params(self) -> BvhBuildParams {
+        match self {
+            BvhQuality::Fast => BvhBuildParams::fast_build(),
+            BvhQuality::Medium => BvhBuildParams::medium_build(),
+            BvhQuality::High => BvhBuildParams::slow_build(),
+        }
+    }
+}
+
+/// What the build did, for the render summary.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BuildStats {
+    /// Triangles in the tree.
+    pub n_triangles: usize,
+    /// Triangles left out because they have no area or a non-finite vertex: no ray can
+    /// hit them, and they would only slow the build.
+    pub n_degenerate: usize,
+    /// Wall time of the whole build, remapping included.
+    pub build_time: Duration,
+    pub kind: BvhKind,
+    pub quality: BvhQuality,
+}
+
+/// A ray's closest intersection with the scene, in world space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    /// Ray parameter of the hit (distance when the direction is unit length).
+    pub t: f32,
+    /// The hit point, interpolated from the barycentrics (not `origin + t * direction`,
+    /// which carries the error of `t`).
+    pub point: Vec3,
+    /// Per-axis bound on the absolute floating-point error of `point`.
+    pub point_error: Vec3,
+    /// Weights of the triangle's three vertices.
+    pub barycentrics: [f32; 3],
+    /// Index of the mesh in the list given to [`Accel::build`].
+    pub mesh: u32,
+    /// Index of the triangle in its mesh.
+    pub triangle: u32,
+    /// The mesh's opaque material id.
+    pub material: u32,
+    /// The mesh's opaque instance id.
+    pub instance: u32,
+    /// Unit normal of the triangle's plane, on the side the winding gives (counter-
+    /// clockwise seen from the front).
+    pub geometric_normal: Vec3,
+    /// Unit interpolated vertex normal, or the geometric normal for meshes without
+    /// normals (and where the interpolated normal vanishes).
+    pub shading_normal: Vec3,
+    /// Interpolated texture coordinate, when the mesh has them.
+    pub uv: Option<Vec2>,
+}
+
+enum Tree {
+    Empty,
+    Bvh2(Bvh2),
+    CwBvh(CwBvh),
+}
+
+/// The scene's triangles and the BVH over them.
+pub struct Accel {
+    meshes: Vec<Mesh>,
+    tree: Tree,
+    /// Triangle vertices in the tree's leaf order.
+    leaf_triangles: Vec<[Vec3; 3]>,
+    /// `(mesh, triangle)` of each entry of `leaf_triangles`.
+    leaf_refs: Vec<(u32, u32)>,
+    stats: BuildStats,
+}
+
+/// A triangle as the builder sees it: its box is padded so that a ray lying exactly in
+/// one of the box's planes (a ray along a mesh's flat face or edge) is not culled by the
+/// slab test before the watertight test can claim it.
+struct PaddedTriangle([Vec3; 3]);
+
+impl Boundable for PaddedTriangle {
+    fn aabb(&self) -> Aabb {
+        let [a, b, c] = self.0;
+        let min = a.min(b).min(c);
+        let max = a.max(b).max(c);
+        // About 8 ulps of the largest coordinate, plus the smallest normal f32.
+        let pad = Vec3::splat(min.abs().max(max.abs()).max_element() * (8.0 * f32::EPSILON) + f32::MIN_POSITIVE);
+        Aabb::new((min - pad).into(), (max + pad).into())
+    }
+}
+
+/// obvhs's ray, with reciprocal directions that stay finite and keep the direction's
+/// sign: obvhs's own `safe_inverse` clamps components below f32::EPSILON to 1/EPSILON,
+/// which narrows the slabs of rays nearly parallel to an axis and culls real hits.
+fn bvh_ray(ray: &Ray, t_max: f32) -> BvhRay {
+    let mut r = BvhRay::new(ray.origin.into(), ray.direction.into(), 0.0, t_max);
+    let inv = |d: f32| {
+        let m = 1.0 / d.abs().max(1e-30);
+        if d < 0.0 { -m } else { m }
+    };
+    r.inv_direction = Vec3A::new(inv(ray.direction.x), inv(ray.direction.y), inv(ray.direction.z));
+    r
+}
+
+fn is_degenerate([a, b, c]: [Vec3; 3]) -> bool {
+    let area2 = (b - a).cross(c - a).length_squared();
+    !(a.is_finite() && b.is_finite() && c.is_finite()) || area2 == 0.0 || !area2.is_finite()
+}
+
+impl Accel {
+    /// Builds the default tree kind ([`BvhKind::default`]) over world-space meshes.
+    pub fn build(meshes: Vec<Mesh>, quality: BvhQuality) -> Self {
+        Self::build_with(meshes, BvhKind::default(), quality)
+    }
+
+    /// Builds a tree of the given kind. Runs in the current rayon pool.
+    ///
+    /// obvhs's pre-splitting (part of its `slow_build` preset for triangle input) is not
+    /// used: the generic builder takes the padded boxes.
+    pub fn build_with(meshes: Vec<Mesh>, kind: BvhKind, quality: BvhQuality) -> Self {
+        let start = Instant::now();
+        let mut triangles = Vec::new();
+        let mut refs = Vec::new();
+        let mut n_degenerate = 0;
+        for (mesh_idx, mesh) in meshes.iter().enumerate() {
+            for tri in 0..mesh.n_triangles() {
+                let vertices = mesh.triangle(tri);
+                if is_degenerate(vertices) {
+                    n_degenerate += 1;
+                    continue;
+                }
+                triangles.push(PaddedTriangle(vertices));
+                refs.push((mesh_idx as u32, tri as u32));
+            }
+        }
+        let mut core_time = Duration::ZERO;
+        let (tree, order): (Tree, Vec<u32>) = if triangles.is_empty() {
+            (Tree::Empty, Vec::new())
+        } else {
+            match kind {
+                BvhKind::Bvh2 => {
+                    let bvh = build_bvh2(&triangles, quality.params(), &mut core_time);
+                    let order = bvh.primitive_indices.clone();
+                    (Tree::Bvh2(bvh), order)
+                }
+                BvhKind::CwBvh => {
+                    let bvh = build_cwbvh(&triangles, quality.params(), &mut core_time);
+                    let order = bvh.primitive_indices.clone();
+                    (Tree::CwBvh(bvh), order)
+                }
+            }
+        };
+        // One entry per leaf reference: with pre-splitting a triangle can appear twice.
+        let leaf_triangles = order
+            .iter()
+            .map(|&i| triangles[i as usize].0)
+            .collect();
+        let leaf_refs = order.iter().map(|&i| refs[i as usize]).collect();
+        let stats = BuildStats {
+            n_triangles: triangles.len(),
+            n_degenerate,
+            build_time: start.elapsed(),
+            kind,
+            quality,
+        };
+        Self { meshes, tree, leaf_triangles, leaf_refs, stats }
+    }
+
+    pub fn stats(&self) -> BuildStats {
+        self.stats
+    }
+
+    pub fn meshes(&self) -> &[Mesh] {
+        &self.meshes
+    }
+
+    /// The closest hit along `ray` with `t` in `(0, ray.t_max)`, or `None`.
+    pub fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
+        if !ray.is_valid() {
+            return None;
+        }
+        let wray = WatertightRay::new(ray.origin, ray.direction);
+        let bvh_ray = bvh_ray(ray, ray.t_max);
+        let mut best: Option<(usize, [f32; 3])> = None;
+        let mut rh = RayHit::none();
+        let mut intersect = |r: &BvhRay, id: usize| {
+            let [a, b, c] = self.leaf_triangles[id];
+            match wray.intersect(a, b, c, 0.0, r.tmax) {
+                Some(h) => {
+                    best = Some((id, h.barycentrics));
+                    h.t
+                }
+                None => f32::INFINITY,
+            }
+        };
+        let found = match &self.tree {
+            Tree::Empty => false,
+            Tree::Bvh2(bvh) => bvh.ray_traverse(bvh_ray, &mut rh, &mut intersect),
+            Tree::CwBvh(bvh) => bvh.ray_traverse(bvh_ray, &mut rh, &mut intersect),
+        };
+        if !found {
+            return None;
+        }
+        // The callback runs again only with a smaller tmax, so the last recorded hit is
+        // the closest; check it is the one obvhs kept.
+        let (id, barycentrics) = best?;
+        debug_assert_eq!(id, rh.primitive_id as usize);
+        Some(self.make_hit(id, rh.t, barycentrics))
+    }
+
+    /// True when anything blocks `ray` for `t` in `(0, t_max)`. Stops at the first hit.
+    pub fn is_occluded(&self, ray: &Ray, t_max: f32) -> bool {
+        if !ray.is_valid() {
+            return false;
+        }
+        let wray = WatertightRay::new(ray.origin, ray.direction);
+        let bvh_ray = bvh_ray(ray, t_max);
+        let intersect = |r: &BvhRay, id: usize| {
+            let [a, b, c] = self.leaf_triangles[id];
+            wray.intersect(a, b, c, 0.0, r.tmax).map_or(f32::INFINITY, |h| h.t)
+        };
+        match &self.tree {
+            Tree::Empty => false,
+            Tree::Bvh2(bvh) => !bvh.ray_traverse_miss(bvh_ray, intersect),
+            Tree::CwBvh(bvh) => !bvh.ray_traverse_miss(bvh_ray, intersect),
+        }
+    }
+
+    fn make_hit(&self, leaf_id: usize, t: f32, barycentrics: [f32; 3]) -> Hit {
+        let (mesh_idx, tri) = self.leaf_refs[leaf_id];
+        let mesh = &self.meshes[mesh_idx as usize];
+        let [i0, i1, i2] = mesh.indices[tri as usize].map(|i| i as usize);
+        let [p0, p1, p2] = [mesh.positions[i0], mesh.positions[i1], mesh.positions[i2]];
+        let [b0, b1, b2] = barycentrics;
+        let point = b0 * p0 + b1 * p1 + b2 * p2;
+        let point_error = gamma(7) * ((b0 * p0).abs() + (b1 * p1).abs() + (b2 * p2).abs());
+        let geometric_normal = (p1 - p0).cross(p2 - p0).normalize();
+        let shading_normal = mesh
+            .normals
+            .as_ref()
+            .map(|n| (b0 * n[i0] + b1 * n[i1] + b2 * n[i2]).normalize_or_zero())
+            .filter(|n| *n != Vec3::ZERO && n.is_finite())
+            .unwrap_or(geometric_normal);
+        let uv = mesh.uvs.as_ref().map(|uv| b0 * uv[i0] + b1 * uv[i1] + b2 * uv[i2]);
+        Hit {
+            t,
+            point,
+            point_error,
+            barycentrics,
+            mesh: mesh_idx,
+            triangle: tri,
+            material: mesh.material,
+            instance: mesh.instance,
+            geometric_normal,
+            shading_normal,
+            uv,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Mat4;
+    use proptest::prelude::*;
+
+    /// A closed unit cube centred at the origin, 12 triangles, outward winding.
+    fn cube() -> Mesh {
+        let p: Vec<Vec3> = (0..8)
+            .map(|i| Vec3::new((i & 1) as f32 - 0.5, ((i >> 1) & 1) as f32 - 0.5, ((i >> 2) & 1) as f32 - 0.5))
+            .collect();
+        let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
+        let tris = quads.iter().flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]]).collect();
+        Mesh::new(p, tris).unwrap()
+    }
+
+    fn brute_force(meshes: &[Mesh], ray: &Ray) -> Option<f32> {
+        let w = WatertightRay::new(ray.origin, ray.direction);
+        meshes
+            .iter()
+            .flat_map(|m| (0..m.n_triangles()).map(move |t| m.triangle(t)))
+            .filter_map(|[a, b, c]| w.intersect(a, b, c, 0.0, ray.t_max).map(|h| h.t))
+            .min_by(f32::total_cmp)
+    }
+
+    #[test]
+    fn cube_hit_has_outward_normal_and_exact_point() {
+        for kind in [BvhKind::Bvh2, BvhKind::CwBvh] {
+            let accel = Accel::build_with(vec![cube()], kind, BvhQuality::Medium);
+            let hit = accel.closest_hit(&Ray::new(Vec3::new(0.1, 0.2, 5.0), Vec3::NEG_Z)).unwrap();
+            assert!((hit.t - 4.5).abs() < 1e-6);
+            assert!((hit.point - Vec3::new(0.1, 0.2, 0.5)).length() < 1e-6);
+            assert_eq!(hit.geometric_normal, Vec3::Z);
+            assert!(hit.point_error.max_element() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn occlusion_respects_t_max() {
+        let accel = Accel::build(vec![cube()], BvhQuality::Medium);
+        let ray = Ray::new(Vec3::new(0.0, 0.0, 5.0), Vec3::NEG_Z);
+        assert!(accel.is_occluded(&ray, 4.6));
+        assert!(!accel.is_occluded(&ray, 4.4));
+    }
+
+    #[test]
+    fn degenerate_triangles_are_left_out() {
+        let mut mesh = cube();
+        mesh.positions.push(Vec3::ZERO);
+        mesh.indices.push([8, 8, 8]);
+        let accel = Accel::build(vec![mesh], BvhQuality::Fast);
+        assert_eq!(accel.stats().n_triangles, 12);
+        assert_eq!(accel.stats().n_degenerate, 1);
+    }
+
+    #[test]
+    fn empty_scene_hits_nothing() {
+        let accel = Accel::build(vec![], BvhQuality::Fast);
+        assert!(accel.closest_hit(&Ray::new(Vec3::ZERO, Vec3::X)).is_none());
+        assert!(!accel.is_occluded(&Ray::new(Vec3::ZERO, Vec3::X), 1.0));
+    }
+
+    /// Rays on a grid aligned with the cube's edges and diagonals never see through it.
+    #[test]
+    fn closed_cube_is_watertight() {
+        let accel = Accel::build(vec![cube().transformed(&Mat4::from_rotation_y(0.3))], BvhQuality::Medium);
+        let mut through = 0;
+        for i in 0..=64 {
+            for j in 0..=64 {
+                let x = -0.4 + 0.8 * i as f32 / 64.0;
+                let y = -0.5 + 1.0 * j as f32 / 64.0;
+                let ray = Ray::new(Vec3::new(x, y, 5.0), Vec3::NEG_Z);
+                if accel.closest_hit(&ray).is_none() {
+                    through += 1;
+                }
+            }
+        }
+        assert_eq!(through, 0);
+    }
+
+    proptest! {
+        #[test]
+        fn bvh_closest_hit_equals_brute_force(
+            ox in -3.0f32..3.0, oy in -3.0f32..3.0, oz in -3.0f32..3.0,
+            dx in -1.0f32..1.0, dy in -1.0f32..1.0, dz in -1.0f32..1.0,
+        ) {
+            let dir = Vec3::new(dx, dy, dz);
+            prop_assume!(dir.length() > 1e-3);
+            let meshes = vec![
+                cube(),
+                cube().transformed(&Mat4::from_translation(Vec3::new(1.5, 0.2, -0.7))),
+                cube().transformed(&Mat4::from_scale_rotation_translation(Vec3::splat(0.5), glam::Quat::from_rotation_x(0.7), Vec3::new(-1.0, 1.0, 1.0))),
+            ];
+            let ray = Ray::new(Vec3::new(ox, oy, oz), dir);
+            let expected = brute_force(&meshes, &ray);
+            for kind in [BvhKind::Bvh2, BvhKind::CwBvh] {
+                let accel = Accel::build_with(meshes.clone(), kind, BvhQuality::Medium);
+                let got = accel.closest_hit(&ray).map(|h| h.t);
+                prop_assert_eq!(got, expected);
+                prop_assert_eq!(accel.is_occluded(&ray, f32::INFINITY), expected.is_some());
+            }
+        }
+    }
+}

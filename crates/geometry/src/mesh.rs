@@ -1,0 +1,149 @@
+//! Triangle meshes: vertex positions, optional shading normals and texture coordinates,
+//! and triangles as index triples. Meshes are flattened to world space before the BVH is
+//! built, so every query answers in world space.
+
+use glam::{Mat3, Mat4, Vec2, Vec3};
+
+/// A triangle mesh.
+///
+/// Invariant (checked by [`Mesh::new`] and the `with_*` setters): every index is below
+/// the vertex count and every per-vertex array has one entry per position.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    pub positions: Vec<Vec3>,
+    /// Per-vertex shading normals; `None` means flat shading with the geometric normal.
+    pub normals: Option<Vec<Vec3>>,
+    /// Per-vertex texture coordinates; `None` when no material reads them.
+    pub uvs: Option<Vec<Vec2>>,
+    pub indices: Vec<[u32; 3]>,
+    /// Index of the material, opaque to this crate.
+    pub material: u32,
+    /// Index of the scene instance (glTF node) the mesh came from, opaque to this crate.
+    pub instance: u32,
+}
+
+/// Why a mesh could not be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MeshError {
+    /// A triangle names a vertex that does not exist.
+    #[error("vertex index {index} is out of range (the mesh has {n_vertices} vertices)")]
+    IndexOutOfRange { index: u32, n_vertices: usize },
+    /// A per-vertex attribute has a different length from the positions.
+    #[error("{attribute} has {len} entries but the mesh has {n_vertices} vertices")]
+    AttributeLength { attribute: &'static str, len: usize, n_vertices: usize },
+}
+
+impl Mesh {
+    /// A mesh of positions and triangles, with no normals or UVs.
+    ///
+    /// # Errors
+    /// [`MeshError::IndexOutOfRange`] when an index is not below `positions.len()`.
+    pub fn new(positions: Vec<Vec3>, indices: Vec<[u32; 3]>) -> Result<Self, MeshError> {
+        let n_vertices = positions.len();
+        if let Some(&index) = indices.iter().flatten().find(|&&i| i as usize >= n_vertices) {
+            return Err(MeshError::IndexOutOfRange { index, n_vertices });
+        }
+        Ok(Self { positions, indices, ..Self::default() })
+    }
+
+    /// Adds per-vertex shading normals.
+    ///
+    /// # Errors
+    /// [`MeshError::AttributeLength`] when there is not one normal per position.
+    pub fn with_normals(mut self, normals: Vec<Vec3>) -> Result<Self, MeshError> {
+        self.check_len("NORMAL", normals.len())?;
+        self.normals = Some(normals);
+        Ok(self)
+    }
+
+    /// Adds per-vertex texture coordinates.
+    ///
+    /// # Errors
+    /// [`MeshError::AttributeLength`] when there is not one UV per position.
+    pub fn with_uvs(mut self, uvs: Vec<Vec2>) -> Result<Self, MeshError> {
+        self.check_len("TEXCOORD", uvs.len())?;
+        self.uvs = Some(uvs);
+        Ok(self)
+    }
+
+    /// Sets the opaque material and instance ids.
+    pub fn with_ids(mut self, material: u32, instance: u32) -> Self {
+        self.material = material;
+        self.instance = instance;
+        self
+    }
+
+    fn check_len(&self, attribute: &'static str, len: usize) -> Result<(), MeshError> {
+        if len == self.positions.len() {
+            Ok(())
+        } else {
+            Err(MeshError::AttributeLength { attribute, len, n_vertices: self.positions.len() })
+        }
+    }
+
+    /// The mesh moved to world space by `world_from_object`.
+    ///
+    /// Normals go through the inverse transpose and are renormalized. A transform that
+    /// mirrors (negative determinant) would turn the triangles inside out, so their
+    /// winding is reversed to keep the geometric normal on the side of the shading normal.
+    pub fn transformed(mut self, world_from_object: &Mat4) -> Self {
+        for p in &mut self.positions {
+            *p = world_from_object.transform_point3(*p);
+        }
+        let linear = Mat3::from_mat4(*world_from_object);
+        if let Some(normals) = &mut self.normals {
+            let normal_from_object = linear.inverse().transpose();
+            for n in normals.iter_mut() {
+                *n = (normal_from_object * *n).normalize_or_zero();
+            }
+        }
+        if linear.determinant() < 0.0 {
+            for tri in &mut self.indices {
+                tri.swap(1, 2);
+            }
+        }
+        self
+    }
+
+    /// The three vertex positions of triangle `tri`.
+    pub fn triangle(&self, tri: usize) -> [Vec3; 3] {
+        let [a, b, c] = self.indices[tri];
+        [self.positions[a as usize], self.positions[b as usize], self.positions[c as usize]]
+    }
+
+    pub fn n_triangles(&self) -> usize {
+        self.indices.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn index_out_of_range_is_an_error() {
+        let err = Mesh::new(vec![Vec3::ZERO; 3], vec![[0, 1, 3]]).unwrap_err();
+        assert_eq!(err, MeshError::IndexOutOfRange { index: 3, n_vertices: 3 });
+    }
+
+    #[test]
+    fn normals_use_the_inverse_transpose() {
+        // A plane x + y = 0 has normal (1,1,0)/sqrt2; scaling x by 2 maps it to the plane
+        // x/2 + y = 0, whose normal is (1,2,0)/sqrt5, not the scaled (2,1,0).
+        let n = Vec3::new(1.0, 1.0, 0.0).normalize();
+        let mesh = Mesh::new(vec![Vec3::ZERO; 3], vec![[0, 1, 2]]).unwrap().with_normals(vec![n; 3]).unwrap();
+        let world = mesh.transformed(&Mat4::from_scale(Vec3::new(2.0, 1.0, 1.0)));
+        let got = world.normals.unwrap()[0];
+        assert!((got - Vec3::new(1.0, 2.0, 0.0).normalize()).length() < 1e-6);
+    }
+
+    #[test]
+    fn mirroring_reverses_winding() {
+        let mesh = Mesh::new(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![[0, 1, 2]]).unwrap();
+        let world = mesh.transformed(&Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0)));
+        assert_eq!(world.indices[0], [0, 2, 1]);
+        // The face normal stays +z, as before mirroring (mirroring x keeps z).
+        let [a, b, c] = world.triangle(0);
+        assert!((b - a).cross(c - a).z > 0.0);
+    }
+}

@@ -1,0 +1,92 @@
+//! Robust ray origins: offset a hit point along its geometric normal by a bound on the
+//! floating-point error of the point itself, then round away from the surface.
+//!
+//! This follows the error analysis of pbrt-v4 (Pharr, Jakob, Humphreys, "Physically Based
+//! Rendering", 4th ed., section 6.8): a point interpolated from barycentrics,
+//! `p = b0 p0 + b1 p1 + b2 p2`, is within `gamma(7) (|b0 p0| + |b1 p1| + |b2 p2|)` of the
+//! exact point on each axis. The offset therefore scales with the coordinates of the
+//! triangle, never with a fixed epsilon, so it holds at every scene scale and position.
+
+use glam::Vec3;
+
+/// `n * u / (1 - n * u)` with `u` the unit roundoff of f32: the bound on the relative
+/// error of `n` chained floating-point operations (Higham).
+pub const fn gamma(n: u32) -> f32 {
+    let nu = n as f32 * (f32::EPSILON * 0.5);
+    nu / (1.0 - nu)
+}
+
+/// The smallest f32 greater than `v` (infinity and NaN are returned unchanged).
+pub fn next_float_up(v: f32) -> f32 {
+    if v.is_infinite() && v > 0.0 || v.is_nan() {
+        return v;
+    }
+    let v = if v == -0.0 { 0.0 } else { v };
+    let bits = v.to_bits();
+    let bits = if v >= 0.0 { bits + 1 } else { bits - 1 };
+    f32::from_bits(bits)
+}
+
+/// The largest f32 smaller than `v` (infinity and NaN are returned unchanged).
+pub fn next_float_down(v: f32) -> f32 {
+    if v.is_infinite() && v < 0.0 || v.is_nan() {
+        return v;
+    }
+    let v = if v == 0.0 { -0.0 } else { v };
+    let bits = v.to_bits();
+    let bits = if v > 0.0 { bits - 1 } else { bits + 1 };
+    f32::from_bits(bits)
+}
+
+/// The origin of a ray leaving `point` in direction `direction`: moved along the
+/// geometric normal `normal` (unit length) to the side `direction` points to, far enough
+/// that the box `point ± error` lies behind it, and rounded one ulp further away.
+pub fn offset_ray_origin(point: Vec3, error: Vec3, normal: Vec3, direction: Vec3) -> Vec3 {
+    let d = normal.abs().dot(error);
+    let mut offset = d * normal;
+    if direction.dot(normal) < 0.0 {
+        offset = -offset;
+    }
+    let mut origin = point + offset;
+    for axis in 0..3 {
+        if offset[axis] > 0.0 {
+            origin[axis] = next_float_up(origin[axis]);
+        } else if offset[axis] < 0.0 {
+            origin[axis] = next_float_down(origin[axis]);
+        }
+    }
+    origin
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn next_float_steps_one_ulp() {
+        assert_eq!(next_float_up(1.0), 1.0 + f32::EPSILON);
+        assert_eq!(next_float_down(1.0), 1.0 - f32::EPSILON / 2.0);
+        assert_eq!(next_float_up(0.0), f32::from_bits(1));
+        assert_eq!(next_float_down(0.0), -f32::from_bits(1));
+        assert_eq!(next_float_up(-0.0), f32::from_bits(1));
+        assert_eq!(next_float_up(-1.0), -1.0 + f32::EPSILON / 2.0);
+        assert_eq!(next_float_up(f32::INFINITY), f32::INFINITY);
+    }
+
+    #[test]
+    fn gamma_matches_definition() {
+        let u = f32::EPSILON * 0.5;
+        assert!((gamma(7) - 7.0 * u / (1.0 - 7.0 * u)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn offset_goes_to_the_side_of_the_direction() {
+        let p = Vec3::new(1e5, 2.0, -3.0);
+        let err = Vec3::splat(0.01);
+        let n = Vec3::Y;
+        let up = offset_ray_origin(p, err, n, Vec3::new(0.3, 1.0, 0.0));
+        let down = offset_ray_origin(p, err, n, Vec3::new(0.3, -1.0, 0.0));
+        assert!(up.y > p.y + 0.01 && down.y < p.y - 0.01);
+        assert_eq!(up.x, p.x);
+    }
+}

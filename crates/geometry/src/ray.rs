@@ -1,0 +1,36 @@
+//! Rays: an origin, a direction (not necessarily unit length) and a parametric range.
+
+use glam::Vec3;
+
+/// A ray `origin + t * direction` for `t` in `(0, t_max)`.
+///
+/// The direction need not be normalized: shadow rays toward a point light use the
+/// unnormalized vector to the light and `t_max` just below 1.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ray {
+    pub origin: Vec3,
+    pub direction: Vec3,
+    pub t_max: f32,
+}
+
+impl Ray {
+    /// A ray with unbounded extent.
+    pub fn new(origin: Vec3, direction: Vec3) -> Self {
+        Self { origin, direction, t_max: f32::INFINITY }
+    }
+
+    /// A ray that ends at parameter `t_max`.
+    pub fn segment(origin: Vec3, direction: Vec3, t_max: f32) -> Self {
+        Self { origin, direction, t_max }
+    }
+
+    /// The point at parameter `t`.
+    pub fn at(&self, t: f32) -> Vec3 {
+        self.origin + t * self.direction
+    }
+
+    /// True when origin and direction are finite and the direction is not zero.
+    pub fn is_valid(&self) -> bool {
+        self.origin.is_finite() && self.direction.is_finite() && self.direction != Vec3::ZERO
+    }
+}

@@ -1,0 +1,169 @@
+//! The watertight ray/triangle test of Woop, Benthin and Wald, "Watertight Ray/Triangle
+//! Intersection", JCGT 2(1), 2013.
+//!
+//! The ray is transformed so that it runs along +z from the origin; the triangle's
+//! vertices are sheared into that frame and the 2D edge functions decide the hit. Edge
+//! functions that come out exactly zero are recomputed in f64, so a ray through a shared
+//! edge or vertex is claimed by at least one of the adjacent triangles: no ray slips
+//! through a closed mesh.
+
+use glam::Vec3;
+
+/// Per-ray constants of the watertight test, computed once per ray.
+#[derive(Clone, Copy, Debug)]
+pub struct WatertightRay {
+    origin: Vec3,
+    /// Axis permutation: `kz` is the dominant axis of the direction.
+    kx: usize,
+    ky: usize,
+    kz: usize,
+    /// Shear constants.
+    sx: f32,
+    sy: f32,
+    sz: f32,
+}
+
+/// A ray/triangle intersection: the ray parameter and the barycentric weights of the
+/// three vertices (`b[0]` for `v0`, and so on; they sum to 1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TriangleHit {
+    pub t: f32,
+    pub barycentrics: [f32; 3],
+}
+
+impl WatertightRay {
+    /// # Panics
+    /// In debug builds, when the direction is zero or not finite.
+    pub fn new(origin: Vec3, direction: Vec3) -> Self {
+        debug_assert!(direction.is_finite() && direction != Vec3::ZERO);
+        let abs = direction.abs();
+        let kz = if abs.x > abs.y {
+            if abs.x > abs.z { 0 } else { 2 }
+        } else if abs.y > abs.z {
+            1
+        } else {
+            2
+        };
+        let mut kx = (kz + 1) % 3;
+        let mut ky = (kx + 1) % 3;
+        // Keep the winding: swap when the dominant component is negative.
+        if direction[kz] < 0.0 {
+            std::mem::swap(&mut kx, &mut ky);
+        }
+        Self {
+            origin,
+            kx,
+            ky,
+            kz,
+            sx: direction[kx] / direction[kz],
+            sy: direction[ky] / direction[kz],
+            sz: 1.0 / direction[kz],
+        }
+    }
+
+    /// Intersects the triangle `(v0, v1, v2)`, both faces, for `t` in `(t_min, t_max)`.
+    #[inline]
+    pub fn intersect(&self, v0: Vec3, v1: Vec3, v2: Vec3, t_min: f32, t_max: f32) -> Option<TriangleHit> {
+        let (kx, ky, kz) = (self.kx, self.ky, self.kz);
+        let a = v0 - self.origin;
+        let b = v1 - self.origin;
+        let c = v2 - self.origin;
+        let ax = a[kx] - self.sx * a[kz];
+        let ay = a[ky] - self.sy * a[kz];
+        let bx = b[kx] - self.sx * b[kz];
+        let by = b[ky] - self.sy * b[kz];
+        let cx = c[kx] - self.sx * c[kz];
+        let cy = c[ky] - self.sy * c[kz];
+
+        let mut u = cx * by - cy * bx;
+        let mut v = ax * cy - ay * cx;
+        let mut w = bx * ay - by * ax;
+        // Exactly zero: the ray passes through an edge; decide it in double precision.
+        if u == 0.0 || v == 0.0 || w == 0.0 {
+            let (ax, ay, bx, by, cx, cy) = (ax as f64, ay as f64, bx as f64, by as f64, cx as f64, cy as f64);
+            u = (cx * by - cy * bx) as f32;
+            v = (ax * cy - ay * cx) as f32;
+            w = (bx * ay - by * ax) as f32;
+        }
+        if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
+            return None;
+        }
+        let det = u + v + w;
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let az = self.sz * a[kz];
+        let bz = self.sz * b[kz];
+        let cz = self.sz * c[kz];
+        let t_scaled = u * az + v * bz + w * cz;
+        // Compare without dividing: flip signs so that det is positive.
+        let (t_scaled, det_abs) = if det < 0.0 { (-t_scaled, -det) } else { (t_scaled, det) };
+        if t_scaled <= t_min * det_abs || t_scaled >= t_max * det_abs {
+            return None;
+        }
+        let inv_det = 1.0 / det;
+        let t = t_scaled / det_abs;
+        if !t.is_finite() {
+            return None;
+        }
+        Some(TriangleHit { t, barycentrics: [u * inv_det, v * inv_det, w * inv_det] })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tri() -> (Vec3, Vec3, Vec3) {
+        (Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0))
+    }
+
+    #[test]
+    fn hit_inside_gives_t_and_barycentrics() {
+        let (a, b, c) = tri();
+        let ray = WatertightRay::new(Vec3::new(0.25, 0.5, 2.0), Vec3::new(0.0, 0.0, -1.0));
+        let hit = ray.intersect(a, b, c, 0.0, f32::INFINITY).unwrap();
+        assert!((hit.t - 2.0).abs() < 1e-6);
+        // p = 0.25*b + 0.5*c, so the weights are (0.25, 0.25, 0.5).
+        let [w0, w1, w2] = hit.barycentrics;
+        assert!((w0 - 0.25).abs() < 1e-6 && (w1 - 0.25).abs() < 1e-6 && (w2 - 0.5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn both_faces_hit_and_range_respected() {
+        let (a, b, c) = tri();
+        let from_below = WatertightRay::new(Vec3::new(0.2, 0.2, -3.0), Vec3::new(0.0, 0.0, 1.0));
+        assert!((from_below.intersect(a, b, c, 0.0, f32::INFINITY).unwrap().t - 3.0).abs() < 1e-6);
+        assert!(from_below.intersect(a, b, c, 0.0, 2.9).is_none());
+        assert!(from_below.intersect(a, b, c, 3.1, 10.0).is_none());
+    }
+
+    #[test]
+    fn miss_outside() {
+        let (a, b, c) = tri();
+        let ray = WatertightRay::new(Vec3::new(0.8, 0.8, 1.0), Vec3::new(0.0, 0.0, -1.0));
+        assert!(ray.intersect(a, b, c, 0.0, f32::INFINITY).is_none());
+    }
+
+    /// A ray exactly through the shared diagonal of a quad hits at least one triangle.
+    #[test]
+    fn shared_edge_is_watertight() {
+        let p = [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(1.0, 1.0, 0.0), Vec3::new(0.0, 1.0, 0.0)];
+        for i in 0..=100 {
+            let s = i as f32 / 100.0;
+            let ray = WatertightRay::new(Vec3::new(s, s, 1.0), Vec3::new(0.0, 0.0, -1.0));
+            let h1 = ray.intersect(p[0], p[1], p[2], 0.0, f32::INFINITY);
+            let h2 = ray.intersect(p[0], p[2], p[3], 0.0, f32::INFINITY);
+            assert!(h1.is_some() || h2.is_some(), "ray at ({s}, {s}) fell through the diagonal");
+        }
+    }
+
+    #[test]
+    fn degenerate_triangle_never_hits() {
+        let a = Vec3::ZERO;
+        let b = Vec3::new(1.0, 1.0, 0.0);
+        let c = Vec3::new(2.0, 2.0, 0.0);
+        let ray = WatertightRay::new(Vec3::new(1.0, 1.0, 1.0), Vec3::new(0.0, 0.0, -1.0));
+        assert!(ray.intersect(a, b, c, 0.0, f32::INFINITY).is_none());
+    }
+}
