@@ -1,0 +1,173 @@
+//! Lights: point, directional and spot, each emitting separate ambient, diffuse and
+//! specular colors (OpenGL-style; glTF lights give one color for diffuse and specular).
+//!
+//! Colors are `color x intensity`: for point and spot lights the intensity that arrives
+//! at 1 m (candela in KHR_lights_punctual), falling off with 1/d^2 and windowed smoothly
+//! to zero at `range`; for directional lights the illuminance (lux), without falloff.
+
+use glam::Vec3;
+
+use crate::Rgb;
+
+/// Where light comes from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Emitter {
+    /// Emits equally in all directions from `position`.
+    Point { position: Vec3, range: Option<f32> },
+    /// Parallel light travelling along the unit vector `direction`.
+    Directional { direction: Vec3 },
+    /// A point light limited to a cone around the unit vector `direction`, full inside
+    /// `cos_inner` and fading to zero at `cos_outer` (KHR_lights_punctual's falloff).
+    Spot { position: Vec3, direction: Vec3, cos_inner: f32, cos_outer: f32, range: Option<f32> },
+}
+
+/// A light with its three emitted colors.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Light {
+    pub emitter: Emitter,
+    /// Emitted ambient light (multiplies ka; attenuated but never shadowed).
+    pub ambient: Rgb,
+    /// I_d of the notes (multiplies kd).
+    pub diffuse: Rgb,
+    /// I_s of the notes (multiplies ks).
+    pub specular: Rgb,
+}
+
+/// One light as seen from one point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LightSample {
+    /// Unit vector from the point toward the light.
+    pub to_light: Vec3,
+    /// Distance to the light; infinite for directional lights.
+    pub distance: f32,
+    /// Falloff times cone factor, in (0, inf).
+    pub attenuation: f32,
+}
+
+impl Light {
+    /// A point light with the same diffuse and specular intensity and no ambient.
+    pub fn point(position: Vec3, intensity: Rgb) -> Self {
+        Self::from_emitter(Emitter::Point { position, range: None }, intensity)
+    }
+
+    /// A directional light travelling along `direction` (normalized here).
+    pub fn directional(direction: Vec3, illuminance: Rgb) -> Self {
+        Self::from_emitter(Emitter::Directional { direction: direction.normalize() }, illuminance)
+    }
+
+    /// A spot light with cone half-angles in radians (`inner <= outer`).
+    pub fn spot(position: Vec3, direction: Vec3, inner: f32, outer: f32, intensity: Rgb) -> Self {
+        let emitter = Emitter::Spot {
+            position,
+            direction: direction.normalize(),
+            cos_inner: inner.cos(),
+            cos_outer: outer.cos(),
+            range: None,
+        };
+        Self::from_emitter(emitter, intensity)
+    }
+
+    /// A light emitting `color` for diffuse and specular and no ambient.
+    pub fn from_emitter(emitter: Emitter, color: Rgb) -> Self {
+        Self { emitter, ambient: Rgb::BLACK, diffuse: color, specular: color }
+    }
+
+    /// The light as seen from `point`, or `None` where it contributes nothing: outside
+    /// the cone, at or beyond `range`, or exactly at the point (where 1/d^2 has no value).
+    pub fn sample(&self, point: Vec3) -> Option<LightSample> {
+        match self.emitter {
+            Emitter::Directional { direction } => {
+                Some(LightSample { to_light: -direction, distance: f32::INFINITY, attenuation: 1.0 })
+            }
+            Emitter::Point { position, range } => {
+                let (to_light, distance) = toward(point, position)?;
+                let attenuation = distance_falloff(distance, range)?;
+                Some(LightSample { to_light, distance, attenuation })
+            }
+            Emitter::Spot { position, direction, cos_inner, cos_outer, range } => {
+                let (to_light, distance) = toward(point, position)?;
+                let cone = spot_falloff(direction.dot(-to_light), cos_inner, cos_outer);
+                if cone <= 0.0 {
+                    return None;
+                }
+                let attenuation = distance_falloff(distance, range)? * cone;
+                Some(LightSample { to_light, distance, attenuation })
+            }
+        }
+    }
+
+    /// The light's position, for point and spot lights.
+    pub fn position(&self) -> Option<Vec3> {
+        match self.emitter {
+            Emitter::Point { position, .. } | Emitter::Spot { position, .. } => Some(position),
+            Emitter::Directional { .. } => None,
+        }
+    }
+}
+
+fn toward(point: Vec3, position: Vec3) -> Option<(Vec3, f32)> {
+    let d = position - point;
+    let distance = d.length();
+    (distance > 0.0 && distance.is_finite()).then(|| (d / distance, distance))
+}
+
+/// `1/d^2`, windowed by KHR_lights_punctual's `clamp(1 - (d/range)^4, 0, 1)`.
+pub fn distance_falloff(distance: f32, range: Option<f32>) -> Option<f32> {
+    let window = match range {
+        Some(range) => (1.0 - (distance / range).powi(4)).clamp(0.0, 1.0),
+        None => 1.0,
+    };
+    (window > 0.0).then(|| window / (distance * distance))
+}
+
+/// KHR_lights_punctual's smooth cone: linear in the cosine between `cos_outer` and
+/// `cos_inner` (their difference clamped to at least 0.001), then squared.
+pub fn spot_falloff(cos_angle: f32, cos_inner: f32, cos_outer: f32) -> f32 {
+    let scale = 1.0 / (cos_inner - cos_outer).max(0.001);
+    let offset = -cos_outer * scale;
+    let t = (cos_angle * scale + offset).clamp(0.0, 1.0);
+    t * t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn point_light_falls_off_with_inverse_square() {
+        let light = Light::point(Vec3::new(0.0, 3.0, 4.0), Rgb::WHITE);
+        let s = light.sample(Vec3::ZERO).unwrap();
+        assert_eq!(s.distance, 5.0);
+        assert_eq!(s.attenuation, 1.0 / 25.0);
+        assert!((s.to_light - Vec3::new(0.0, 0.6, 0.8)).length() < 1e-7);
+    }
+
+    #[test]
+    fn range_window_matches_khr_formula() {
+        // d = 1, range = 2: (1 - (1/2)^4) / 1 = 0.9375.
+        assert_eq!(distance_falloff(1.0, Some(2.0)), Some(0.9375));
+        assert_eq!(distance_falloff(2.0, Some(2.0)), None);
+        assert_eq!(distance_falloff(3.0, Some(2.0)), None);
+    }
+
+    #[test]
+    fn spot_cone_is_full_inside_zero_outside_smooth_between() {
+        let (ci, co) = (20f32.to_radians().cos(), 30f32.to_radians().cos());
+        assert_eq!(spot_falloff(1.0, ci, co), 1.0);
+        assert_eq!(spot_falloff(35f32.to_radians().cos(), ci, co), 0.0);
+        let mid = spot_falloff(((ci + co) / 2.0).clamp(-1.0, 1.0), ci, co);
+        assert!((mid - 0.25).abs() < 1e-5, "{mid}");
+    }
+
+    #[test]
+    fn directional_light_has_no_falloff() {
+        let light = Light::directional(Vec3::new(0.0, -2.0, 0.0), Rgb::WHITE);
+        let s = light.sample(Vec3::new(1e6, 0.0, 0.0)).unwrap();
+        assert_eq!((s.to_light, s.distance, s.attenuation), (Vec3::Y, f32::INFINITY, 1.0));
+    }
+
+    #[test]
+    fn light_at_the_point_contributes_nothing() {
+        assert!(Light::point(Vec3::ONE, Rgb::WHITE).sample(Vec3::ONE).is_none());
+    }
+}

@@ -1,0 +1,189 @@
+//! The local illumination sum of the notes, term by term.
+
+use glam::Vec3;
+
+use crate::{Light, Reflectance, Rgb, Visibility, phong};
+
+/// The shaded point: all vectors unit length and in one space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfacePoint {
+    pub position: Vec3,
+    /// Shading normal, on the viewer's side.
+    pub normal: Vec3,
+    pub to_viewer: Vec3,
+}
+
+/// The three terms of local illumination (Phong radiance, not physical radiance).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LocalTerms {
+    pub ambient: Rgb,
+    pub diffuse: Rgb,
+    pub specular: Rgb,
+}
+
+impl LocalTerms {
+    pub fn total(&self) -> Rgb {
+        self.ambient + self.diffuse + self.specular
+    }
+}
+
+impl std::ops::AddAssign for LocalTerms {
+    fn add_assign(&mut self, o: LocalTerms) {
+        self.ambient += o.ambient;
+        self.diffuse += o.diffuse;
+        self.specular += o.specular;
+    }
+}
+
+/// `Ia*ka + sum_L vis_L att_L (IdL kd max(N.L,0) + IsL ks spec)`, plus each light's own
+/// ambient emission times ka and its attenuation.
+///
+/// A shadow ray is asked for only when the light can contribute: inside its cone and
+/// range, in front of the surface (`N.L > 0`), and with a non-zero diffuse or specular
+/// product.
+pub fn local_illumination(
+    surface: &SurfacePoint,
+    reflectance: &Reflectance,
+    lights: &[Light],
+    ambient_light: Rgb,
+    visibility: &mut impl Visibility,
+) -> LocalTerms {
+    let mut terms = LocalTerms { ambient: ambient_light * reflectance.ka, ..LocalTerms::default() };
+    for (light_idx, light) in lights.iter().enumerate() {
+        terms += light_contribution(surface, reflectance, light_idx, light, visibility);
+    }
+    terms
+}
+
+/// One light's share of [`local_illumination`] (without the scene's ambient light).
+pub fn light_contribution(
+    surface: &SurfacePoint,
+    reflectance: &Reflectance,
+    light_idx: usize,
+    light: &Light,
+    visibility: &mut impl Visibility,
+) -> LocalTerms {
+    let mut terms = LocalTerms::default();
+    let Some(sample) = light.sample(surface.position) else {
+        return terms;
+    };
+    terms.ambient = light.ambient * reflectance.ka * sample.attenuation;
+
+    let (n, l, v) = (surface.normal, sample.to_light, surface.to_viewer);
+    let cos = phong::diffuse(n, l);
+    if cos <= 0.0 {
+        return terms;
+    }
+    let diffuse = light.diffuse * reflectance.kd * cos;
+    let specular = light.specular * reflectance.ks * phong::specular(reflectance.model, n, l, v, reflectance.shininess);
+    if (diffuse.is_black() && specular.is_black()) || !visibility.is_unoccluded(light_idx, &sample) {
+        return terms;
+    }
+    terms.diffuse = diffuse * sample.attenuation;
+    terms.specular = specular * sample.attenuation;
+    terms
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{LightSample, Model, Unoccluded};
+    use proptest::prelude::*;
+
+    struct CountingBlocker {
+        asked: usize,
+    }
+
+    impl Visibility for CountingBlocker {
+        fn is_unoccluded(&mut self, _: usize, _: &LightSample) -> bool {
+            self.asked += 1;
+            false
+        }
+    }
+
+    fn plastic() -> Reflectance {
+        Reflectance {
+            ka: Rgb::new(0.1, 0.2, 0.3),
+            kd: Rgb::new(0.5, 0.4, 0.3),
+            ks: Rgb::grey(0.5),
+            shininess: 10.0,
+            model: Model::Phong,
+        }
+    }
+
+    fn up_surface() -> SurfacePoint {
+        SurfacePoint { position: Vec3::ZERO, normal: Vec3::Z, to_viewer: Vec3::Z }
+    }
+
+    /// Light straight above at 2 m with intensity 4: 1 arrives; N.L = 1, R = V, spec = 1.
+    /// diffuse = kd, specular = ks, ambient = Ia*ka.
+    #[test]
+    fn every_term_exact_for_a_light_overhead() {
+        let light = Light::point(Vec3::new(0.0, 0.0, 2.0), Rgb::grey(4.0));
+        let t = local_illumination(&up_surface(), &plastic(), &[light], Rgb::grey(0.5), &mut Unoccluded);
+        assert_eq!(t.ambient, Rgb::new(0.05, 0.1, 0.15));
+        assert_eq!(t.diffuse, Rgb::new(0.5, 0.4, 0.3));
+        assert_eq!(t.specular, Rgb::grey(0.5));
+    }
+
+    /// The notes' question: a yellow surface under blue light is black; under white it
+    /// is yellow; a cyan surface under yellow light is green.
+    #[test]
+    fn notes_color_questions() {
+        let shade = |light_color: Rgb, kd: Rgb| {
+            let light = Light::point(Vec3::new(0.0, 0.0, 1.0), light_color);
+            local_illumination(&up_surface(), &Reflectance::diffuse(kd), &[light], Rgb::BLACK, &mut Unoccluded).total()
+        };
+        let yellow = Rgb::new(0.8, 0.8, 0.0);
+        assert_eq!(shade(Rgb::new(0.0, 0.0, 1.0), yellow), Rgb::BLACK);
+        assert_eq!(shade(Rgb::WHITE, yellow), yellow);
+        assert_eq!(shade(Rgb::new(1.0, 1.0, 0.0), Rgb::new(0.0, 1.0, 1.0)), Rgb::new(0.0, 1.0, 0.0));
+    }
+
+    #[test]
+    fn separate_light_colors_multiply_their_own_terms() {
+        let mut light = Light::point(Vec3::new(0.0, 0.0, 1.0), Rgb::BLACK);
+        light.ambient = Rgb::new(1.0, 0.0, 0.0);
+        light.diffuse = Rgb::new(0.0, 1.0, 0.0);
+        light.specular = Rgb::new(0.0, 0.0, 1.0);
+        let t = local_illumination(&up_surface(), &plastic(), &[light], Rgb::BLACK, &mut Unoccluded);
+        assert_eq!(t.ambient, Rgb::new(0.1, 0.0, 0.0));
+        assert_eq!(t.diffuse, Rgb::new(0.0, 0.4, 0.0));
+        assert_eq!(t.specular, Rgb::new(0.0, 0.0, 0.5));
+    }
+
+    #[test]
+    fn shadowed_light_leaves_only_ambient_and_no_ray_for_lights_behind() {
+        let above = Light::point(Vec3::new(0.0, 0.0, 1.0), Rgb::WHITE);
+        let below = Light::point(Vec3::new(0.0, 0.0, -1.0), Rgb::WHITE);
+        let mut blocker = CountingBlocker { asked: 0 };
+        let t = local_illumination(&up_surface(), &plastic(), &[above, below], Rgb::grey(1.0), &mut blocker);
+        assert_eq!(t.total(), plastic().ka);
+        assert_eq!(blocker.asked, 1, "the light below the surface must not cost a shadow ray");
+    }
+
+    #[test]
+    fn black_surface_costs_no_shadow_ray() {
+        let light = Light::point(Vec3::new(0.0, 0.0, 1.0), Rgb::WHITE);
+        let mut blocker = CountingBlocker { asked: 0 };
+        local_illumination(&up_surface(), &Reflectance::diffuse(Rgb::BLACK), &[light], Rgb::BLACK, &mut blocker);
+        assert_eq!(blocker.asked, 0);
+    }
+
+    proptest! {
+        /// Superposition: the sum over two lights equals the sum of each alone.
+        #[test]
+        fn lights_add(x1 in -3.0f32..3.0, y1 in -3.0f32..3.0, z1 in 0.1f32..3.0,
+                      x2 in -3.0f32..3.0, y2 in -3.0f32..3.0, z2 in -3.0f32..3.0,
+                      vx in -1.0f32..1.0, vy in -1.0f32..1.0) {
+            let s = SurfacePoint { position: Vec3::ZERO, normal: Vec3::Z, to_viewer: Vec3::new(vx, vy, 1.0).normalize() };
+            let a = Light::point(Vec3::new(x1, y1, z1), Rgb::new(1.0, 0.5, 0.2));
+            let b = Light::spot(Vec3::new(x2, y2, z2), -Vec3::new(x2, y2, z2), 0.3, 0.6, Rgb::new(0.2, 0.5, 1.0));
+            let both = local_illumination(&s, &plastic(), &[a.clone(), b.clone()], Rgb::BLACK, &mut Unoccluded).total();
+            let sum = local_illumination(&s, &plastic(), &[a], Rgb::BLACK, &mut Unoccluded).total()
+                + local_illumination(&s, &plastic(), &[b], Rgb::BLACK, &mut Unoccluded).total();
+            prop_assert!((both - sum).max_component().abs() <= 1e-6 * sum.max_component().max(1.0));
+            prop_assert!((sum - both).max_component().abs() <= 1e-6 * sum.max_component().max(1.0));
+        }
+    }
+}

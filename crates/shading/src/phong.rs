@@ -1,0 +1,108 @@
+//! The pure terms of the Phong and Blinn-Phong models, on unit vectors pointing away
+//! from the surface. The notes' letters: `n` the shading normal, `l` toward the light,
+//! `v` toward the viewer, `r` the mirror direction of `l`, `h` the half vector.
+
+use glam::Vec3;
+
+use crate::Model;
+
+/// Lambert's cosine `max(N.L, 0)`.
+pub fn diffuse(n: Vec3, l: Vec3) -> f32 {
+    n.dot(l).max(0.0)
+}
+
+/// `reflect(-l, n) = 2 (n.l) n - l`: the direction a mirror sends light arriving from `l`.
+pub fn reflect(l: Vec3, n: Vec3) -> Vec3 {
+    2.0 * n.dot(l) * n - l
+}
+
+/// `max(cos, 0)^shininess`, the lobe shared by both models.
+pub fn lobe(cos: f32, shininess: f32) -> f32 {
+    cos.max(0.0).powf(shininess)
+}
+
+/// Phong's specular factor `max(R.V, 0)^n`, zero where `N.L <= 0`.
+pub fn phong_specular(n: Vec3, l: Vec3, v: Vec3, shininess: f32) -> f32 {
+    if n.dot(l) <= 0.0 {
+        return 0.0;
+    }
+    lobe(reflect(l, n).dot(v), shininess)
+}
+
+/// Blinn-Phong's specular factor `max(N.H, 0)^n` with `H = normalize(L + V)`, zero
+/// where `N.L <= 0` and where `L = -V` leaves `H` undefined.
+pub fn blinn_specular(n: Vec3, l: Vec3, v: Vec3, shininess: f32) -> f32 {
+    if n.dot(l) <= 0.0 {
+        return 0.0;
+    }
+    let h = (l + v).normalize_or_zero();
+    if h == Vec3::ZERO {
+        return 0.0;
+    }
+    lobe(n.dot(h), shininess)
+}
+
+/// The specular factor of `model`.
+pub fn specular(model: Model, n: Vec3, l: Vec3, v: Vec3, shininess: f32) -> f32 {
+    match model {
+        Model::Phong => phong_specular(n, l, v, shininess),
+        Model::Blinn => blinn_specular(n, l, v, shininess),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: f32, b: f32) -> bool {
+        (a - b).abs() <= 1e-6 * b.abs().max(1.0)
+    }
+
+    #[test]
+    fn diffuse_is_the_clamped_cosine() {
+        let n = Vec3::Z;
+        let l = Vec3::new(0.0, 0.6, 0.8);
+        assert!(close(diffuse(n, l), 0.8));
+        assert_eq!(diffuse(n, -l), 0.0);
+    }
+
+    #[test]
+    fn reflect_mirrors_about_the_normal() {
+        let r = reflect(Vec3::new(0.6, 0.0, 0.8), Vec3::Z);
+        assert!((r - Vec3::new(-0.6, 0.0, 0.8)).length() < 1e-6);
+    }
+
+    /// Light at 60 deg from the normal on one side, viewer at 30 deg on the other:
+    /// R is at 60 deg on the viewer's side, so R.V = cos 30 deg, and with n = 10 the
+    /// factor is cos(30 deg)^10 = 0.2373046875 (exactly (3/4)^5).
+    #[test]
+    fn phong_specular_exact() {
+        let d = |deg: f32| Vec3::new(deg.to_radians().sin(), 0.0, deg.to_radians().cos());
+        let got = phong_specular(Vec3::Z, d(60.0), d(-30.0), 10.0);
+        assert!(close(got, 0.75f32.powi(5)), "{got}");
+    }
+
+    /// Same geometry, Blinn: H is at 15 deg from N, so N.H = cos 15 deg.
+    #[test]
+    fn blinn_specular_exact() {
+        let d = |deg: f32| Vec3::new(deg.to_radians().sin(), 0.0, deg.to_radians().cos());
+        let got = blinn_specular(Vec3::Z, d(60.0), d(-30.0), 10.0);
+        assert!(close(got, 15f32.to_radians().cos().powi(10)), "{got}");
+    }
+
+    #[test]
+    fn no_highlight_from_behind() {
+        let v = Vec3::Z;
+        let behind = Vec3::new(0.0, 0.1, -1.0).normalize();
+        assert_eq!(phong_specular(Vec3::Z, behind, v, 1.0), 0.0);
+        assert_eq!(blinn_specular(Vec3::Z, behind, v, 1.0), 0.0);
+    }
+
+    #[test]
+    fn mirror_direction_gives_full_highlight() {
+        let l = Vec3::new(0.6, 0.0, 0.8);
+        let v = Vec3::new(-0.6, 0.0, 0.8);
+        assert!(close(phong_specular(Vec3::Z, l, v, 1000.0), 1.0));
+        assert!(close(blinn_specular(Vec3::Z, l, v, 1000.0), 1.0));
+    }
+}
