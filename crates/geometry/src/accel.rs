@@ -186,18 +186,10 @@ impl Accel {
             }
         };
         // One entry per leaf reference: with pre-splitting a triangle can appear twice.
-        let leaf_triangles = order
-            .iter()
-            .map(|&i| triangles[i as usize].0)
-            .collect();
+        let leaf_triangles = order.iter().map(|&i| triangles[i as usize].0).collect();
         let leaf_refs = order.iter().map(|&i| refs[i as usize]).collect();
-        let stats = BuildStats {
-            n_triangles: triangles.len(),
-            n_degenerate,
-            build_time: start.elapsed(),
-            kind,
-            quality,
-        };
+        let stats =
+            BuildStats { n_triangles: triangles.len(), n_degenerate, build_time: start.elapsed(), kind, quality };
         Self { meshes, tree, leaf_triangles, leaf_refs, stats }
     }
 
@@ -259,6 +251,35 @@ impl Accel {
             Tree::Bvh2(bvh) => !bvh.ray_traverse_miss(bvh_ray, intersect),
             Tree::CwBvh(bvh) => !bvh.ray_traverse_miss(bvh_ray, intersect),
         }
+    }
+
+    /// The point shadow rays should start from, and its error bound: the hit point lifted
+    /// onto the smooth surface that the vertex normals describe, where the mesh has
+    /// normals and the surface bulges above the facet there.
+    ///
+    /// Shadow rays from the flat facet of a coarse mesh with smooth normals find the
+    /// neighbouring facets in the way near the shadow terminator, and the smoothly shaded
+    /// surface shows dark steps. Following Hanika, "Hacking the Shadow Terminator" (Ray
+    /// Tracing Gems II, ch. 4, 2021), the point is moved out of each vertex's tangent plane
+    /// that it lies below, weighted by the barycentrics. `side` is 1.0 when the normals
+    /// face the viewer as stored and -1.0 when the surface is seen from behind.
+    pub fn shadow_point(&self, hit: &Hit, side: f32) -> (Vec3, Vec3) {
+        let mesh = &self.meshes[hit.mesh as usize];
+        let Some(normals) = &mesh.normals else {
+            return (hit.point, hit.point_error);
+        };
+        let indices = mesh.indices[hit.triangle as usize].map(|i| i as usize);
+        let mut lift = Vec3::ZERO;
+        for (k, &i) in indices.iter().enumerate() {
+            let n = normals[i] * side;
+            let below = (hit.point - mesh.positions[i]).dot(n).min(0.0);
+            lift -= hit.barycentrics[k] * below * n;
+        }
+        if lift == Vec3::ZERO || !lift.is_finite() {
+            return (hit.point, hit.point_error);
+        }
+        let point = hit.point + lift;
+        (point, hit.point_error + gamma(4) * (point.abs() + lift.abs()))
     }
 
     fn make_hit(&self, leaf_id: usize, t: f32, barycentrics: [f32; 3]) -> Hit {
@@ -328,6 +349,22 @@ mod tests {
             assert_eq!(hit.geometric_normal, Vec3::Z);
             assert!(hit.point_error.max_element() < 1e-6);
         }
+    }
+
+    /// On a facet of an octahedron with the vertex normals of the circumscribed sphere,
+    /// the lifted point lies between the facet and the sphere, and at a vertex it stays.
+    #[test]
+    fn shadow_point_lifts_toward_the_smooth_surface() {
+        let p = vec![Vec3::X, Vec3::Y, Vec3::Z];
+        let mesh = Mesh::new(p.clone(), vec![[0, 1, 2]]).unwrap().with_normals(p).unwrap();
+        let accel = Accel::build(vec![mesh], BvhQuality::Fast);
+        let center = Vec3::splat(1.0 / 3.0);
+        let hit = accel.closest_hit(&Ray::new(center * 2.0, -center)).unwrap();
+        let (lifted, _) = accel.shadow_point(&hit, 1.0);
+        let r = lifted.length();
+        assert!(r > center.length() + 0.1 && r <= 1.0, "{r}");
+        let corner = accel.closest_hit(&Ray::new(Vec3::new(2.0, 0.0, 0.0), Vec3::NEG_X)).unwrap();
+        assert!((accel.shadow_point(&corner, 1.0).0 - Vec3::X).length() < 1e-5);
     }
 
     #[test]

@@ -9,6 +9,8 @@
 
 use glam::Vec3;
 
+use crate::offset::gamma;
+
 /// Per-ray constants of the watertight test, computed once per ray.
 #[derive(Clone, Copy, Debug)]
 pub struct WatertightRay {
@@ -106,6 +108,21 @@ impl WatertightRay {
         if !t.is_finite() {
             return None;
         }
+        // Reject hits whose t is not conservatively above zero: a ray leaving a surface
+        // must not find the surface (or a coplanar neighbour) again through rounding.
+        // The bound is pbrt-v4's (section 6.8.7) on the sheared coordinates.
+        let max_zt = az.abs().max(bz.abs()).max(cz.abs());
+        let max_xt = ax.abs().max(bx.abs()).max(cx.abs());
+        let max_yt = ay.abs().max(by.abs()).max(cy.abs());
+        let delta_z = gamma(3) * max_zt;
+        let delta_x = gamma(5) * (max_xt + max_zt);
+        let delta_y = gamma(5) * (max_yt + max_zt);
+        let delta_e = 2.0 * (gamma(2) * max_xt * max_yt + delta_y * max_xt + delta_x * max_yt);
+        let max_e = u.abs().max(v.abs()).max(w.abs());
+        let delta_t = 3.0 * (gamma(3) * max_e * max_zt + delta_e * max_zt + delta_z * max_e) * inv_det.abs();
+        if t <= delta_t {
+            return None;
+        }
         Some(TriangleHit { t, barycentrics: [u * inv_det, v * inv_det, w * inv_det] })
     }
 }
@@ -148,7 +165,8 @@ mod tests {
     /// A ray exactly through the shared diagonal of a quad hits at least one triangle.
     #[test]
     fn shared_edge_is_watertight() {
-        let p = [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(1.0, 1.0, 0.0), Vec3::new(0.0, 1.0, 0.0)];
+        let p =
+            [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(1.0, 1.0, 0.0), Vec3::new(0.0, 1.0, 0.0)];
         for i in 0..=100 {
             let s = i as f32 / 100.0;
             let ray = WatertightRay::new(Vec3::new(s, s, 1.0), Vec3::new(0.0, 0.0, -1.0));
@@ -156,6 +174,23 @@ mod tests {
             let h2 = ray.intersect(p[0], p[2], p[3], 0.0, f32::INFINITY);
             assert!(h1.is_some() || h2.is_some(), "ray at ({s}, {s}) fell through the diagonal");
         }
+    }
+
+    /// A ray starting exactly on a triangle's plane never hits that plane again,
+    /// whatever rounding does to t.
+    #[test]
+    fn ray_leaving_the_plane_does_not_rehit_it() {
+        let (a, b, c) = (Vec3::new(-10.0, 0.0, -10.0), Vec3::new(10.0, 0.0, -10.0), Vec3::new(0.0, 0.0, 10.0));
+        let mut rehits = 0;
+        for i in 0..1000 {
+            let f = i as f32 / 1000.0;
+            let origin = Vec3::new(-3.0 + 6.0 * f, 0.0, 2.0 - 4.0 * f * f);
+            let dir = Vec3::new(0.3 - f, 1e-3 + f * 0.5, 0.7 * f - 0.2);
+            if WatertightRay::new(origin, dir).intersect(a, b, c, 0.0, f32::INFINITY).is_some() {
+                rehits += 1;
+            }
+        }
+        assert_eq!(rehits, 0);
     }
 
     #[test]

@@ -1,0 +1,238 @@
+//! The command line. `whitted` alone renders the built-in Cornell box to `whitted.png`;
+//! `whitted render SCENE` renders a glTF file.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use whitted_geometry::BvhQuality;
+use whitted_shading::Model;
+
+use crate::output::{Display, png::ToneMap};
+use crate::render::{self, Job, SceneSource};
+
+/// whitted: a CPU ray tracer for Phong local lighting and Whitted mirror reflections.
+///
+/// Without a command, renders the built-in Cornell box (a mirror sphere and a Phong
+/// sphere under a point light) to whitted.png.
+#[derive(Parser, Debug)]
+#[command(name = "whitted", version, about, long_about)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Render a glTF 2.0 scene (.gltf or .glb) to EXR and/or PNG.
+    Render(RenderArgs),
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct RenderArgs {
+    /// The scene: a .gltf (with external or embedded buffers) or .glb file.
+    pub scene: PathBuf,
+
+    /// Output file; .exr writes linear float32 with depth, normal and albedo layers,
+    /// .png writes 8-bit sRGB after --exposure and --tonemap. Repeat to write several
+    /// from one render. Default: the scene's name with .png, in the current folder.
+    #[arg(short, long = "output", value_name = "OUT")]
+    pub outputs: Vec<PathBuf>,
+
+    #[command(flatten)]
+    pub options: RenderOptions,
+}
+
+/// The options shared by every render.
+#[derive(Args, Debug, Clone)]
+pub struct RenderOptions {
+    /// Image width in pixels. Default: the scene's extras.whitted.width, else from the
+    /// height and the camera's aspect ratio, else 640.
+    #[arg(long, value_name = "W")]
+    pub width: Option<u32>,
+
+    /// Image height in pixels. Default: the scene's extras.whitted.height, else from the
+    /// width and the camera's aspect ratio, else 480.
+    #[arg(long, value_name = "H")]
+    pub height: Option<u32>,
+
+    /// Samples per pixel. 1 traces each pixel's center; more are placed by correlated
+    /// multi-jittered sampling (stratified, deterministic per pixel and --seed).
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    pub spp: u32,
+
+    /// Mirror bounces. 0 is local illumination only (Phong with shadows); each bounce
+    /// adds kr times the light seen in the mirror direction.
+    #[arg(long, default_value_t = 5, value_name = "D")]
+    pub max_depth: u32,
+
+    /// Which camera to look through: the index among the scene's camera nodes, in the
+    /// order of the node graph. A scene without cameras gets one that frames it.
+    #[arg(long, default_value_t = 0, value_name = "I")]
+    pub camera: usize,
+
+    /// Use this specular model for every material instead of each material's own
+    /// (extras.whitted_phong.model, default phong).
+    #[arg(long, value_enum, value_name = "MODEL")]
+    pub model: Option<ModelArg>,
+
+    /// PNG exposure in stops: linear values are multiplied by 2^EV before the tone map.
+    /// EXR output is never changed by it.
+    #[arg(long, default_value_t = 0.0, value_name = "EV", allow_negative_numbers = true)]
+    pub exposure: f32,
+
+    /// PNG tone map: clamp shows values up to 1 exactly and clips the rest; reinhard
+    /// maps x to x/(1+x) and keeps highlight detail.
+    #[arg(long, value_enum, default_value_t = ToneMapArg::Clamp, value_name = "MAP")]
+    pub tonemap: ToneMapArg,
+
+    /// Worker threads; 0 uses every core. The image does not depend on it.
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub threads: usize,
+
+    /// Seed of the sample pattern (images with the same seed are identical).
+    #[arg(long, default_value_t = 0, value_name = "S")]
+    pub seed: u64,
+
+    /// BVH build effort: fast builds quicker, high traces a little faster.
+    #[arg(long, value_enum, default_value_t = BvhArg::Medium, value_name = "Q")]
+    pub bvh: BvhArg,
+
+    /// Print only the summary line: no notes, no progress bar.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ModelArg {
+    /// max(R.V, 0)^n
+    Phong,
+    /// max(N.H, 0)^n
+    Blinn,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ToneMapArg {
+    Clamp,
+    Reinhard,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BvhArg {
+    Fast,
+    Medium,
+    High,
+}
+
+impl RenderOptions {
+    /// The defaults, as `whitted` with no arguments uses them.
+    pub fn defaults() -> Self {
+        #[derive(Parser)]
+        struct Only {
+            #[command(flatten)]
+            options: RenderOptions,
+        }
+        Only::parse_from(["whitted"]).options
+    }
+
+    fn job(&self, scene: SceneSource, outputs: Vec<PathBuf>, command_line: String) -> Job {
+        Job {
+            scene,
+            outputs,
+            width: self.width,
+            height: self.height,
+            spp: self.spp,
+            max_depth: self.max_depth,
+            camera: self.camera,
+            model: self.model.map(|m| match m {
+                ModelArg::Phong => Model::Phong,
+                ModelArg::Blinn => Model::Blinn,
+            }),
+            display: Display {
+                exposure: self.exposure,
+                tone_map: match self.tonemap {
+                    ToneMapArg::Clamp => ToneMap::Clamp,
+                    ToneMapArg::Reinhard => ToneMap::Reinhard,
+                },
+            },
+            threads: self.threads,
+            seed: self.seed,
+            bvh: match self.bvh {
+                BvhArg::Fast => BvhQuality::Fast,
+                BvhArg::Medium => BvhQuality::Medium,
+                BvhArg::High => BvhQuality::High,
+            },
+            quiet: self.quiet,
+            command_line,
+        }
+    }
+}
+
+/// Parses the process's arguments and runs the command.
+///
+/// # Errors
+/// Whatever the command fails with; `main` prints it as one line.
+pub fn run() -> anyhow::Result<()> {
+    let args: Vec<String> = std::env::args_os().map(|a| a.to_string_lossy().into_owned()).collect();
+    let command_line = args.join(" ");
+    let cli = Cli::parse_from(&args);
+    let job = match cli.command {
+        None => RenderOptions::defaults().job(SceneSource::Builtin, vec![PathBuf::from("whitted.png")], command_line),
+        Some(Command::Render(r)) => {
+            let outputs = if r.outputs.is_empty() {
+                let stem = r.scene.file_stem().map_or_else(|| "whitted".into(), |s| s.to_string_lossy().into_owned());
+                vec![PathBuf::from(format!("{stem}.png"))]
+            } else {
+                r.outputs.clone()
+            };
+            r.options.job(SceneSource::File(r.scene.clone()), outputs, command_line)
+        }
+    };
+    let summary = render::run(&job)?;
+    println!("{}", summary.line());
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn cli_is_well_formed() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn defaults_match_the_help() {
+        let d = RenderOptions::defaults();
+        assert_eq!((d.spp, d.max_depth, d.camera, d.threads, d.seed), (1, 5, 0, 0, 0));
+        assert_eq!(d.tonemap, ToneMapArg::Clamp);
+    }
+
+    #[test]
+    fn render_flags_parse() {
+        let cli = Cli::parse_from([
+            "whitted",
+            "render",
+            "a.gltf",
+            "-o",
+            "x.exr",
+            "-o",
+            "x.png",
+            "--spp",
+            "4",
+            "--max-depth",
+            "0",
+            "--model",
+            "blinn",
+            "--exposure",
+            "-1.5",
+        ]);
+        let Some(Command::Render(r)) = cli.command else { panic!("render expected") };
+        assert_eq!(r.outputs, vec![PathBuf::from("x.exr"), PathBuf::from("x.png")]);
+        assert_eq!(
+            (r.options.spp, r.options.max_depth, r.options.model, r.options.exposure),
+            (4, 0, Some(ModelArg::Blinn), -1.5)
+        );
+    }
+}

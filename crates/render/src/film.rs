@@ -1,0 +1,43 @@
+//! The film: one value per pixel for every layer whitted writes (beauty color and
+//! coverage, and the first hit's depth, normal and albedo).
+
+use glam::Vec3;
+use whitted_shading::Rgb;
+
+/// A pixel's layers, averaged over its samples.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PixelValue {
+    /// Linear Phong radiance (not physical radiance; unbounded).
+    pub color: Rgb,
+    /// Share of the pixel's samples that hit a surface.
+    pub alpha: f32,
+    /// Distance of the first hit along the camera's viewing axis, averaged over the
+    /// samples that hit; 0 where nothing was hit.
+    pub depth: f32,
+    /// World-space shading normal (facing the camera) of the first hit, renormalized.
+    pub normal: Vec3,
+    /// Diffuse reflectance kd of the first hit, textured.
+    pub albedo: Rgb,
+}
+
+/// The image plane: `width * height` pixels, row by row from the top.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Film {
+    pub width: u32,
+    pub height: u32,
+    pub pixels: Vec<PixelValue>,
+}
+
+impl Film {
+    pub fn new(width: u32, height: u32) -> Self {
+        Self { width, height, pixels: vec![PixelValue::default(); width as usize * height as usize] }
+    }
+
+    pub fn set(&mut self, x: u32, y: u32, value: PixelValue) {
+        self.pixels[y as usize * self.width as usize + x as usize] = value;
+    }
+
+    pub fn get(&self, x: u32, y: u32) -> &PixelValue {
+        &self.pixels[y as usize * self.width as usize + x as usize]
+    }
+}

@@ -1,0 +1,299 @@
+//! The Whitted integrator: primary rays, local illumination with shadow rays, and mirror
+//! reflection up to a bounce limit, over image tiles in parallel.
+//!
+//! The integrator looks at the scene before it starts and leaves out what the scene does
+//! not need: without a mirror material the bounce limit is 0, whatever was asked.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use glam::Vec3;
+use rayon::prelude::*;
+use whitted_geometry::{Accel, Ray, offset_ray_origin};
+use whitted_shading::{LightSample, Model, Rgb, SurfacePoint, Visibility, local_illumination, phong};
+
+use crate::camera::Camera;
+use crate::film::{Film, PixelValue};
+use crate::sampler::pixel_sample;
+use crate::scene::Scene;
+
+/// Paths whose throughput falls below this stop bouncing (the dropped energy is at most
+/// this share of the light a further bounce would bring).
+pub const MIN_THROUGHPUT: f32 = 1e-4;
+/// Shadow rays toward point and spot lights end this fraction short of the light.
+const SHADOW_EPSILON: f32 = 1e-4;
+/// Square tiles of this many pixels per side are the unit of parallel work.
+pub const TILE: u32 = 32;
+
+/// What to render.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    pub width: u32,
+    pub height: u32,
+    /// Samples per pixel, at least 1.
+    pub spp: u32,
+    /// Mirror bounces; 0 is local illumination only.
+    pub max_depth: u32,
+    pub seed: u64,
+    /// Overrides every material's specular model.
+    pub model: Option<Model>,
+}
+
+/// Counts gathered during a render (summed over tiles; independent of thread count).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Counters {
+    pub primary_rays: u64,
+    pub shadow_rays: u64,
+    pub reflection_rays: u64,
+    /// Samples whose radiance was NaN or infinite; they were replaced by black.
+    pub non_finite_samples: u64,
+    /// Mirror hits that wanted another bounce at the depth limit.
+    pub depth_limited: u64,
+    /// Mirror hits that stopped because their throughput fell below [`MIN_THROUGHPUT`].
+    pub throughput_cut: u64,
+}
+
+impl std::ops::AddAssign for Counters {
+    fn add_assign(&mut self, o: Counters) {
+        self.primary_rays += o.primary_rays;
+        self.shadow_rays += o.shadow_rays;
+        self.reflection_rays += o.reflection_rays;
+        self.non_finite_samples += o.non_finite_samples;
+        self.depth_limited += o.depth_limited;
+        self.throughput_cut += o.throughput_cut;
+    }
+}
+
+impl Counters {
+    pub fn total_rays(&self) -> u64 {
+        self.primary_rays + self.shadow_rays + self.reflection_rays
+    }
+}
+
+/// The result of a render.
+pub struct Rendered {
+    pub film: Film,
+    pub counters: Counters,
+    pub render_time: Duration,
+    /// The bounce limit actually used (0 when nothing reflects).
+    pub max_depth: u32,
+}
+
+/// Renders `scene` through `camera`. `progress` is called after each finished tile with
+/// the number of tiles done and the total (from any thread).
+pub fn render(
+    scene: &Scene,
+    accel: &Accel,
+    camera: &Camera,
+    settings: &Settings,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Rendered {
+    let start = Instant::now();
+    let max_depth = if scene.has_mirrors() { settings.max_depth } else { 0 };
+    let tracer =
+        Tracer { scene, accel, camera, settings, max_depth, aspect: settings.width as f32 / settings.height as f32 };
+    let tiles_x = settings.width.div_ceil(TILE);
+    let tiles_y = settings.height.div_ceil(TILE);
+    let n_tiles = (tiles_x * tiles_y) as usize;
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let tiles: Vec<TileResult> = (0..n_tiles)
+        .into_par_iter()
+        .map(|t| {
+            let x0 = (t as u32 % tiles_x) * TILE;
+            let y0 = (t as u32 / tiles_x) * TILE;
+            let x1 = (x0 + TILE).min(settings.width);
+            let y1 = (y0 + TILE).min(settings.height);
+            let mut counters = Counters::default();
+            let mut pixels = Vec::with_capacity(((x1 - x0) * (y1 - y0)) as usize);
+            for y in y0..y1 {
+                for x in x0..x1 {
+                    pixels.push(tracer.pixel(x, y, &mut counters));
+                }
+            }
+            progress(done.fetch_add(1, Ordering::Relaxed) + 1, n_tiles);
+            (pixels, counters, (x0, y0, x1, y1))
+        })
+        .collect();
+    let mut film = Film::new(settings.width, settings.height);
+    let mut counters = Counters::default();
+    for (pixels, c, (x0, y0, x1, y1)) in tiles {
+        counters += c;
+        let mut it = pixels.into_iter();
+        for y in y0..y1 {
+            for x in x0..x1 {
+                film.set(x, y, it.next().expect("one value per pixel of the tile"));
+            }
+        }
+    }
+    Rendered { film, counters, render_time: start.elapsed(), max_depth }
+}
+
+/// A finished tile: its pixels row by row, its counters, and its bounds `(x0, y0, x1, y1)`.
+type TileResult = (Vec<PixelValue>, Counters, (u32, u32, u32, u32));
+
+struct Tracer<'a> {
+    scene: &'a Scene,
+    accel: &'a Accel,
+    camera: &'a Camera,
+    settings: &'a Settings,
+    max_depth: u32,
+    aspect: f32,
+}
+
+/// Shadow rays from one shaded point, over the BVH's occlusion query.
+struct ShadowRays<'a> {
+    accel: &'a Accel,
+    /// Where shadow rays start (see [`Accel::shadow_point`]) and its error bound.
+    point: Vec3,
+    point_error: Vec3,
+    /// Geometric normal on the viewer's side.
+    geometric_normal: Vec3,
+    lights: &'a [whitted_shading::Light],
+    rays: u64,
+}
+
+impl Visibility for ShadowRays<'_> {
+    fn is_unoccluded(&mut self, light_idx: usize, sample: &LightSample) -> bool {
+        self.rays += 1;
+        let light = &self.lights[light_idx];
+        let origin = offset_ray_origin(self.point, self.point_error, self.geometric_normal, sample.to_light);
+        match light.position() {
+            Some(position) => {
+                let ray = Ray::new(origin, position - origin);
+                !self.accel.is_occluded(&ray, 1.0 - SHADOW_EPSILON)
+            }
+            None => !self.accel.is_occluded(&Ray::new(origin, sample.to_light), f32::INFINITY),
+        }
+    }
+}
+
+/// What the first hit of a sample saw, for the analysis layers.
+#[derive(Clone, Copy, Default)]
+struct FirstHit {
+    depth: f32,
+    normal: Vec3,
+    albedo: Rgb,
+}
+
+impl Tracer<'_> {
+    fn pixel(&self, x: u32, y: u32, counters: &mut Counters) -> PixelValue {
+        let spp = self.settings.spp.max(1);
+        let mut value = PixelValue::default();
+        let mut n_hits = 0u32;
+        for i in 0..spp {
+            let (dx, dy) = pixel_sample(x, y, i, spp, self.settings.seed);
+            let fx = (x as f32 + dx) / self.settings.width as f32;
+            let fy = (y as f32 + dy) / self.settings.height as f32;
+            let ray = self.camera.ray(fx, fy, self.aspect);
+            counters.primary_rays += 1;
+            let mut first = None;
+            let mut radiance = self.trace(&ray, 0, Rgb::WHITE, counters, &mut first);
+            if !radiance.is_finite() {
+                counters.non_finite_samples += 1;
+                radiance = Rgb::BLACK;
+            }
+            value.color += radiance;
+            if let Some(f) = first {
+                n_hits += 1;
+                value.depth += f.depth;
+                value.normal += f.normal;
+                value.albedo += f.albedo;
+            }
+        }
+        let inv = 1.0 / spp as f32;
+        value.color = value.color * inv;
+        value.alpha = n_hits as f32 * inv;
+        if n_hits > 0 {
+            let inv_hits = 1.0 / n_hits as f32;
+            value.depth *= inv_hits;
+            value.normal = value.normal.normalize_or_zero();
+            value.albedo = value.albedo * inv_hits;
+        }
+        value
+    }
+
+    /// Radiance along `ray`. `throughput` is the product of the mirror reflectivities on
+    /// the way here.
+    fn trace(
+        &self,
+        ray: &Ray,
+        depth: u32,
+        throughput: Rgb,
+        counters: &mut Counters,
+        first: &mut Option<FirstHit>,
+    ) -> Rgb {
+        let Some(hit) = self.accel.closest_hit(ray) else {
+            return self.scene.background;
+        };
+        let scene = self.scene;
+        let to_viewer = -ray.direction.normalize();
+        // Surfaces are two-sided: turn both normals to the viewer's side. A shading normal
+        // that still faces away (smooth normals on a coarse mesh, seen at its silhouette)
+        // gives way to the geometric one.
+        let sign = if hit.geometric_normal.dot(to_viewer) < 0.0 { -1.0 } else { 1.0 };
+        let geometric_normal = hit.geometric_normal * sign;
+        let mut normal = hit.shading_normal * sign;
+        if normal.dot(to_viewer) <= 0.0 {
+            normal = geometric_normal;
+        }
+        let material = &scene.materials[hit.material as usize];
+        let mut reflectance = material.reflectance_at(&scene.textures, hit.uv);
+        if let Some(model) = self.settings.model {
+            reflectance.model = model;
+        }
+        if depth == 0 {
+            *first = Some(FirstHit {
+                depth: (hit.point - self.camera.position).dot(self.camera.forward),
+                normal,
+                albedo: reflectance.kd,
+            });
+        }
+
+        let surface = SurfacePoint { position: hit.point, normal, to_viewer };
+        let (point, point_error) = self.accel.shadow_point(&hit, sign);
+        let mut shadows =
+            ShadowRays { accel: self.accel, point, point_error, geometric_normal, lights: &scene.lights, rays: 0 };
+        let local = if reflectance.is_black() {
+            scene.ambient * reflectance.ka
+        } else {
+            local_illumination(&surface, &reflectance, &scene.lights, scene.ambient, &mut shadows).total()
+        };
+        counters.shadow_rays += shadows.rays;
+        let mut radiance = local;
+
+        let kr = material.material.kr;
+        if !kr.is_black() {
+            let next = throughput * kr;
+            if depth >= self.max_depth {
+                if self.max_depth > 0 {
+                    counters.depth_limited += 1;
+                }
+            } else if next.max_component() < MIN_THROUGHPUT {
+                counters.throughput_cut += 1;
+            } else {
+                // Mirror about the shading normal; if that sends the ray into the surface,
+                // mirror about the geometric normal instead.
+                let mut dir = phong::reflect(to_viewer, normal);
+                if dir.dot(geometric_normal) <= 0.0 {
+                    dir = phong::reflect(to_viewer, geometric_normal);
+                }
+                let origin = offset_ray_origin(hit.point, hit.point_error, geometric_normal, dir);
+                counters.reflection_rays += 1;
+                radiance += kr * self.trace(&Ray::new(origin, dir), depth + 1, next, counters, first);
+            }
+        }
+        radiance
+    }
+}
+
+/// Whether a progress bar is worth showing: set once a render has run for a second.
+pub fn long_running(start: Instant, shown: &AtomicBool) -> bool {
+    if shown.load(Ordering::Relaxed) {
+        return true;
+    }
+    if start.elapsed() >= Duration::from_secs(1) {
+        shown.store(true, Ordering::Relaxed);
+        return true;
+    }
+    false
+}

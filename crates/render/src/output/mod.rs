@@ -1,0 +1,104 @@
+//! Image files: the format follows the extension (`.exr` or `.png`), and every file is
+//! written to a temporary name beside its target and renamed, so an existing output is
+//! replaced whole or not at all.
+
+pub mod exr;
+pub mod png;
+
+use std::io::Write;
+use std::path::Path;
+
+use crate::error::OutputError;
+use crate::film::Film;
+
+/// Output formats.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    Exr,
+    Png,
+}
+
+impl Format {
+    /// The format named by `path`'s extension.
+    ///
+    /// # Errors
+    /// [`OutputError::UnknownFormat`] for any other extension.
+    pub fn from_path(path: &Path) -> Result<Self, OutputError> {
+        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+            Some("exr") => Ok(Format::Exr),
+            Some("png") => Ok(Format::Png),
+            _ => Err(OutputError::UnknownFormat { path: path.display().to_string() }),
+        }
+    }
+}
+
+/// How PNG output maps linear values to display values.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Display {
+    /// Exposure in stops: values are multiplied by `2^exposure` first.
+    pub exposure: f32,
+    pub tone_map: png::ToneMap,
+}
+
+/// Key-value provenance stored in EXR headers.
+pub type Provenance = Vec<(String, String)>;
+
+/// Writes `film` to `path` in the format its extension names.
+///
+/// # Errors
+/// An [`OutputError`] naming the file.
+pub fn write(film: &Film, path: &Path, display: &Display, provenance: &Provenance) -> Result<(), OutputError> {
+    let bytes = match Format::from_path(path)? {
+        Format::Exr => exr::encode(film, provenance),
+        Format::Png => png::encode(film, display),
+    }
+    .map_err(|message| OutputError::Encode { path: path.display().to_string(), message })?;
+    write_atomically(path, &bytes)
+}
+
+/// Writes `bytes` to a temporary file in `path`'s folder, then renames it over `path`.
+///
+/// # Errors
+/// [`OutputError::Io`]; the temporary file is removed on failure.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    let io = |source| OutputError::Io { path: path.display().to_string(), source };
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let file_name = path.file_name().ok_or_else(|| io(std::io::Error::other("not a file name")))?;
+    let tmp = dir.join(format!(".{}.{}.tmp", file_name.to_string_lossy(), std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.map_err(io)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn format_by_extension() {
+        assert_eq!(Format::from_path(Path::new("a/b.EXR")).unwrap(), Format::Exr);
+        assert_eq!(Format::from_path(Path::new("b.png")).unwrap(), Format::Png);
+        assert!(Format::from_path(Path::new("b.jpg")).is_err());
+    }
+
+    #[test]
+    fn atomic_write_replaces_whole_and_leaves_no_temporary() {
+        let dir = std::env::temp_dir().join(format!("whitted-atomic-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("x.bin");
+        std::fs::write(&path, b"old contents").unwrap();
+        write_atomically(&path, b"new").unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"new");
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+        // A target inside a missing folder fails and leaves nothing behind.
+        assert!(write_atomically(&dir.join("missing/x.bin"), b"new").is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -1,0 +1,338 @@
+//! One render job from scene file to image files: load, fill in what the scene lacks
+//! (camera, light), build the BVH, render in a thread pool with a progress bar, write
+//! every output, and summarize.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, bail};
+use glam::Vec3;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use whitted_geometry::{Accel, BuildStats, BvhQuality};
+use whitted_shading::{Light, Model, Rgb};
+
+use crate::camera::{Camera, Projection};
+use crate::integrator::{self, Counters, Rendered, Settings};
+use crate::output::{self, Display, Format, Provenance};
+use crate::scene::{Scene, gltf};
+
+/// The most pixels whitted renders in one image (16384 x 16384).
+pub const MAX_PIXELS: u64 = 1 << 28;
+
+/// Where the scene comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SceneSource {
+    File(PathBuf),
+    /// The Cornell box compiled into the binary.
+    Builtin,
+}
+
+/// Everything the `render` command was asked.
+#[derive(Clone, Debug)]
+pub struct Job {
+    pub scene: SceneSource,
+    /// Files to write; the format follows each extension.
+    pub outputs: Vec<PathBuf>,
+    pub width: Option<u32>,
+    pub height: Option<u32>,
+    pub spp: u32,
+    pub max_depth: u32,
+    /// Index of the camera among the scene's camera nodes.
+    pub camera: usize,
+    pub model: Option<Model>,
+    pub display: Display,
+    /// Worker threads; 0 uses every core.
+    pub threads: usize,
+    pub seed: u64,
+    pub bvh: BvhQuality,
+    /// No notes and no progress bar on stderr.
+    pub quiet: bool,
+    /// The command line, for the EXR header.
+    pub command_line: String,
+}
+
+/// What a finished render reports.
+#[derive(Clone, Debug)]
+pub struct Summary {
+    pub scene: String,
+    pub width: u32,
+    pub height: u32,
+    pub spp: u32,
+    pub max_depth: u32,
+    pub n_triangles: usize,
+    pub n_lights: usize,
+    pub load_time: Duration,
+    pub bvh: BuildStats,
+    pub render_time: Duration,
+    pub counters: Counters,
+    pub outputs: Vec<PathBuf>,
+}
+
+impl Summary {
+    /// The one-line summary printed after every render.
+    pub fn line(&self) -> String {
+        let c = &self.counters;
+        let secs = self.render_time.as_secs_f64();
+        let rate = if secs > 0.0 { c.total_rays() as f64 / secs / 1e6 } else { 0.0 };
+        let outputs: Vec<String> = self.outputs.iter().map(|p| p.display().to_string()).collect();
+        format!(
+            "{}: {}x{}, {} spp, max depth {}; {} triangles, {} light{}; BVH {:.1} ms; render {:.3} s; rays: {} primary, {} shadow, {} reflection ({:.2} Mrays/s) -> {}",
+            self.scene,
+            self.width,
+            self.height,
+            self.spp,
+            self.max_depth,
+            self.n_triangles,
+            self.n_lights,
+            if self.n_lights == 1 { "" } else { "s" },
+            self.bvh.build_time.as_secs_f64() * 1e3,
+            secs,
+            c.primary_rays,
+            c.shadow_rays,
+            c.reflection_rays,
+            rate,
+            outputs.join(", ")
+        )
+    }
+}
+
+/// Loads the job's scene.
+///
+/// # Errors
+/// The loader's one-line error.
+pub fn load(source: &SceneSource) -> anyhow::Result<Scene> {
+    Ok(match source {
+        SceneSource::File(path) => gltf::load(path)?,
+        SceneSource::Builtin => gltf::load_slice(crate::DEFAULT_SCENE, "built-in cornell box", None)?,
+    })
+}
+
+/// Adds a framing camera to a scene without one, and a light (with a little ambient
+/// light, unless the scene sets its own) to a scene without lights. Says so in `notes`.
+pub fn fill_in_defaults(scene: &mut Scene, aspect: f32) {
+    if scene.cameras.is_empty() {
+        let (lo, hi) = scene.bounds().unwrap_or((Vec3::splat(-1.0), Vec3::splat(1.0)));
+        scene.cameras.push(Camera::framing(lo, hi, aspect));
+        scene.notes.push("the scene has no camera: added one that frames its bounds from the front".into());
+    }
+    if scene.lights.is_empty() {
+        // Over the first camera's right shoulder, pointing where it looks.
+        let cam = &scene.cameras[0];
+        let direction = (cam.forward - 0.5 * cam.up + 0.3 * cam.right).normalize();
+        scene.lights.push(Light::directional(direction, Rgb::WHITE));
+        scene.light_names.push("default light".into());
+        let mut note =
+            "the scene has no lights: added a white directional light of 1 lux over the camera's shoulder".to_string();
+        if scene.ambient.is_black() {
+            scene.ambient = Rgb::grey(0.1);
+            note.push_str(", and ambient light 0.1");
+        }
+        scene.notes.push(note);
+    }
+}
+
+/// The image size: the command line's, else the scene's, else from the camera's
+/// aspect ratio with height 480, else 640x480.
+///
+/// # Errors
+/// When the size is zero or above [`MAX_PIXELS`].
+pub fn resolution(
+    job_w: Option<u32>,
+    job_h: Option<u32>,
+    scene: &Scene,
+    aspect: Option<f32>,
+) -> anyhow::Result<(u32, u32)> {
+    let w = job_w.or(scene.resolution.0);
+    let h = job_h.or(scene.resolution.1);
+    let a = aspect.unwrap_or(4.0 / 3.0);
+    let (w, h) = match (w, h) {
+        (Some(w), Some(h)) => (w, h),
+        (Some(w), None) => (w, ((w as f32 / a).round() as u32).max(1)),
+        (None, Some(h)) => (((h as f32 * a).round() as u32).max(1), h),
+        (None, None) => match aspect {
+            Some(a) => (((480.0 * a).round() as u32).max(1), 480),
+            None => (640, 480),
+        },
+    };
+    if w == 0 || h == 0 || w as u64 * h as u64 > MAX_PIXELS {
+        bail!("impossible image size {w}x{h} (each side at least 1, at most {MAX_PIXELS} pixels in all)");
+    }
+    Ok((w, h))
+}
+
+/// Runs a whole job.
+///
+/// # Errors
+/// Bad input (scene, size, camera index, output name) or a failed write; no output is
+/// touched before the render has succeeded.
+pub fn run(job: &Job) -> anyhow::Result<Summary> {
+    for path in &job.outputs {
+        Format::from_path(path)?;
+    }
+    let load_start = Instant::now();
+    let mut scene = load(&job.scene)?;
+    let load_time = load_start.elapsed();
+    let file_aspect = scene.cameras.get(job.camera).and_then(|c| c.aspect_ratio);
+    let (width, height) = resolution(job.width, job.height, &scene, file_aspect)?;
+    fill_in_defaults(&mut scene, width as f32 / height as f32);
+    let n_cameras = scene.cameras.len();
+    let camera = scene.cameras.get(job.camera).cloned().with_context(|| {
+        format!(
+            "{}: --camera {} is out of range (the scene has {n_cameras} camera{})",
+            scene.name,
+            job.camera,
+            if n_cameras == 1 { "" } else { "s" }
+        )
+    })?;
+    if job.spp == 0 {
+        bail!("--spp must be at least 1");
+    }
+    let settings = Settings { width, height, spp: job.spp, max_depth: job.max_depth, seed: job.seed, model: job.model };
+    if !job.quiet {
+        for note in &scene.notes {
+            eprintln!("whitted: note: {note}");
+        }
+        for left_out in left_out(&scene, &settings) {
+            eprintln!("whitted: left out: {left_out}");
+        }
+    }
+
+    let pool =
+        rayon::ThreadPoolBuilder::new().num_threads(job.threads).build().context("cannot start the worker threads")?;
+    let (accel, rendered) = pool.install(|| {
+        let accel = Accel::build(std::mem::take(&mut scene.meshes), job.bvh);
+        let rendered = render_with_progress(&scene, &accel, &camera, &settings, job.quiet);
+        (accel, rendered)
+    });
+    let bvh = accel.stats();
+    let summary = Summary {
+        scene: scene.name.clone(),
+        width,
+        height,
+        spp: job.spp,
+        max_depth: rendered.max_depth,
+        n_triangles: bvh.n_triangles,
+        n_lights: scene.lights.len(),
+        load_time,
+        bvh,
+        render_time: rendered.render_time,
+        counters: rendered.counters,
+        outputs: job.outputs.clone(),
+    };
+    if rendered.counters.non_finite_samples > 0 {
+        eprintln!(
+            "whitted: warning: {} samples were NaN or infinite and were written as black",
+            rendered.counters.non_finite_samples
+        );
+    }
+    let provenance = provenance(job, &summary, &camera);
+    for path in &job.outputs {
+        output::write(&rendered.film, path, &job.display, &provenance)?;
+    }
+    Ok(summary)
+}
+
+/// What the scene lets the renderer skip, for the notes.
+pub fn left_out(scene: &Scene, settings: &Settings) -> Vec<String> {
+    let mut out = Vec::new();
+    if !scene.has_mirrors() && settings.max_depth > 0 {
+        out.push(format!(
+            "reflection rays (no material reflects; --max-depth {} has nothing to do)",
+            settings.max_depth
+        ));
+    }
+    if scene.materials.iter().all(|m| m.base_color_texture.is_none()) {
+        out.push("texture coordinates and textures (no material is textured)".into());
+    }
+    out
+}
+
+fn render_with_progress(scene: &Scene, accel: &Accel, camera: &Camera, settings: &Settings, quiet: bool) -> Rendered {
+    let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden());
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} rendering [{bar:40}] {percent:>3}% {elapsed_precise} (eta {eta})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let start = Instant::now();
+    let shown = AtomicBool::new(false);
+    let progress = |done: usize, total: usize| {
+        if quiet {
+            return;
+        }
+        if integrator::long_running(start, &shown) && bar.length().is_none() {
+            bar.set_length(total as u64);
+            bar.set_draw_target(ProgressDrawTarget::stderr());
+        }
+        bar.set_position(done as u64);
+    };
+    let rendered = integrator::render(scene, accel, camera, settings, &progress);
+    if shown.load(Ordering::Relaxed) {
+        bar.finish_and_clear();
+    }
+    rendered
+}
+
+fn provenance(job: &Job, s: &Summary, camera: &Camera) -> Provenance {
+    let scene_hash = match &job.scene {
+        SceneSource::File(path) => std::fs::read(path).map(|b| fnv1a64(&b)).unwrap_or(0),
+        SceneSource::Builtin => fnv1a64(crate::DEFAULT_SCENE),
+    };
+    let model = match job.model {
+        Some(Model::Phong) => "phong (all materials)",
+        Some(Model::Blinn) => "blinn (all materials)",
+        None => "per material",
+    };
+    let projection = match camera.projection {
+        Projection::Perspective { yfov } => format!("perspective yfov {yfov}"),
+        Projection::Orthographic { ymag } => format!("orthographic ymag {ymag}"),
+    };
+    vec![
+        ("version".into(), env!("CARGO_PKG_VERSION").into()),
+        ("scene".into(), s.scene.clone()),
+        ("sceneHashFnv1a64".into(), format!("{scene_hash:016x}")),
+        ("commandLine".into(), job.command_line.clone()),
+        ("resolution".into(), format!("{}x{}", s.width, s.height)),
+        ("spp".into(), s.spp.to_string()),
+        ("maxDepth".into(), s.max_depth.to_string()),
+        ("seed".into(), job.seed.to_string()),
+        ("model".into(), model.into()),
+        ("camera".into(), format!("{} ({projection})", camera.name)),
+        ("bvhBuildSeconds".into(), format!("{:.6}", s.bvh.build_time.as_secs_f64())),
+        ("renderSeconds".into(), format!("{:.6}", s.render_time.as_secs_f64())),
+        ("primaryRays".into(), s.counters.primary_rays.to_string()),
+        ("shadowRays".into(), s.counters.shadow_rays.to_string()),
+        ("reflectionRays".into(), s.counters.reflection_rays.to_string()),
+        ("nonFiniteSamples".into(), s.counters.non_finite_samples.to_string()),
+    ]
+}
+
+/// FNV-1a, 64 bit: a short fingerprint of the scene file for the EXR header.
+fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf29ce484222325, |h, &b| (h ^ b as u64).wrapping_mul(0x100000001b3))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn resolution_precedence() {
+        let mut scene = Scene::default();
+        assert_eq!(resolution(None, None, &scene, None).unwrap(), (640, 480));
+        assert_eq!(resolution(None, None, &scene, Some(2.0)).unwrap(), (960, 480));
+        scene.resolution = (Some(100), Some(50));
+        assert_eq!(resolution(None, None, &scene, Some(2.0)).unwrap(), (100, 50));
+        assert_eq!(resolution(Some(300), None, &scene, None).unwrap(), (300, 50));
+        scene.resolution = (None, None);
+        assert_eq!(resolution(Some(300), None, &scene, Some(1.5)).unwrap(), (300, 200));
+        assert!(resolution(Some(0), Some(10), &scene, None).is_err());
+        assert!(resolution(Some(100_000), Some(100_000), &scene, None).is_err());
+    }
+
+    #[test]
+    fn fnv_reference_values() {
+        assert_eq!(fnv1a64(b""), 0xcbf29ce484222325);
+        assert_eq!(fnv1a64(b"a"), 0xaf63dc4c8601ec8c);
+    }
+}

@@ -1,0 +1,764 @@
+//! The glTF 2.0 loader: `.gltf` (external or data-URI buffers) and `.glb`.
+//!
+//! The `gltf` crate parses and validates the JSON; everything that touches bytes is done
+//! here, with checks, because `gltf::import` follows `../` and absolute URIs out of the
+//! scene's folder, reads special files without bound and panics on some malformed files
+//! (see shared NOTES-dependencies.md, section 3):
+//! - URIs: `data:` or relative paths that stay inside the scene's folder, nothing else;
+//! - accessors: every byte range, stride and count checked with checked arithmetic;
+//! - the node graph: walked iteratively, each node at most once, depth capped;
+//! - values: positions, transforms and light parameters must be finite.
+//!
+//! Materials map glTF's metallic-roughness to Phong (docs/materials.md), and the
+//! explicit `extras` of BRIEF.md (`whitted_phong`, `whitted_light`, `whitted`) override
+//! the mapping.
+
+use std::path::{Path, PathBuf};
+
+use base64::Engine as _;
+use glam::{Mat4, Vec2, Vec3};
+use gltf::accessor::DataType;
+use gltf::khr_lights_punctual::Kind;
+use serde_json::Value;
+use whitted_geometry::Mesh;
+use whitted_shading::{Emitter, Light, Material, Model, Reflectance, Rgb};
+
+use super::texture::srgb_to_linear;
+use super::{Scene, SceneMaterial, Texture, TextureBinding, Wrap};
+use crate::camera::{Camera, Projection};
+use crate::error::LoadError;
+
+/// Extensions whose absence from whitted would change the picture, and which whitted reads.
+const SUPPORTED_REQUIRED: &[&str] = &["KHR_lights_punctual", "KHR_texture_transform"];
+/// The largest accessor whitted reads (elements).
+const MAX_COUNT: usize = 1 << 28;
+/// The deepest node hierarchy whitted walks.
+const MAX_DEPTH: usize = 1024;
+/// The largest external file whitted reads.
+const MAX_FILE_BYTES: u64 = 4 << 30;
+/// The largest texture whitted decodes, per side.
+const MAX_TEXTURE_SIDE: u32 = 16384;
+
+/// Loads a `.gltf` or `.glb` file.
+///
+/// # Errors
+/// A [`LoadError`] naming the file and the problem; never panics on bad input.
+pub fn load(path: &Path) -> Result<Scene, LoadError> {
+    let name = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|source| LoadError::Io { path: name.clone(), source })?;
+    let base = path.parent().map(|p| if p.as_os_str().is_empty() { Path::new(".") } else { p });
+    load_slice(&bytes, &name, base)
+}
+
+/// Loads glTF from memory. External URIs resolve against `base_dir`; without one, only
+/// `data:` URIs and the GLB binary chunk are allowed.
+///
+/// # Errors
+/// A [`LoadError`] naming `name` and the problem.
+pub fn load_slice(bytes: &[u8], name: &str, base_dir: Option<&Path>) -> Result<Scene, LoadError> {
+    // The gltf crate has panicked on crafted files before; never let that escape.
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| Loader::run(bytes, name, base_dir)));
+    result.unwrap_or_else(|_| {
+        Err(LoadError::Invalid {
+            path: name.into(),
+            what: "file".into(),
+            problem: "malformed glTF (the parser failed)".into(),
+        })
+    })
+}
+
+struct Loader<'a> {
+    doc: &'a gltf::Document,
+    name: &'a str,
+    buffers: Vec<Vec<u8>>,
+    base_dir: Option<PathBuf>,
+}
+
+impl<'a> Loader<'a> {
+    fn run(bytes: &[u8], name: &str, base_dir: Option<&Path>) -> Result<Scene, LoadError> {
+        let gltf = gltf::Gltf::from_slice(bytes)
+            .map_err(|e| LoadError::Parse { path: name.into(), message: e.to_string() })?;
+        for ext in gltf.document.extensions_required() {
+            if !SUPPORTED_REQUIRED.contains(&ext) {
+                return Err(LoadError::Unsupported { path: name.into(), what: format!("required extension {ext}") });
+            }
+        }
+        let base_dir = match base_dir {
+            Some(dir) => {
+                Some(dir.canonicalize().map_err(|source| LoadError::Io { path: dir.display().to_string(), source })?)
+            }
+            None => None,
+        };
+        let mut loader = Loader { doc: &gltf.document, name, buffers: Vec::new(), base_dir };
+        loader.buffers = loader.load_buffers(gltf.blob.as_deref())?;
+        loader.scene()
+    }
+
+    fn invalid(&self, what: impl Into<String>, problem: impl Into<String>) -> LoadError {
+        LoadError::Invalid { path: self.name.into(), what: what.into(), problem: problem.into() }
+    }
+
+    // --- Bytes -------------------------------------------------------------------------
+
+    fn load_buffers(&self, blob: Option<&[u8]>) -> Result<Vec<Vec<u8>>, LoadError> {
+        self.doc
+            .buffers()
+            .map(|buffer| {
+                let what = format!("buffer {}", buffer.index());
+                let data = match buffer.source() {
+                    gltf::buffer::Source::Bin => blob
+                        .ok_or_else(|| self.invalid(&what, "refers to the GLB binary chunk, which is missing"))?
+                        .to_vec(),
+                    gltf::buffer::Source::Uri(uri) => self.read_uri(uri, &what)?,
+                };
+                if data.len() < buffer.length() {
+                    return Err(self.invalid(
+                        &what,
+                        format!("holds {} bytes but declares byteLength {}", data.len(), buffer.length()),
+                    ));
+                }
+                Ok(data)
+            })
+            .collect()
+    }
+
+    /// Reads a `data:` URI or a relative file inside the scene's folder.
+    fn read_uri(&self, uri: &str, what: &str) -> Result<Vec<u8>, LoadError> {
+        if let Some(rest) = uri.strip_prefix("data:") {
+            let (header, payload) = rest.split_once(',').ok_or_else(|| self.invalid(what, "data URI has no ','"))?;
+            return if header.ends_with(";base64") {
+                base64::engine::general_purpose::STANDARD
+                    .decode(payload.trim_end())
+                    .map_err(|e| self.invalid(what, format!("data URI is not valid base64: {e}")))
+            } else {
+                Ok(percent_encoding::percent_decode_str(payload).collect())
+            };
+        }
+        let decoded = percent_encoding::percent_decode_str(uri)
+            .decode_utf8()
+            .map_err(|_| self.invalid(what, format!("URI {uri:?} does not decode to UTF-8")))?;
+        let relative = Path::new(decoded.as_ref());
+        let has_scheme = decoded.split_once(':').is_some_and(|(s, _)| !s.contains('/'));
+        let escapes =
+            relative.components().any(|c| !matches!(c, std::path::Component::Normal(_) | std::path::Component::CurDir));
+        if has_scheme || escapes || decoded.starts_with('/') || decoded.starts_with('\\') {
+            return Err(self.invalid(
+                what,
+                format!("URI {uri:?} points outside the scene's folder; only relative paths inside it are read"),
+            ));
+        }
+        let Some(base) = &self.base_dir else {
+            return Err(
+                self.invalid(what, format!("URI {uri:?} is an external file, which an in-memory scene cannot have"))
+            );
+        };
+        let full = base.join(relative);
+        let io = |source| LoadError::Io { path: full.display().to_string(), source };
+        let canonical = full.canonicalize().map_err(io)?;
+        if !canonical.starts_with(base) {
+            return Err(self.invalid(what, format!("URI {uri:?} leads outside the scene's folder through a link")));
+        }
+        let meta = std::fs::metadata(&canonical).map_err(io)?;
+        if !meta.is_file() {
+            return Err(self.invalid(what, format!("URI {uri:?} is not a regular file")));
+        }
+        if meta.len() > MAX_FILE_BYTES {
+            return Err(self.invalid(what, format!("URI {uri:?} is {} bytes, more than whitted reads", meta.len())));
+        }
+        std::fs::read(&canonical).map_err(io)
+    }
+
+    /// The bytes of a buffer view, checked against its buffer.
+    fn view_bytes(&self, view: &gltf::buffer::View, what: &str) -> Result<&[u8], LoadError> {
+        let buffer = &self.buffers[view.buffer().index()];
+        let end = view.offset().checked_add(view.length());
+        match end {
+            Some(end) if end <= buffer.len() => Ok(&buffer[view.offset()..end]),
+            _ => Err(self.invalid(
+                what,
+                format!(
+                    "buffer view {} (bytes {}..+{}) runs past the end of buffer {} ({} bytes)",
+                    view.index(),
+                    view.offset(),
+                    view.length(),
+                    view.buffer().index(),
+                    buffer.len()
+                ),
+            )),
+        }
+    }
+
+    /// All components of an accessor as f64 (exact for f32 and u32), `count * n` values,
+    /// normalized integers mapped to [0, 1] or [-1, 1]. Sparse substitution applied.
+    fn components(&self, accessor: &gltf::Accessor, n: usize, what: &str) -> Result<Vec<f64>, LoadError> {
+        let what = format!("accessor {} ({what})", accessor.index());
+        if accessor.dimensions().multiplicity() != n {
+            return Err(self.invalid(&what, format!("has type {:?}, expected {n} components", accessor.dimensions())));
+        }
+        let count = accessor.count();
+        if count == 0 || count > MAX_COUNT {
+            return Err(self.invalid(&what, format!("has count {count}")));
+        }
+        let data_type = accessor.data_type();
+        let comp = data_type.size();
+        let elem = comp * n;
+        let normalized = accessor.normalized();
+        let decode = |bytes: &[u8]| -> f64 {
+            let raw = match data_type {
+                DataType::I8 => bytes[0] as i8 as f64,
+                DataType::U8 => bytes[0] as f64,
+                DataType::I16 => i16::from_le_bytes([bytes[0], bytes[1]]) as f64,
+                DataType::U16 => u16::from_le_bytes([bytes[0], bytes[1]]) as f64,
+                DataType::U32 => u32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]) as f64,
+                DataType::F32 => f32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]) as f64,
+            };
+            if !normalized {
+                return raw;
+            }
+            match data_type {
+                DataType::I8 => (raw / 127.0).max(-1.0),
+                DataType::U8 => raw / 255.0,
+                DataType::I16 => (raw / 32767.0).max(-1.0),
+                DataType::U16 => raw / 65535.0,
+                _ => raw,
+            }
+        };
+        let mut values = vec![0.0; count * n];
+        if let Some(view) = accessor.view() {
+            let bytes = self.view_bytes(&view, &what)?;
+            let stride = view.stride().unwrap_or(elem);
+            if stride < elem {
+                return Err(self.invalid(&what, format!("byteStride {stride} is smaller than the element size {elem}")));
+            }
+            let needed = stride
+                .checked_mul(count - 1)
+                .and_then(|s| s.checked_add(elem))
+                .and_then(|s| s.checked_add(accessor.offset()));
+            if needed.is_none_or(|needed| needed > bytes.len()) {
+                return Err(self.invalid(
+                    &what,
+                    format!("needs bytes up to {needed:?} of buffer view {} but it has {}", view.index(), bytes.len()),
+                ));
+            }
+            for (i, chunk) in values.chunks_exact_mut(n).enumerate() {
+                let start = accessor.offset() + i * stride;
+                for (c, v) in chunk.iter_mut().enumerate() {
+                    *v = decode(&bytes[start + c * comp..]);
+                }
+            }
+        }
+        if let Some(sparse) = accessor.sparse() {
+            let s = sparse.count();
+            if s > count {
+                return Err(self.invalid(&what, format!("sparse count {s} exceeds count {count}")));
+            }
+            let indices = sparse.indices();
+            let index_bytes = self.view_bytes(&indices.view(), &what)?;
+            let index_size = match indices.index_type() {
+                gltf::accessor::sparse::IndexType::U8 => 1,
+                gltf::accessor::sparse::IndexType::U16 => 2,
+                gltf::accessor::sparse::IndexType::U32 => 4,
+            };
+            let value_bytes = self.view_bytes(&sparse.values().view(), &what)?;
+            let fits = |bytes: &[u8], offset: usize, size: usize| {
+                s.checked_mul(size).and_then(|b| b.checked_add(offset)).is_some_and(|end| end <= bytes.len())
+            };
+            if !fits(index_bytes, indices.offset(), index_size) || !fits(value_bytes, sparse.values().offset(), elem) {
+                return Err(self.invalid(&what, "sparse indices or values run past their buffer view"));
+            }
+            for k in 0..s {
+                let at = indices.offset() + k * index_size;
+                let index = match index_size {
+                    1 => index_bytes[at] as usize,
+                    2 => u16::from_le_bytes([index_bytes[at], index_bytes[at + 1]]) as usize,
+                    _ => u32::from_le_bytes([
+                        index_bytes[at],
+                        index_bytes[at + 1],
+                        index_bytes[at + 2],
+                        index_bytes[at + 3],
+                    ]) as usize,
+                };
+                if index >= count {
+                    return Err(self.invalid(&what, format!("sparse index {index} is out of range (count {count})")));
+                }
+                let start = sparse.values().offset() + k * elem;
+                for c in 0..n {
+                    values[index * n + c] = decode(&value_bytes[start + c * comp..]);
+                }
+            }
+        }
+        Ok(values)
+    }
+
+    fn vec3s(&self, accessor: &gltf::Accessor, what: &str) -> Result<Vec<Vec3>, LoadError> {
+        let values = self.components(accessor, 3, what)?;
+        let out: Vec<Vec3> = values.chunks_exact(3).map(|c| Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32)).collect();
+        if let Some(i) = out.iter().position(|v| !v.is_finite()) {
+            return Err(self.invalid(
+                format!("accessor {} ({what})", accessor.index()),
+                format!("element {i} is not finite: {}", out[i]),
+            ));
+        }
+        Ok(out)
+    }
+
+    fn vec2s(&self, accessor: &gltf::Accessor, what: &str) -> Result<Vec<Vec2>, LoadError> {
+        let values = self.components(accessor, 2, what)?;
+        Ok(values.chunks_exact(2).map(|c| Vec2::new(c[0] as f32, c[1] as f32)).collect())
+    }
+
+    fn indices(&self, accessor: &gltf::Accessor, what: &str) -> Result<Vec<u32>, LoadError> {
+        if !matches!(accessor.data_type(), DataType::U8 | DataType::U16 | DataType::U32) || accessor.normalized() {
+            return Err(
+                self.invalid(format!("accessor {} ({what})", accessor.index()), "indices must be unsigned integers")
+            );
+        }
+        Ok(self.components(accessor, 1, what)?.into_iter().map(|v| v as u32).collect())
+    }
+
+    // --- Scene -------------------------------------------------------------------------
+
+    fn scene(&self) -> Result<Scene, LoadError> {
+        let gscene = self
+            .doc
+            .default_scene()
+            .or_else(|| self.doc.scenes().next())
+            .ok_or_else(|| self.invalid("file", "has no scene"))?;
+        let mut scene = Scene { name: self.name.to_string(), ..Scene::default() };
+        self.scene_extras(&gscene, &mut scene)?;
+
+        let (materials, uv_sets) = self.materials()?;
+        scene.materials = materials;
+        let default_material = scene.materials.len() as u32;
+        scene.materials.push(SceneMaterial { material: Material::default(), base_color_texture: None });
+        scene.textures = self.textures(&scene.materials)?;
+
+        // Walk the node graph iteratively; each node may be reached once.
+        let mut reached = vec![false; self.doc.nodes().len()];
+        let mut stack: Vec<(gltf::Node, Mat4, usize)> = gscene.nodes().map(|n| (n, Mat4::IDENTITY, 0)).collect();
+        while let Some((node, parent, depth)) = stack.pop() {
+            let what = format!("node {}{}", node.index(), node.name().map(|n| format!(" '{n}'")).unwrap_or_default());
+            if std::mem::replace(&mut reached[node.index()], true) {
+                return Err(self.invalid(what, "is reached twice (a cycle, or a node with two parents)"));
+            }
+            if depth > MAX_DEPTH {
+                return Err(self.invalid(what, format!("is nested deeper than {MAX_DEPTH} levels")));
+            }
+            let local = Mat4::from_cols_array_2d(&node.transform().matrix());
+            let world = parent * local;
+            if !world.is_finite() {
+                return Err(self.invalid(what, "has a transform that is not finite"));
+            }
+            if let Some(mesh) = node.mesh() {
+                for (p, primitive) in mesh.primitives().enumerate() {
+                    let what = format!(
+                        "mesh {}{} primitive {p}",
+                        mesh.index(),
+                        mesh.name().map(|n| format!(" '{n}'")).unwrap_or_default()
+                    );
+                    let material = primitive.material().index().map_or(default_material, |i| i as u32);
+                    let uv_set = uv_sets[material as usize];
+                    let m = self.primitive(&primitive, uv_set, &what)?.with_ids(material, node.index() as u32);
+                    scene.meshes.push(m.transformed(&world));
+                }
+            }
+            if let Some(camera) = node.camera() {
+                scene.cameras.push(self.camera(&camera, &world, &what)?);
+            }
+            if let Some(light) = node.light() {
+                let (l, name) = self.light(&light, &world, &what)?;
+                scene.lights.push(l);
+                scene.light_names.push(name);
+            }
+            stack.extend(node.children().map(|c| (c, world, depth + 1)));
+        }
+        Ok(scene)
+    }
+
+    fn scene_extras(&self, gscene: &gltf::Scene, scene: &mut Scene) -> Result<(), LoadError> {
+        let Some(extras) = self.extras(gscene.extras(), "scene")? else { return Ok(()) };
+        let Some(w) = extras.get("whitted") else { return Ok(()) };
+        let what = "scene extras.whitted";
+        if let Some(a) = color_field(w, "ambient").map_err(|e| self.invalid(what, e))? {
+            scene.ambient = a;
+        }
+        if let Some(b) = color_field(w, "background").map_err(|e| self.invalid(what, e))? {
+            scene.background = b;
+        }
+        let dim = |key: &str| -> Result<Option<u32>, LoadError> {
+            match w.get(key) {
+                None => Ok(None),
+                Some(v) => match v.as_u64() {
+                    Some(n) if (1..=65536).contains(&n) => Ok(Some(n as u32)),
+                    _ => Err(self.invalid(what, format!("{key} must be a whole number from 1 to 65536, not {v}"))),
+                },
+            }
+        };
+        scene.resolution = (dim("width")?, dim("height")?);
+        Ok(())
+    }
+
+    fn extras(&self, extras: &gltf::json::Extras, what: &str) -> Result<Option<Value>, LoadError> {
+        match extras {
+            None => Ok(None),
+            Some(raw) => serde_json::from_str(raw.get())
+                .map(Some)
+                .map_err(|e| self.invalid(what, format!("extras are not valid JSON: {e}"))),
+        }
+    }
+
+    fn primitive(&self, primitive: &gltf::Primitive, uv_set: Option<u32>, what: &str) -> Result<Mesh, LoadError> {
+        use gltf::mesh::Mode;
+        let positions = primitive
+            .get(&gltf::Semantic::Positions)
+            .ok_or_else(|| self.invalid(what, "has no POSITION attribute"))
+            .and_then(|a| self.vec3s(&a, &format!("POSITION of {what}")))?;
+        let n = positions.len() as u32;
+        let indices = match primitive.indices() {
+            Some(a) => self.indices(&a, &format!("indices of {what}"))?,
+            None => (0..n).collect(),
+        };
+        let triangles: Vec<[u32; 3]> = match primitive.mode() {
+            Mode::Triangles => {
+                if indices.len() % 3 != 0 {
+                    return Err(self.invalid(what, format!("has {} indices, not a multiple of 3", indices.len())));
+                }
+                indices.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
+            }
+            // Strips alternate winding; fans share the first vertex.
+            Mode::TriangleStrip => (2..indices.len())
+                .map(|i| {
+                    if i % 2 == 0 {
+                        [indices[i - 2], indices[i - 1], indices[i]]
+                    } else {
+                        [indices[i - 1], indices[i - 2], indices[i]]
+                    }
+                })
+                .collect(),
+            Mode::TriangleFan => (2..indices.len()).map(|i| [indices[0], indices[i - 1], indices[i]]).collect(),
+            other => {
+                return Err(LoadError::Unsupported {
+                    path: self.name.into(),
+                    what: format!("{what}: primitive mode {other:?} (only triangles are rendered)"),
+                });
+            }
+        };
+        let mut mesh = Mesh::new(positions, triangles).map_err(|e| self.invalid(what, e.to_string()))?;
+        if let Some(a) = primitive.get(&gltf::Semantic::Normals) {
+            // Non-finite normals become zero here and fall back to the face normal.
+            let values = self.components(&a, 3, &format!("NORMAL of {what}"))?;
+            let normals = values
+                .chunks_exact(3)
+                .map(|c| Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32).normalize_or_zero())
+                .collect();
+            mesh = mesh.with_normals(normals).map_err(|e| self.invalid(what, e.to_string()))?;
+        }
+        if let Some(set) = uv_set
+            && let Some(a) = primitive.get(&gltf::Semantic::TexCoords(set))
+        {
+            let uvs = self.vec2s(&a, &format!("TEXCOORD_{set} of {what}"))?;
+            mesh = mesh.with_uvs(uvs).map_err(|e| self.invalid(what, e.to_string()))?;
+        }
+        Ok(mesh)
+    }
+
+    /// The materials, and for each the UV set its texture reads (None: no UVs needed).
+    fn materials(&self) -> Result<(Vec<SceneMaterial>, Vec<Option<u32>>), LoadError> {
+        let mut out = Vec::new();
+        let mut uv_sets = Vec::new();
+        for m in self.doc.materials() {
+            let what = format!(
+                "material {}{}",
+                m.index().unwrap_or(0),
+                m.name().map(|n| format!(" '{n}'")).unwrap_or_default()
+            );
+            let pbr = m.pbr_metallic_roughness();
+            let [r, g, b, _] = pbr.base_color_factor();
+            let mut material = material_from_pbr(Rgb::new(r, g, b), pbr.metallic_factor(), pbr.roughness_factor());
+            material.name = m.name().unwrap_or("unnamed").to_string();
+            if let Some(extras) = self.extras(m.extras(), &what)?
+                && let Some(phong) = extras.get("whitted_phong")
+            {
+                apply_phong_extras(&mut material, phong)
+                    .map_err(|e| self.invalid(format!("{what} extras.whitted_phong"), e))?;
+            }
+            let binding = pbr.base_color_texture().map(|info| {
+                let transform = info.texture_transform();
+                let tex_coord = transform.as_ref().and_then(|t| t.tex_coord()).unwrap_or(info.tex_coord());
+                TextureBinding {
+                    texture: info.texture().index(),
+                    tex_coord,
+                    transform: transform.map(|t| texture_transform_matrix(t.offset(), t.rotation(), t.scale())),
+                }
+            });
+            uv_sets.push(binding.as_ref().map(|b| b.tex_coord));
+            out.push(SceneMaterial { material, base_color_texture: binding });
+        }
+        uv_sets.push(None); // the default material
+        Ok((out, uv_sets))
+    }
+
+    /// Decodes the textures that materials use; the bindings' indices are rewritten to
+    /// index the returned list.
+    fn textures(&self, materials: &[SceneMaterial]) -> Result<Vec<Texture>, LoadError> {
+        let used: std::collections::BTreeSet<usize> =
+            materials.iter().filter_map(|m| m.base_color_texture.as_ref()).map(|b| b.texture).collect();
+        let mut decoded = Vec::new();
+        for texture in self.doc.textures() {
+            if !used.contains(&texture.index()) {
+                decoded.push(None);
+                continue;
+            }
+            decoded.push(Some(self.texture(&texture)?));
+        }
+        // Keep the glTF indexing: unused textures become a 1x1 white placeholder.
+        Ok(decoded
+            .into_iter()
+            .map(|t| {
+                t.unwrap_or(Texture {
+                    width: 1,
+                    height: 1,
+                    texels: vec![Rgb::WHITE],
+                    wrap_s: Wrap::Repeat,
+                    wrap_t: Wrap::Repeat,
+                })
+            })
+            .collect())
+    }
+
+    fn texture(&self, texture: &gltf::Texture) -> Result<Texture, LoadError> {
+        let image = texture.source();
+        let what = format!("image {}{}", image.index(), image.name().map(|n| format!(" '{n}'")).unwrap_or_default());
+        let bytes = match image.source() {
+            gltf::image::Source::View { view, .. } => self.view_bytes(&view, &what)?.to_vec(),
+            gltf::image::Source::Uri { uri, .. } => self.read_uri(uri, &what)?,
+        };
+        let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
+            .with_guessed_format()
+            .map_err(|e| self.invalid(&what, format!("cannot read: {e}")))?;
+        let mut limits = image::Limits::default();
+        limits.max_image_width = Some(MAX_TEXTURE_SIDE);
+        limits.max_image_height = Some(MAX_TEXTURE_SIDE);
+        reader.limits(limits);
+        let decoded = reader.decode().map_err(|e| self.invalid(&what, format!("cannot decode: {e}")))?.to_rgb8();
+        let lut: Vec<f32> = (0..256).map(|v| srgb_to_linear(v as f32 / 255.0)).collect();
+        let texels =
+            decoded.pixels().map(|p| Rgb::new(lut[p[0] as usize], lut[p[1] as usize], lut[p[2] as usize])).collect();
+        let wrap = |mode| match mode {
+            gltf::texture::WrappingMode::Repeat => Wrap::Repeat,
+            gltf::texture::WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
+            gltf::texture::WrappingMode::ClampToEdge => Wrap::ClampToEdge,
+        };
+        let sampler = texture.sampler();
+        Ok(Texture {
+            width: decoded.width() as usize,
+            height: decoded.height() as usize,
+            texels,
+            wrap_s: wrap(sampler.wrap_s()),
+            wrap_t: wrap(sampler.wrap_t()),
+        })
+    }
+
+    fn camera(&self, camera: &gltf::Camera, world: &Mat4, what: &str) -> Result<Camera, LoadError> {
+        let name = camera.name().unwrap_or("camera").to_string();
+        let (projection, aspect) = match camera.projection() {
+            gltf::camera::Projection::Perspective(p) => {
+                let yfov = p.yfov();
+                if !(yfov > 0.0 && yfov < std::f32::consts::PI) {
+                    return Err(self.invalid(what, format!("camera yfov {yfov} is not in (0, pi)")));
+                }
+                (Projection::Perspective { yfov }, p.aspect_ratio().filter(|a| a.is_finite() && *a > 0.0))
+            }
+            gltf::camera::Projection::Orthographic(o) => {
+                let (xmag, ymag) = (o.xmag().abs(), o.ymag().abs());
+                if !(ymag > 0.0 && ymag.is_finite()) {
+                    return Err(self.invalid(what, format!("orthographic ymag {} is not positive", o.ymag())));
+                }
+                (Projection::Orthographic { ymag }, Some(xmag / ymag).filter(|a| a.is_finite() && *a > 0.0))
+            }
+        };
+        Camera::from_transform(name, world, projection, aspect)
+            .ok_or_else(|| self.invalid(what, "camera transform is degenerate"))
+    }
+
+    fn light(
+        &self,
+        light: &gltf::khr_lights_punctual::Light,
+        world: &Mat4,
+        what: &str,
+    ) -> Result<(Light, String), LoadError> {
+        let name = light.name().map_or_else(|| format!("light {}", light.index()), str::to_string);
+        let what = format!("{what} light {} '{name}'", light.index());
+        let intensity = light.intensity();
+        let color = Rgb::from_array(light.color());
+        let non_negative = intensity >= 0.0 && color.r >= 0.0 && color.g >= 0.0 && color.b >= 0.0;
+        if !(non_negative && intensity.is_finite() && color.is_finite()) {
+            return Err(self.invalid(
+                what,
+                format!("intensity {intensity} and color {:?} must be finite and not negative", light.color()),
+            ));
+        }
+        let range = light.range();
+        if range.is_some_and(|r| r.is_nan() || r <= 0.0) {
+            return Err(self.invalid(what, format!("range {range:?} must be positive")));
+        }
+        let position = world.transform_point3(Vec3::ZERO);
+        let direction = world.transform_vector3(Vec3::NEG_Z).normalize_or_zero();
+        let emitter = match light.kind() {
+            Kind::Point => Emitter::Point { position, range },
+            Kind::Directional => Emitter::Directional { direction },
+            Kind::Spot { inner_cone_angle, outer_cone_angle } => {
+                if !(0.0..=std::f32::consts::FRAC_PI_2).contains(&outer_cone_angle)
+                    || !(0.0..=outer_cone_angle).contains(&inner_cone_angle)
+                {
+                    return Err(self.invalid(what, format!("spot cone angles inner {inner_cone_angle}, outer {outer_cone_angle} need 0 <= inner <= outer <= pi/2")));
+                }
+                Emitter::Spot {
+                    position,
+                    direction,
+                    cos_inner: inner_cone_angle.cos(),
+                    cos_outer: outer_cone_angle.cos(),
+                    range,
+                }
+            }
+        };
+        if !position.is_finite() || direction == Vec3::ZERO {
+            return Err(self.invalid(what, "the light's node transform is degenerate"));
+        }
+        let mut l = Light::from_emitter(emitter, color * intensity);
+        if let Some(extras) = self.extras(light.extras(), &what)?
+            && let Some(wl) = extras.get("whitted_light")
+        {
+            let scale = |key| color_field(wl, key).map_err(|e| self.invalid(format!("{what} extras.whitted_light"), e));
+            let base = color * intensity;
+            if let Some(a) = scale("ambient")? {
+                l.ambient = base * a;
+            }
+            if let Some(d) = scale("diffuse")? {
+                l.diffuse = base * d;
+            }
+            if let Some(s) = scale("specular")? {
+                l.specular = base * s;
+            }
+        }
+        Ok((l, name))
+    }
+}
+
+/// Phong parameters from glTF's metallic-roughness (docs/materials.md):
+/// `kd = base (1 - metallic)`, `ks = mix(0.04, base, metallic)`,
+/// `n = 2 / roughness^4 - 2` clamped to [1, 10000], `kr = base metallic (1 - roughness)^2`,
+/// `ka = kd`.
+pub fn material_from_pbr(base: Rgb, metallic: f32, roughness: f32) -> Material {
+    let metallic = metallic.clamp(0.0, 1.0);
+    let roughness = roughness.clamp(0.0, 1.0);
+    let kd = base * (1.0 - metallic);
+    let ks = Rgb::grey(0.04) * (1.0 - metallic) + base * metallic;
+    let alpha2 = (roughness * roughness).powi(2).max(1e-12);
+    let shininess = (2.0 / alpha2 - 2.0).clamp(1.0, 10000.0);
+    let kr = base * (metallic * (1.0 - roughness).powi(2));
+    Material { name: String::new(), reflectance: Reflectance { ka: kd, kd, ks, shininess, model: Model::Phong }, kr }
+}
+
+/// `extras.whitted_phong` overrides; `ka` follows the final `kd` unless given.
+fn apply_phong_extras(material: &mut Material, phong: &Value) -> Result<(), String> {
+    let r = &mut material.reflectance;
+    let ka = color_field(phong, "ka")?;
+    if let Some(kd) = color_field(phong, "kd")? {
+        r.kd = kd;
+        r.ka = kd;
+    }
+    if let Some(ka) = ka {
+        r.ka = ka;
+    }
+    if let Some(ks) = color_field(phong, "ks")? {
+        r.ks = ks;
+    }
+    if let Some(kr) = color_field(phong, "kr")? {
+        material.kr = kr;
+    }
+    if let Some(n) = phong.get("shininess") {
+        match n.as_f64() {
+            Some(n) if n >= 0.0 && n.is_finite() => r.shininess = n as f32,
+            _ => return Err(format!("shininess must be a number >= 0, not {n}")),
+        }
+    }
+    if let Some(model) = phong.get("model") {
+        r.model = match model.as_str() {
+            Some("phong") => Model::Phong,
+            Some("blinn") | Some("blinn-phong") => Model::Blinn,
+            _ => return Err(format!("model must be \"phong\" or \"blinn\", not {model}")),
+        };
+    }
+    Ok(())
+}
+
+/// A color field: `[r, g, b]` or one number for grey; finite and not negative.
+fn color_field(object: &Value, key: &str) -> Result<Option<Rgb>, String> {
+    let Some(v) = object.get(key) else { return Ok(None) };
+    let bad = || format!("{key} must be a number or [r, g, b] of numbers >= 0, not {v}");
+    let color = match v {
+        Value::Number(n) => Rgb::grey(n.as_f64().ok_or_else(bad)? as f32),
+        Value::Array(a) if a.len() == 3 => {
+            let c: Option<Vec<f32>> = a.iter().map(|x| x.as_f64().map(|x| x as f32)).collect();
+            let c = c.ok_or_else(bad)?;
+            Rgb::new(c[0], c[1], c[2])
+        }
+        _ => return Err(bad()),
+    };
+    if !color.is_finite() || color.r < 0.0 || color.g < 0.0 || color.b < 0.0 {
+        return Err(bad());
+    }
+    Ok(Some(color))
+}
+
+/// KHR_texture_transform: `T(offset) R(rotation) S(scale)` as a 2x3 matrix.
+fn texture_transform_matrix(offset: [f32; 2], rotation: f32, scale: [f32; 2]) -> [[f32; 3]; 2] {
+    let (s, c) = rotation.sin_cos();
+    [[c * scale[0], s * scale[1], offset[0]], [-s * scale[0], c * scale[1], offset[1]]]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pbr_mapping_end_points() {
+        let base = Rgb::new(0.8, 0.4, 0.2);
+        let dielectric = material_from_pbr(base, 0.0, 1.0);
+        assert_eq!(dielectric.reflectance.kd, base);
+        assert_eq!(dielectric.reflectance.ks, Rgb::grey(0.04));
+        assert_eq!(dielectric.reflectance.shininess, 1.0);
+        assert_eq!(dielectric.kr, Rgb::BLACK);
+        let mirror = material_from_pbr(base, 1.0, 0.0);
+        assert_eq!(mirror.reflectance.kd, Rgb::BLACK);
+        assert_eq!(mirror.reflectance.ks, base);
+        assert_eq!(mirror.reflectance.shininess, 10000.0);
+        assert_eq!(mirror.kr, base);
+        // roughness 0.5: alpha = 0.25, n = 2/0.0625 - 2 = 30.
+        assert_eq!(material_from_pbr(base, 0.0, 0.5).reflectance.shininess, 30.0);
+    }
+
+    #[test]
+    fn extras_override_and_ka_follows_kd() {
+        let mut m = material_from_pbr(Rgb::WHITE, 0.0, 1.0);
+        let extras: Value =
+            serde_json::from_str(r#"{"kd": [0.1, 0.2, 0.3], "ks": 0.5, "shininess": 50, "kr": 0.9, "model": "blinn"}"#)
+                .unwrap();
+        apply_phong_extras(&mut m, &extras).unwrap();
+        assert_eq!(m.reflectance.kd, Rgb::new(0.1, 0.2, 0.3));
+        assert_eq!(m.reflectance.ka, Rgb::new(0.1, 0.2, 0.3));
+        assert_eq!(m.reflectance.ks, Rgb::grey(0.5));
+        assert_eq!(m.reflectance.shininess, 50.0);
+        assert_eq!(m.kr, Rgb::grey(0.9));
+        assert_eq!(m.reflectance.model, Model::Blinn);
+        let bad: Value = serde_json::from_str(r#"{"kd": [0.1, -1, 0.3]}"#).unwrap();
+        assert!(apply_phong_extras(&mut m, &bad).unwrap_err().contains("kd"));
+    }
+
+    #[test]
+    fn texture_transform_identity_and_offset() {
+        let m = texture_transform_matrix([0.5, 0.25], 0.0, [2.0, 1.0]);
+        assert_eq!(m, [[2.0, 0.0, 0.5], [0.0, 1.0, 0.25]]);
+    }
+}

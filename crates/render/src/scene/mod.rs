@@ -1,0 +1,89 @@
+//! The scene as the renderer sees it: world-space meshes, materials with their textures,
+//! lights, cameras and the scene-wide ambient light and background. Loaded from glTF by
+//! [`gltf`](self::gltf); every value in it has been checked (finite, in range).
+
+pub mod gltf;
+mod texture;
+
+use glam::{Vec2, Vec3};
+use whitted_geometry::Mesh;
+use whitted_shading::{Light, Material, Reflectance, Rgb};
+
+pub use texture::{Texture, Wrap};
+
+use crate::camera::Camera;
+
+/// A base-color texture bound to a material.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TextureBinding {
+    /// Index into [`Scene::textures`].
+    pub texture: usize,
+    /// Which TEXCOORD_n set the material reads.
+    pub tex_coord: u32,
+    /// KHR_texture_transform as a 2x3 affine map `uv' = m * (u, v, 1)`.
+    pub transform: Option<[[f32; 3]; 2]>,
+}
+
+/// A material and the texture that modulates its ka and kd.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneMaterial {
+    pub material: Material,
+    pub base_color_texture: Option<TextureBinding>,
+}
+
+impl SceneMaterial {
+    /// The reflectance at texture coordinate `uv` (ka and kd times the texture's color).
+    pub fn reflectance_at(&self, textures: &[Texture], uv: Option<Vec2>) -> Reflectance {
+        let mut r = self.material.reflectance;
+        if let (Some(binding), Some(uv)) = (&self.base_color_texture, uv) {
+            let uv = match binding.transform {
+                Some([a, b]) => Vec2::new(a[0] * uv.x + a[1] * uv.y + a[2], b[0] * uv.x + b[1] * uv.y + b[2]),
+                None => uv,
+            };
+            let color = textures[binding.texture].sample(uv);
+            r.ka *= color;
+            r.kd *= color;
+        }
+        r
+    }
+}
+
+/// Everything a render needs, in world space.
+#[derive(Clone, Debug, Default)]
+pub struct Scene {
+    /// For messages: the file name, or "built-in cornell box".
+    pub name: String,
+    pub meshes: Vec<Mesh>,
+    pub materials: Vec<SceneMaterial>,
+    pub textures: Vec<Texture>,
+    pub lights: Vec<Light>,
+    pub light_names: Vec<String>,
+    pub cameras: Vec<Camera>,
+    /// I_a of the notes.
+    pub ambient: Rgb,
+    /// The color of rays that hit nothing.
+    pub background: Rgb,
+    /// Resolution the scene asks for (`extras.whitted.width/height`).
+    pub resolution: (Option<u32>, Option<u32>),
+    /// What the loader filled in or left out, said once on stderr.
+    pub notes: Vec<String>,
+}
+
+impl Scene {
+    pub fn n_triangles(&self) -> usize {
+        self.meshes.iter().map(Mesh::n_triangles).sum()
+    }
+
+    /// True when some material reflects (kr non-black): only then are reflection rays
+    /// worth tracing.
+    pub fn has_mirrors(&self) -> bool {
+        self.materials.iter().any(|m| m.material.is_mirror())
+    }
+
+    /// Axis-aligned bounds of all vertices, or `None` for an empty scene.
+    pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
+        let mut points = self.meshes.iter().flat_map(|m| m.positions.iter().copied()).filter(|p| p.is_finite());
+        let first = points.next()?;
+        Some(points.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p))))
+    }
+}
