@@ -7,8 +7,8 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum LoadError {
     /// A file could not be read (missing, unreadable, not a regular file).
-    #[error("{path}: {source}")]
-    Io { path: String, source: std::io::Error },
+    #[error("{path}: {error}")]
+    Io { path: String, error: std::io::Error },
     /// The bytes are not glTF 2.0 JSON or GLB, or the JSON breaks the schema.
     #[error("{path}: not a valid glTF 2.0 file: {message}")]
     Parse { path: String, message: String },
@@ -26,9 +26,9 @@ pub enum OutputError {
     /// The file name has no extension whitted writes.
     #[error("{path}: unknown output format (use .exr or .png)")]
     UnknownFormat { path: String },
-    /// Writing or renaming failed.
-    #[error("{path}: {source}")]
-    Io { path: String, source: std::io::Error },
+    /// Writing or renaming failed, or the output's folder does not exist.
+    #[error("{path}: {error}")]
+    Io { path: String, error: std::io::Error },
     /// The encoder refused the image.
     #[error("{path}: {message}")]
     Encode { path: String, message: String },

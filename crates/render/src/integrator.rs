@@ -227,11 +227,18 @@ impl Tracer<'_> {
         };
         let scene = self.scene;
         let to_viewer = -ray.direction.normalize();
-        // Surfaces are two-sided: turn both normals to the viewer's side. A shading normal
-        // that still faces away (smooth normals on a coarse mesh, seen at its silhouette)
-        // gives way to the geometric one.
-        let sign = if hit.geometric_normal.dot(to_viewer) < 0.0 { -1.0 } else { 1.0 };
-        let geometric_normal = hit.geometric_normal * sign;
+        // The file's normals say which side is out, even where the winding disagrees: the
+        // geometric normal is turned to the shading normal's side. Surfaces are two-sided:
+        // both then turn to the viewer's side. A shading normal that still faces away
+        // (smooth normals on a coarse mesh, seen at its silhouette) gives way to the
+        // geometric one.
+        let geometric_normal = if hit.geometric_normal.dot(hit.shading_normal) < 0.0 {
+            -hit.geometric_normal
+        } else {
+            hit.geometric_normal
+        };
+        let sign = if geometric_normal.dot(to_viewer) < 0.0 { -1.0 } else { 1.0 };
+        let geometric_normal = geometric_normal * sign;
         let mut normal = hit.shading_normal * sign;
         if normal.dot(to_viewer) <= 0.0 {
             normal = geometric_normal;

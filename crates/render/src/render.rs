@@ -14,7 +14,7 @@ use whitted_shading::{Light, Model, Rgb};
 
 use crate::camera::{Camera, Projection};
 use crate::integrator::{self, Counters, Rendered, Settings};
-use crate::output::{self, Display, Format, Provenance};
+use crate::output::{self, Display, Provenance};
 use crate::scene::{Scene, gltf};
 
 /// The most pixels whitted renders in one image (16384 x 16384).
@@ -168,7 +168,7 @@ pub fn resolution(
 /// touched before the render has succeeded.
 pub fn run(job: &Job) -> anyhow::Result<Summary> {
     for path in &job.outputs {
-        Format::from_path(path)?;
+        output::check_writable(path)?;
     }
     let load_start = Instant::now();
     let mut scene = load(&job.scene)?;
@@ -193,8 +193,9 @@ pub fn run(job: &Job) -> anyhow::Result<Summary> {
         for note in &scene.notes {
             eprintln!("whitted: note: {note}");
         }
-        for left_out in left_out(&scene, &settings) {
-            eprintln!("whitted: left out: {left_out}");
+        let left_out = left_out(&scene, &settings);
+        if !left_out.is_empty() {
+            eprintln!("whitted: left out: {}", left_out.join("; "));
         }
     }
 

@@ -18,6 +18,21 @@ pub enum Format {
     Png,
 }
 
+/// Checks before a render that `path` can be written: a known extension and an
+/// existing folder.
+///
+/// # Errors
+/// [`OutputError::UnknownFormat`] or [`OutputError::Io`].
+pub fn check_writable(path: &Path) -> Result<Format, OutputError> {
+    let format = Format::from_path(path)?;
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    if !dir.is_dir() {
+        let error = std::io::Error::new(std::io::ErrorKind::NotFound, "the output's folder does not exist");
+        return Err(OutputError::Io { path: path.display().to_string(), error });
+    }
+    Ok(format)
+}
+
 impl Format {
     /// The format named by `path`'s extension.
     ///
@@ -61,7 +76,7 @@ pub fn write(film: &Film, path: &Path, display: &Display, provenance: &Provenanc
 /// # Errors
 /// [`OutputError::Io`]; the temporary file is removed on failure.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
-    let io = |source| OutputError::Io { path: path.display().to_string(), source };
+    let io = |error| OutputError::Io { path: path.display().to_string(), error };
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let file_name = path.file_name().ok_or_else(|| io(std::io::Error::other("not a file name")))?;
     let tmp = dir.join(format!(".{}.{}.tmp", file_name.to_string_lossy(), std::process::id()));

@@ -45,7 +45,7 @@ const MAX_TEXTURE_SIDE: u32 = 16384;
 /// A [`LoadError`] naming the file and the problem; never panics on bad input.
 pub fn load(path: &Path) -> Result<Scene, LoadError> {
     let name = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| LoadError::Io { path: name.clone(), source })?;
+    let bytes = std::fs::read(path).map_err(|error| LoadError::Io { path: name.clone(), error })?;
     let base = path.parent().map(|p| if p.as_os_str().is_empty() { Path::new(".") } else { p });
     load_slice(&bytes, &name, base)
 }
@@ -85,7 +85,7 @@ impl<'a> Loader<'a> {
         }
         let base_dir = match base_dir {
             Some(dir) => {
-                Some(dir.canonicalize().map_err(|source| LoadError::Io { path: dir.display().to_string(), source })?)
+                Some(dir.canonicalize().map_err(|error| LoadError::Io { path: dir.display().to_string(), error })?)
             }
             None => None,
         };
@@ -153,7 +153,7 @@ impl<'a> Loader<'a> {
             );
         };
         let full = base.join(relative);
-        let io = |source| LoadError::Io { path: full.display().to_string(), source };
+        let io = |error| LoadError::Io { path: full.display().to_string(), error };
         let canonical = full.canonicalize().map_err(io)?;
         if !canonical.starts_with(base) {
             return Err(self.invalid(what, format!("URI {uri:?} leads outside the scene's folder through a link")));

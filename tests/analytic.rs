@@ -1,0 +1,164 @@
+//! Analytic images: scenes whose every pixel has a closed-form value.
+//!
+//! A unit sphere at the origin, seen along -Z by an orthographic camera, lit by one
+//! directional light. At the pixel whose ray runs through (x, y), the sphere's point is
+//! p = (x, y, sqrt(1 - x^2 - y^2)), its normal N = p, the view vector V = +Z, and
+//!
+//!     I = Ia*ka + E*kd*max(N.L, 0) + E*ks*max(R.V, 0)^n      (Phong)
+//!
+//! The sphere is a fine triangle mesh (720 x 360 quads) with exact vertex normals, so
+//! the renderer's value differs from the closed form by the tessellation error only.
+//! Tolerance: `|got - closed form| <= 1e-4 * max(closed form, 1)` per channel, that is
+//! 1e-4 relative for HDR values above 1 and 1e-4 absolute below (a quarter of one 8-bit
+//! display step at mid grey). Measured on 2026-12-13: max absolute error 4.5e-5; the
+//! relative error is below 1e-4 except on dim pixels (values 0.02-0.05) seen at grazing
+//! angles near the terminator, where it reaches 8.3e-4: there a facet's sagitta of 1e-5
+//! shifts the interpolated normal by about 3e-5 rad, which no finer test mesh of
+//! reasonable size removes. Pixels within one pixel of the silhouette (where a ray can
+//! meet a facet but not the sphere) and within 0.5 degrees of the shadow terminator are
+//! left out; both sets are counted and bounded.
+
+use glam::{Vec2, Vec3};
+use whitted::camera::{Camera, Projection};
+use whitted::integrator::{Settings, render};
+use whitted::scene::{Scene, SceneMaterial};
+use whitted_geometry::{Accel, BvhQuality, Mesh};
+use whitted_shading::{Light, Material, Model, Reflectance, Rgb, phong};
+
+const RES: u32 = 96;
+const YMAG: f32 = 1.1;
+
+/// A UV sphere of radius 1 with `segments` around and `rings` from pole to pole, with
+/// exact normals (the positions themselves), wound counter-clockwise seen from outside,
+/// or the other way round when `inverted`.
+fn uv_sphere(segments: u32, rings: u32, inverted: bool) -> Mesh {
+    let mut positions = Vec::new();
+    for r in 0..=rings {
+        let theta = std::f64::consts::PI * r as f64 / rings as f64;
+        for s in 0..=segments {
+            let phi = 2.0 * std::f64::consts::PI * s as f64 / segments as f64;
+            let p = [theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin()];
+            positions.push(Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32));
+        }
+    }
+    let row = segments + 1;
+    let mut tris = Vec::new();
+    for r in 0..rings {
+        for s in 0..segments {
+            let (a, b, c, d) = (r * row + s, r * row + s + 1, (r + 1) * row + s, (r + 1) * row + s + 1);
+            if inverted {
+                tris.push([a, c, b]);
+                tris.push([b, c, d]);
+            } else {
+                tris.push([a, b, c]);
+                tris.push([b, d, c]);
+            }
+        }
+    }
+    let normals = positions.clone();
+    Mesh::new(positions, tris).unwrap().with_normals(normals).unwrap()
+}
+
+fn sphere_scene(reflectance: Reflectance, light_dir: Vec3, illuminance: f32, ambient: f32, inverted: bool) -> Scene {
+    let material = Material { name: "analytic".into(), reflectance, kr: Rgb::BLACK };
+    let camera = Camera::look_at(
+        "ortho".into(),
+        Vec3::new(0.0, 0.0, 5.0),
+        Vec3::ZERO,
+        Vec3::Y,
+        Projection::Orthographic { ymag: YMAG },
+    )
+    .unwrap();
+    Scene {
+        name: "analytic sphere".into(),
+        meshes: vec![uv_sphere(720, 360, inverted)],
+        materials: vec![SceneMaterial { material, base_color_texture: None }],
+        lights: vec![Light::directional(light_dir, Rgb::grey(illuminance))],
+        light_names: vec!["sun".into()],
+        cameras: vec![camera],
+        ambient: Rgb::grey(ambient),
+        background: Rgb::new(0.1, 0.2, 0.3),
+        ..Scene::default()
+    }
+}
+
+/// The closed-form value at the pixel, or None for pixels left out (see the file doc).
+fn expected(px: u32, py: u32, r: &Reflectance, l: Vec3, e: f32, ia: f32, background: Rgb) -> Option<Rgb> {
+    let pixel_size = 2.0 * YMAG / RES as f32;
+    let x = ((px as f32 + 0.5) / RES as f32 * 2.0 - 1.0) * YMAG;
+    let y = (1.0 - (py as f32 + 0.5) / RES as f32 * 2.0) * YMAG;
+    let rho = Vec2::new(x, y).length();
+    if (rho - 1.0).abs() < pixel_size {
+        return None;
+    }
+    if rho > 1.0 {
+        return Some(background);
+    }
+    let n = Vec3::new(x, y, (1.0 - rho * rho).sqrt());
+    let v = Vec3::Z;
+    let cos = n.dot(l);
+    if cos.abs() < 0.5f32.to_radians().sin() {
+        return None;
+    }
+    let spec = match r.model {
+        Model::Phong => phong::phong_specular(n, l, v, r.shininess),
+        Model::Blinn => phong::blinn_specular(n, l, v, r.shininess),
+    };
+    Some(r.ka * ia + r.kd * (e * cos.max(0.0)) + r.ks * (e * spec))
+}
+
+fn check(model: Model, shininess: f32, inverted: bool) {
+    let reflectance =
+        Reflectance { ka: Rgb::new(0.2, 0.1, 0.05), kd: Rgb::new(0.6, 0.5, 0.4), ks: Rgb::grey(0.4), shininess, model };
+    // The light comes from the upper left front: L = normalize(-1, 1, 1.5).
+    let to_light = Vec3::new(-1.0, 1.0, 1.5).normalize();
+    let (e, ia) = (1.5, 0.3);
+    let mut scene = sphere_scene(reflectance, -to_light, e, ia, inverted);
+    let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
+    let settings = Settings { width: RES, height: RES, spp: 1, max_depth: 0, seed: 0, model: None };
+    let out = render(&scene, &accel, &scene.cameras[0], &settings, &|_, _| {});
+
+    let (mut worst_abs, mut worst_rel, mut compared, mut left_out) = (0.0f32, 0.0f32, 0, 0);
+    for py in 0..RES {
+        for px in 0..RES {
+            let got = out.film.get(px, py).color;
+            let Some(want) = expected(px, py, &reflectance, to_light, e, ia, scene.background) else {
+                left_out += 1;
+                continue;
+            };
+            compared += 1;
+            for (g, w) in got.to_array().into_iter().zip(want.to_array()) {
+                let err = (g - w).abs();
+                worst_abs = worst_abs.max(err);
+                worst_rel = worst_rel.max(err / w.abs().max(1e-6));
+                assert!(
+                    err <= 1e-4 * w.max(1.0),
+                    "{model:?} n={shininess} pixel ({px}, {py}): got {got:?}, closed form {want:?}"
+                );
+            }
+        }
+    }
+    // The left-out band is the silhouette ring and the terminator arc: a few percent.
+    assert!(left_out < (RES * RES / 10) as usize, "left out {left_out} of {} pixels", RES * RES);
+    assert!(compared > (RES * RES * 8 / 10) as usize);
+    eprintln!(
+        "{model:?} n={shininess}: max abs error {worst_abs:.2e}, max relative {worst_rel:.2e} over {compared} pixels ({left_out} left out)"
+    );
+}
+
+#[test]
+fn phong_sphere_matches_closed_form() {
+    check(Model::Phong, 20.0, false);
+}
+
+#[test]
+fn blinn_sphere_matches_closed_form() {
+    check(Model::Blinn, 60.0, false);
+}
+
+/// Winding that disagrees with the file's normals changes nothing: the normals decide
+/// which side is out.
+#[test]
+fn inverted_winding_shades_by_the_normals() {
+    check(Model::Phong, 20.0, true);
+}

@@ -1,0 +1,349 @@
+//! End-to-end tests of the `whitted` program: every scene renders and its files read
+//! back, lights add in linear EXR, the mirror bounces change only the mirror's pixels,
+//! images do not depend on threads, and bad input fails with one clear line.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use exr::prelude::{FlatSamples, read_all_flat_layers_from_file};
+use whitted::integrator::{Settings, render};
+use whitted::render::{SceneSource, fill_in_defaults, load};
+use whitted_geometry::{Accel, BvhQuality};
+
+const SCENES: &[&str] = &["cornell", "shininess", "colors", "lights", "mirrors"];
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn scene_path(name: &str) -> PathBuf {
+    repo().join("scenes").join(format!("{name}.gltf"))
+}
+
+/// A fresh folder under target/ for one test's files.
+fn scratch(test: &str) -> PathBuf {
+    let dir = repo().join("target/test-output").join(test);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn whitted(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_whitted")).args(args).current_dir(cwd).output().expect("whitted runs")
+}
+
+fn assert_success(out: &Output) {
+    assert!(out.status.success(), "whitted failed: {}", String::from_utf8_lossy(&out.stderr));
+}
+
+/// Every channel of a single-part EXR, by name.
+fn read_exr(path: &Path) -> (usize, usize, Vec<(String, Vec<f32>)>) {
+    let image = read_all_flat_layers_from_file(path).expect("EXR reads back");
+    let layer = &image.layer_data[0];
+    let channels = layer
+        .channel_data
+        .list
+        .iter()
+        .map(|c| {
+            let values = match &c.sample_data {
+                FlatSamples::F32(v) => v.clone(),
+                FlatSamples::F16(v) => v.iter().map(|h| h.to_f32()).collect(),
+                FlatSamples::U32(v) => v.iter().map(|&u| u as f32).collect(),
+            };
+            (c.name.to_string(), values)
+        })
+        .collect();
+    (layer.size.0, layer.size.1, channels)
+}
+
+fn channel<'a>(channels: &'a [(String, Vec<f32>)], name: &str) -> &'a [f32] {
+    &channels.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("channel {name} missing")).1
+}
+
+#[test]
+fn every_scene_renders_to_png_and_exr_that_read_back() {
+    let dir = scratch("every_scene");
+    for name in SCENES {
+        let png = dir.join(format!("{name}.png"));
+        let exr = dir.join(format!("{name}.exr"));
+        let scene = scene_path(name);
+        let out = whitted(
+            &[
+                "render",
+                scene.to_str().unwrap(),
+                "-o",
+                png.to_str().unwrap(),
+                "-o",
+                exr.to_str().unwrap(),
+                "--width",
+                "160",
+                "--height",
+                "120",
+                "-q",
+            ],
+            &dir,
+        );
+        assert_success(&out);
+        let summary = String::from_utf8_lossy(&out.stdout);
+        assert!(summary.contains("160x120") && summary.contains("primary"), "summary line: {summary}");
+
+        let img = image::open(&png).expect("PNG reads back").to_rgb8();
+        assert_eq!(img.dimensions(), (160, 120));
+        assert!(img.pixels().any(|p| p.0 != [0, 0, 0]), "{name}.png is all black");
+
+        let (w, h, channels) = read_exr(&exr);
+        assert_eq!((w, h), (160, 120));
+        let names: Vec<&str> = channels.iter().map(|(n, _)| n.as_str()).collect();
+        for expected in ["A", "B", "G", "N.X", "N.Y", "N.Z", "R", "Z", "albedo.B", "albedo.G", "albedo.R"] {
+            assert!(names.contains(&expected), "{name}.exr lacks {expected}: {names:?}");
+        }
+        for (n, values) in &channels {
+            assert!(values.iter().all(|v| v.is_finite()), "{name}.exr channel {n} has a non-finite value");
+        }
+    }
+}
+
+#[test]
+fn no_arguments_renders_the_builtin_scene_to_whitted_png() {
+    let dir = scratch("no_arguments");
+    let out = whitted(&[], &dir);
+    assert_success(&out);
+    let img = image::open(dir.join("whitted.png")).expect("whitted.png").to_rgb8();
+    assert_eq!(img.dimensions(), (640, 480));
+    // The box's red left wall and green right wall, at mid height.
+    let left = img.get_pixel(130, 240).0;
+    let right = img.get_pixel(510, 240).0;
+    let dominant = |p: [u8; 3], c: usize| (0..3).all(|o| o == c || p[c] as i32 > p[o] as i32 + 60);
+    assert!(dominant(left, 0), "left wall is not red: {left:?}");
+    assert!(dominant(right, 1), "right wall is not green: {right:?}");
+}
+
+/// Superposition: each light alone, summed, equals all lights together (linear EXR).
+/// lights.gltf has a point, a directional and a spot light and no ambient light.
+#[test]
+fn lights_add_in_linear_exr() {
+    let dir = scratch("lights_add");
+    let text = std::fs::read_to_string(scene_path("lights")).unwrap();
+    let gltf: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let light_nodes: Vec<usize> = gltf["nodes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| n.get("extensions").and_then(|e| e.get("KHR_lights_punctual")).is_some())
+        .map(|(i, _)| i)
+        .collect();
+    assert_eq!(light_nodes.len(), 3);
+    let render_with = |keep: Option<usize>, tag: &str| {
+        let mut g = gltf.clone();
+        g["scenes"][0]["extras"]["whitted"]["ambient"] = serde_json::json!(0.0);
+        for &i in &light_nodes {
+            if keep.is_some_and(|k| k != i) {
+                g["nodes"][i].as_object_mut().unwrap().remove("extensions");
+            }
+        }
+        let file = dir.join(format!("{tag}.gltf"));
+        std::fs::write(&file, serde_json::to_string(&g).unwrap()).unwrap();
+        let exr = dir.join(format!("{tag}.exr"));
+        let out = whitted(
+            &["render", file.to_str().unwrap(), "-o", exr.to_str().unwrap(), "--width", "120", "--height", "60", "-q"],
+            &dir,
+        );
+        assert_success(&out);
+        read_exr(&exr).2
+    };
+    let all = render_with(None, "all");
+    let singles: Vec<_> = light_nodes.iter().map(|&i| render_with(Some(i), &format!("light{i}"))).collect();
+    for c in ["R", "G", "B"] {
+        let total = channel(&all, c);
+        for (p, &t) in total.iter().enumerate() {
+            let sum: f32 = singles.iter().map(|s| channel(s, c)[p]).sum();
+            assert!(
+                (t - sum).abs() <= 1e-5 * t.abs().max(1e-3),
+                "channel {c} pixel {p}: all lights {t}, sum of single lights {sum}"
+            );
+        }
+    }
+    // The test can fail: at least one pixel sees more than one light.
+    let lit_by_two =
+        (0..all[0].1.len()).filter(|&p| singles.iter().filter(|s| channel(s, "G")[p] > 1e-3).count() >= 2).count();
+    assert!(lit_by_two > 100, "only {lit_by_two} pixels see two lights");
+}
+
+/// Depth 0 against depth 3 on the Cornell box: pixels whose primary ray hits a
+/// non-mirror surface are bit-identical; the mirror's pixels change.
+#[test]
+fn mirror_bounces_change_only_the_mirror_pixels() {
+    let mut scene = load(&SceneSource::File(scene_path("cornell"))).unwrap();
+    let (w, h) = (160, 120);
+    fill_in_defaults(&mut scene, w as f32 / h as f32);
+    let camera = scene.cameras[0].clone();
+    let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
+    let settings = |max_depth| Settings { width: w, height: h, spp: 1, max_depth, seed: 0, model: None };
+    let local = render(&scene, &accel, &camera, &settings(0), &|_, _| {});
+    let recursive = render(&scene, &accel, &camera, &settings(3), &|_, _| {});
+    let (mut mirror_pixels, mut changed_mirror_pixels) = (0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let ray = camera.ray((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32, w as f32 / h as f32);
+            let sees_mirror =
+                accel.closest_hit(&ray).is_some_and(|hit| scene.materials[hit.material as usize].material.is_mirror());
+            let (a, b) = (local.film.get(x, y).color, recursive.film.get(x, y).color);
+            if sees_mirror {
+                mirror_pixels += 1;
+                changed_mirror_pixels += usize::from(a != b);
+            } else {
+                assert_eq!(a, b, "pixel ({x}, {y}) does not see the mirror but changed with depth");
+            }
+        }
+    }
+    assert!(mirror_pixels > 500, "the mirror sphere covers only {mirror_pixels} pixels");
+    // The rest of the mirror reflects the box's open front, where the background is black.
+    assert!(
+        changed_mirror_pixels * 10 > mirror_pixels * 8,
+        "{changed_mirror_pixels} of {mirror_pixels} mirror pixels changed"
+    );
+    assert!(recursive.counters.reflection_rays > 0 && local.counters.reflection_rays == 0);
+}
+
+/// Leaving out: a scene without mirrors traces no reflection rays at any depth.
+#[test]
+fn no_reflection_rays_without_mirrors() {
+    let mut scene = load(&SceneSource::File(scene_path("shininess"))).unwrap();
+    fill_in_defaults(&mut scene, 2.0);
+    let camera = scene.cameras[0].clone();
+    let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Fast);
+    let settings = Settings { width: 64, height: 32, spp: 1, max_depth: 8, seed: 0, model: None };
+    let r = render(&scene, &accel, &camera, &settings, &|_, _| {});
+    assert_eq!((r.max_depth, r.counters.reflection_rays), (0, 0));
+}
+
+#[test]
+fn image_does_not_depend_on_thread_count() {
+    let dir = scratch("threads");
+    let scene = scene_path("mirrors");
+    let mut images = Vec::new();
+    for threads in ["1", "2"] {
+        let exr = dir.join(format!("t{threads}.exr"));
+        let out = whitted(
+            &[
+                "render",
+                scene.to_str().unwrap(),
+                "-o",
+                exr.to_str().unwrap(),
+                "--width",
+                "96",
+                "--height",
+                "72",
+                "--spp",
+                "5",
+                "--threads",
+                threads,
+                "-q",
+            ],
+            &dir,
+        );
+        assert_success(&out);
+        images.push(read_exr(&exr).2);
+    }
+    assert_eq!(images[0], images[1]);
+}
+
+/// Runs whitted expecting failure: non-zero exit, one line on stderr naming the
+/// problem, no panic.
+fn assert_clean_failure(args: &[&str], cwd: &Path, expected: &str) {
+    let out = whitted(args, cwd);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "whitted {args:?} succeeded");
+    assert!(!stderr.contains("panicked"), "whitted {args:?} panicked: {stderr}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "whitted {args:?} printed more than one line: {stderr}");
+    assert!(lines[0].starts_with("whitted: ") && lines[0].contains(expected), "whitted {args:?}: {stderr}");
+}
+
+#[test]
+fn bad_input_fails_with_one_clear_line() {
+    let dir = scratch("bad_input");
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let tri = r#""accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],
+        "bufferViews":[{"buffer":0,"byteLength":36}],"#;
+    let escape = write(
+        "escape.gltf",
+        &format!(
+            r#"{{"asset":{{"version":"2.0"}},"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+            "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}}}}]}}],{tri}
+            "buffers":[{{"byteLength":36,"uri":"../../../../etc/passwd"}}]}}"#
+        ),
+    );
+    let bad_percent = write(
+        "percent.gltf",
+        &std::fs::read_to_string(&escape).unwrap().replace("../../../../etc/passwd", "%FF%FE.bin"),
+    );
+    let short = write(
+        "short.gltf",
+        &format!(
+            r#"{{"asset":{{"version":"2.0"}},"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+            "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}}}}]}}],{tri}
+            "buffers":[{{"byteLength":36,"uri":"data:application/octet-stream;base64,AAAA"}}]}}"#
+        ),
+    );
+    let not_gltf = write("not.gltf", r#"{"hello": "world"}"#);
+    let glb = std::fs::read(scene_path("cornell")).unwrap();
+    let truncated = dir.join("truncated.glb");
+    std::fs::write(&truncated, &glb[..100]).unwrap();
+
+    assert_clean_failure(&["render", "missing.gltf"], &dir, "missing.gltf");
+    assert_clean_failure(&["render", &escape], &dir, "outside the scene's folder");
+    assert_clean_failure(&["render", &bad_percent], &dir, "buffer 0");
+    assert_clean_failure(&["render", &short], &dir, "byteLength");
+    assert_clean_failure(&["render", &not_gltf], &dir, "not.gltf");
+    assert_clean_failure(&["render", truncated.to_str().unwrap()], &dir, "truncated.glb");
+    let cornell = scene_path("cornell");
+    let cornell = cornell.to_str().unwrap();
+    assert_clean_failure(&["render", cornell, "-o", "out.jpg"], &dir, "out.jpg");
+    assert_clean_failure(&["render", cornell, "--width", "0"], &dir, "image size");
+    assert_clean_failure(&["render", cornell, "--camera", "9"], &dir, "--camera 9");
+    assert_clean_failure(
+        &["render", cornell, "-o", "/nonexistent/folder/x.png", "--width", "8", "--height", "8"],
+        &dir,
+        "/nonexistent",
+    );
+}
+
+#[test]
+fn failed_render_leaves_existing_output_untouched() {
+    let dir = scratch("untouched");
+    let out_png = dir.join("keep.png");
+    std::fs::write(&out_png, b"precious").unwrap();
+    let out = whitted(&["render", "missing.gltf", "-o", out_png.to_str().unwrap()], &dir);
+    assert!(!out.status.success());
+    assert_eq!(std::fs::read(&out_png).unwrap(), b"precious");
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1, "a temporary file was left behind");
+}
+
+/// The built-in camera framing: a scene with no camera and no light still renders, and
+/// says what it added.
+#[test]
+fn scene_without_camera_or_light_gets_defaults_and_says_so() {
+    let dir = scratch("defaults");
+    let text = std::fs::read_to_string(scene_path("shininess")).unwrap();
+    let mut g: serde_json::Value = serde_json::from_str(&text).unwrap();
+    for node in g["nodes"].as_array_mut().unwrap() {
+        let node = node.as_object_mut().unwrap();
+        node.remove("camera");
+        node.remove("extensions");
+    }
+    let file = dir.join("bare.gltf");
+    std::fs::write(&file, serde_json::to_string(&g).unwrap()).unwrap();
+    let out = whitted(&["render", file.to_str().unwrap(), "--width", "64", "--height", "32"], &dir);
+    assert_success(&out);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("no camera") && stderr.contains("no lights"), "{stderr}");
+    let img = image::open(dir.join("bare.png")).unwrap().to_rgb8();
+    let center = img.get_pixel(32, 16).0;
+    assert!(center.iter().any(|&c| c > 20), "the framed scene is dark at the center: {center:?}");
+}
