@@ -347,3 +347,28 @@ fn scene_without_camera_or_light_gets_defaults_and_says_so() {
     let center = img.get_pixel(32, 16).0;
     assert!(center.iter().any(|&c| c > 20), "the framed scene is dark at the center: {center:?}");
 }
+
+/// OpenEXR's own tool opens whitted's EXR and lists its channels (skipped where
+/// `exrheader`, Debian package openexr, is not installed; .ci/run installs it).
+#[test]
+fn exrheader_reads_whitted_exr() {
+    if Command::new("exrheader").arg("--help").output().is_err() {
+        eprintln!("exrheader not installed: skipped");
+        return;
+    }
+    let dir = scratch("exrheader");
+    let exr = dir.join("cornell.exr");
+    let scene = scene_path("cornell");
+    assert_success(&whitted(
+        &["render", scene.to_str().unwrap(), "-o", exr.to_str().unwrap(), "--width", "64", "--height", "48", "-q"],
+        &dir,
+    ));
+    let out = Command::new("exrheader").arg(&exr).output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "exrheader failed: {}", String::from_utf8_lossy(&out.stderr));
+    for needle in
+        ["R, 32-bit floating-point", "N.X, 32-bit floating-point", "albedo.R", "Z, 32-bit", "whitted/commandLine"]
+    {
+        assert!(text.contains(needle), "exrheader output lacks {needle:?}:\n{text}");
+    }
+}
