@@ -170,7 +170,7 @@ fn lights_add_in_linear_exr() {
     assert!(lit_by_two > 100, "only {lit_by_two} pixels see two lights");
 }
 
-/// Depth 0 against depth 3 on the Cornell box: pixels whose primary ray hits a
+/// Depth 0 against depth 5 on the Cornell box: pixels whose primary ray hits a
 /// non-mirror surface are bit-identical; the mirror's pixels change.
 #[test]
 fn mirror_bounces_change_only_the_mirror_pixels() {
@@ -181,7 +181,7 @@ fn mirror_bounces_change_only_the_mirror_pixels() {
     let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
     let settings = |max_depth| Settings { width: w, height: h, spp: 1, max_depth, seed: 0, model: None };
     let local = render(&scene, &accel, &camera, &settings(0), &|_, _| {});
-    let recursive = render(&scene, &accel, &camera, &settings(3), &|_, _| {});
+    let recursive = render(&scene, &accel, &camera, &settings(5), &|_, _| {});
     let (mut mirror_pixels, mut changed_mirror_pixels) = (0, 0);
     for y in 0..h {
         for x in 0..w {

@@ -722,6 +722,177 @@ fn texture_transform_matrix(offset: [f32; 2], rotation: f32, scale: [f32; 2]) ->
 mod tests {
     use super::*;
 
+    /// A glTF file with one buffer of `floats` (f32, little-endian) then `indices` (u16)
+    /// as a data URI, and the given JSON members spliced in.
+    fn gltf_with(floats: &[f32], indices: &[u16], members: &str) -> Vec<u8> {
+        let mut bytes: Vec<u8> = floats.iter().flat_map(|f| f.to_le_bytes()).collect();
+        bytes.extend(indices.iter().flat_map(|i| i.to_le_bytes()));
+        let b64 = base64::engine::general_purpose::STANDARD.encode(&bytes);
+        format!(
+            r#"{{"asset": {{"version": "2.0"}}, {members},
+            "buffers": [{{"byteLength": {}, "uri": "data:application/octet-stream;base64,{b64}"}}]}}"#,
+            bytes.len()
+        )
+        .into_bytes()
+    }
+
+    const TRIANGLE: [f32; 9] = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+
+    fn triangle_file(nodes: &str, extra: &str) -> Vec<u8> {
+        gltf_with(
+            &TRIANGLE,
+            &[],
+            &format!(
+                r#""scene": 0, "scenes": [{{"nodes": [0]}}], "nodes": {nodes},
+                "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}}}]}}],
+                "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                               "min": [0, 0, 0], "max": [1, 1, 0]}}],
+                "bufferViews": [{{"buffer": 0, "byteLength": 36}}] {extra}"#
+            ),
+        )
+    }
+
+    #[test]
+    fn node_transforms_compose_parent_first() {
+        // The parent translates by (10, 0, 0) and scales by 2; the child translates by
+        // (0, 1, 0) in the parent's frame: a vertex (1, 0, 0) lands at (12, 2, 0).
+        let file = triangle_file(
+            r#"[{"translation": [10, 0, 0], "scale": [2, 2, 2], "children": [1]}, {"translation": [0, 1, 0], "mesh": 0}]"#,
+            "",
+        );
+        let scene = load_slice(&file, "t.gltf", None).unwrap();
+        assert_eq!(scene.meshes.len(), 1);
+        assert_eq!(scene.meshes[0].positions[1], Vec3::new(12.0, 2.0, 0.0));
+        assert_eq!(scene.meshes[0].instance, 1);
+    }
+
+    #[test]
+    fn cameras_and_lights_take_their_node_transforms() {
+        // Rotation of 90 degrees about +X maps -Z to +Y: the light shines up, the camera
+        // looks up.
+        let q = std::f32::consts::FRAC_1_SQRT_2;
+        let nodes = format!(
+            r#"[{{"mesh": 0, "children": [1, 2]}},
+               {{"camera": 0, "translation": [0, 0, 5], "rotation": [{q}, 0, 0, {q}]}},
+               {{"rotation": [{q}, 0, 0, {q}], "translation": [1, 2, 3],
+                 "extensions": {{"KHR_lights_punctual": {{"light": 0}}}}}}]"#
+        );
+        let extra = r#", "cameras": [{"type": "perspective", "perspective": {"yfov": 0.5, "znear": 0.1, "aspectRatio": 2.0}}],
+            "extensionsUsed": ["KHR_lights_punctual"],
+            "extensions": {"KHR_lights_punctual": {"lights": [
+                {"type": "spot", "color": [1, 0.5, 0.25], "intensity": 4, "range": 10,
+                 "spot": {"innerConeAngle": 0.1, "outerConeAngle": 0.2},
+                 "extras": {"whitted_light": {"ambient": 0.5, "specular": [0, 1, 0]}}}]}}"#;
+        let scene = load_slice(&triangle_file(&nodes, extra), "t.gltf", None).unwrap();
+        let cam = &scene.cameras[0];
+        assert!((cam.forward - Vec3::Y).length() < 1e-6);
+        assert_eq!((cam.projection, cam.aspect_ratio), (Projection::Perspective { yfov: 0.5 }, Some(2.0)));
+        let light = &scene.lights[0];
+        let Emitter::Spot { position, direction, range, .. } = light.emitter else { panic!("a spot light") };
+        assert!((position - Vec3::new(1.0, 2.0, 3.0)).length() < 1e-6);
+        assert!((direction - Vec3::Y).length() < 1e-6);
+        assert_eq!(range, Some(10.0));
+        assert_eq!(light.diffuse, Rgb::new(4.0, 2.0, 1.0));
+        assert_eq!(light.ambient, Rgb::new(2.0, 1.0, 0.5));
+        assert_eq!(light.specular, Rgb::new(0.0, 2.0, 0.0));
+    }
+
+    #[test]
+    fn glb_binary_chunk_is_read() {
+        let bin: Vec<u8> = TRIANGLE.iter().flat_map(|f| f.to_le_bytes()).collect();
+        let json = r#"{"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+            "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+            "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}],
+            "bufferViews": [{"buffer": 0, "byteLength": 36}], "buffers": [{"byteLength": 36}]}"#;
+        let mut json = json.as_bytes().to_vec();
+        json.resize(json.len().div_ceil(4) * 4, b' ');
+        let mut glb = Vec::new();
+        glb.extend(b"glTF");
+        glb.extend(2u32.to_le_bytes());
+        glb.extend(((12 + 8 + json.len() + 8 + bin.len()) as u32).to_le_bytes());
+        glb.extend((json.len() as u32).to_le_bytes());
+        glb.extend(b"JSON");
+        glb.extend(&json);
+        glb.extend((bin.len() as u32).to_le_bytes());
+        glb.extend(b"BIN\0");
+        glb.extend(&bin);
+        let scene = load_slice(&glb, "t.glb", None).unwrap();
+        assert_eq!(scene.meshes[0].positions[2], Vec3::Y);
+    }
+
+    #[test]
+    fn strips_and_fans_become_triangles() {
+        let quad = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0];
+        for (mode, expected) in [(5, vec![[0, 1, 2], [2, 1, 3]]), (6, vec![[0, 1, 2], [0, 2, 3]])] {
+            let file = gltf_with(
+                &quad,
+                &[],
+                &format!(
+                    r#""scenes": [{{"nodes": [0]}}], "nodes": [{{"mesh": 0}}],
+                    "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}, "mode": {mode}}}]}}],
+                    "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}}],
+                    "bufferViews": [{{"buffer": 0, "byteLength": 48}}]"#
+                ),
+            );
+            assert_eq!(load_slice(&file, "t.gltf", None).unwrap().meshes[0].indices, expected, "mode {mode}");
+        }
+    }
+
+    #[test]
+    fn malformed_files_give_errors_that_name_the_part() {
+        let cases = [
+            // A cycle in the node graph.
+            (triangle_file(r#"[{"mesh": 0, "children": [1]}, {"children": [0]}]"#, ""), "reached twice"),
+            // An index out of range.
+            (
+                gltf_with(
+                    &TRIANGLE,
+                    &[0, 1, 7],
+                    r#""scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+                    "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+                    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},
+                                  {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}],
+                    "bufferViews": [{"buffer": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 6}]"#,
+                ),
+                "vertex index 7 is out of range",
+            ),
+            // An accessor that runs past its view.
+            (
+                gltf_with(
+                    &TRIANGLE,
+                    &[],
+                    r#""scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+                    "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+                    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}],
+                    "bufferViews": [{"buffer": 0, "byteLength": 36}]"#,
+                ),
+                "accessor 0 (POSITION",
+            ),
+            // A node transform that is not finite (scale 1e39 overflows f32).
+            (triangle_file(r#"[{"mesh": 0, "scale": [1e39, 1, 1]}]"#, ""), "not finite"),
+            // An extension whitted cannot render.
+            (
+                triangle_file(
+                    r#"[{"mesh": 0}]"#,
+                    r#", "extensionsUsed": ["KHR_draco_mesh_compression"], "extensionsRequired": ["KHR_draco_mesh_compression"]"#,
+                ),
+                "KHR_draco_mesh_compression",
+            ),
+            // A negative light.
+            (
+                triangle_file(
+                    r#"[{"mesh": 0, "extensions": {"KHR_lights_punctual": {"light": 0}}}]"#,
+                    r#", "extensionsUsed": ["KHR_lights_punctual"], "extensions": {"KHR_lights_punctual": {"lights": [{"type": "point", "intensity": -5}]}}"#,
+                ),
+                "intensity -5",
+            ),
+        ];
+        for (file, needle) in cases {
+            let err = load_slice(&file, "bad.gltf", None).map(|_| ()).unwrap_err().to_string();
+            assert!(err.starts_with("bad.gltf: ") && err.contains(needle), "expected {needle:?} in: {err}");
+        }
+    }
+
     #[test]
     fn pbr_mapping_end_points() {
         let base = Rgb::new(0.8, 0.4, 0.2);

@@ -1,0 +1,234 @@
+//! BVH benchmark: obvhs's binary BVH2 against its compressed 8-wide CWBVH, through
+//! whitted's own queries (watertight triangle test, padded leaf boxes, error-bound ray
+//! offsets), on one glTF scene.
+//!
+//! For each tree kind and build preset (Fast, Medium, High) it measures
+//!
+//! - build time (`Accel::stats().build_time`, the whole build in a rayon pool of
+//!   `--threads` threads, triangle gathering and leaf remapping included);
+//! - primary rays/s: `Accel::closest_hit` for one ray through each pixel centre of the
+//!   scene's first camera (a framing camera when it has none), on one thread and with
+//!   rayon over image rows on `--threads` threads;
+//! - shadow rays/s: `Accel::is_occluded` from each primary hit toward the first point or
+//!   spot light (else along the first light, which is directional when the scene has no
+//!   lights and whitted adds its default), started like the integrator does: at
+//!   `Accel::shadow_point`, offset with `offset_ray_origin`, and only where the light is on
+//!   the lit side of the shading normal, as the renderer would ask.
+//!
+//! The two kinds are run interleaved, `--runs` times, and every figure is printed as the
+//! median with the min–max spread in parentheses. Both kinds must find exactly the same
+//! primary hits and occluded shadow rays; any difference is printed with its pixel.
+//!
+//! ```text
+//! CARGO_TARGET_DIR=/tmp/bench-target cargo run --release --example bvh_bench -- \
+//!     FILE.gltf [--width 640 --height 480 --runs 5 --threads 2]
+//! ```
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Parser;
+use rayon::prelude::*;
+use whitted_geometry::{Accel, BvhKind, BvhQuality, Hit, Ray, offset_ray_origin};
+use whitted_shading::Emitter;
+
+/// Shadow rays toward point and spot lights end this fraction short of the light (as in
+/// the integrator).
+const SHADOW_EPSILON: f32 = 1e-4;
+
+#[derive(Parser)]
+struct Args {
+    /// A glTF 2.0 file (.gltf or .glb).
+    file: PathBuf,
+    #[arg(long, default_value_t = 640)]
+    width: u32,
+    #[arg(long, default_value_t = 480)]
+    height: u32,
+    /// Measurements of each kind and preset; the table shows their median and spread.
+    #[arg(long, default_value_t = 5)]
+    runs: usize,
+    /// Threads for the build and the parallel passes.
+    #[arg(long, default_value_t = 2)]
+    threads: usize,
+}
+
+const KINDS: [BvhKind; 2] = [BvhKind::Bvh2, BvhKind::CwBvh];
+const QUALITIES: [BvhQuality; 3] = [BvhQuality::Fast, BvhQuality::Medium, BvhQuality::High];
+
+/// One measurement of one kind and preset. Rates in millions of rays per second.
+#[derive(Clone, Copy, Default)]
+struct Sample {
+    build_ms: f64,
+    primary_1t: f64,
+    primary_nt: f64,
+    shadow_1t: f64,
+    shadow_nt: f64,
+}
+
+/// What a kind found, to check both kinds agree.
+#[derive(PartialEq)]
+struct Found {
+    /// Per pixel: `(mesh, triangle, t)` of the closest hit.
+    hits: Vec<Option<(u32, u32, f32)>>,
+    /// Per shadow ray.
+    occluded: Vec<bool>,
+}
+
+fn main() -> anyhow::Result<()> {
+    let args = Args::parse();
+    anyhow::ensure!(args.width > 0 && args.height > 0 && args.runs > 0 && args.threads > 0, "sizes must be positive");
+    let mut scene = whitted::scene::gltf::load(&args.file)?;
+    let aspect = args.width as f32 / args.height as f32;
+    whitted::render::fill_in_defaults(&mut scene, aspect);
+    let camera = scene.cameras[0].clone();
+    let light = scene.lights.iter().find(|l| l.position().is_some()).unwrap_or(&scene.lights[0]).clone();
+    let meshes = std::mem::take(&mut scene.meshes);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(args.threads).build()?;
+
+    let (w, h) = (args.width as usize, args.height as usize);
+    let rays: Vec<Ray> = (0..w * h)
+        .map(|i| camera.ray(((i % w) as f32 + 0.5) / w as f32, ((i / w) as f32 + 0.5) / h as f32, aspect))
+        .collect();
+    let mut hits: Vec<Option<Hit>> = vec![None; rays.len()];
+
+    let light_kind = match light.emitter {
+        Emitter::Point { .. } => "point",
+        Emitter::Spot { .. } => "spot",
+        Emitter::Directional { .. } => "directional",
+    };
+    println!(
+        "{}: {} triangles in {} meshes, {}x{} primary rays, shadow rays toward the {light_kind} light, {} runs, {} threads\n",
+        scene.name,
+        meshes.iter().map(|m| m.n_triangles()).sum::<usize>(),
+        meshes.len(),
+        w,
+        h,
+        args.runs,
+        args.threads
+    );
+
+    let mut samples = vec![Vec::new(); KINDS.len() * QUALITIES.len()];
+    let mut counts = vec![(0, 0); KINDS.len() * QUALITIES.len()];
+    let mut reference: Option<(BvhKind, BvhQuality, Found)> = None;
+    for _ in 0..args.runs {
+        for (qi, &quality) in QUALITIES.iter().enumerate() {
+            for (ki, &kind) in KINDS.iter().enumerate() {
+                let meshes = meshes.clone();
+                let accel = pool.install(|| Accel::build_with(meshes, kind, quality));
+                let mut s = Sample { build_ms: accel.stats().build_time.as_secs_f64() * 1e3, ..Sample::default() };
+
+                let start = Instant::now();
+                for (hit, ray) in hits.iter_mut().zip(&rays) {
+                    *hit = accel.closest_hit(ray);
+                }
+                s.primary_1t = mrays(rays.len(), start);
+                let start = Instant::now();
+                pool.install(|| {
+                    hits.par_chunks_mut(w).zip(rays.par_chunks(w)).for_each(|(hit_row, ray_row)| {
+                        for (hit, ray) in hit_row.iter_mut().zip(ray_row) {
+                            *hit = accel.closest_hit(ray);
+                        }
+                    })
+                });
+                s.primary_nt = mrays(rays.len(), start);
+
+                let shadow_rays: Vec<(Ray, f32)> = hits
+                    .iter()
+                    .zip(&rays)
+                    .filter_map(|(hit, ray)| shadow_ray(&accel, &light, ray, hit.as_ref()?))
+                    .collect();
+                let start = Instant::now();
+                let occluded: Vec<bool> = shadow_rays.iter().map(|(r, t_max)| accel.is_occluded(r, *t_max)).collect();
+                s.shadow_1t = mrays(shadow_rays.len(), start);
+                let start = Instant::now();
+                let occluded_nt: Vec<bool> =
+                    pool.install(|| shadow_rays.par_iter().map(|(r, t_max)| accel.is_occluded(r, *t_max)).collect());
+                s.shadow_nt = mrays(shadow_rays.len(), start);
+                assert!(occluded == occluded_nt, "one thread and {} threads disagree", args.threads);
+
+                let found =
+                    Found { hits: hits.iter().map(|h| h.map(|h| (h.mesh, h.triangle, h.t))).collect(), occluded };
+                let slot = qi * KINDS.len() + ki;
+                counts[slot] = (found.hits.iter().flatten().count(), found.occluded.iter().filter(|&&o| o).count());
+                match &reference {
+                    None => reference = Some((kind, quality, found)),
+                    Some((rk, rq, r)) if *r != found => report_difference(w, (*rk, *rq, r), (kind, quality, &found)),
+                    Some(_) => {}
+                }
+                samples[slot].push(s);
+            }
+        }
+    }
+
+    println!(
+        "| kind | preset | build ms | primary Mrays/s, 1 thread | primary Mrays/s, {n} threads | shadow Mrays/s, 1 thread | shadow Mrays/s, {n} threads | primary hits | shadow rays occluded |",
+        n = args.threads
+    );
+    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|");
+    for (qi, quality) in QUALITIES.iter().enumerate() {
+        for (ki, kind) in KINDS.iter().enumerate() {
+            let slot = qi * KINDS.len() + ki;
+            let col = |f: fn(&Sample) -> f64, digits: usize| summary(samples[slot].iter().map(f).collect(), digits);
+            let (n_hits, n_occluded) = counts[slot];
+            println!(
+                "| {kind:?} | {quality:?} | {} | {} | {} | {} | {} | {n_hits} | {n_occluded} |",
+                col(|s| s.build_ms, 1),
+                col(|s| s.primary_1t, 2),
+                col(|s| s.primary_nt, 2),
+                col(|s| s.shadow_1t, 2),
+                col(|s| s.shadow_nt, 2),
+            );
+        }
+    }
+    Ok(())
+}
+
+/// The shadow ray the integrator would trace from `hit` toward `light`, with its `t_max`,
+/// or `None` where the light is behind the shaded surface.
+fn shadow_ray(accel: &Accel, light: &whitted_shading::Light, ray: &Ray, hit: &Hit) -> Option<(Ray, f32)> {
+    let to_viewer = -ray.direction.normalize();
+    let sign = if hit.geometric_normal.dot(to_viewer) < 0.0 { -1.0 } else { 1.0 };
+    let geometric_normal = hit.geometric_normal * sign;
+    let mut normal = hit.shading_normal * sign;
+    if normal.dot(to_viewer) <= 0.0 {
+        normal = geometric_normal;
+    }
+    let sample = light.sample(hit.point)?;
+    if normal.dot(sample.to_light) <= 0.0 {
+        return None;
+    }
+    let (point, point_error) = accel.shadow_point(hit, sign);
+    let origin = offset_ray_origin(point, point_error, geometric_normal, sample.to_light);
+    Some(match light.position() {
+        Some(position) => (Ray::new(origin, position - origin), 1.0 - SHADOW_EPSILON),
+        None => (Ray::new(origin, sample.to_light), f32::INFINITY),
+    })
+}
+
+fn mrays(n: usize, start: Instant) -> f64 {
+    n as f64 / start.elapsed().as_secs_f64() / 1e6
+}
+
+/// `median (min–max)`.
+fn summary(mut v: Vec<f64>, digits: usize) -> String {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    let median = if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) };
+    format!("{median:.digits$} ({:.digits$}–{:.digits$})", v[0], v[n - 1])
+}
+
+type Variant<'a> = (BvhKind, BvhQuality, &'a Found);
+
+fn report_difference(width: usize, (ak, aq, a): Variant, (bk, bq, b): Variant) {
+    let differing: Vec<usize> = (0..a.hits.len()).filter(|&i| a.hits[i] != b.hits[i]).collect();
+    let hit_or_miss = differing.iter().filter(|&&i| a.hits[i].is_some() != b.hits[i].is_some()).count();
+    eprintln!(
+        "MISMATCH {ak:?}/{aq:?} vs {bk:?}/{bq:?}: {} pixels differ ({hit_or_miss} hit one and missed the other); occluded shadow rays {} vs {}",
+        differing.len(),
+        a.occluded.iter().filter(|&&o| o).count(),
+        b.occluded.iter().filter(|&&o| o).count(),
+    );
+    for &i in differing.iter().take(5) {
+        eprintln!("  pixel ({}, {}): {:?} vs {:?}", i % width, i / width, a.hits[i], b.hits[i]);
+    }
+}
