@@ -16,7 +16,9 @@
 //!   the lit side of the shading normal, as the renderer would ask.
 //!
 //! The two kinds are run interleaved, `--runs` times, and every figure is printed as the
-//! median with the min–max spread in parentheses. Both kinds must find exactly the same
+//! median with the min–max spread in parentheses; a second table gives the per-run ratio
+//! of each CwBvh measurement to the Bvh2 one just before it, which cancels most of the
+//! load that other processes put on a shared machine. Both kinds must find exactly the same
 //! primary hits and occluded shadow rays; any difference is printed with its pixel.
 //!
 //! ```text
@@ -65,13 +67,14 @@ struct Sample {
     shadow_nt: f64,
 }
 
+/// `(mesh, triangle, t, smallest barycentric)` of a pixel's closest hit.
+type PixelHit = (u32, u32, f32, f32);
+
 /// What a kind found, to check both kinds agree.
-#[derive(PartialEq)]
 struct Found {
-    /// Per pixel: `(mesh, triangle, t)` of the closest hit.
-    hits: Vec<Option<(u32, u32, f32)>>,
-    /// Per shadow ray.
-    occluded: Vec<bool>,
+    hits: Vec<Option<PixelHit>>,
+    /// Per pixel: whether its shadow ray was blocked, `None` without a shadow ray.
+    occluded: Vec<Option<bool>>,
 }
 
 fn main() -> anyhow::Result<()> {
@@ -96,25 +99,17 @@ fn main() -> anyhow::Result<()> {
         Emitter::Spot { .. } => "spot",
         Emitter::Directional { .. } => "directional",
     };
-    println!(
-        "{}: {} triangles in {} meshes, {}x{} primary rays, shadow rays toward the {light_kind} light, {} runs, {} threads\n",
-        scene.name,
-        meshes.iter().map(|m| m.n_triangles()).sum::<usize>(),
-        meshes.len(),
-        w,
-        h,
-        args.runs,
-        args.threads
-    );
-
     let mut samples = vec![Vec::new(); KINDS.len() * QUALITIES.len()];
-    let mut counts = vec![(0, 0); KINDS.len() * QUALITIES.len()];
+    let mut counts = vec![(0, 0, 0); KINDS.len() * QUALITIES.len()];
+    let mut reported = vec![false; KINDS.len() * QUALITIES.len()];
     let mut reference: Option<(BvhKind, BvhQuality, Found)> = None;
+    let mut tree = None;
     for _ in 0..args.runs {
         for (qi, &quality) in QUALITIES.iter().enumerate() {
             for (ki, &kind) in KINDS.iter().enumerate() {
                 let meshes = meshes.clone();
                 let accel = pool.install(|| Accel::build_with(meshes, kind, quality));
+                tree.get_or_insert(accel.stats());
                 let mut s = Sample { build_ms: accel.stats().build_time.as_secs_f64() * 1e3, ..Sample::default() };
 
                 let start = Instant::now();
@@ -132,46 +127,64 @@ fn main() -> anyhow::Result<()> {
                 });
                 s.primary_nt = mrays(rays.len(), start);
 
-                let shadow_rays: Vec<(Ray, f32)> = hits
-                    .iter()
-                    .zip(&rays)
-                    .filter_map(|(hit, ray)| shadow_ray(&accel, &light, ray, hit.as_ref()?))
-                    .collect();
+                let shadow_rays: Vec<Option<(Ray, f32)>> =
+                    hits.iter().zip(&rays).map(|(hit, ray)| shadow_ray(&accel, &light, ray, hit.as_ref()?)).collect();
+                let traced: Vec<(Ray, f32)> = shadow_rays.iter().flatten().copied().collect();
                 let start = Instant::now();
-                let occluded: Vec<bool> = shadow_rays.iter().map(|(r, t_max)| accel.is_occluded(r, *t_max)).collect();
-                s.shadow_1t = mrays(shadow_rays.len(), start);
+                let occluded: Vec<bool> = traced.iter().map(|(r, t_max)| accel.is_occluded(r, *t_max)).collect();
+                s.shadow_1t = mrays(traced.len(), start);
                 let start = Instant::now();
                 let occluded_nt: Vec<bool> =
-                    pool.install(|| shadow_rays.par_iter().map(|(r, t_max)| accel.is_occluded(r, *t_max)).collect());
-                s.shadow_nt = mrays(shadow_rays.len(), start);
+                    pool.install(|| traced.par_iter().map(|(r, t_max)| accel.is_occluded(r, *t_max)).collect());
+                s.shadow_nt = mrays(traced.len(), start);
                 assert!(occluded == occluded_nt, "one thread and {} threads disagree", args.threads);
 
-                let found =
-                    Found { hits: hits.iter().map(|h| h.map(|h| (h.mesh, h.triangle, h.t))).collect(), occluded };
+                let mut blocked = occluded.into_iter();
+                let found = Found {
+                    hits: hits
+                        .iter()
+                        .map(|h| h.map(|h| (h.mesh, h.triangle, h.t, h.barycentrics.into_iter().fold(1.0, f32::min))))
+                        .collect(),
+                    occluded: shadow_rays.iter().map(|r| r.and_then(|_| blocked.next())).collect(),
+                };
                 let slot = qi * KINDS.len() + ki;
-                counts[slot] = (found.hits.iter().flatten().count(), found.occluded.iter().filter(|&&o| o).count());
+                counts[slot] = (
+                    found.hits.iter().flatten().count(),
+                    found.occluded.iter().flatten().count(),
+                    found.occluded.iter().filter(|&&o| o == Some(true)).count(),
+                );
                 match &reference {
                     None => reference = Some((kind, quality, found)),
-                    Some((rk, rq, r)) if *r != found => report_difference(w, (*rk, *rq, r), (kind, quality, &found)),
-                    Some(_) => {}
+                    Some((rk, rq, r)) => compare(w, (*rk, *rq, r), (kind, quality, &found), &mut reported),
                 }
                 samples[slot].push(s);
             }
         }
     }
 
+    let tree = tree.expect("at least one run");
     println!(
-        "| kind | preset | build ms | primary Mrays/s, 1 thread | primary Mrays/s, {n} threads | shadow Mrays/s, 1 thread | shadow Mrays/s, {n} threads | primary hits | shadow rays occluded |",
+        "{}: {} triangles ({} degenerate left out) in {} meshes; {w}x{h} primary rays from camera \"{}\"; shadow rays toward the {light_kind} light; {} runs, {} threads\n",
+        scene.name,
+        tree.n_triangles,
+        tree.n_degenerate,
+        meshes.len(),
+        camera.name,
+        args.runs,
+        args.threads
+    );
+    println!(
+        "| kind | preset | build ms | primary Mrays/s, 1 thread | primary Mrays/s, {n} threads | shadow Mrays/s, 1 thread | shadow Mrays/s, {n} threads | primary hits | shadow rays | occluded |",
         n = args.threads
     );
-    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|");
+    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
     for (qi, quality) in QUALITIES.iter().enumerate() {
         for (ki, kind) in KINDS.iter().enumerate() {
             let slot = qi * KINDS.len() + ki;
             let col = |f: fn(&Sample) -> f64, digits: usize| summary(samples[slot].iter().map(f).collect(), digits);
-            let (n_hits, n_occluded) = counts[slot];
+            let (n_hits, n_shadow, n_occluded) = counts[slot];
             println!(
-                "| {kind:?} | {quality:?} | {} | {} | {} | {} | {} | {n_hits} | {n_occluded} |",
+                "| {kind:?} | {quality:?} | {} | {} | {} | {} | {} | {n_hits} | {n_shadow} | {n_occluded} |",
                 col(|s| s.build_ms, 1),
                 col(|s| s.primary_1t, 2),
                 col(|s| s.primary_nt, 2),
@@ -179,6 +192,27 @@ fn main() -> anyhow::Result<()> {
                 col(|s| s.shadow_nt, 2),
             );
         }
+    }
+
+    // Each Bvh2 measurement and the CwBvh one right after it ran under much the same
+    // load, so their ratio is steadier than either figure.
+    println!(
+        "\nCwBvh speed-up over Bvh2 (Bvh2 time / CwBvh time, per run, above 1 = CwBvh faster):\n\n\
+         | preset | build | primary, 1 thread | primary, {n} threads | shadow, 1 thread | shadow, {n} threads |\n\
+         |---|---:|---:|---:|---:|---:|",
+        n = args.threads
+    );
+    for (qi, quality) in QUALITIES.iter().enumerate() {
+        let (bvh2, cwbvh) = (&samples[qi * KINDS.len()], &samples[qi * KINDS.len() + 1]);
+        let ratio = |f: fn(&Sample) -> f64| summary(bvh2.iter().zip(cwbvh).map(|(a, b)| f(b) / f(a)).collect(), 2);
+        println!(
+            "| {quality:?} | {} | {} | {} | {} | {} |",
+            ratio(|s| 1.0 / s.build_ms),
+            ratio(|s| s.primary_1t),
+            ratio(|s| s.primary_nt),
+            ratio(|s| s.shadow_1t),
+            ratio(|s| s.shadow_nt),
+        );
     }
     Ok(())
 }
@@ -219,16 +253,42 @@ fn summary(mut v: Vec<f64>, digits: usize) -> String {
 
 type Variant<'a> = (BvhKind, BvhQuality, &'a Found);
 
-fn report_difference(width: usize, (ak, aq, a): Variant, (bk, bq, b): Variant) {
-    let differing: Vec<usize> = (0..a.hits.len()).filter(|&i| a.hits[i] != b.hits[i]).collect();
-    let hit_or_miss = differing.iter().filter(|&&i| a.hits[i].is_some() != b.hits[i].is_some()).count();
+/// Prints, once per variant, how its hits differ from the reference's. A hit on another
+/// triangle at the same `t` is a tie (a ray through a shared edge, where the smallest
+/// barycentric is 0, or through coincident faces), which the traversal order may break
+/// either way; anything else is a bug.
+fn compare(width: usize, (ak, aq, a): Variant, (bk, bq, b): Variant, reported: &mut [bool]) {
+    let slot =
+        QUALITIES.iter().position(|&q| q == bq).unwrap() * KINDS.len() + KINDS.iter().position(|&k| k == bk).unwrap();
+    let t_of = |h: Option<PixelHit>| h.map(|h| h.2.to_bits());
+    let n = a.hits.len();
+    let wrong: Vec<usize> = (0..n).filter(|&i| t_of(a.hits[i]) != t_of(b.hits[i])).collect();
+    let ties: Vec<usize> = (0..n).filter(|&i| a.hits[i] != b.hits[i] && t_of(a.hits[i]) == t_of(b.hits[i])).collect();
+    // Shadow rays can be compared only where the primary hit is the same.
+    let shadow_wrong: Vec<usize> =
+        (0..n).filter(|&i| a.hits[i] == b.hits[i] && a.occluded[i] != b.occluded[i]).collect();
+    if reported[slot] || (wrong.is_empty() && shadow_wrong.is_empty() && ties.is_empty()) {
+        return;
+    }
+    reported[slot] = true;
+    let bug = !(wrong.is_empty() && shadow_wrong.is_empty());
     eprintln!(
-        "MISMATCH {ak:?}/{aq:?} vs {bk:?}/{bq:?}: {} pixels differ ({hit_or_miss} hit one and missed the other); occluded shadow rays {} vs {}",
-        differing.len(),
-        a.occluded.iter().filter(|&&o| o).count(),
-        b.occluded.iter().filter(|&&o| o).count(),
+        "{}: {bk:?}/{bq:?} against {ak:?}/{aq:?}: {} primary rays differ in t or hit/miss, {} shadow rays differ, {} ties (same t, other triangle)",
+        if bug { "MISMATCH" } else { "note" },
+        wrong.len(),
+        shadow_wrong.len(),
+        ties.len()
     );
-    for &i in differing.iter().take(5) {
-        eprintln!("  pixel ({}, {}): {:?} vs {:?}", i % width, i / width, a.hits[i], b.hits[i]);
+    let examples = if bug { [wrong, shadow_wrong].concat() } else { ties };
+    for &i in examples.iter().take(if bug { 5 } else { 2 }) {
+        eprintln!(
+            "  pixel ({}, {}): (mesh, triangle, t, min barycentric) {:?} occluded {:?} vs {:?} occluded {:?}",
+            i % width,
+            i / width,
+            a.hits[i],
+            a.occluded[i],
+            b.hits[i],
+            b.occluded[i]
+        );
     }
 }

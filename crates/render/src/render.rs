@@ -156,7 +156,9 @@ pub fn resolution(
         },
     };
     if w == 0 || h == 0 || w as u64 * h as u64 > MAX_PIXELS {
-        bail!("impossible image size {w}x{h} (each side at least 1, at most {MAX_PIXELS} pixels in all)");
+        bail!(
+            "impossible image size {w}x{h} (--width and --height: each at least 1, at most {MAX_PIXELS} pixels in all)"
+        );
     }
     Ok((w, h))
 }
@@ -174,16 +176,16 @@ pub fn run(job: &Job) -> anyhow::Result<Summary> {
     let mut scene = load(&job.scene)?;
     let load_time = load_start.elapsed();
     let file_aspect = scene.cameras.get(job.camera).and_then(|c| c.aspect_ratio);
+    let n_file_cameras = scene.cameras.len();
     let (width, height) = resolution(job.width, job.height, &scene, file_aspect)?;
     fill_in_defaults(&mut scene, width as f32 / height as f32);
-    let n_cameras = scene.cameras.len();
     let camera = scene.cameras.get(job.camera).cloned().with_context(|| {
-        format!(
-            "{}: --camera {} is out of range (the scene has {n_cameras} camera{})",
-            scene.name,
-            job.camera,
-            if n_cameras == 1 { "" } else { "s" }
-        )
+        let has = match n_file_cameras {
+            0 => "the scene has no camera; whitted frames one as --camera 0".to_string(),
+            1 => "the scene has 1 camera, --camera 0".to_string(),
+            n => format!("the scene has {n} cameras, --camera 0 to {}", n - 1),
+        };
+        format!("{}: --camera {} is out of range ({has})", scene.name, job.camera)
     })?;
     if job.spp == 0 {
         bail!("--spp must be at least 1");

@@ -76,13 +76,22 @@ struct Loader<'a> {
 
 impl<'a> Loader<'a> {
     fn run(bytes: &[u8], name: &str, base_dir: Option<&Path>) -> Result<Scene, LoadError> {
-        let gltf = gltf::Gltf::from_slice(bytes)
-            .map_err(|e| LoadError::Parse { path: name.into(), message: e.to_string() })?;
-        for ext in gltf.document.extensions_required() {
-            if !SUPPORTED_REQUIRED.contains(&ext) {
-                return Err(LoadError::Unsupported { path: name.into(), what: format!("required extension {ext}") });
-            }
+        let parse_error = |e: gltf::Error| LoadError::Parse { path: name.into(), message: short_message(e) };
+        let unvalidated = gltf::Gltf::from_slice_without_validation(bytes).map_err(parse_error)?;
+        // An unsupported required extension explains everything that follows (Draco files
+        // fail validation in every accessor), so it is said first.
+        let unsupported: Vec<&str> =
+            unvalidated.document.extensions_required().filter(|ext| !SUPPORTED_REQUIRED.contains(ext)).collect();
+        if !unsupported.is_empty() {
+            return Err(LoadError::Unsupported {
+                path: name.into(),
+                what: format!("required extension {}", unsupported.join(", ")),
+            });
         }
+        let gltf = gltf::Gltf {
+            document: gltf::Document::from_json(unvalidated.document.into_json()).map_err(parse_error)?,
+            blob: unvalidated.blob,
+        };
         let base_dir = match base_dir {
             Some(dir) => {
                 Some(dir.canonicalize().map_err(|error| LoadError::Io { path: dir.display().to_string(), error })?)
@@ -141,7 +150,14 @@ impl<'a> Loader<'a> {
         let has_scheme = decoded.split_once(':').is_some_and(|(s, _)| !s.contains('/'));
         let escapes =
             relative.components().any(|c| !matches!(c, std::path::Component::Normal(_) | std::path::Component::CurDir));
-        if has_scheme || escapes || decoded.starts_with('/') || decoded.starts_with('\\') {
+        if has_scheme {
+            let scheme = decoded.split_once(':').map_or("", |(s, _)| s);
+            return Err(self.invalid(
+                what,
+                format!("URI {uri:?} has scheme '{scheme}:'; only data: URIs and relative paths are read"),
+            ));
+        }
+        if escapes || decoded.starts_with('/') || decoded.starts_with('\\') {
             return Err(self.invalid(
                 what,
                 format!("URI {uri:?} points outside the scene's folder; only relative paths inside it are read"),
@@ -335,7 +351,10 @@ impl<'a> Loader<'a> {
 
         // Walk the node graph iteratively; each node may be reached once.
         let mut reached = vec![false; self.doc.nodes().len()];
+        // Children are pushed in reverse so that nodes come off the stack in document
+        // order (depth first): `--camera I` counts cameras in that order.
         let mut stack: Vec<(gltf::Node, Mat4, usize)> = gscene.nodes().map(|n| (n, Mat4::IDENTITY, 0)).collect();
+        stack.reverse();
         while let Some((node, parent, depth)) = stack.pop() {
             let what = format!("node {}{}", node.index(), node.name().map(|n| format!(" '{n}'")).unwrap_or_default());
             if std::mem::replace(&mut reached[node.index()], true) {
@@ -370,9 +389,38 @@ impl<'a> Loader<'a> {
                 scene.lights.push(l);
                 scene.light_names.push(name);
             }
+            let first_child = stack.len();
             stack.extend(node.children().map(|c| (c, world, depth + 1)));
+            stack[first_child..].reverse();
         }
+        scene.notes.extend(self.not_rendered());
         Ok(scene)
+    }
+
+    /// What the file has that whitted's model does not render, as notes.
+    fn not_rendered(&self) -> Option<String> {
+        let count = |f: &dyn Fn(&gltf::Material) -> bool| self.doc.materials().filter(|m| f(m)).count();
+        let mut parts = Vec::new();
+        let mut say = |n: usize, what: &str| {
+            if n > 0 {
+                parts.push(format!("{what} ({n})"));
+            }
+        };
+        say(count(&|m| m.emissive_factor() != [0.0; 3] || m.emissive_texture().is_some()), "emission");
+        say(count(&|m| m.normal_texture().is_some()), "normal textures");
+        say(count(&|m| m.occlusion_texture().is_some()), "occlusion textures");
+        say(
+            count(&|m| m.pbr_metallic_roughness().metallic_roughness_texture().is_some()),
+            "metallic-roughness textures",
+        );
+        say(count(&|m| m.alpha_mode() != gltf::material::AlphaMode::Opaque), "transparency, drawn opaque");
+        say(self.doc.skins().count(), "skins, drawn in bind pose");
+        say(self.doc.animations().count(), "animations, drawn at rest");
+        say(
+            self.doc.meshes().flat_map(|m| m.primitives()).filter(|p| p.morph_targets().next().is_some()).count(),
+            "morph targets",
+        );
+        (!parts.is_empty()).then(|| format!("not rendered: {}", parts.join(", ")))
     }
 
     fn scene_extras(&self, gscene: &gltf::Scene, scene: &mut Scene) -> Result<(), LoadError> {
@@ -645,6 +693,20 @@ impl<'a> Loader<'a> {
     }
 }
 
+/// The parser's message, with a long list of validation errors cut to the first three.
+fn short_message(e: gltf::Error) -> String {
+    match e {
+        gltf::Error::Validation(errors) => {
+            let mut parts: Vec<String> = errors.iter().take(3).map(|(path, err)| format!("{path}: {err}")).collect();
+            if errors.len() > 3 {
+                parts.push(format!("and {} more", errors.len() - 3));
+            }
+            parts.join("; ")
+        }
+        other => other.to_string(),
+    }
+}
+
 /// Phong parameters from glTF's metallic-roughness (docs/materials.md):
 /// `kd = base (1 - metallic)`, `ks = mix(0.04, base, metallic)`,
 /// `n = 2 / roughness^4 - 2` clamped to [1, 10000], `kr = base metallic (1 - roughness)^2`,
@@ -795,6 +857,20 @@ mod tests {
         assert_eq!(light.diffuse, Rgb::new(4.0, 2.0, 1.0));
         assert_eq!(light.ambient, Rgb::new(2.0, 1.0, 0.5));
         assert_eq!(light.specular, Rgb::new(0.0, 2.0, 0.0));
+    }
+
+    /// `--camera I` counts camera nodes in document order, depth first.
+    #[test]
+    fn cameras_come_in_document_order() {
+        let nodes =
+            r#"[{"mesh": 0, "children": [1, 3]}, {"camera": 0, "children": [2]}, {"camera": 1}, {"camera": 2}]"#;
+        let extra = r#", "cameras": [
+            {"name": "first", "type": "perspective", "perspective": {"yfov": 0.5, "znear": 0.1}},
+            {"name": "second", "type": "orthographic", "orthographic": {"xmag": 1, "ymag": 1, "znear": 0.1, "zfar": 10}},
+            {"name": "third", "type": "perspective", "perspective": {"yfov": 0.7, "znear": 0.1}}]"#;
+        let scene = load_slice(&triangle_file(nodes, extra), "t.gltf", None).unwrap();
+        let names: Vec<&str> = scene.cameras.iter().map(|c| c.name.as_str()).collect();
+        assert_eq!(names, ["first", "second", "third"]);
     }
 
     #[test]
