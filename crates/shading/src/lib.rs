@@ -30,6 +30,6 @@ mod visibility;
 
 pub use color::Rgb;
 pub use light::{Emitter, Light, LightSample};
-pub use local::{LocalTerms, SurfacePoint, light_contribution, local_illumination};
+pub use local::{LocalTerms, MAX_TERM, SurfacePoint, light_contribution, local_illumination};
 pub use material::{Material, Model, Reflectance};
 pub use visibility::{Unoccluded, Visibility};

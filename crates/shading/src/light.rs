@@ -111,13 +111,21 @@ fn toward(point: Vec3, position: Vec3) -> Option<(Vec3, f32)> {
     (distance > 0.0 && distance.is_finite()).then(|| (d / distance, distance))
 }
 
-/// `1/d^2`, windowed by KHR_lights_punctual's `clamp(1 - (d/range)^4, 0, 1)`.
+/// The smallest light distance whitted uses in `1/d^2`: closer lights count as this far.
+/// 1e-15 m keeps `1/d^2` at most 1e30, finite in f32, and is far below any scene scale a
+/// renderer meets (a surface 1e-6 m from a light in a scene scaled by 1e-6 is still
+/// 1e-12 m away).
+pub const MIN_LIGHT_DISTANCE: f32 = 1e-15;
+
+/// `1/d^2` with `d` at least [`MIN_LIGHT_DISTANCE`], windowed by KHR_lights_punctual's
+/// `clamp(1 - (d/range)^4, 0, 1)`. `None` at and beyond `range`.
 pub fn distance_falloff(distance: f32, range: Option<f32>) -> Option<f32> {
     let window = match range {
         Some(range) => (1.0 - (distance / range).powi(4)).clamp(0.0, 1.0),
         None => 1.0,
     };
-    (window > 0.0).then(|| window / (distance * distance))
+    let d = distance.max(MIN_LIGHT_DISTANCE);
+    (window > 0.0).then(|| window / (d * d))
 }
 
 /// KHR_lights_punctual's smooth cone: linear in the cosine between `cos_outer` and
@@ -148,6 +156,33 @@ mod tests {
         assert_eq!(distance_falloff(1.0, Some(2.0)), Some(0.9375));
         assert_eq!(distance_falloff(2.0, Some(2.0)), None);
         assert_eq!(distance_falloff(3.0, Some(2.0)), None);
+    }
+
+    /// Issue 3: a surface exactly at `range` gets nothing, just inside a little; a light
+    /// 1e-20 m away counts as 1e-15 m away, so 1/d^2 stays finite.
+    #[test]
+    fn falloff_at_range_and_singular_distance() {
+        assert_eq!(distance_falloff(5.0, Some(5.0)), None);
+        let inside = distance_falloff(5.0 * (1.0 - 1e-6), Some(5.0)).unwrap();
+        assert!(inside > 0.0 && inside < 1e-6, "{inside}");
+        assert_eq!(distance_falloff(1e-20, None), Some(1e30));
+        assert_eq!(distance_falloff(1e-6, None), Some(1.0 / (1e-6f32 * 1e-6)));
+    }
+
+    /// Issue 3: inner == outer (KHR clamps the difference to 0.001) is a hard but finite
+    /// edge, reaching full strength 0.001 in cosine inside the cone; a cone of angle 0
+    /// therefore lights nothing, as KHR's reference formula gives.
+    #[test]
+    fn spot_with_equal_cone_angles() {
+        let c = 20f32.to_radians().cos();
+        assert_eq!(spot_falloff(1.0, c, c), 1.0);
+        assert_eq!(spot_falloff(c - 1e-3, c, c), 0.0);
+        for i in 0..=1000 {
+            let cos = c - 0.002 + 0.004 * i as f32 / 1000.0;
+            let v = spot_falloff(cos, c, c);
+            assert!((0.0..=1.0).contains(&v), "spot_falloff({cos}) = {v}");
+        }
+        assert_eq!(spot_falloff(1.0, 1.0, 1.0), 0.0);
     }
 
     #[test]

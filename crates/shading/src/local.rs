@@ -13,12 +13,19 @@ pub struct SurfacePoint {
     pub to_viewer: Vec3,
 }
 
+/// The largest value one light's term may take: `f32::MAX / 2^20`, so that sums over
+/// lights, samples and bounces stay finite. Larger values (intensities near 1e30 at
+/// distances near zero) are clamped to it and counted in [`LocalTerms::n_clamped`].
+pub const MAX_TERM: f32 = f32::MAX / 1048576.0;
+
 /// The three terms of local illumination (Phong radiance, not physical radiance).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct LocalTerms {
     pub ambient: Rgb,
     pub diffuse: Rgb,
     pub specular: Rgb,
+    /// How many term values were clamped to [`MAX_TERM`].
+    pub n_clamped: u32,
 }
 
 impl LocalTerms {
@@ -32,6 +39,7 @@ impl std::ops::AddAssign for LocalTerms {
         self.ambient += o.ambient;
         self.diffuse += o.diffuse;
         self.specular += o.specular;
+        self.n_clamped += o.n_clamped;
     }
 }
 
@@ -67,21 +75,41 @@ pub fn light_contribution(
     let Some(sample) = light.sample(surface.position) else {
         return terms;
     };
-    terms.ambient = light.ambient * reflectance.ka * sample.attenuation;
+    let att = sample.attenuation as f64;
+    terms.ambient = scaled(light.ambient * reflectance.ka, att, &mut terms.n_clamped);
 
     let (n, l, v) = (surface.normal, sample.to_light, surface.to_viewer);
     let cos = phong::diffuse(n, l);
     if cos <= 0.0 {
         return terms;
     }
-    let diffuse = light.diffuse * reflectance.kd * cos;
-    let specular = light.specular * reflectance.ks * phong::specular(reflectance.model, n, l, v, reflectance.shininess);
+    let spec = phong::specular(reflectance.model, n, l, v, reflectance.shininess);
+    let diffuse = scaled(light.diffuse * reflectance.kd, att * cos as f64, &mut terms.n_clamped);
+    let specular = scaled(light.specular * reflectance.ks, att * spec as f64, &mut terms.n_clamped);
     if (diffuse.is_black() && specular.is_black()) || !visibility.is_unoccluded(light_idx, &sample) {
         return terms;
     }
-    terms.diffuse = diffuse * sample.attenuation;
-    terms.specular = specular * sample.attenuation;
+    terms.diffuse = diffuse;
+    terms.specular = specular;
     terms
+}
+
+/// `color * factor` computed in f64 (a 1e30 light at 1e-15 m is 1e60) and clamped to
+/// [`MAX_TERM`] per channel; a zero factor gives exact black, never `0 * inf`.
+fn scaled(color: Rgb, factor: f64, n_clamped: &mut u32) -> Rgb {
+    if factor == 0.0 {
+        return Rgb::BLACK;
+    }
+    let mut clamp = |c: f32| {
+        let v = c as f64 * factor;
+        if v > MAX_TERM as f64 {
+            *n_clamped += 1;
+            MAX_TERM
+        } else {
+            v as f32
+        }
+    };
+    Rgb::new(clamp(color.r), clamp(color.g), clamp(color.b))
 }
 
 #[cfg(test)]
@@ -168,6 +196,28 @@ mod tests {
         let mut blocker = CountingBlocker { asked: 0 };
         local_illumination(&up_surface(), &Reflectance::diffuse(Rgb::BLACK), &[light], Rgb::BLACK, &mut blocker);
         assert_eq!(blocker.asked, 0);
+    }
+
+    /// Issue 3: intensities from 1e-30 to 1e30, at distances from 1e-20 to 1e20, give
+    /// finite terms that never exceed MAX_TERM, and the clamp is counted.
+    #[test]
+    fn extreme_intensities_and_distances_stay_finite() {
+        let mut clamped_somewhere = false;
+        for intensity in [1e-30f32, 1e-10, 1.0, 1e10, 1e30] {
+            for height in [1e-20f32, 1e-6, 1.0, 1e6, 1e20] {
+                let light = Light::point(Vec3::new(0.0, 0.0, height), Rgb::grey(intensity));
+                let t = local_illumination(&up_surface(), &plastic(), &[light], Rgb::BLACK, &mut Unoccluded);
+                for c in [t.ambient, t.diffuse, t.specular] {
+                    assert!(c.is_finite() && c.max_component() <= MAX_TERM, "I = {intensity}, d = {height}: {t:?}");
+                }
+                assert!(t.total().is_finite());
+                clamped_somewhere |= t.n_clamped > 0;
+                if intensity == 1.0 && height == 1.0 {
+                    assert_eq!((t.diffuse, t.n_clamped), (plastic().kd, 0));
+                }
+            }
+        }
+        assert!(clamped_somewhere);
     }
 
     proptest! {

@@ -16,9 +16,27 @@ pub fn reflect(l: Vec3, n: Vec3) -> Vec3 {
     2.0 * n.dot(l) * n - l
 }
 
-/// `max(cos, 0)^shininess`, the lobe shared by both models.
+/// `max(cos, 0)^shininess`, the lobe shared by both models, defined everywhere:
+/// - `cos <= 0` (and NaN) gives 0 for every exponent, n = 0 included, so the lobe is
+///   continuous where it meets the horizon and `pow` never sees a negative base or 0^0;
+/// - `cos` above 1 (rounding in a dot product of unit vectors) counts as 1, so a large
+///   exponent cannot turn a rounding error into extra energy;
+/// - `shininess = inf` (a perfect mirror's highlight) is 1 at `cos = 1` and 0 elsewhere.
 pub fn lobe(cos: f32, shininess: f32) -> f32 {
-    cos.max(0.0).powf(shininess)
+    // `!(cos > 0)` is also true for NaN.
+    if !(cos > 0.0) {
+        return 0.0;
+    }
+    if cos >= 1.0 {
+        return 1.0;
+    }
+    if shininess == 0.0 {
+        return 1.0;
+    }
+    if shininess == f32::INFINITY {
+        return 0.0;
+    }
+    cos.powf(shininess)
 }
 
 /// Phong's specular factor `max(R.V, 0)^n`, zero where `N.L <= 0`.
@@ -96,6 +114,55 @@ mod tests {
         let behind = Vec3::new(0.0, 0.1, -1.0).normalize();
         assert_eq!(phong_specular(Vec3::Z, behind, v, 1.0), 0.0);
         assert_eq!(blinn_specular(Vec3::Z, behind, v, 1.0), 0.0);
+    }
+
+    /// Issue 3: pow never yields NaN or more than 1, at any exponent.
+    #[test]
+    fn lobe_is_defined_for_every_cosine_and_exponent() {
+        let exponents = [0.0, 1e-3, 1.0, 1e3, 1e6, f32::INFINITY];
+        let cosines =
+            [-1.0, -1e-30, -0.0, 0.0, 1e-30, 0.5, 1.0 - f32::EPSILON, 1.0, 1.0 + 2.0 * f32::EPSILON, f32::NAN];
+        for &n in &exponents {
+            for &c in &cosines {
+                let v = lobe(c, n);
+                assert!(v.is_finite() && (0.0..=1.0).contains(&v), "lobe({c}, {n}) = {v}");
+                if !(c > 0.0) {
+                    assert_eq!(v, 0.0, "lobe({c}, {n}) must be 0 at and below the horizon");
+                }
+            }
+            assert_eq!(lobe(1.0, n), 1.0);
+            assert_eq!(lobe(1.0 + 2.0 * f32::EPSILON, n), 1.0);
+        }
+        assert_eq!(lobe(0.5, 0.0), 1.0);
+        assert_eq!(lobe(0.999, f32::INFINITY), 0.0);
+        assert_eq!(lobe(0.5, 1.0), 0.5);
+    }
+
+    /// The lobe's energy, the integral of cos^n over the hemisphere around R, is
+    /// 2 pi / (n + 1): it falls continuously and monotonically as n grows. Checked by
+    /// midpoint quadrature in the angle from R (the integrand is cos^n sin).
+    #[test]
+    fn lobe_energy_falls_continuously_with_n() {
+        let energy = |n: f32| {
+            let steps = 200_000;
+            let dt = std::f64::consts::FRAC_PI_2 / steps as f64;
+            (0..steps)
+                .map(|i| {
+                    let t = (i as f64 + 0.5) * dt;
+                    lobe(t.cos() as f32, n) as f64 * t.sin() * dt
+                })
+                .sum::<f64>()
+                * 2.0
+                * std::f64::consts::PI
+        };
+        let mut last = f64::INFINITY;
+        for n in [0.0f32, 1e-3, 0.5, 1.0, 10.0, 100.0, 1e3, 1e4] {
+            let e = energy(n);
+            let exact = 2.0 * std::f64::consts::PI / (n as f64 + 1.0);
+            assert!((e - exact).abs() <= 1e-3 * exact, "n = {n}: {e} against {exact}");
+            assert!(e < last);
+            last = e;
+        }
     }
 
     #[test]
