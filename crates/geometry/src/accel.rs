@@ -21,10 +21,12 @@ use crate::{Mesh, Ray, offset::gamma, triangle::WatertightRay};
 /// Which obvhs tree to build. See docs/bvh.md for the measurements behind the default.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum BvhKind {
-    /// Binary tree.
-    Bvh2,
-    /// Compressed 8-wide tree (Ylitie, Karras, Laine 2017).
+    /// Binary tree. The default: as fast as CWBVH here, and it keeps every hit at every
+    /// scene scale.
     #[default]
+    Bvh2,
+    /// Compressed 8-wide tree (Ylitie, Karras, Laine 2017). Its quantized child boxes
+    /// lose hits in scenes scaled to micrometers (a 1e-6 m cube is missed).
     CwBvh,
 }
 
@@ -55,6 +57,10 @@ pub struct BuildStats {
     /// Triangles left out because they have no area or a non-finite vertex: no ray can
     /// hit them, and they would only slow the build.
     pub n_degenerate: usize,
+    /// Exact copies of an earlier triangle (the same three vertex positions in any
+    /// order), left out: a ray hits the first copy at the same `t`, and obvhs's builder
+    /// slows down superlinearly on piles of identical boxes (10k copies took 6 s).
+    pub n_duplicates: usize,
     /// Wall time of the whole build, remapping included.
     pub build_time: Duration,
     pub kind: BvhKind,
@@ -137,6 +143,15 @@ fn bvh_ray(ray: &Ray, t_max: f32) -> BvhRay {
     r
 }
 
+/// The bit patterns of a triangle's vertices, sorted: equal for the same triangle in
+/// any vertex order (and so for either winding).
+fn triangle_key(vertices: [Vec3; 3]) -> [[u32; 3]; 3] {
+    // +0.0 and -0.0 are the same point.
+    let mut key = vertices.map(|v| (v + Vec3::ZERO).to_array().map(f32::to_bits));
+    key.sort_unstable();
+    key
+}
+
 fn is_degenerate([a, b, c]: [Vec3; 3]) -> bool {
     let area2 = (b - a).cross(c - a).length_squared();
     !(a.is_finite() && b.is_finite() && c.is_finite()) || area2 == 0.0 || !area2.is_finite()
@@ -157,11 +172,17 @@ impl Accel {
         let mut triangles = Vec::new();
         let mut refs = Vec::new();
         let mut n_degenerate = 0;
+        let mut n_duplicates = 0;
+        let mut seen = std::collections::HashSet::new();
         for (mesh_idx, mesh) in meshes.iter().enumerate() {
             for tri in 0..mesh.n_triangles() {
                 let vertices = mesh.triangle(tri);
                 if is_degenerate(vertices) {
                     n_degenerate += 1;
+                    continue;
+                }
+                if !seen.insert(triangle_key(vertices)) {
+                    n_duplicates += 1;
                     continue;
                 }
                 triangles.push(PaddedTriangle(vertices));
@@ -188,8 +209,14 @@ impl Accel {
         // One entry per leaf reference: with pre-splitting a triangle can appear twice.
         let leaf_triangles = order.iter().map(|&i| triangles[i as usize].0).collect();
         let leaf_refs = order.iter().map(|&i| refs[i as usize]).collect();
-        let stats =
-            BuildStats { n_triangles: triangles.len(), n_degenerate, build_time: start.elapsed(), kind, quality };
+        let stats = BuildStats {
+            n_triangles: triangles.len(),
+            n_degenerate,
+            n_duplicates,
+            build_time: start.elapsed(),
+            kind,
+            quality,
+        };
         Self { meshes, tree, leaf_triangles, leaf_refs, stats }
     }
 
@@ -233,6 +260,34 @@ impl Accel {
         let (id, barycentrics) = best?;
         debug_assert_eq!(id, rh.primitive_id as usize);
         Some(self.make_hit(id, rh.t, barycentrics))
+    }
+
+    /// The first blocker found along `ray` for `t` in `(0, t_max)`, as `(mesh,
+    /// triangle)`, or `None` when the way is clear. Stops at the first hit (not the
+    /// closest).
+    pub fn occluder(&self, ray: &Ray, t_max: f32) -> Option<(u32, u32)> {
+        if !ray.is_valid() {
+            return None;
+        }
+        let wray = WatertightRay::new(ray.origin, ray.direction);
+        let bvh_ray = bvh_ray(ray, t_max);
+        let mut blocker = None;
+        let intersect = |r: &BvhRay, id: usize| {
+            let [a, b, c] = self.leaf_triangles[id];
+            match wray.intersect(a, b, c, 0.0, r.tmax) {
+                Some(h) => {
+                    blocker = Some(self.leaf_refs[id]);
+                    h.t
+                }
+                None => f32::INFINITY,
+            }
+        };
+        let clear = match &self.tree {
+            Tree::Empty => true,
+            Tree::Bvh2(bvh) => bvh.ray_traverse_miss(bvh_ray, intersect),
+            Tree::CwBvh(bvh) => bvh.ray_traverse_miss(bvh_ray, intersect),
+        };
+        if clear { None } else { blocker }
     }
 
     /// True when anything blocks `ray` for `t` in `(0, t_max)`. Stops at the first hit.
@@ -383,6 +438,53 @@ mod tests {
         let accel = Accel::build(vec![mesh], BvhQuality::Fast);
         assert_eq!(accel.stats().n_triangles, 12);
         assert_eq!(accel.stats().n_degenerate, 1);
+    }
+
+    /// Issue 3: many exact copies of the same triangle (in any vertex order) build as
+    /// one, so the build stays fast; the copy's hit is the original's.
+    #[test]
+    fn duplicated_triangles_build_fast_as_one() {
+        let p = vec![Vec3::ZERO, Vec3::X, Vec3::Y];
+        let tris: Vec<[u32; 3]> = (0..200_000).map(|i| if i % 2 == 0 { [0, 1, 2] } else { [2, 1, 0] }).collect();
+        let accel = Accel::build(vec![Mesh::new(p, tris).unwrap()], BvhQuality::Medium);
+        assert_eq!((accel.stats().n_triangles, accel.stats().n_duplicates), (1, 199_999));
+        let hit = accel.closest_hit(&Ray::new(Vec3::new(0.2, 0.2, 1.0), Vec3::NEG_Z)).unwrap();
+        assert_eq!(hit.triangle, 0);
+    }
+
+    /// Issue 3: the same cube at every scale from 1e-6 to 1e6 is hit at the same scaled
+    /// t by the default tree.
+    #[test]
+    fn hits_at_every_scale() {
+        for s in [1e-6f32, 1e-3, 1.0, 1e3, 1e6] {
+            let accel = Accel::build(vec![cube().transformed(&Mat4::from_scale(Vec3::splat(s)))], BvhQuality::Medium);
+            let hit = accel.closest_hit(&Ray::new(Vec3::new(0.1, 0.2, 5.0) * s, Vec3::NEG_Z));
+            let t = hit.map(|h| h.t / s);
+            assert!(t.is_some_and(|t| (t - 4.5).abs() < 1e-5), "scale {s}: {t:?}");
+        }
+    }
+
+    /// Issue 3: shadow rays carry the unnormalized vector to the light, which is tiny
+    /// in a tiny scene; their hits must not depend on its length.
+    #[test]
+    fn short_directions_hit_like_unit_ones() {
+        for s in [1e-6f32, 1e-3, 1.0, 1e3] {
+            let accel = Accel::build(vec![cube().transformed(&Mat4::from_scale(Vec3::splat(s)))], BvhQuality::Medium);
+            let ray = Ray::new(Vec3::new(0.1, 0.2, 5.0) * s, Vec3::new(0.0, 0.0, -10.0) * s);
+            assert!(accel.is_occluded(&ray, 0.9999), "scale {s}");
+            let t = accel.closest_hit(&ray).map(|h| h.t);
+            assert!(t.is_some_and(|t| (t - 0.45).abs() < 1e-6), "scale {s}: {t:?}");
+        }
+    }
+
+    #[test]
+    fn occluder_names_the_blocking_triangle() {
+        let accel = Accel::build(vec![cube()], BvhQuality::Medium);
+        let ray = Ray::new(Vec3::new(0.1, 0.2, 5.0), Vec3::NEG_Z);
+        let (mesh, tri) = accel.occluder(&ray, 4.6).unwrap();
+        assert_eq!(mesh, 0);
+        assert!(accel.meshes()[0].triangle(tri as usize).iter().all(|v| v.z == 0.5));
+        assert_eq!(accel.occluder(&ray, 4.4), None);
     }
 
     #[test]

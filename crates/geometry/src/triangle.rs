@@ -12,9 +12,16 @@ use glam::Vec3;
 use crate::offset::gamma;
 
 /// Per-ray constants of the watertight test, computed once per ray.
+///
+/// The test runs on the unit direction, whatever the caller's length: the error bound
+/// on t (pbrt-v4's) adds sheared x/y coordinates to scaled z coordinates and is only
+/// right when the direction has unit length. `t` goes in and out in the caller's
+/// parametrization.
 #[derive(Clone, Copy, Debug)]
 pub struct WatertightRay {
     origin: Vec3,
+    /// Length of the caller's direction.
+    length: f32,
     /// Axis permutation: `kz` is the dominant axis of the direction.
     kx: usize,
     ky: usize,
@@ -38,6 +45,8 @@ impl WatertightRay {
     /// In debug builds, when the direction is zero or not finite.
     pub fn new(origin: Vec3, direction: Vec3) -> Self {
         debug_assert!(direction.is_finite() && direction != Vec3::ZERO);
+        let length = direction.length();
+        let direction = direction / length;
         let abs = direction.abs();
         let kz = if abs.x > abs.y {
             if abs.x > abs.z { 0 } else { 2 }
@@ -54,6 +63,7 @@ impl WatertightRay {
         }
         Self {
             origin,
+            length,
             kx,
             ky,
             kz,
@@ -66,6 +76,7 @@ impl WatertightRay {
     /// Intersects the triangle `(v0, v1, v2)`, both faces, for `t` in `(t_min, t_max)`.
     #[inline]
     pub fn intersect(&self, v0: Vec3, v1: Vec3, v2: Vec3, t_min: f32, t_max: f32) -> Option<TriangleHit> {
+        let (t_min, t_max) = (t_min * self.length, t_max * self.length);
         let (kx, ky, kz) = (self.kx, self.ky, self.kz);
         let a = v0 - self.origin;
         let b = v1 - self.origin;
@@ -123,7 +134,7 @@ impl WatertightRay {
         if t <= delta_t {
             return None;
         }
-        Some(TriangleHit { t, barycentrics: [u * inv_det, v * inv_det, w * inv_det] })
+        Some(TriangleHit { t: t / self.length, barycentrics: [u * inv_det, v * inv_det, w * inv_det] })
     }
 }
 

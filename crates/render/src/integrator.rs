@@ -51,6 +51,13 @@ pub struct Counters {
     pub depth_limited: u64,
     /// Mirror hits that stopped because their throughput fell below [`MIN_THROUGHPUT`].
     pub throughput_cut: u64,
+    /// Light terms clamped to `whitted_shading::MAX_TERM` (intensities near 1e30 at
+    /// distances near zero).
+    pub clamped_terms: u64,
+    /// Lights in front of the shading normal but behind the geometric surface: they get
+    /// no shadow ray and give no light (the rule that stops light leaking through coarse
+    /// meshes with smooth normals).
+    pub below_surface: u64,
 }
 
 impl std::ops::AddAssign for Counters {
@@ -61,6 +68,8 @@ impl std::ops::AddAssign for Counters {
         self.non_finite_samples += o.non_finite_samples;
         self.depth_limited += o.depth_limited;
         self.throughput_cut += o.throughput_cut;
+        self.clamped_terms += o.clamped_terms;
+        self.below_surface += o.below_surface;
     }
 }
 
@@ -150,10 +159,17 @@ struct ShadowRays<'a> {
     geometric_normal: Vec3,
     lights: &'a [whitted_shading::Light],
     rays: u64,
+    below_surface: u64,
 }
 
 impl Visibility for ShadowRays<'_> {
     fn is_unoccluded(&mut self, light_idx: usize, sample: &LightSample) -> bool {
+        // The shading normal may see a light that the surface itself faces away from;
+        // a ray toward it would start behind the surface and find the way clear.
+        if self.geometric_normal.dot(sample.to_light) <= 0.0 {
+            self.below_surface += 1;
+            return false;
+        }
         self.rays += 1;
         let light = &self.lights[light_idx];
         let origin = offset_ray_origin(self.point, self.point_error, self.geometric_normal, sample.to_light);
@@ -258,14 +274,24 @@ impl Tracer<'_> {
 
         let surface = SurfacePoint { position: hit.point, normal, to_viewer };
         let (point, point_error) = self.accel.shadow_point(&hit, sign);
-        let mut shadows =
-            ShadowRays { accel: self.accel, point, point_error, geometric_normal, lights: &scene.lights, rays: 0 };
+        let mut shadows = ShadowRays {
+            accel: self.accel,
+            point,
+            point_error,
+            geometric_normal,
+            lights: &scene.lights,
+            rays: 0,
+            below_surface: 0,
+        };
         let local = if reflectance.is_black() {
             scene.ambient * reflectance.ka
         } else {
-            local_illumination(&surface, &reflectance, &scene.lights, scene.ambient, &mut shadows).total()
+            let terms = local_illumination(&surface, &reflectance, &scene.lights, scene.ambient, &mut shadows);
+            counters.clamped_terms += terms.n_clamped as u64;
+            terms.total()
         };
         counters.shadow_rays += shadows.rays;
+        counters.below_surface += shadows.below_surface;
         let mut radiance = local;
 
         let kr = material.material.kr;

@@ -23,8 +23,7 @@ pub fn reflect(l: Vec3, n: Vec3) -> Vec3 {
 ///   exponent cannot turn a rounding error into extra energy;
 /// - `shininess = inf` (a perfect mirror's highlight) is 1 at `cos = 1` and 0 elsewhere.
 pub fn lobe(cos: f32, shininess: f32) -> f32 {
-    // `!(cos > 0)` is also true for NaN.
-    if !(cos > 0.0) {
+    if cos.is_nan() || cos <= 0.0 {
         return 0.0;
     }
     if cos >= 1.0 {
@@ -126,7 +125,7 @@ mod tests {
             for &c in &cosines {
                 let v = lobe(c, n);
                 assert!(v.is_finite() && (0.0..=1.0).contains(&v), "lobe({c}, {n}) = {v}");
-                if !(c > 0.0) {
+                if c.is_nan() || c <= 0.0 {
                     assert_eq!(v, 0.0, "lobe({c}, {n}) must be 0 at and below the horizon");
                 }
             }

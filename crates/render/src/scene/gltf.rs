@@ -16,7 +16,7 @@
 use std::path::{Path, PathBuf};
 
 use base64::Engine as _;
-use glam::{Mat4, Vec2, Vec3};
+use glam::{DMat4, DVec3, Mat4, Vec2, Vec3};
 use gltf::accessor::DataType;
 use gltf::khr_lights_punctual::Kind;
 use serde_json::Value;
@@ -349,11 +349,15 @@ impl<'a> Loader<'a> {
         scene.materials.push(SceneMaterial { material: Material::default(), base_color_texture: None });
         scene.textures = self.textures(&scene.materials)?;
 
-        // Walk the node graph iteratively; each node may be reached once.
+        // Walk the node graph iteratively; each node may be reached once. Transforms
+        // compose in f64.
         let mut reached = vec![false; self.doc.nodes().len()];
+        let mut meshes: Vec<(Mesh, DMat4)> = Vec::new();
+        let mut cameras: Vec<(gltf::Camera, DMat4, String)> = Vec::new();
+        let mut lights: Vec<(gltf::khr_lights_punctual::Light, DMat4, String)> = Vec::new();
         // Children are pushed in reverse so that nodes come off the stack in document
         // order (depth first): `--camera I` counts cameras in that order.
-        let mut stack: Vec<(gltf::Node, Mat4, usize)> = gscene.nodes().map(|n| (n, Mat4::IDENTITY, 0)).collect();
+        let mut stack: Vec<(gltf::Node, DMat4, usize)> = gscene.nodes().map(|n| (n, DMat4::IDENTITY, 0)).collect();
         stack.reverse();
         while let Some((node, parent, depth)) = stack.pop() {
             let what = format!("node {}{}", node.index(), node.name().map(|n| format!(" '{n}'")).unwrap_or_default());
@@ -363,9 +367,9 @@ impl<'a> Loader<'a> {
             if depth > MAX_DEPTH {
                 return Err(self.invalid(what, format!("is nested deeper than {MAX_DEPTH} levels")));
             }
-            let local = Mat4::from_cols_array_2d(&node.transform().matrix());
+            let local = Mat4::from_cols_array_2d(&node.transform().matrix()).as_dmat4();
             let world = parent * local;
-            if !world.is_finite() {
+            if !world.is_finite() || !world.as_mat4().is_finite() {
                 return Err(self.invalid(what, "has a transform that is not finite"));
             }
             if let Some(mesh) = node.mesh() {
@@ -378,20 +382,36 @@ impl<'a> Loader<'a> {
                     let material = primitive.material().index().map_or(default_material, |i| i as u32);
                     let uv_set = uv_sets[material as usize];
                     let m = self.primitive(&primitive, uv_set, &what)?.with_ids(material, node.index() as u32);
-                    scene.meshes.push(m.transformed(&world));
+                    meshes.push((m, world));
                 }
             }
             if let Some(camera) = node.camera() {
-                scene.cameras.push(self.camera(&camera, &world, &what)?);
+                cameras.push((camera, world, what.clone()));
             }
             if let Some(light) = node.light() {
-                let (l, name) = self.light(&light, &world, &what)?;
-                scene.lights.push(l);
-                scene.light_names.push(name);
+                lights.push((light, world, what));
             }
             let first_child = stack.len();
             stack.extend(node.children().map(|c| (c, world, depth + 1)));
             stack[first_child..].reverse();
+        }
+
+        // Render space is world space moved so that the scene's center is the origin: f32
+        // then keeps its full precision for a scene placed far away (at 1e5 m, f32 steps
+        // by 8 mm; near the origin by less than a micrometer).
+        scene.render_origin = world_center(&meshes);
+        let render_from_world = DMat4::from_translation(-scene.render_origin);
+        let to_render = |world: &DMat4| (render_from_world * *world).as_mat4();
+        for (mesh, world) in meshes {
+            scene.meshes.push(mesh.transformed(&to_render(&world)));
+        }
+        for (camera, world, what) in cameras {
+            scene.cameras.push(self.camera(&camera, &to_render(&world), &what)?);
+        }
+        for (light, world, what) in lights {
+            let (l, name) = self.light(&light, &to_render(&world), &what)?;
+            scene.lights.push(l);
+            scene.light_names.push(name);
         }
         scene.notes.extend(self.not_rendered());
         Ok(scene)
@@ -693,6 +713,21 @@ impl<'a> Loader<'a> {
     }
 }
 
+/// The center of the bounds of every vertex in world space (f64), or the origin for a
+/// scene without meshes.
+fn world_center(meshes: &[(Mesh, DMat4)]) -> DVec3 {
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for (mesh, world) in meshes {
+        for p in &mesh.positions {
+            let q = world.transform_point3(p.as_dvec3());
+            lo = lo.min(q);
+            hi = hi.max(q);
+        }
+    }
+    if lo.is_finite() && hi.is_finite() { (lo + hi) * 0.5 } else { DVec3::ZERO }
+}
+
 /// The parser's message, with a long list of validation errors cut to the first three.
 fn short_message(e: gltf::Error) -> String {
     match e {
@@ -798,6 +833,11 @@ mod tests {
         .into_bytes()
     }
 
+    /// A render-space point back in the file's world space.
+    fn world(scene: &Scene, p: Vec3) -> Vec3 {
+        (p.as_dvec3() + scene.render_origin).as_vec3()
+    }
+
     const TRIANGLE: [f32; 9] = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
 
     fn triangle_file(nodes: &str, extra: &str) -> Vec<u8> {
@@ -824,7 +864,9 @@ mod tests {
         );
         let scene = load_slice(&file, "t.gltf", None).unwrap();
         assert_eq!(scene.meshes.len(), 1);
-        assert_eq!(scene.meshes[0].positions[1], Vec3::new(12.0, 2.0, 0.0));
+        assert_eq!(world(&scene, scene.meshes[0].positions[1]), Vec3::new(12.0, 2.0, 0.0));
+        // Render space is centered on the scene's bounds, (10..12, 2..4, 0).
+        assert_eq!(scene.render_origin, DVec3::new(11.0, 3.0, 0.0));
         assert_eq!(scene.meshes[0].instance, 1);
     }
 
@@ -851,7 +893,7 @@ mod tests {
         assert_eq!((cam.projection, cam.aspect_ratio), (Projection::Perspective { yfov: 0.5 }, Some(2.0)));
         let light = &scene.lights[0];
         let Emitter::Spot { position, direction, range, .. } = light.emitter else { panic!("a spot light") };
-        assert!((position - Vec3::new(1.0, 2.0, 3.0)).length() < 1e-6);
+        assert!((world(&scene, position) - Vec3::new(1.0, 2.0, 3.0)).length() < 1e-6);
         assert!((direction - Vec3::Y).length() < 1e-6);
         assert_eq!(range, Some(10.0));
         assert_eq!(light.diffuse, Rgb::new(4.0, 2.0, 1.0));
@@ -893,7 +935,7 @@ mod tests {
         glb.extend(b"BIN\0");
         glb.extend(&bin);
         let scene = load_slice(&glb, "t.glb", None).unwrap();
-        assert_eq!(scene.meshes[0].positions[2], Vec3::Y);
+        assert_eq!(world(&scene, scene.meshes[0].positions[2]), Vec3::Y);
     }
 
     #[test]

@@ -5,7 +5,7 @@
 pub mod gltf;
 mod texture;
 
-use glam::{Vec2, Vec3};
+use glam::{DVec3, Vec2, Vec3};
 use whitted_geometry::Mesh;
 use whitted_shading::{Light, Material, Reflectance, Rgb};
 
@@ -63,6 +63,9 @@ pub struct Scene {
     pub ambient: Rgb,
     /// The color of rays that hit nothing.
     pub background: Rgb,
+    /// Where render space's origin lies in the file's world space: everything in this
+    /// scene is in render space, `world = render + render_origin`.
+    pub render_origin: DVec3,
     /// Resolution the scene asks for (`extras.whitted.width/height`).
     pub resolution: (Option<u32>, Option<u32>),
     /// What the loader filled in or left out, said once on stderr.
