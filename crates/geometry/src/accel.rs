@@ -21,8 +21,9 @@ use crate::{Mesh, Ray, offset::gamma, triangle::WatertightRay};
 /// Which obvhs tree to build. See docs/bvh.md for the measurements behind the default.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum BvhKind {
-    /// Binary tree. The default: as fast as CWBVH here, and it keeps every hit at every
-    /// scene scale.
+    /// Binary tree. The default: faster than CWBVH for whole renders of real meshes
+    /// (slower on shadow rays, faster to build and on closest hits; docs/bvh.md), and it
+    /// keeps every hit at every scene scale.
     #[default]
     Bvh2,
     /// Compressed 8-wide tree (Ylitie, Karras, Laine 2017). Its quantized child boxes

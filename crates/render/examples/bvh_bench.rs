@@ -13,13 +13,20 @@
 //!   spot light (else along the first light, which is directional when the scene has no
 //!   lights and whitted adds its default), started like the integrator does: at
 //!   `Accel::shadow_point`, offset with `offset_ray_origin`, and only where the light is on
-//!   the lit side of the shading normal, as the renderer would ask.
+//!   the lit side of the shading normal, as the renderer would ask;
+//! - primary + shadow: the two passes together, the ray casting of a one-sample render
+//!   of a scene without mirrors; with the build added, on `--threads` threads, that
+//!   whole render (whitted renders one sample on every core by default).
 //!
 //! The two kinds are run interleaved, `--runs` times, and every figure is printed as the
 //! median with the min–max spread in parentheses; a second table gives the per-run ratio
-//! of each CwBvh measurement to the Bvh2 one just before it, which cancels most of the
-//! load that other processes put on a shared machine. Both kinds must find exactly the same
-//! primary hits and occluded shadow rays; any difference is printed with its pixel.
+//! of each CwBvh time to the Bvh2 time just before it, which cancels much of the load
+//! that other processes put on a shared machine.
+//!
+//! Every variant must find the same closest `t` (or miss) at every pixel as the first,
+//! and the same shadow-ray answer wherever it hit the same triangle; a difference is
+//! printed on stderr as MISMATCH with its pixels. A hit on another triangle at the same
+//! `t` (a ray through a shared edge or coincident faces) is a tie and is only noted.
 //!
 //! ```text
 //! CARGO_TARGET_DIR=/tmp/bench-target cargo run --release --example bvh_bench -- \
@@ -57,10 +64,10 @@ struct Args {
 const KINDS: [BvhKind; 2] = [BvhKind::Bvh2, BvhKind::CwBvh];
 const QUALITIES: [BvhQuality; 3] = [BvhQuality::Fast, BvhQuality::Medium, BvhQuality::High];
 
-/// One measurement of one kind and preset. Rates in millions of rays per second.
+/// One measurement of one kind and preset: wall times in seconds.
 #[derive(Clone, Copy, Default)]
 struct Sample {
-    build_ms: f64,
+    build: f64,
     primary_1t: f64,
     primary_nt: f64,
     shadow_1t: f64,
@@ -110,13 +117,13 @@ fn main() -> anyhow::Result<()> {
                 let meshes = meshes.clone();
                 let accel = pool.install(|| Accel::build_with(meshes, kind, quality));
                 tree.get_or_insert(accel.stats());
-                let mut s = Sample { build_ms: accel.stats().build_time.as_secs_f64() * 1e3, ..Sample::default() };
+                let mut s = Sample { build: accel.stats().build_time.as_secs_f64(), ..Sample::default() };
 
                 let start = Instant::now();
                 for (hit, ray) in hits.iter_mut().zip(&rays) {
                     *hit = accel.closest_hit(ray);
                 }
-                s.primary_1t = mrays(rays.len(), start);
+                s.primary_1t = start.elapsed().as_secs_f64();
                 let start = Instant::now();
                 pool.install(|| {
                     hits.par_chunks_mut(w).zip(rays.par_chunks(w)).for_each(|(hit_row, ray_row)| {
@@ -125,18 +132,18 @@ fn main() -> anyhow::Result<()> {
                         }
                     })
                 });
-                s.primary_nt = mrays(rays.len(), start);
+                s.primary_nt = start.elapsed().as_secs_f64();
 
                 let shadow_rays: Vec<Option<(Ray, f32)>> =
                     hits.iter().zip(&rays).map(|(hit, ray)| shadow_ray(&accel, &light, ray, hit.as_ref()?)).collect();
                 let traced: Vec<(Ray, f32)> = shadow_rays.iter().flatten().copied().collect();
                 let start = Instant::now();
                 let occluded: Vec<bool> = traced.iter().map(|(r, t_max)| accel.is_occluded(r, *t_max)).collect();
-                s.shadow_1t = mrays(traced.len(), start);
+                s.shadow_1t = start.elapsed().as_secs_f64();
                 let start = Instant::now();
                 let occluded_nt: Vec<bool> =
                     pool.install(|| traced.par_iter().map(|(r, t_max)| accel.is_occluded(r, *t_max)).collect());
-                s.shadow_nt = mrays(traced.len(), start);
+                s.shadow_nt = start.elapsed().as_secs_f64();
                 assert!(occluded == occluded_nt, "one thread and {} threads disagree", args.threads);
 
                 let mut blocked = occluded.into_iter();
@@ -164,9 +171,10 @@ fn main() -> anyhow::Result<()> {
 
     let tree = tree.expect("at least one run");
     println!(
-        "{}: {} triangles ({} degenerate left out) in {} meshes; {w}x{h} primary rays from camera \"{}\"; shadow rays toward the {light_kind} light; {} runs, {} threads\n",
+        "{}: {} of {} triangles in the tree ({} degenerate), {} meshes; {w}x{h} primary rays from camera \"{}\"; shadow rays toward the {light_kind} light; {} runs, {} threads\n",
         scene.name,
         tree.n_triangles,
+        meshes.iter().map(|m| m.n_triangles()).sum::<usize>(),
         tree.n_degenerate,
         meshes.len(),
         camera.name,
@@ -174,22 +182,26 @@ fn main() -> anyhow::Result<()> {
         args.threads
     );
     println!(
-        "| kind | preset | build ms | primary Mrays/s, 1 thread | primary Mrays/s, {n} threads | shadow Mrays/s, 1 thread | shadow Mrays/s, {n} threads | primary hits | shadow rays | occluded |",
+        "| kind | preset | build ms | primary Mrays/s, 1 thread | primary Mrays/s, {n} threads | shadow Mrays/s, 1 thread | shadow Mrays/s, {n} threads | primary + shadow ms, 1 thread | primary + shadow ms, {n} threads | primary hits | shadow rays | occluded |",
         n = args.threads
     );
-    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let n_primary = rays.len() as f64 / 1e6;
     for (qi, quality) in QUALITIES.iter().enumerate() {
         for (ki, kind) in KINDS.iter().enumerate() {
             let slot = qi * KINDS.len() + ki;
-            let col = |f: fn(&Sample) -> f64, digits: usize| summary(samples[slot].iter().map(f).collect(), digits);
             let (n_hits, n_shadow, n_occluded) = counts[slot];
+            let n_shadow_m = n_shadow as f64 / 1e6;
+            let col = |f: &dyn Fn(&Sample) -> f64, digits| summary(samples[slot].iter().map(f).collect(), digits);
             println!(
-                "| {kind:?} | {quality:?} | {} | {} | {} | {} | {} | {n_hits} | {n_shadow} | {n_occluded} |",
-                col(|s| s.build_ms, 1),
-                col(|s| s.primary_1t, 2),
-                col(|s| s.primary_nt, 2),
-                col(|s| s.shadow_1t, 2),
-                col(|s| s.shadow_nt, 2),
+                "| {kind:?} | {quality:?} | {} | {} | {} | {} | {} | {} | {} | {n_hits} | {n_shadow} | {n_occluded} |",
+                col(&|s| s.build * 1e3, 1),
+                col(&|s| n_primary / s.primary_1t, 2),
+                col(&|s| n_primary / s.primary_nt, 2),
+                col(&|s| n_shadow_m / s.shadow_1t, 2),
+                col(&|s| n_shadow_m / s.shadow_nt, 2),
+                col(&|s| (s.primary_1t + s.shadow_1t) * 1e3, 1),
+                col(&|s| (s.primary_nt + s.shadow_nt) * 1e3, 1),
             );
         }
     }
@@ -197,21 +209,29 @@ fn main() -> anyhow::Result<()> {
     // Each Bvh2 measurement and the CwBvh one right after it ran under much the same
     // load, so their ratio is steadier than either figure.
     println!(
-        "\nCwBvh speed-up over Bvh2 (Bvh2 time / CwBvh time, per run, above 1 = CwBvh faster):\n\n\
-         | preset | build | primary, 1 thread | primary, {n} threads | shadow, 1 thread | shadow, {n} threads |\n\
-         |---|---:|---:|---:|---:|---:|",
+        "\nCwBvh speed-up over Bvh2: Bvh2 time / CwBvh time per run, median (min–max; runs in which CwBvh was faster):\n\n\
+         | preset | build | primary, 1 thread | primary, {n} threads | shadow, 1 thread | shadow, {n} threads | primary + shadow, 1 thread | primary + shadow, {n} threads | build + primary + shadow, {n} threads |\n\
+         |---|---:|---:|---:|---:|---:|---:|---:|---:|",
         n = args.threads
     );
     for (qi, quality) in QUALITIES.iter().enumerate() {
         let (bvh2, cwbvh) = (&samples[qi * KINDS.len()], &samples[qi * KINDS.len() + 1]);
-        let ratio = |f: fn(&Sample) -> f64| summary(bvh2.iter().zip(cwbvh).map(|(a, b)| f(b) / f(a)).collect(), 2);
+        let ratio = |f: fn(&Sample) -> f64| {
+            let r: Vec<f64> = bvh2.iter().zip(cwbvh).map(|(a, b)| f(a) / f(b)).collect();
+            let faster = r.iter().filter(|&&r| r > 1.0).count();
+            let s = summary(r, 2);
+            format!("{}; {faster}/{})", &s[..s.len() - 1], bvh2.len())
+        };
         println!(
-            "| {quality:?} | {} | {} | {} | {} | {} |",
-            ratio(|s| 1.0 / s.build_ms),
+            "| {quality:?} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            ratio(|s| s.build),
             ratio(|s| s.primary_1t),
             ratio(|s| s.primary_nt),
             ratio(|s| s.shadow_1t),
             ratio(|s| s.shadow_nt),
+            ratio(|s| s.primary_1t + s.shadow_1t),
+            ratio(|s| s.primary_nt + s.shadow_nt),
+            ratio(|s| s.build + s.primary_nt + s.shadow_nt),
         );
     }
     Ok(())
@@ -239,10 +259,6 @@ fn shadow_ray(accel: &Accel, light: &whitted_shading::Light, ray: &Ray, hit: &Hi
     })
 }
 
-fn mrays(n: usize, start: Instant) -> f64 {
-    n as f64 / start.elapsed().as_secs_f64() / 1e6
-}
-
 /// `median (min–max)`.
 fn summary(mut v: Vec<f64>, digits: usize) -> String {
     v.sort_by(f64::total_cmp);
@@ -253,10 +269,10 @@ fn summary(mut v: Vec<f64>, digits: usize) -> String {
 
 type Variant<'a> = (BvhKind, BvhQuality, &'a Found);
 
-/// Prints, once per variant, how its hits differ from the reference's. A hit on another
-/// triangle at the same `t` is a tie (a ray through a shared edge, where the smallest
-/// barycentric is 0, or through coincident faces), which the traversal order may break
-/// either way; anything else is a bug.
+/// Prints how a variant's hits differ from the reference's: every time for a bug, once
+/// per variant for ties. A hit on another triangle at the same `t` is a tie (a ray
+/// through a shared edge, where the smallest barycentric is 0, or through coincident
+/// faces), which the traversal order may break either way; anything else is a bug.
 fn compare(width: usize, (ak, aq, a): Variant, (bk, bq, b): Variant, reported: &mut [bool]) {
     let slot =
         QUALITIES.iter().position(|&q| q == bq).unwrap() * KINDS.len() + KINDS.iter().position(|&k| k == bk).unwrap();
@@ -267,11 +283,11 @@ fn compare(width: usize, (ak, aq, a): Variant, (bk, bq, b): Variant, reported: &
     // Shadow rays can be compared only where the primary hit is the same.
     let shadow_wrong: Vec<usize> =
         (0..n).filter(|&i| a.hits[i] == b.hits[i] && a.occluded[i] != b.occluded[i]).collect();
-    if reported[slot] || (wrong.is_empty() && shadow_wrong.is_empty() && ties.is_empty()) {
+    let bug = !(wrong.is_empty() && shadow_wrong.is_empty());
+    if !bug && (ties.is_empty() || reported[slot]) {
         return;
     }
     reported[slot] = true;
-    let bug = !(wrong.is_empty() && shadow_wrong.is_empty());
     eprintln!(
         "{}: {bk:?}/{bq:?} against {ak:?}/{aq:?}: {} primary rays differ in t or hit/miss, {} shadow rays differ, {} ties (same t, other triangle)",
         if bug { "MISMATCH" } else { "note" },
