@@ -115,7 +115,7 @@ fn check(model: Model, shininess: f32, inverted: bool) {
     let (e, ia) = (1.5, 0.3);
     let mut scene = sphere_scene(reflectance, -to_light, e, ia, inverted);
     let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
-    let settings = Settings { width: RES, height: RES, spp: 1, max_depth: 0, seed: 0, model: None };
+    let settings = Settings::new(RES, RES, 0);
     let out = render(&scene, &accel, &scene.cameras[0], &settings, &|_, _| {});
 
     let (mut worst_abs, mut worst_rel, mut compared, mut left_out) = (0.0f32, 0.0f32, 0, 0);

@@ -179,7 +179,7 @@ fn mirror_bounces_change_only_the_mirror_pixels() {
     fill_in_defaults(&mut scene, w as f32 / h as f32);
     let camera = scene.cameras[0].clone();
     let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
-    let settings = |max_depth| Settings { width: w, height: h, spp: 1, max_depth, seed: 0, model: None };
+    let settings = |max_depth| Settings::new(w, h, max_depth);
     let local = render(&scene, &accel, &camera, &settings(0), &|_, _| {});
     let recursive = render(&scene, &accel, &camera, &settings(5), &|_, _| {});
     let (mut mirror_pixels, mut changed_mirror_pixels) = (0, 0);
@@ -213,7 +213,7 @@ fn no_reflection_rays_without_mirrors() {
     fill_in_defaults(&mut scene, 2.0);
     let camera = scene.cameras[0].clone();
     let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Fast);
-    let settings = Settings { width: 64, height: 32, spp: 1, max_depth: 8, seed: 0, model: None };
+    let settings = Settings::new(64, 32, 8);
     let r = render(&scene, &accel, &camera, &settings, &|_, _| {});
     assert_eq!((r.max_depth, r.counters.reflection_rays), (0, 0));
 }

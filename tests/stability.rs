@@ -23,7 +23,7 @@ fn render_json(gltf: &Value, w: u32, h: u32, max_depth: u32) -> (Film, Counters)
     fill_in_defaults(&mut scene, w as f32 / h as f32);
     let camera = scene.cameras[0].clone();
     let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
-    let settings = Settings { width: w, height: h, spp: 1, max_depth, seed: 0, model: None };
+    let settings = Settings::new(w, h, max_depth);
     let out = render(&scene, &accel, &camera, &settings, &|_, _| {});
     (out.film, out.counters)
 }
@@ -101,4 +101,277 @@ fn scaling_and_moving_the_scene_changes_nothing() {
         assert_eq!(counters.non_finite_samples, 0);
         assert!(share <= 0.005 && mean <= 0.002, "scale {s}, offset {offset:?}: {share} of pixels differ, mean {mean}");
     }
+}
+
+// --- Scenes built in code -------------------------------------------------------------
+
+use glam::{Mat4, Vec3};
+use whitted::camera::{Camera, Projection};
+use whitted::scene::{Scene, SceneMaterial};
+use whitted_geometry::Mesh;
+use whitted_shading::{Light, Material, Model, Reflectance, Rgb};
+
+fn material(kd: f32, ks: f32, shininess: f32, kr: f32) -> SceneMaterial {
+    let reflectance =
+        Reflectance { ka: Rgb::grey(kd), kd: Rgb::grey(kd), ks: Rgb::grey(ks), shininess, model: Model::Phong };
+    SceneMaterial { material: Material { name: "m".into(), reflectance, kr: Rgb::grey(kr) }, base_color_texture: None }
+}
+
+/// An axis-aligned box from `lo` to `hi`, 12 triangles, normals out (or in).
+fn cuboid(lo: Vec3, hi: Vec3, inward: bool, material: u32) -> Mesh {
+    let p: Vec<Vec3> = (0..8)
+        .map(|i| Vec3::new([lo.x, hi.x][i & 1], [lo.y, hi.y][(i >> 1) & 1], [lo.z, hi.z][(i >> 2) & 1]))
+        .collect();
+    let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
+    let tris = quads
+        .iter()
+        .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+        .map(|[a, b, c]| if inward { [a, c, b] } else { [a, b, c] })
+        .collect();
+    Mesh::new(p, tris).unwrap().with_ids(material, 0)
+}
+
+/// A UV sphere with smooth (exact) normals.
+fn sphere(center: Vec3, radius: f32, segments: u32, rings: u32, material: u32) -> Mesh {
+    let mut normals = Vec::new();
+    for r in 0..=rings {
+        let theta = std::f32::consts::PI * r as f32 / rings as f32;
+        for s in 0..=segments {
+            let phi = 2.0 * std::f32::consts::PI * s as f32 / segments as f32;
+            normals.push(Vec3::new(theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin()));
+        }
+    }
+    let row = segments + 1;
+    let mut tris = Vec::new();
+    for r in 0..rings {
+        for s in 0..segments {
+            let (a, b, c, d) = (r * row + s, r * row + s + 1, (r + 1) * row + s, (r + 1) * row + s + 1);
+            tris.push([a, c, b]);
+            tris.push([b, c, d]);
+        }
+    }
+    let positions = normals.iter().map(|n| center + *n * radius).collect();
+    Mesh::new(positions, tris).unwrap().with_normals(normals).unwrap().with_ids(material, 0)
+}
+
+fn quad(corner: Vec3, u: Vec3, v: Vec3, material: u32) -> Mesh {
+    Mesh::new(vec![corner, corner + u, corner + u + v, corner + v], vec![[0, 1, 2], [0, 2, 3]])
+        .unwrap()
+        .with_ids(material, 0)
+}
+
+fn code_scene(
+    meshes: Vec<Mesh>,
+    materials: Vec<SceneMaterial>,
+    lights: Vec<Light>,
+    camera: Camera,
+    ambient: f32,
+) -> Scene {
+    Scene {
+        name: "stability case".into(),
+        light_names: lights.iter().enumerate().map(|(i, _)| format!("light {i}")).collect(),
+        meshes,
+        materials,
+        lights,
+        cameras: vec![camera],
+        ambient: Rgb::grey(ambient),
+        ..Scene::default()
+    }
+}
+
+fn render_scene(mut scene: Scene, settings: Settings) -> (Film, Counters) {
+    let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
+    let out = render(&scene, &accel, &scene.cameras[0], &settings, &|_, _| {});
+    (out.film, out.counters)
+}
+
+fn assert_finite(film: &Film, what: &str) {
+    for p in &film.pixels {
+        assert!(p.color.is_finite() && p.depth.is_finite() && p.normal.is_finite(), "{what}: non-finite pixel {p:?}");
+    }
+}
+
+fn looking(eye: Vec3, target: Vec3) -> Camera {
+    Camera::look_at("c".into(), eye, target, Vec3::Y, Projection::Perspective { yfov: 1.0 }).unwrap()
+}
+
+/// Issue 3, recursion: a closed box of mirrors at depth 1000 terminates; with kr = 0.5
+/// the throughput cutoff (1e-3) stops every path after 9 bounces (the 10th would carry
+/// 0.5^10 < 1e-3), so depth 1000 costs what depth 9 costs; with kr = 1 (nothing
+/// absorbs) the depth limit stops it. The bounces not followed are counted with their
+/// throughput.
+#[test]
+fn mirror_box_at_depth_1000_terminates() {
+    for (kr, max_bounces_per_path) in [(0.5f32, 9u64), (1.0, 1000)] {
+        let scene = code_scene(
+            vec![cuboid(Vec3::splat(-1.0), Vec3::splat(1.0), true, 0)],
+            vec![material(0.05, 0.2, 50.0, kr)],
+            vec![Light::point(Vec3::new(0.3, 0.5, 0.2), Rgb::grey(1.0))],
+            looking(Vec3::new(0.0, 0.0, 0.8), Vec3::new(0.2, -0.1, -1.0)),
+            0.0,
+        );
+        let (w, h) = (32, 24);
+        let (film, c) = render_scene(scene, Settings::new(w, h, 1000));
+        assert_finite(&film, "mirror box");
+        let primary = (w * h) as u64;
+        // A path that bounces into a corner can meet the next wall within the error
+        // bound of its origin; that hit is rejected and the path escapes through the
+        // corner. Measured 2026-12-13: 5 of these 768 paths at kr = 1 (none at 0.5).
+        let stopped = c.throughput_cut + c.depth_limited;
+        assert!(
+            stopped + 8 >= primary && stopped <= primary,
+            "kr {kr}: only {stopped} of {primary} paths stopped: {c:?}"
+        );
+        assert!(c.reflection_rays <= primary * max_bounces_per_path);
+        assert!(c.reflection_rays + 8 * max_bounces_per_path >= primary * max_bounces_per_path, "kr {kr}: {c:?}");
+        if kr < 1.0 {
+            assert_eq!(c.depth_limited, 0);
+            // Each cut path had throughput 0.5^10 left (below 1e-3) when it stopped.
+            assert!((c.dropped_throughput - c.throughput_cut as f64 * 0.5f64.powi(10)).abs() < 1e-9);
+        } else {
+            assert_eq!(c.throughput_cut, 0);
+            assert!((c.dropped_throughput - c.depth_limited as f64).abs() < 1e-9);
+        }
+        assert_eq!(c.non_finite_samples, 0);
+    }
+}
+
+/// Issue 3, recursion: two facing mirrors (scenes/mirrors.gltf) at depth 1000.
+#[test]
+fn facing_mirrors_at_depth_1000_stay_finite() {
+    let (film, c) = render_json(&scene_json("mirrors"), 64, 48, 1000);
+    assert_finite(&film, "mirrors.gltf");
+    assert!(c.throughput_cut > 0 && c.non_finite_samples == 0, "{c:?}");
+}
+
+/// Issue 3, grazing: a directional light 1e-4 rad above a large plane lights it evenly,
+/// at exactly E kd sin(1e-4): no acne where shadow rays skim the plane's own triangles.
+#[test]
+fn grazing_light_lights_a_plane_evenly() {
+    let elevation = 1e-4f32;
+    let travel = Vec3::new(-elevation.cos(), -elevation.sin(), 0.0);
+    let scene = code_scene(
+        vec![quad(Vec3::new(-50.0, 0.0, -50.0), Vec3::new(0.0, 0.0, 100.0), Vec3::new(100.0, 0.0, 0.0), 0)],
+        vec![material(0.5, 0.0, 1.0, 0.0)],
+        vec![Light::directional(travel, Rgb::grey(1000.0))],
+        Camera::look_at(
+            "top".into(),
+            Vec3::new(0.0, 10.0, 0.0),
+            Vec3::ZERO,
+            Vec3::Z,
+            Projection::Orthographic { ymag: 20.0 },
+        )
+        .unwrap(),
+        0.0,
+    );
+    let (film, c) = render_scene(scene, Settings::new(64, 64, 0));
+    let expected = 1000.0 * 0.5 * elevation.sin();
+    for p in &film.pixels {
+        assert!((p.color.r - expected).abs() <= 1e-3 * expected, "pixel {} against {expected}", p.color.r);
+    }
+    assert_eq!(c.own_surface_shadows, 0);
+}
+
+/// Issue 3, grazing: on a coarse sphere with smooth normals lit from the side, no point
+/// whose facet faces away from the light gets direct light, even where its smooth
+/// shading normal leans toward the light (the geometric normal decides visibility).
+#[test]
+fn coarse_smooth_sphere_does_not_leak_light() {
+    let to_light = Vec3::new(1.0, 0.2, 0.35).normalize();
+    let scene = code_scene(
+        vec![sphere(Vec3::ZERO, 1.0, 8, 4, 0)],
+        vec![material(0.8, 0.5, 10.0, 0.0)],
+        vec![Light::directional(-to_light, Rgb::grey(1.0))],
+        looking(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO),
+        0.1,
+    );
+    let (w, h) = (96, 96);
+    let camera = scene.cameras[0].clone();
+    let accel = Accel::build(scene.meshes.clone(), BvhQuality::Medium);
+    let (film, c) = render_scene(scene, Settings::new(w, h, 0));
+    let ambient = 0.1 * 0.8;
+    let mut facing_away = 0;
+    for y in 0..h {
+        for x in 0..w {
+            let ray = camera.ray((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32, 1.0);
+            let Some(hit) = accel.closest_hit(&ray) else { continue };
+            if hit.geometric_normal.dot(to_light) <= 0.0 {
+                facing_away += 1;
+                let got = film.get(x, y).color.r;
+                assert!((got - ambient).abs() < 1e-6, "pixel ({x}, {y}) faces away from the light but got {got}");
+            }
+        }
+    }
+    assert!(facing_away > 300, "only {facing_away} pixels face away from the light");
+    assert!(c.below_surface > 0, "the case must exercise the rule: {c:?}");
+}
+
+/// Issue 3, distance: a light inside a closed box lights nothing outside it; a light
+/// exactly on a plane, and 1e-6 above it, give finite images.
+#[test]
+fn lights_inside_meshes_and_on_surfaces() {
+    let floor = quad(Vec3::new(-5.0, 0.0, -5.0), Vec3::new(0.0, 0.0, 10.0), Vec3::new(10.0, 0.0, 0.0), 0);
+    let closed = cuboid(Vec3::new(-0.5, 0.0, -0.5), Vec3::new(0.5, 1.0, 0.5), false, 0);
+    let camera = looking(Vec3::new(2.0, 3.0, 4.0), Vec3::ZERO);
+    let inside = code_scene(
+        vec![floor.clone(), closed],
+        vec![material(0.7, 0.3, 20.0, 0.0)],
+        vec![Light::point(Vec3::new(0.0, 0.5, 0.0), Rgb::grey(10.0))],
+        camera.clone(),
+        0.0,
+    );
+    let (film, _) = render_scene(inside, Settings::new(48, 32, 0));
+    assert!(film.pixels.iter().all(|p| p.color == Rgb::BLACK), "light escaped the closed box");
+
+    for height in [0.0f32, 1e-6] {
+        let on_surface = code_scene(
+            vec![floor.clone()],
+            vec![material(0.7, 0.3, 20.0, 0.0)],
+            vec![Light::point(Vec3::new(0.0, height, 0.0), Rgb::grey(1e30))],
+            camera.clone(),
+            0.0,
+        );
+        let (film, c) = render_scene(on_surface, Settings::new(48, 32, 0));
+        assert_finite(&film, "light on a surface");
+        assert_eq!(c.non_finite_samples, 0);
+    }
+}
+
+/// Issue 3, geometry: zero-area, collinear, repeated-index and sliver (1e-7 wide)
+/// triangles, with zero, non-unit and NaN normals, render finite; the degenerate ones
+/// are counted and left out.
+#[test]
+fn degenerate_triangles_and_bad_normals_render_finite() {
+    let positions = vec![
+        Vec3::new(-1.0, 0.0, 0.0),
+        Vec3::new(1.0, 0.0, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+        Vec3::new(0.5, 0.0, 0.0),
+        Vec3::new(0.0, 1e-7, 0.0),
+        Vec3::new(0.0, -1.0, 0.0),
+    ];
+    let normals = vec![
+        Vec3::ZERO,
+        Vec3::new(0.0, 0.0, 7.0),
+        Vec3::NAN,
+        Vec3::Z,
+        Vec3::new(0.0, 0.0, -1e-30),
+        Vec3::new(1e30, 0.0, 1e30),
+    ];
+    let tris = vec![[0, 1, 2], [0, 0, 0], [0, 3, 1], [0, 1, 4], [2, 2, 5], [0, 5, 1]];
+    let mesh = Mesh::new(positions, tris).unwrap().with_normals(normals).unwrap().transformed(&Mat4::IDENTITY);
+    let scene = code_scene(
+        vec![mesh],
+        vec![material(0.7, 0.3, 20.0, 0.0)],
+        vec![Light::point(Vec3::new(0.0, 0.0, 2.0), Rgb::grey(4.0))],
+        looking(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO),
+        0.05,
+    );
+    let accel = Accel::build(scene.meshes.clone(), BvhQuality::Medium);
+    // [0,0,0], the collinear [0,3,1] and [2,2,5] have no area.
+    assert_eq!(accel.stats().n_degenerate, 3);
+    let (film, c) = render_scene(scene, Settings::new(64, 64, 0));
+    assert_finite(&film, "degenerate triangles");
+    assert_eq!(c.non_finite_samples, 0);
+    assert!(film.pixels.iter().any(|p| p.alpha > 0.0));
 }

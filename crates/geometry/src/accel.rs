@@ -231,6 +231,12 @@ impl Accel {
 
     /// The closest hit along `ray` with `t` in `(0, ray.t_max)`, or `None`.
     pub fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
+        self.closest_hit_counted(ray, &mut 0)
+    }
+
+    /// [`closest_hit`](Self::closest_hit), adding to `too_close` the hits rejected as
+    /// self-hits (for rays that leave a surface).
+    pub fn closest_hit_counted(&self, ray: &Ray, too_close: &mut u32) -> Option<Hit> {
         if !ray.is_valid() {
             return None;
         }
@@ -240,7 +246,7 @@ impl Accel {
         let mut rh = RayHit::none();
         let mut intersect = |r: &BvhRay, id: usize| {
             let [a, b, c] = self.leaf_triangles[id];
-            match wray.intersect(a, b, c, 0.0, r.tmax) {
+            match wray.intersect_counted(a, b, c, 0.0, r.tmax, too_close) {
                 Some(h) => {
                     best = Some((id, h.barycentrics));
                     h.t
@@ -265,8 +271,8 @@ impl Accel {
 
     /// The first blocker found along `ray` for `t` in `(0, t_max)`, as `(mesh,
     /// triangle)`, or `None` when the way is clear. Stops at the first hit (not the
-    /// closest).
-    pub fn occluder(&self, ray: &Ray, t_max: f32) -> Option<(u32, u32)> {
+    /// closest). Adds to `too_close` the hits rejected as self-hits.
+    pub fn occluder(&self, ray: &Ray, t_max: f32, too_close: &mut u32) -> Option<(u32, u32)> {
         if !ray.is_valid() {
             return None;
         }
@@ -275,7 +281,7 @@ impl Accel {
         let mut blocker = None;
         let intersect = |r: &BvhRay, id: usize| {
             let [a, b, c] = self.leaf_triangles[id];
-            match wray.intersect(a, b, c, 0.0, r.tmax) {
+            match wray.intersect_counted(a, b, c, 0.0, r.tmax, too_close) {
                 Some(h) => {
                     blocker = Some(self.leaf_refs[id]);
                     h.t
@@ -482,10 +488,10 @@ mod tests {
     fn occluder_names_the_blocking_triangle() {
         let accel = Accel::build(vec![cube()], BvhQuality::Medium);
         let ray = Ray::new(Vec3::new(0.1, 0.2, 5.0), Vec3::NEG_Z);
-        let (mesh, tri) = accel.occluder(&ray, 4.6).unwrap();
+        let (mesh, tri) = accel.occluder(&ray, 4.6, &mut 0).unwrap();
         assert_eq!(mesh, 0);
         assert!(accel.meshes()[0].triangle(tri as usize).iter().all(|v| v.z == 0.5));
-        assert_eq!(accel.occluder(&ray, 4.4), None);
+        assert_eq!(accel.occluder(&ray, 4.4, &mut 0), None);
     }
 
     #[test]

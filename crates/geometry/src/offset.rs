@@ -41,17 +41,18 @@ pub fn next_float_down(v: f32) -> f32 {
 /// The origin of a ray leaving `point` in direction `direction`: moved along the
 /// geometric normal `normal` (unit length) to the side `direction` points to, far enough
 /// that the box `point ± error` lies behind it, and rounded one ulp further away.
+///
+/// The ulp rounding applies on every axis the normal has a component on, also when the
+/// error bound is zero (a point computed exactly, such as one on the plane y = 0): the
+/// origin then leaves the plane by one ulp instead of sitting on it.
 pub fn offset_ray_origin(point: Vec3, error: Vec3, normal: Vec3, direction: Vec3) -> Vec3 {
-    let d = normal.abs().dot(error);
-    let mut offset = d * normal;
-    if direction.dot(normal) < 0.0 {
-        offset = -offset;
-    }
+    let side = if direction.dot(normal) < 0.0 { -normal } else { normal };
+    let offset = normal.abs().dot(error) * side;
     let mut origin = point + offset;
     for axis in 0..3 {
-        if offset[axis] > 0.0 {
+        if side[axis] > 0.0 {
             origin[axis] = next_float_up(origin[axis]);
-        } else if offset[axis] < 0.0 {
+        } else if side[axis] < 0.0 {
             origin[axis] = next_float_down(origin[axis]);
         }
     }
@@ -88,5 +89,11 @@ mod tests {
         let down = offset_ray_origin(p, err, n, Vec3::new(0.3, -1.0, 0.0));
         assert!(up.y > p.y + 0.01 && down.y < p.y - 0.01);
         assert_eq!(up.x, p.x);
+    }
+
+    #[test]
+    fn exact_points_still_leave_the_plane() {
+        let o = offset_ray_origin(Vec3::ZERO, Vec3::ZERO, Vec3::Y, Vec3::new(1.0, 1e-3, 0.0));
+        assert!(o.y > 0.0 && o.x == 0.0 && o.z == 0.0);
     }
 }

@@ -76,6 +76,21 @@ impl WatertightRay {
     /// Intersects the triangle `(v0, v1, v2)`, both faces, for `t` in `(t_min, t_max)`.
     #[inline]
     pub fn intersect(&self, v0: Vec3, v1: Vec3, v2: Vec3, t_min: f32, t_max: f32) -> Option<TriangleHit> {
+        self.intersect_counted(v0, v1, v2, t_min, t_max, &mut 0)
+    }
+
+    /// [`intersect`](Self::intersect), adding one to `too_close` for a hit rejected
+    /// because its `t` was not conservatively above zero (a self-hit avoided).
+    #[inline]
+    pub fn intersect_counted(
+        &self,
+        v0: Vec3,
+        v1: Vec3,
+        v2: Vec3,
+        t_min: f32,
+        t_max: f32,
+        too_close: &mut u32,
+    ) -> Option<TriangleHit> {
         let (t_min, t_max) = (t_min * self.length, t_max * self.length);
         let (kx, ky, kz) = (self.kx, self.ky, self.kz);
         let a = v0 - self.origin;
@@ -132,6 +147,7 @@ impl WatertightRay {
         let max_e = u.abs().max(v.abs()).max(w.abs());
         let delta_t = 3.0 * (gamma(3) * max_e * max_zt + delta_e * max_zt + delta_z * max_e) * inv_det.abs();
         if t <= delta_t {
+            *too_close += 1;
             return None;
         }
         Some(TriangleHit { t: t / self.length, barycentrics: [u * inv_det, v * inv_det, w * inv_det] })

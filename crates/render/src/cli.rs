@@ -97,6 +97,17 @@ pub struct RenderOptions {
     #[arg(long, value_enum, default_value_t = BvhArg::Medium, value_name = "Q")]
     pub bvh: BvhArg,
 
+    /// Mirror paths stop when the product of their reflectivities kr falls below this
+    /// (as well as at --max-depth); the light they drop is counted in the EXR header.
+    #[arg(long, default_value_t = crate::integrator::MIN_THROUGHPUT, value_name = "T")]
+    pub min_throughput: f32,
+
+    /// Fail (exit 1, no output written) when the stability audit counts anything:
+    /// non-finite samples, light terms clamped to stay finite, shadow rays blocked by
+    /// their own triangle.
+    #[arg(long)]
+    pub strict: bool,
+
     /// Print only the summary line: no notes, no progress bar.
     #[arg(short, long)]
     pub quiet: bool,
@@ -161,6 +172,8 @@ impl RenderOptions {
                 BvhArg::Medium => BvhQuality::Medium,
                 BvhArg::High => BvhQuality::High,
             },
+            min_throughput: self.min_throughput,
+            strict: self.strict,
             quiet: self.quiet,
             command_line,
         }

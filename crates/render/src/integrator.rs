@@ -17,9 +17,8 @@ use crate::film::{Film, PixelValue};
 use crate::sampler::pixel_sample;
 use crate::scene::Scene;
 
-/// Paths whose throughput falls below this stop bouncing (the dropped energy is at most
-/// this share of the light a further bounce would bring).
-pub const MIN_THROUGHPUT: f32 = 1e-4;
+/// The default of [`Settings::min_throughput`].
+pub const MIN_THROUGHPUT: f32 = 1e-3;
 /// Shadow rays toward point and spot lights end this fraction short of the light.
 const SHADOW_EPSILON: f32 = 1e-4;
 /// Square tiles of this many pixels per side are the unit of parallel work.
@@ -37,10 +36,21 @@ pub struct Settings {
     pub seed: u64,
     /// Overrides every material's specular model.
     pub model: Option<Model>,
+    /// Mirror paths stop when the product of their kr's falls below this: what they drop
+    /// is at most this share of the light the next bounce would bring.
+    pub min_throughput: f32,
+}
+
+impl Settings {
+    /// `width x height`, one sample per pixel, the given depth, the default cutoff.
+    pub fn new(width: u32, height: u32, max_depth: u32) -> Self {
+        Self { width, height, spp: 1, max_depth, seed: 0, model: None, min_throughput: MIN_THROUGHPUT }
+    }
 }
 
 /// Counts gathered during a render (summed over tiles; independent of thread count).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// The last five are the stability audit (docs/stability.md).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Counters {
     pub primary_rays: u64,
     pub shadow_rays: u64,
@@ -49,8 +59,19 @@ pub struct Counters {
     pub non_finite_samples: u64,
     /// Mirror hits that wanted another bounce at the depth limit.
     pub depth_limited: u64,
-    /// Mirror hits that stopped because their throughput fell below [`MIN_THROUGHPUT`].
+    /// Mirror hits that stopped because their throughput fell below
+    /// [`Settings::min_throughput`].
     pub throughput_cut: u64,
+    /// The throughput (product of kr's, max channel) of the bounces not followed, summed
+    /// over the paths cut by depth or throughput: the light they drop is at most this
+    /// times the brightest radiance a bounce could bring, divided by the sample count.
+    pub dropped_throughput: f64,
+    /// Hits rejected because their `t` was not conservatively above zero: a secondary
+    /// ray finding its own surface again through rounding.
+    pub self_hits_avoided: u64,
+    /// Shadow rays blocked by the very triangle they left (should be 0: a failure of
+    /// the origin offset).
+    pub own_surface_shadows: u64,
     /// Light terms clamped to `whitted_shading::MAX_TERM` (intensities near 1e30 at
     /// distances near zero).
     pub clamped_terms: u64,
@@ -68,6 +89,9 @@ impl std::ops::AddAssign for Counters {
         self.non_finite_samples += o.non_finite_samples;
         self.depth_limited += o.depth_limited;
         self.throughput_cut += o.throughput_cut;
+        self.dropped_throughput += o.dropped_throughput;
+        self.self_hits_avoided += o.self_hits_avoided;
+        self.own_surface_shadows += o.own_surface_shadows;
         self.clamped_terms += o.clamped_terms;
         self.below_surface += o.below_surface;
     }
@@ -158,8 +182,12 @@ struct ShadowRays<'a> {
     /// Geometric normal on the viewer's side.
     geometric_normal: Vec3,
     lights: &'a [whitted_shading::Light],
+    /// `(mesh, triangle)` of the shaded point.
+    surface: (u32, u32),
     rays: u64,
     below_surface: u64,
+    too_close: u32,
+    own_surface: u64,
 }
 
 impl Visibility for ShadowRays<'_> {
@@ -173,12 +201,16 @@ impl Visibility for ShadowRays<'_> {
         self.rays += 1;
         let light = &self.lights[light_idx];
         let origin = offset_ray_origin(self.point, self.point_error, self.geometric_normal, sample.to_light);
-        match light.position() {
-            Some(position) => {
-                let ray = Ray::new(origin, position - origin);
-                !self.accel.is_occluded(&ray, 1.0 - SHADOW_EPSILON)
+        let (ray, t_max) = match light.position() {
+            Some(position) => (Ray::new(origin, position - origin), 1.0 - SHADOW_EPSILON),
+            None => (Ray::new(origin, sample.to_light), f32::INFINITY),
+        };
+        match self.accel.occluder(&ray, t_max, &mut self.too_close) {
+            None => true,
+            Some(blocker) => {
+                self.own_surface += u64::from(blocker == self.surface);
+                false
             }
-            None => !self.accel.is_occluded(&Ray::new(origin, sample.to_light), f32::INFINITY),
         }
     }
 }
@@ -238,7 +270,11 @@ impl Tracer<'_> {
         counters: &mut Counters,
         first: &mut Option<FirstHit>,
     ) -> Rgb {
-        let Some(hit) = self.accel.closest_hit(ray) else {
+        let mut too_close = 0;
+        let hit =
+            if depth == 0 { self.accel.closest_hit(ray) } else { self.accel.closest_hit_counted(ray, &mut too_close) };
+        counters.self_hits_avoided += too_close as u64;
+        let Some(hit) = hit else {
             return self.scene.background;
         };
         let scene = self.scene;
@@ -280,8 +316,11 @@ impl Tracer<'_> {
             point_error,
             geometric_normal,
             lights: &scene.lights,
+            surface: (hit.mesh, hit.triangle),
             rays: 0,
             below_surface: 0,
+            too_close: 0,
+            own_surface: 0,
         };
         let local = if reflectance.is_black() {
             scene.ambient * reflectance.ka
@@ -292,6 +331,8 @@ impl Tracer<'_> {
         };
         counters.shadow_rays += shadows.rays;
         counters.below_surface += shadows.below_surface;
+        counters.self_hits_avoided += shadows.too_close as u64;
+        counters.own_surface_shadows += shadows.own_surface;
         let mut radiance = local;
 
         let kr = material.material.kr;
@@ -300,9 +341,11 @@ impl Tracer<'_> {
             if depth >= self.max_depth {
                 if self.max_depth > 0 {
                     counters.depth_limited += 1;
+                    counters.dropped_throughput += next.max_component() as f64;
                 }
-            } else if next.max_component() < MIN_THROUGHPUT {
+            } else if next.max_component() < self.settings.min_throughput {
                 counters.throughput_cut += 1;
+                counters.dropped_throughput += next.max_component() as f64;
             } else {
                 // Mirror about the shading normal; if that sends the ray into the surface,
                 // mirror about the geometric normal instead.

@@ -46,6 +46,10 @@ pub struct Job {
     pub threads: usize,
     pub seed: u64,
     pub bvh: BvhQuality,
+    /// See [`Settings::min_throughput`].
+    pub min_throughput: f32,
+    /// Fail when the stability audit counts anything (see [`audit`]).
+    pub strict: bool,
     /// No notes and no progress bar on stderr.
     pub quiet: bool,
     /// The command line, for the EXR header.
@@ -190,7 +194,15 @@ pub fn run(job: &Job) -> anyhow::Result<Summary> {
     if job.spp == 0 {
         bail!("--spp must be at least 1");
     }
-    let settings = Settings { width, height, spp: job.spp, max_depth: job.max_depth, seed: job.seed, model: job.model };
+    let settings = Settings {
+        width,
+        height,
+        spp: job.spp,
+        max_depth: job.max_depth,
+        seed: job.seed,
+        model: job.model,
+        min_throughput: job.min_throughput,
+    };
     if !job.quiet {
         for note in &scene.notes {
             eprintln!("whitted: note: {note}");
@@ -223,17 +235,35 @@ pub fn run(job: &Job) -> anyhow::Result<Summary> {
         counters: rendered.counters,
         outputs: job.outputs.clone(),
     };
-    if rendered.counters.non_finite_samples > 0 {
-        eprintln!(
-            "whitted: warning: {} samples were NaN or infinite and were written as black",
-            rendered.counters.non_finite_samples
-        );
+    let audit = audit(&rendered.counters);
+    if !audit.is_empty() {
+        let line = audit.iter().map(|(what, n)| format!("{n} {what}")).collect::<Vec<_>>().join(", ");
+        if job.strict {
+            bail!("{}: --strict: the stability audit counted {line}; no output was written", scene.name);
+        }
+        eprintln!("whitted: audit: {line}");
     }
     let provenance = provenance(job, &summary, &camera);
     for path in &job.outputs {
         output::write(&rendered.film, path, &job.display, &provenance)?;
     }
     Ok(summary)
+}
+
+/// The stability audit: the counts that say a value was not what the model asks for,
+/// each with what it counts. Empty for a clean render; `--strict` makes a non-empty
+/// audit an error. Self-hits avoided are not in it: they are the guard working (a ray
+/// from a smooth mesh's lifted shadow point grazing the next facet within the error
+/// bound of its origin), counted in the EXR header and in docs/stability.md.
+pub fn audit(c: &Counters) -> Vec<(&'static str, u64)> {
+    [
+        ("non-finite samples (written as black)", c.non_finite_samples),
+        ("light terms clamped to the largest finite value", c.clamped_terms),
+        ("shadow rays blocked by their own triangle", c.own_surface_shadows),
+    ]
+    .into_iter()
+    .filter(|&(_, n)| n > 0)
+    .collect()
 }
 
 /// What the scene lets the renderer skip, for the notes.
@@ -307,6 +337,14 @@ fn provenance(job: &Job, s: &Summary, camera: &Camera) -> Provenance {
         ("shadowRays".into(), s.counters.shadow_rays.to_string()),
         ("reflectionRays".into(), s.counters.reflection_rays.to_string()),
         ("nonFiniteSamples".into(), s.counters.non_finite_samples.to_string()),
+        ("clampedLightTerms".into(), s.counters.clamped_terms.to_string()),
+        ("selfHitsAvoided".into(), s.counters.self_hits_avoided.to_string()),
+        ("ownSurfaceShadowRays".into(), s.counters.own_surface_shadows.to_string()),
+        ("lightsBehindSurface".into(), s.counters.below_surface.to_string()),
+        ("pathsCutAtDepth".into(), s.counters.depth_limited.to_string()),
+        ("pathsCutByThroughput".into(), s.counters.throughput_cut.to_string()),
+        ("droppedThroughput".into(), format!("{:e}", s.counters.dropped_throughput)),
+        ("minThroughput".into(), job.min_throughput.to_string()),
     ]
 }
 
