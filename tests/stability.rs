@@ -375,3 +375,67 @@ fn degenerate_triangles_and_bad_normals_render_finite() {
     assert_eq!(c.non_finite_samples, 0);
     assert!(film.pixels.iter().any(|p| p.alpha > 0.0));
 }
+
+/// Issue 3, precision: the f32 shading against the same formula evaluated in f64 at the
+/// same points, per case; the maximum relative error is the figure in
+/// docs/stability.md. Both evaluations start from the same f32 inputs. Bound asserted:
+/// 1e-5 relative (f32 has 6e-8 unit roundoff), except for n = 1e6, where pow amplifies
+/// the cosine's rounding a million-fold (6e-8 x 1e6 = 6%), hence 0.5 there.
+#[test]
+fn f32_shading_matches_an_f64_reference() {
+    use whitted_shading::{SurfacePoint, Unoccluded, local_illumination};
+    type D3 = glam::DVec3;
+    let f64_reference = |p: D3, n: D3, v: D3, light: D3, intensity: f64, kd: f64, ks: f64, shininess: f64| {
+        let d = light - p;
+        let l = d.normalize();
+        let att = 1.0 / d.length_squared();
+        let cos = n.dot(l);
+        if cos <= 0.0 {
+            return 0.0;
+        }
+        let r = 2.0 * cos * n - l;
+        let spec = r.dot(v).clamp(0.0, 1.0).powf(shininess);
+        intensity * att * (kd * cos + ks * spec)
+    };
+    let cases: [(&str, f64, f64, f64, f64); 5] = [
+        // name, light elevation above the plane (rad), distance, intensity, shininess
+        ("typical", 0.8, 2.0, 4.0, 20.0),
+        ("grazing light 1e-4 rad", 1e-4, 2.0, 4.0, 20.0),
+        ("shininess 1e6", 0.8, 2.0, 4.0, 1e6),
+        ("light 1e-6 from the surface", 0.8, 1e-6, 1.0, 20.0),
+        ("intensity 1e30, distance 1e3", 0.8, 1e3, 1e30, 20.0),
+    ];
+    for (name, elevation, distance, intensity, shininess) in cases {
+        let mut worst = 0.0f64;
+        for i in 0..200 {
+            let f = i as f64 / 200.0;
+            let p = D3::new(f - 0.5, 0.0, 0.3 * f);
+            let n = D3::Y;
+            let light =
+                p + distance * D3::new(elevation.cos() * (1.0 - f), elevation.sin(), elevation.cos() * f).normalize();
+            // The viewer sits near the mirror direction so that the highlight matters.
+            let mirror = 2.0 * n.dot((light - p).normalize()) * n - (light - p).normalize();
+            let v = (mirror + D3::new(1e-3 * f, 0.0, -1e-3 * f)).normalize();
+            // Both sides start from the same f32 inputs: the figure is the shading's own
+            // error, not the rounding of the scene to f32.
+            let (p, v, light) = (p.as_vec3().as_dvec3(), v.as_vec3().as_dvec3(), light.as_vec3().as_dvec3());
+            let reference = f64_reference(p, n, v, light, intensity, 0.5, 0.5, shininess);
+            let surface = SurfacePoint { position: p.as_vec3(), normal: n.as_vec3(), to_viewer: v.as_vec3() };
+            let refl = Reflectance {
+                ka: Rgb::BLACK,
+                kd: Rgb::grey(0.5),
+                ks: Rgb::grey(0.5),
+                shininess: shininess as f32,
+                model: Model::Phong,
+            };
+            let lights = [Light::point(light.as_vec3(), Rgb::grey(intensity as f32))];
+            let got = local_illumination(&surface, &refl, &lights, Rgb::BLACK, &mut Unoccluded).total().r as f64;
+            if reference > 0.0 {
+                worst = worst.max((got - reference).abs() / reference);
+            }
+        }
+        eprintln!("precision, {name}: max relative error of f32 against f64 {worst:.2e}");
+        let bound = if shininess > 1e5 { 0.5 } else { 1e-5 };
+        assert!(worst <= bound, "{name}: {worst}");
+    }
+}

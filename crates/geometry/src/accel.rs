@@ -519,6 +519,46 @@ mod tests {
         assert_eq!(through, 0);
     }
 
+    /// Issue 3, watertightness: rays aimed exactly at every vertex and every edge
+    /// midpoint of a closed UV sphere, from outside through its center, all hit it
+    /// (none slips through where triangles meet).
+    #[test]
+    fn rays_through_vertices_and_edges_of_a_closed_mesh_hit() {
+        let (segments, rings) = (24u32, 12u32);
+        let mut p = Vec::new();
+        for r in 0..=rings {
+            let theta = std::f32::consts::PI * r as f32 / rings as f32;
+            for s in 0..=segments {
+                let phi = 2.0 * std::f32::consts::PI * s as f32 / segments as f32;
+                p.push(Vec3::new(theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin()));
+            }
+        }
+        let row = segments + 1;
+        let mut tris = Vec::new();
+        for r in 0..rings {
+            for s in 0..segments {
+                let (a, b, c, d) = (r * row + s, r * row + s + 1, (r + 1) * row + s, (r + 1) * row + s + 1);
+                tris.push([a, b, c]);
+                tris.push([b, d, c]);
+            }
+        }
+        let mesh = Mesh::new(p, tris).unwrap().transformed(&Mat4::from_rotation_z(0.1));
+        let mut targets: Vec<Vec3> = mesh.positions.clone();
+        for t in 0..mesh.n_triangles() {
+            let [a, b, c] = mesh.triangle(t);
+            targets.extend([(a + b) * 0.5, (b + c) * 0.5, (c + a) * 0.5]);
+        }
+        let accel = Accel::build(vec![mesh], BvhQuality::Medium);
+        let mut missed = 0;
+        for target in &targets {
+            let origin = *target * 3.0 + Vec3::new(0.0, 0.0, 1e-3);
+            if accel.closest_hit(&Ray::new(origin, *target - origin)).is_none() {
+                missed += 1;
+            }
+        }
+        assert_eq!(missed, 0, "{missed} of {} rays slipped through", targets.len());
+    }
+
     proptest! {
         #[test]
         fn bvh_closest_hit_equals_brute_force(

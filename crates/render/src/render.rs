@@ -221,6 +221,12 @@ pub fn run(job: &Job) -> anyhow::Result<Summary> {
         (accel, rendered)
     });
     let bvh = accel.stats();
+    if !job.quiet && bvh.n_degenerate + bvh.n_duplicates > 0 {
+        eprintln!(
+            "whitted: note: left out {} triangles without area (or with a non-finite vertex) and {} exact duplicates",
+            bvh.n_degenerate, bvh.n_duplicates
+        );
+    }
     let summary = Summary {
         scene: scene.name.clone(),
         width,

@@ -381,7 +381,9 @@ impl<'a> Loader<'a> {
                     );
                     let material = primitive.material().index().map_or(default_material, |i| i as u32);
                     let uv_set = uv_sets[material as usize];
-                    let m = self.primitive(&primitive, uv_set, &what)?.with_ids(material, node.index() as u32);
+                    let m = self
+                        .primitive(&primitive, uv_set, &what, &mut scene.notes)?
+                        .with_ids(material, node.index() as u32);
                     meshes.push((m, world));
                 }
             }
@@ -475,7 +477,14 @@ impl<'a> Loader<'a> {
         }
     }
 
-    fn primitive(&self, primitive: &gltf::Primitive, uv_set: Option<u32>, what: &str) -> Result<Mesh, LoadError> {
+    /// One primitive as an object-space mesh; what had to be fixed goes to `notes`.
+    fn primitive(
+        &self,
+        primitive: &gltf::Primitive,
+        uv_set: Option<u32>,
+        what: &str,
+        notes: &mut Vec<String>,
+    ) -> Result<Mesh, LoadError> {
         use gltf::mesh::Mode;
         let positions = primitive
             .get(&gltf::Semantic::Positions)
@@ -513,12 +522,21 @@ impl<'a> Loader<'a> {
         };
         let mut mesh = Mesh::new(positions, triangles).map_err(|e| self.invalid(what, e.to_string()))?;
         if let Some(a) = primitive.get(&gltf::Semantic::Normals) {
-            // Non-finite normals become zero here and fall back to the face normal.
+            // Normals are normalized; zero and non-finite ones become zero here and the
+            // face normal is used where they would be interpolated.
             let values = self.components(&a, 3, &format!("NORMAL of {what}"))?;
-            let normals = values
+            let normals: Vec<Vec3> = values
                 .chunks_exact(3)
                 .map(|c| Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32).normalize_or_zero())
                 .collect();
+            let unusable = normals.iter().filter(|n| **n == Vec3::ZERO).count();
+            if unusable > 0 {
+                notes.push(format!(
+                    "accessor {} (NORMAL of {what}): {unusable} of {} normals are zero or not finite; the face normal is used there",
+                    a.index(),
+                    normals.len()
+                ));
+            }
             mesh = mesh.with_normals(normals).map_err(|e| self.invalid(what, e.to_string()))?;
         }
         if let Some(set) = uv_set
