@@ -214,16 +214,14 @@ fn mirror_box_at_depth_1000_terminates() {
         let (film, c) = render_scene(scene, Settings::new(w, h, 1000));
         assert_finite(&film, "mirror box");
         let primary = (w * h) as u64;
-        // A path that bounces into a corner can meet the next wall within the error
-        // bound of its origin; that hit is rejected and the path escapes through the
-        // corner. Measured 2026-12-13: 5 of these 768 paths at kr = 1 (none at 0.5).
+        // A path that bounces into a corner meets the next wall within the error bound
+        // of its origin; that hit must count (the wall is across the surface the ray
+        // leaves), or the path escapes through the corner. Before that rule 5 of these
+        // 768 paths escaped at kr = 1 (and 24% of 320x240 paths within 1000 bounces);
+        // measured 2026-12-13 with it: none here, 0.75% of 320x240 paths in 1000 bounces.
         let stopped = c.throughput_cut + c.depth_limited;
-        assert!(
-            stopped + 8 >= primary && stopped <= primary,
-            "kr {kr}: only {stopped} of {primary} paths stopped: {c:?}"
-        );
-        assert!(c.reflection_rays <= primary * max_bounces_per_path);
-        assert!(c.reflection_rays + 8 * max_bounces_per_path >= primary * max_bounces_per_path, "kr {kr}: {c:?}");
+        assert_eq!(stopped, primary, "kr {kr}: {} of {primary} paths escaped: {c:?}", primary - stopped);
+        assert_eq!(c.reflection_rays, primary * max_bounces_per_path, "kr {kr}: {c:?}");
         if kr < 1.0 {
             assert_eq!(c.depth_limited, 0);
             // Each cut path had throughput 0.5^10 left (below 1e-3) when it stopped.

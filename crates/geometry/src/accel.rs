@@ -240,7 +240,7 @@ impl Accel {
         if !ray.is_valid() {
             return None;
         }
-        let wray = WatertightRay::new(ray.origin, ray.direction);
+        let wray = WatertightRay::leaving(ray.origin, ray.direction, ray.surface_normal);
         let bvh_ray = bvh_ray(ray, ray.t_max);
         let mut best: Option<(usize, [f32; 3])> = None;
         let mut rh = RayHit::none();
@@ -276,7 +276,7 @@ impl Accel {
         if !ray.is_valid() {
             return None;
         }
-        let wray = WatertightRay::new(ray.origin, ray.direction);
+        let wray = WatertightRay::leaving(ray.origin, ray.direction, ray.surface_normal);
         let bvh_ray = bvh_ray(ray, t_max);
         let mut blocker = None;
         let intersect = |r: &BvhRay, id: usize| {

@@ -11,17 +11,27 @@ pub struct Ray {
     pub origin: Vec3,
     pub direction: Vec3,
     pub t_max: f32,
+    /// The unit geometric normal of the surface the ray leaves, or zero for a ray that
+    /// starts in free space (camera rays). A hit closer than the origin's error bound is
+    /// rejected as a self-hit only on triangles nearly parallel to this surface: a
+    /// mirror ray leaving a wall next to a corner must still hit the other wall.
+    pub surface_normal: Vec3,
 }
 
 impl Ray {
     /// A ray with unbounded extent.
     pub fn new(origin: Vec3, direction: Vec3) -> Self {
-        Self { origin, direction, t_max: f32::INFINITY }
+        Self { origin, direction, t_max: f32::INFINITY, surface_normal: Vec3::ZERO }
     }
 
     /// A ray that ends at parameter `t_max`.
     pub fn segment(origin: Vec3, direction: Vec3, t_max: f32) -> Self {
-        Self { origin, direction, t_max }
+        Self { origin, direction, t_max, surface_normal: Vec3::ZERO }
+    }
+
+    /// A ray leaving a surface with unit geometric normal `surface_normal`.
+    pub fn leaving(origin: Vec3, direction: Vec3, surface_normal: Vec3) -> Self {
+        Self { origin, direction, t_max: f32::INFINITY, surface_normal }
     }
 
     /// The point at parameter `t`.

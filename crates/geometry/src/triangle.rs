@@ -22,6 +22,8 @@ pub struct WatertightRay {
     origin: Vec3,
     /// Length of the caller's direction.
     length: f32,
+    /// See [`crate::Ray::surface_normal`].
+    surface_normal: Vec3,
     /// Axis permutation: `kz` is the dominant axis of the direction.
     kx: usize,
     ky: usize,
@@ -64,6 +66,7 @@ impl WatertightRay {
         Self {
             origin,
             length,
+            surface_normal: Vec3::ZERO,
             kx,
             ky,
             kz,
@@ -71,6 +74,11 @@ impl WatertightRay {
             sy: direction[ky] / direction[kz],
             sz: 1.0 / direction[kz],
         }
+    }
+
+    /// The test for a ray leaving a surface with unit geometric normal `normal`.
+    pub fn leaving(origin: Vec3, direction: Vec3, normal: Vec3) -> Self {
+        Self { surface_normal: normal, ..Self::new(origin, direction) }
     }
 
     /// Intersects the triangle `(v0, v1, v2)`, both faces, for `t` in `(t_min, t_max)`.
@@ -147,8 +155,16 @@ impl WatertightRay {
         let max_e = u.abs().max(v.abs()).max(w.abs());
         let delta_t = 3.0 * (gamma(3) * max_e * max_zt + delta_e * max_zt + delta_z * max_e) * inv_det.abs();
         if t <= delta_t {
-            *too_close += 1;
-            return None;
+            // Too close to tell from rounding: a self-hit when the triangle lies along
+            // the surface the ray leaves (or that surface is unknown); a real hit on a
+            // triangle across it, such as the other wall at a corner.
+            let normal = (v1 - v0).cross(v2 - v0);
+            let across =
+                self.surface_normal != Vec3::ZERO && normal.dot(self.surface_normal).abs() < 0.99 * normal.length();
+            if !across {
+                *too_close += 1;
+                return None;
+            }
         }
         Some(TriangleHit { t: t / self.length, barycentrics: [u * inv_det, v * inv_det, w * inv_det] })
     }

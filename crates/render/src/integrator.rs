@@ -202,8 +202,8 @@ impl Visibility for ShadowRays<'_> {
         let light = &self.lights[light_idx];
         let origin = offset_ray_origin(self.point, self.point_error, self.geometric_normal, sample.to_light);
         let (ray, t_max) = match light.position() {
-            Some(position) => (Ray::new(origin, position - origin), 1.0 - SHADOW_EPSILON),
-            None => (Ray::new(origin, sample.to_light), f32::INFINITY),
+            Some(position) => (Ray::leaving(origin, position - origin, self.geometric_normal), 1.0 - SHADOW_EPSILON),
+            None => (Ray::leaving(origin, sample.to_light, self.geometric_normal), f32::INFINITY),
         };
         match self.accel.occluder(&ray, t_max, &mut self.too_close) {
             None => true,
@@ -355,7 +355,8 @@ impl Tracer<'_> {
                 }
                 let origin = offset_ray_origin(hit.point, hit.point_error, geometric_normal, dir);
                 counters.reflection_rays += 1;
-                radiance += kr * self.trace(&Ray::new(origin, dir), depth + 1, next, counters, first);
+                let ray = Ray::leaving(origin, dir, geometric_normal);
+                radiance += kr * self.trace(&ray, depth + 1, next, counters, first);
             }
         }
         radiance
