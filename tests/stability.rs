@@ -264,6 +264,8 @@ fn grazing_light_lights_a_plane_evenly() {
     );
     let (film, c) = render_scene(scene, Settings::new(64, 64, 0));
     let expected = 1000.0 * 0.5 * elevation.sin();
+    let worst = film.pixels.iter().map(|p| (p.color.r - expected).abs() / expected).fold(0.0f32, f32::max);
+    eprintln!("grazing light: max relative deviation {worst:.2e} over {} pixels", film.pixels.len());
     for p in &film.pixels {
         assert!((p.color.r - expected).abs() <= 1e-3 * expected, "pixel {} against {expected}", p.color.r);
     }
@@ -300,6 +302,10 @@ fn coarse_smooth_sphere_does_not_leak_light() {
             }
         }
     }
+    eprintln!(
+        "coarse sphere: {facing_away} pixels face away from the light, all ambient; {} lights behind the surface",
+        c.below_surface
+    );
     assert!(facing_away > 300, "only {facing_away} pixels face away from the light");
     assert!(c.below_surface > 0, "the case must exercise the rule: {c:?}");
 }

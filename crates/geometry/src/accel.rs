@@ -454,6 +454,7 @@ mod tests {
         let p = vec![Vec3::ZERO, Vec3::X, Vec3::Y];
         let tris: Vec<[u32; 3]> = (0..200_000).map(|i| if i % 2 == 0 { [0, 1, 2] } else { [2, 1, 0] }).collect();
         let accel = Accel::build(vec![Mesh::new(p, tris).unwrap()], BvhQuality::Medium);
+        eprintln!("200k duplicates: built in {:?}", accel.stats().build_time);
         assert_eq!((accel.stats().n_triangles, accel.stats().n_duplicates), (1, 199_999));
         let hit = accel.closest_hit(&Ray::new(Vec3::new(0.2, 0.2, 1.0), Vec3::NEG_Z)).unwrap();
         assert_eq!(hit.triangle, 0);
@@ -556,6 +557,7 @@ mod tests {
                 missed += 1;
             }
         }
+        eprintln!("watertight: {missed} of {} rays through vertices and edge midpoints missed", targets.len());
         assert_eq!(missed, 0, "{missed} of {} rays slipped through", targets.len());
     }
 

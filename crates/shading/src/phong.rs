@@ -158,6 +158,7 @@ mod tests {
         for n in [0.0f32, 1e-3, 0.5, 1.0, 10.0, 100.0, 1e3, 1e4] {
             let e = energy(n);
             let exact = 2.0 * std::f64::consts::PI / (n as f64 + 1.0);
+            eprintln!("lobe energy n = {n}: relative error {:.2e}", (e - exact).abs() / exact);
             assert!((e - exact).abs() <= 1e-3 * exact, "n = {n}: {e} against {exact}");
             assert!(e < last);
             last = e;
