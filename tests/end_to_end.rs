@@ -372,3 +372,33 @@ fn exrheader_reads_whitted_exr() {
         assert!(text.contains(needle), "exrheader output lacks {needle:?}:\n{text}");
     }
 }
+
+/// Issue 3: a 1e38 cd light (near f32's largest value) 0.25 m below the ceiling makes
+/// light terms that must be clamped to stay finite; the audit says so on stderr, stores
+/// it in the EXR header, and --strict refuses to write anything.
+#[test]
+fn audit_is_reported_and_strict_fails_without_writing() {
+    let dir = scratch("audit");
+    let text = std::fs::read_to_string(scene_path("cornell")).unwrap();
+    let mut g: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let lights = g["extensions"]["KHR_lights_punctual"]["lights"].as_array_mut().unwrap();
+    lights[0]["intensity"] = serde_json::json!(1e38);
+    let file = dir.join("hot.gltf");
+    std::fs::write(&file, serde_json::to_string(&g).unwrap()).unwrap();
+    let exr = dir.join("hot.exr");
+    let args = ["render", file.to_str().unwrap(), "-o", exr.to_str().unwrap(), "--width", "32", "--height", "24"];
+    let out = whitted(&args, &dir);
+    assert_success(&out);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("audit:") && stderr.contains("clamped"), "{stderr}");
+    let (_, _, channels) = read_exr(&exr);
+    assert!(channels.iter().all(|(_, v)| v.iter().all(|x| x.is_finite())));
+    let header = std::fs::read(&exr).unwrap();
+    let find = |needle: &str| header.windows(needle.len()).any(|w| w == needle.as_bytes());
+    assert!(find("whitted/clampedLightTerms") && find("whitted/selfHitsAvoided") && find("whitted/droppedThroughput"));
+
+    std::fs::remove_file(&exr).unwrap();
+    let strict: Vec<&str> = args.iter().copied().chain(["--strict", "-q"]).collect();
+    assert_clean_failure(&strict, &dir, "--strict");
+    assert!(!exr.exists(), "--strict wrote an output");
+}
