@@ -272,11 +272,48 @@ fn grazing_light_lights_a_plane_evenly() {
     assert_eq!(c.own_surface_shadows, 0);
 }
 
-/// Issue 3, grazing: on a coarse sphere with smooth normals lit from the side, no point
-/// whose facet faces away from the light gets direct light, even where its smooth
-/// shading normal leans toward the light (the geometric normal decides visibility).
+/// Issue 3, grazing: light never leaks through a surface to the viewer's side. A thin
+/// wall whose smooth normals lean toward a light behind it stays dark in front; on a
+/// coarse sphere, points whose shading normal faces away get no light.
 #[test]
-fn coarse_smooth_sphere_does_not_leak_light() {
+fn smooth_normals_do_not_leak_light_through_surfaces() {
+    // The wall z = 0 faces the camera (+z); the light is behind it, 30 degrees below the
+    // wall's plane as seen from its center; the vertex normals lean 70 degrees up, still
+    // facing the camera, so N_s.L > 0 in front. (Within a band along the top edge the
+    // smooth surface these normals describe does see over the wall: the line from the
+    // lifted shadow point passes above it. That band is not asserted.)
+    let leaning = Vec3::new(0.0, 70f32.to_radians().sin(), 70f32.to_radians().cos());
+    let wall = quad(Vec3::new(-1.0, -1.0, 0.0), Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.0, 2.0, 0.0), 0)
+        .with_normals(vec![leaning; 4])
+        .unwrap();
+    let scene = code_scene(
+        vec![wall],
+        vec![material(0.8, 0.5, 10.0, 0.0)],
+        vec![Light::point(
+            Vec3::new(0.0, 30f32.to_radians().sin() * 3.0, -30f32.to_radians().cos() * 3.0),
+            Rgb::grey(2.0),
+        )],
+        Camera::look_at(
+            "front".into(),
+            Vec3::new(0.0, 0.0, 3.0),
+            Vec3::ZERO,
+            Vec3::Y,
+            Projection::Orthographic { ymag: 1.0 },
+        )
+        .unwrap(),
+        0.1,
+    );
+    let (film, c) = render_scene(scene, Settings::new(48, 48, 0));
+    let ambient = 0.1 * 0.8;
+    // Rows 8.. are y < 0.67: the line from there to the light passes through the wall.
+    for y in 8..48 {
+        for x in 0..48 {
+            let got = film.get(x, y).color.r;
+            assert!((got - ambient).abs() < 1e-6, "light leaked through the wall at ({x}, {y}): {got}");
+        }
+    }
+    assert!(c.below_surface > 0, "the case must exercise the rule: {c:?}");
+
     let to_light = Vec3::new(1.0, 0.2, 0.35).normalize();
     let scene = code_scene(
         vec![sphere(Vec3::ZERO, 1.0, 8, 4, 0)],
@@ -288,26 +325,67 @@ fn coarse_smooth_sphere_does_not_leak_light() {
     let (w, h) = (96, 96);
     let camera = scene.cameras[0].clone();
     let accel = Accel::build(scene.meshes.clone(), BvhQuality::Medium);
-    let (film, c) = render_scene(scene, Settings::new(w, h, 0));
-    let ambient = 0.1 * 0.8;
-    let mut facing_away = 0;
+    let (film, _) = render_scene(scene, Settings::new(w, h, 0));
+    let mut away = 0;
     for y in 0..h {
         for x in 0..w {
             let ray = camera.ray((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32, 1.0);
             let Some(hit) = accel.closest_hit(&ray) else { continue };
-            if hit.geometric_normal.dot(to_light) <= 0.0 {
-                facing_away += 1;
+            // The normal the integrator shades with: the shading normal, or the facet's
+            // where the shading normal faces away from the viewer (the sphere is convex
+            // and seen from outside, so no flips are needed).
+            let v = -ray.direction;
+            let n = if hit.shading_normal.dot(v) > 0.0 { hit.shading_normal } else { hit.geometric_normal };
+            if n.dot(to_light) <= 0.0 {
+                away += 1;
                 let got = film.get(x, y).color.r;
                 assert!((got - ambient).abs() < 1e-6, "pixel ({x}, {y}) faces away from the light but got {got}");
             }
         }
     }
     eprintln!(
-        "coarse sphere: {facing_away} pixels face away from the light, all ambient; {} lights behind the surface",
+        "no leak: thin wall dark in front ({} rule uses); {away} sphere pixels facing away, all ambient",
         c.below_surface
     );
-    assert!(facing_away > 300, "only {facing_away} pixels face away from the light");
-    assert!(c.below_surface > 0, "the case must exercise the rule: {c:?}");
+    assert!(away > 300, "only {away} pixels face away from the light");
+}
+
+/// Issue 3, grazing: coarse spheres with smooth normals show no black terminator bands
+/// beyond what the smooth model predicts: every pixel whose shading normal sees the
+/// light (N_s.L > 0.02) gets light, also on facets that themselves face away from it.
+#[test]
+fn coarse_smooth_sphere_has_no_terminator_bands() {
+    let to_light = Vec3::new(1.0, 0.3, 0.4).normalize();
+    for (segments, rings) in [(8, 4), (16, 8), (48, 24)] {
+        let scene = code_scene(
+            vec![sphere(Vec3::ZERO, 1.0, segments, rings, 0)],
+            vec![material(0.8, 0.0, 1.0, 0.0)],
+            vec![Light::directional(-to_light, Rgb::grey(1.0))],
+            looking(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO),
+            0.0,
+        );
+        let (w, h) = (128, 128);
+        let camera = scene.cameras[0].clone();
+        let accel = Accel::build(scene.meshes.clone(), BvhQuality::Medium);
+        let (film, _) = render_scene(scene, Settings::new(w, h, 0));
+        let (mut dark, mut lit, mut facet_away) = (0, 0, 0);
+        for y in 0..h {
+            for x in 0..w {
+                let ray = camera.ray((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32, 1.0);
+                let Some(hit) = accel.closest_hit(&ray) else { continue };
+                if hit.shading_normal.dot(to_light) > 0.02 && hit.shading_normal.dot(-ray.direction) > 0.0 {
+                    lit += 1;
+                    facet_away += usize::from(hit.geometric_normal.dot(to_light) <= 0.0);
+                    dark += usize::from(film.get(x, y).color.r == 0.0);
+                }
+            }
+        }
+        eprintln!(
+            "terminator, {segments}x{rings} sphere: {dark} of {lit} lit pixels dark ({facet_away} on facets facing away)"
+        );
+        assert!(facet_away > 0 || segments > 16, "{segments}x{rings}: the case must reach facets facing away");
+        assert_eq!(dark, 0, "{segments}x{rings}: {dark} of {lit} lit pixels are dark");
+    }
 }
 
 /// Issue 3, distance: a light inside a closed box lights nothing outside it; a light

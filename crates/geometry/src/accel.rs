@@ -344,6 +344,28 @@ impl Accel {
         (point, hit.point_error + gamma(4) * (point.abs() + lift.abs()))
     }
 
+    /// True when the line from `from` along `direction` (forward only) passes through the
+    /// hit's own triangle. For a light behind a facet that a smooth shading normal still
+    /// sees: the light is blocked by the facet itself exactly when this holds from the
+    /// lifted shadow point (a thin wall lit from behind), and not blocked when the line
+    /// passes beside the facet (a smooth sphere near its terminator).
+    pub fn crosses_own_triangle(&self, hit: &Hit, from: Vec3, direction: Vec3) -> bool {
+        let [a, b, c] = self.meshes[hit.mesh as usize].triangle(hit.triangle as usize);
+        let n = (b - a).cross(c - a);
+        let denom = direction.dot(n);
+        if denom == 0.0 || !denom.is_finite() {
+            return false;
+        }
+        let t = (a - from).dot(n) / denom;
+        if !(t >= 0.0) {
+            return false;
+        }
+        let x = from + t * direction;
+        // Inside when x is on the inner side of all three edges.
+        let inside = |p: Vec3, q: Vec3| (q - p).cross(x - p).dot(n) >= 0.0;
+        inside(a, b) && inside(b, c) && inside(c, a)
+    }
+
     fn make_hit(&self, leaf_id: usize, t: f32, barycentrics: [f32; 3]) -> Hit {
         let (mesh_idx, tri) = self.leaf_refs[leaf_id];
         let mesh = &self.meshes[mesh_idx as usize];

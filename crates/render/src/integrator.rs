@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 
 use glam::Vec3;
 use rayon::prelude::*;
-use whitted_geometry::{Accel, Ray, offset_ray_origin};
+use whitted_geometry::{Accel, Hit, Ray, offset_ray_origin};
 use whitted_shading::{LightSample, Model, Rgb, SurfacePoint, Visibility, local_illumination, phong};
 
 use crate::camera::Camera;
@@ -75,9 +75,10 @@ pub struct Counters {
     /// Light terms clamped to `whitted_shading::MAX_TERM` (intensities near 1e30 at
     /// distances near zero).
     pub clamped_terms: u64,
-    /// Lights in front of the shading normal but behind the geometric surface: they get
-    /// no shadow ray and give no light (the rule that stops light leaking through coarse
-    /// meshes with smooth normals).
+    /// Lights in front of the shading normal but behind the geometric surface. They give
+    /// no light when the line from the shadow point to them crosses the facet itself
+    /// (no leak through thin walls), and are traced as usual otherwise (smooth
+    /// terminators on coarse smooth meshes).
     pub below_surface: u64,
 }
 
@@ -182,8 +183,7 @@ struct ShadowRays<'a> {
     /// Geometric normal on the viewer's side.
     geometric_normal: Vec3,
     lights: &'a [whitted_shading::Light],
-    /// `(mesh, triangle)` of the shaded point.
-    surface: (u32, u32),
+    hit: &'a Hit,
     rays: u64,
     below_surface: u64,
     too_close: u32,
@@ -192,15 +192,30 @@ struct ShadowRays<'a> {
 
 impl Visibility for ShadowRays<'_> {
     fn is_unoccluded(&mut self, light_idx: usize, sample: &LightSample) -> bool {
-        // The shading normal may see a light that the surface itself faces away from;
-        // a ray toward it would start behind the surface and find the way clear.
-        if self.geometric_normal.dot(sample.to_light) <= 0.0 {
+        let light = &self.lights[light_idx];
+        // The shading normal may see a light that the facet itself faces away from. The
+        // shadow ray then starts on the viewer's side of the facet, so that the surface
+        // it must pass blocks it (a light behind a thin wall: no leak), while near a
+        // smooth sphere's terminator it passes beside the facets (no stepped bands). The
+        // line through the facet itself is settled first, without a ray, since near a
+        // vertex the lifted point sits within rounding of the facet.
+        let behind = self.geometric_normal.dot(sample.to_light) <= 0.0;
+        if behind {
             self.below_surface += 1;
-            return false;
+            let toward = match light.position() {
+                Some(position) => position - self.point,
+                None => sample.to_light,
+            };
+            if self.accel.crosses_own_triangle(self.hit, self.point, toward) {
+                return false;
+            }
         }
         self.rays += 1;
-        let light = &self.lights[light_idx];
-        let origin = offset_ray_origin(self.point, self.point_error, self.geometric_normal, sample.to_light);
+        // Behind the facet, the ray starts on the viewer's side of it so that it meets
+        // the rest of the surface it has to pass (a coplanar neighbour, the wall's other
+        // triangle) instead of starting beyond it.
+        let side = if behind { self.geometric_normal } else { sample.to_light };
+        let origin = offset_ray_origin(self.point, self.point_error, self.geometric_normal, side);
         let (ray, t_max) = match light.position() {
             Some(position) => (Ray::leaving(origin, position - origin, self.geometric_normal), 1.0 - SHADOW_EPSILON),
             None => (Ray::leaving(origin, sample.to_light, self.geometric_normal), f32::INFINITY),
@@ -208,7 +223,7 @@ impl Visibility for ShadowRays<'_> {
         match self.accel.occluder(&ray, t_max, &mut self.too_close) {
             None => true,
             Some(blocker) => {
-                self.own_surface += u64::from(blocker == self.surface);
+                self.own_surface += u64::from(!behind && blocker == (self.hit.mesh, self.hit.triangle));
                 false
             }
         }
@@ -316,7 +331,7 @@ impl Tracer<'_> {
             point_error,
             geometric_normal,
             lights: &scene.lights,
-            surface: (hit.mesh, hit.triangle),
+            hit: &hit,
             rays: 0,
             below_surface: 0,
             too_close: 0,
