@@ -357,7 +357,7 @@ impl Accel {
             return false;
         }
         let t = (a - from).dot(n) / denom;
-        if !(t >= 0.0) {
+        if t.is_nan() || t < 0.0 {
             return false;
         }
         let x = from + t * direction;
