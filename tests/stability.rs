@@ -521,3 +521,49 @@ fn f32_shading_matches_an_f64_reference() {
         assert!(worst <= bound, "{name}: {worst}");
     }
 }
+
+/// Issue 3, recursion: between mirrors that absorb nothing (kr = 1) only the depth limit
+/// ends a path, unless Russian roulette is asked for (`--roulette D`). Roulette keeps the
+/// expected image: at depth 12, where every bounce is still well sampled, its image mean
+/// matches the exact render within 1% (measured: 0.15%); at depth 1000 a path makes
+/// about 9 bounces instead of 1000. (At depth 40 the same 64 samples per pixel came out
+/// 5% low: the last bounces are carried by the few paths that survive 35 roulette
+/// steps, a heavy tail that so few samples miss.)
+#[test]
+fn roulette_keeps_the_mean_and_ends_perfect_mirror_paths() {
+    let scene = || {
+        code_scene(
+            vec![cuboid(Vec3::splat(-1.0), Vec3::splat(1.0), true, 0)],
+            vec![material(0.05, 0.2, 50.0, 1.0)],
+            vec![Light::point(Vec3::new(0.3, 0.5, 0.2), Rgb::grey(1.0))],
+            looking(Vec3::new(0.0, 0.0, 0.8), Vec3::new(0.2, -0.1, -1.0)),
+            0.0,
+        )
+    };
+    let (w, h) = (24, 18);
+    let mean = |film: &Film| film.pixels.iter().map(|p| p.color.r as f64).sum::<f64>() / film.pixels.len() as f64;
+    // Both at the same 64 sample positions per pixel: only the roulette differs.
+    let mut settings = Settings::new(w, h, 12);
+    settings.spp = 64;
+    let (exact, exact_c) = render_scene(scene(), settings.clone());
+    settings.roulette_from = Some(5);
+    let (rr, rr_c) = render_scene(scene(), settings.clone());
+    let (m_exact, m_rr) = (mean(&exact), mean(&rr));
+    eprintln!(
+        "roulette: mean {m_rr:.5} against exact {m_exact:.5} (depth 12); rays per sample {:.1} against {:.1}",
+        rr_c.reflection_rays as f64 / rr_c.primary_rays as f64,
+        exact_c.reflection_rays as f64 / exact_c.primary_rays as f64
+    );
+    assert!((m_rr - m_exact).abs() <= 0.01 * m_exact, "roulette mean {m_rr} against exact {m_exact}");
+    assert_finite(&rr, "roulette");
+    // The same seed gives the same image.
+    assert_eq!(render_scene(scene(), settings.clone()).0, rr);
+
+    // At depth 1000: exact paths make 1000 bounces, roulette paths about 5 + 1/(1 - 0.8).
+    let mut deep = Settings::new(w, h, 1000);
+    deep.roulette_from = Some(5);
+    let (_, c) = render_scene(scene(), deep);
+    let per_path = c.reflection_rays as f64 / c.primary_rays as f64;
+    eprintln!("roulette at depth 1000: {per_path:.1} reflection rays per path");
+    assert!(per_path < 12.0 && c.roulette_stopped > 0, "{c:?}");
+}

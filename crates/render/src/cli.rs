@@ -102,6 +102,14 @@ pub struct RenderOptions {
     #[arg(long, default_value_t = crate::integrator::MIN_THROUGHPUT, value_name = "T")]
     pub min_throughput: f32,
 
+    /// Russian roulette from bounce D on: a mirror path goes on with probability
+    /// q = clamp(throughput, 0.05, 0.8) and its further light counts 1/q times. Same
+    /// expected image, but noisy where deep bounces matter; it ends paths between
+    /// mirrors that absorb nothing (kr = 1), which only --max-depth stops otherwise.
+    /// Off by default: the exact sum.
+    #[arg(long, value_name = "D")]
+    pub roulette: Option<u32>,
+
     /// Fail (exit 1, no output written) when the stability audit counts anything:
     /// non-finite samples, light terms clamped to stay finite, shadow rays blocked by
     /// their own triangle.
@@ -173,6 +181,7 @@ impl RenderOptions {
                 BvhArg::High => BvhQuality::High,
             },
             min_throughput: self.min_throughput,
+            roulette_from: self.roulette,
             strict: self.strict,
             quiet: self.quiet,
             command_line,

@@ -14,7 +14,7 @@ use whitted_shading::{LightSample, Model, Rgb, SurfacePoint, Visibility, local_i
 
 use crate::camera::Camera;
 use crate::film::{Film, PixelValue};
-use crate::sampler::pixel_sample;
+use crate::sampler::{path_random, pixel_sample};
 use crate::scene::Scene;
 
 /// The default of [`Settings::min_throughput`].
@@ -39,12 +39,27 @@ pub struct Settings {
     /// Mirror paths stop when the product of their kr's falls below this: what they drop
     /// is at most this share of the light the next bounce would bring.
     pub min_throughput: f32,
+    /// From this bounce on, Russian roulette: a path goes on with probability
+    /// `q = clamp(throughput, 0.05, 0.8)` and its further light is divided by `q`. The
+    /// image's expected value is unchanged (up to `max_depth`) but it becomes noisy
+    /// where deep bounces matter; for mirrors that absorb nothing (kr = 1) it is what
+    /// stops paths early. `None` (the default) keeps the exact sum.
+    pub roulette_from: Option<u32>,
 }
 
 impl Settings {
     /// `width x height`, one sample per pixel, the given depth, the default cutoff.
     pub fn new(width: u32, height: u32, max_depth: u32) -> Self {
-        Self { width, height, spp: 1, max_depth, seed: 0, model: None, min_throughput: MIN_THROUGHPUT }
+        Self {
+            width,
+            height,
+            spp: 1,
+            max_depth,
+            seed: 0,
+            model: None,
+            min_throughput: MIN_THROUGHPUT,
+            roulette_from: None,
+        }
     }
 }
 
@@ -62,6 +77,8 @@ pub struct Counters {
     /// Mirror hits that stopped because their throughput fell below
     /// [`Settings::min_throughput`].
     pub throughput_cut: u64,
+    /// Mirror hits where Russian roulette ended the path.
+    pub roulette_stopped: u64,
     /// The throughput (product of kr's, max channel) of the bounces not followed, summed
     /// over the paths cut by depth or throughput: the light they drop is at most this
     /// times the brightest radiance a bounce could bring, divided by the sample count.
@@ -90,6 +107,7 @@ impl std::ops::AddAssign for Counters {
         self.non_finite_samples += o.non_finite_samples;
         self.depth_limited += o.depth_limited;
         self.throughput_cut += o.throughput_cut;
+        self.roulette_stopped += o.roulette_stopped;
         self.dropped_throughput += o.dropped_throughput;
         self.self_hits_avoided += o.self_hits_avoided;
         self.own_surface_shadows += o.own_surface_shadows;
@@ -250,7 +268,7 @@ impl Tracer<'_> {
             let ray = self.camera.ray(fx, fy, self.aspect);
             counters.primary_rays += 1;
             let mut first = None;
-            let mut radiance = self.trace(&ray, 0, Rgb::WHITE, counters, &mut first);
+            let mut radiance = self.trace(&ray, 0, Rgb::WHITE, (x, y, i), counters, &mut first);
             if !radiance.is_finite() {
                 counters.non_finite_samples += 1;
                 radiance = Rgb::BLACK;
@@ -277,11 +295,13 @@ impl Tracer<'_> {
 
     /// Radiance along `ray`. `throughput` is the product of the mirror reflectivities on
     /// the way here.
+    /// `sample` is `(x, y, sample index)`, the key of the path's roulette decisions.
     fn trace(
         &self,
         ray: &Ray,
         depth: u32,
         throughput: Rgb,
+        sample: (u32, u32, u32),
         counters: &mut Counters,
         first: &mut Option<FirstHit>,
     ) -> Rgb {
@@ -369,9 +389,21 @@ impl Tracer<'_> {
                     dir = phong::reflect(to_viewer, geometric_normal);
                 }
                 let origin = offset_ray_origin(hit.point, hit.point_error, geometric_normal, dir);
-                counters.reflection_rays += 1;
                 let ray = Ray::leaving(origin, dir, geometric_normal);
-                radiance += kr * self.trace(&ray, depth + 1, next, counters, first);
+                let weight = match self.settings.roulette_from {
+                    Some(from) if depth >= from => {
+                        let q = next.max_component().clamp(0.05, 0.8);
+                        let (x, y, i) = sample;
+                        if path_random(x, y, i, depth, self.settings.seed) >= q {
+                            counters.roulette_stopped += 1;
+                            return radiance;
+                        }
+                        1.0 / q
+                    }
+                    _ => 1.0,
+                };
+                counters.reflection_rays += 1;
+                radiance += kr * weight * self.trace(&ray, depth + 1, next * weight, sample, counters, first);
             }
         }
         radiance

@@ -48,6 +48,8 @@ pub struct Job {
     pub bvh: BvhQuality,
     /// See [`Settings::min_throughput`].
     pub min_throughput: f32,
+    /// See [`Settings::roulette_from`].
+    pub roulette_from: Option<u32>,
     /// Fail when the stability audit counts anything (see [`audit`]).
     pub strict: bool,
     /// No notes and no progress bar on stderr.
@@ -202,6 +204,7 @@ pub fn run(job: &Job) -> anyhow::Result<Summary> {
         seed: job.seed,
         model: job.model,
         min_throughput: job.min_throughput,
+        roulette_from: job.roulette_from,
     };
     if !job.quiet {
         for note in &scene.notes {
@@ -351,6 +354,8 @@ fn provenance(job: &Job, s: &Summary, camera: &Camera) -> Provenance {
         ("pathsCutByThroughput".into(), s.counters.throughput_cut.to_string()),
         ("droppedThroughput".into(), format!("{:e}", s.counters.dropped_throughput)),
         ("minThroughput".into(), job.min_throughput.to_string()),
+        ("rouletteFrom".into(), job.roulette_from.map_or("off".into(), |d| d.to_string())),
+        ("pathsEndedByRoulette".into(), s.counters.roulette_stopped.to_string()),
     ]
 }
 

@@ -68,6 +68,16 @@ fn pattern(x: u32, y: u32, seed: u64) -> u32 {
     h as u32
 }
 
+/// A uniform number in [0, 1) for the decision at `bounce` of sample `index` of pixel
+/// `(x, y)` (Russian roulette): a hash, so it too depends on nothing but its arguments.
+pub fn path_random(x: u32, y: u32, index: u32, bounce: u32, seed: u64) -> f32 {
+    let mut h = pattern(x, y, seed) as u64 ^ ((index as u64) << 32 | bounce as u64).wrapping_mul(0xd6e8feb86659fd93);
+    h ^= h >> 32;
+    h = h.wrapping_mul(0xd6e8feb86659fd93);
+    h ^= h >> 32;
+    (h >> 40) as f32 / (1u64 << 24) as f32
+}
+
 /// The position in `[0, 1)^2` inside pixel `(x, y)` of sample `index` of `count`.
 pub fn pixel_sample(x: u32, y: u32, index: u32, count: u32, seed: u64) -> (f32, f32) {
     if count <= 1 {
@@ -116,6 +126,16 @@ mod tests {
         cols.sort();
         assert_eq!(cols, (0..16).collect::<Vec<_>>());
         assert!(samples.iter().all(|&(u, v)| (0.0..1.0).contains(&u) && (0.0..1.0).contains(&v)));
+    }
+
+    #[test]
+    fn path_random_is_uniform_and_keyed() {
+        let n = 100_000;
+        let mean: f64 = (0..n).map(|i| path_random(i % 317, i / 317, 3, 7, 1) as f64).sum::<f64>() / n as f64;
+        assert!((mean - 0.5).abs() < 0.005, "{mean}");
+        assert!((0..n).all(|i| (0.0..1.0).contains(&path_random(i, 2, 0, 1, 9))));
+        assert_ne!(path_random(1, 2, 3, 4, 5), path_random(1, 2, 3, 5, 5));
+        assert_eq!(path_random(1, 2, 3, 4, 5), path_random(1, 2, 3, 4, 5));
     }
 
     #[test]
