@@ -16,8 +16,8 @@ Conventions (see scenes/README.md):
 
 Every file is checked while it is built: triangle winding agrees with the vertex
 normals (counter-clockwise seen from the front), normals are unit length, sphere
-normals point outward, box walls face into the box, and a list of key points of
-each scene must project inside the camera's frame.
+normals point outward, box walls face into the box, the mirror box is closed, and a
+list of key points of each scene must project inside the camera's frame.
 """
 
 import base64
@@ -232,6 +232,27 @@ def box(half, center=(0.0, 0.0, 0.0)):
                 assert all(abs(abs(p[k] - center[k]) - h[k]) < 1e-12 for k in range(3))
             geoms.append(g)
     return merge(*geoms)
+
+
+def check_closed(geom):
+    """Assert that `geom` is a closed, consistently wound surface and return its signed
+    volume (positive when the normals face outward, negative when inward).  Vertices are
+    compared by their float32 values, as stored: every directed edge must occur exactly
+    once and its reverse exactly once, so neighbouring triangles share both corners of
+    every edge exactly and run it in opposite directions."""
+    key = [tuple(f32(c) for c in p) for p in geom.positions]
+    edges = {}
+    volume = 0.0
+    for t in range(0, len(geom.indices), 3):
+        tri = [key[i] for i in geom.indices[t : t + 3]]
+        for k in range(3):
+            e = (tri[k], tri[(k + 1) % 3])
+            assert e[0] != e[1] and e not in edges, "edge used twice in one direction"
+            edges[e] = True
+        volume += dot(tri[0], cross(tri[1], tri[2])) / 6.0
+    for a, b in edges:
+        assert (b, a) in edges, "open edge %s - %s" % (a, b)
+    return volume
 
 
 def uv_sphere(radius, segments=SPHERE_SEGMENTS, rings=SPHERE_RINGS):
@@ -765,8 +786,76 @@ def mirrors():
     g.write(ambient=0.05, background=[0.1, 0.12, 0.18], width=640, height=480)
 
 
+def mirror_box():
+    """A closed 2 m cube of mirrors (x, y, z in [-1, 1], normals facing in) with an orange
+    sphere, a blue cube, a point light and the camera inside: no ray ever escapes."""
+    g = Gltf("mirror_box")
+    wall_mat = g.material("mirror_wall", kd=0.05, ks=0.3, shininess=200.0, kr=0.9)
+    sphere_mat = g.material("orange_phong", kd=[0.8, 0.4, 0.1], ks=0.4, shininess=60.0)
+    cube_mat = g.material("blue_phong", kd=[0.1, 0.2, 0.8], ks=0.3, shininess=30.0)
+
+    half = 1.0  # the walls are the planes x, y, z = +-half
+
+    def inside(p, margin):
+        return all(abs(c) < half - margin for c in p)
+
+    box_center = (0.0, 0.0, 0.0)
+    walls = [
+        ("wall_px", (half, 0.0, 0.0), NEG_X, Y),
+        ("wall_nx", (-half, 0.0, 0.0), X, Y),
+        ("wall_py", (0.0, half, 0.0), NEG_Y, Z),
+        ("wall_ny", (0.0, -half, 0.0), Y, Z),
+        ("wall_pz", (0.0, 0.0, half), NEG_Z, X),
+        ("wall_nz", (0.0, 0.0, -half), Z, X),
+    ]
+    geoms = []
+    for name, c, n, t in walls:
+        assert dot(n, sub(box_center, c)) > 0.0, name  # faces into the box
+        q = quad(c, n, t, half, half)
+        # corners exactly on the cube's corners, so neighbouring walls share them
+        assert all(abs(v) == half for p in q.positions for v in p), name
+        geoms.append(q)
+        g.node(name, mesh=g.mesh(name, g.geometry(q), wall_mat))
+    # watertight and wound inward: signed volume -(2 half)^3
+    assert abs(check_closed(merge(*geoms)) + (2.0 * half) ** 3) < 1e-9
+
+    r = 0.3
+    sc = (0.2, -0.5, -0.3)
+    assert inside(sc, r)
+    g.node("orange_sphere", mesh=g.mesh("orange_sphere", g.geometry(uv_sphere(r)), sphere_mat), translation=sc)
+    h = 0.2
+    cc = (-0.4, -0.8, 0.2)  # resting on the floor
+    cube_rot = quat_axis_angle(Y, 30.0)
+    cube = box(h)
+    corners = [add(cc, quat_rotate(cube_rot, p)) for p in cube.positions]
+    for p in corners:  # inside the box; the bottom face lies on the floor
+        assert abs(p[0]) < half and abs(p[2]) < half and -half - 1e-12 < p[1] < half, p
+    assert abs(min(p[1] for p in corners) + half) < 1e-12
+    assert length(sub(sc, cc)) > r + h * math.sqrt(3.0)  # sphere and cube apart
+    g.node("blue_cube", mesh=g.mesh("blue_cube", g.geometry(cube), cube_mat), translation=cc, rotation=cube_rot)
+
+    # sphere top (0.2, -0.2, -0.3) is 0.97 m from the light at cos 0.93:
+    # 0.8 * 1.0 * 0.93 / 0.94 + 0.02 * 0.8 = 0.81 (red), no highlight there
+    lp = (0.0, 0.7, 0.0)
+    assert inside(lp, 0.0) and length(sub(lp, sc)) > r
+    g.point_light("box_light", lp, 1.0, 1.0)
+    # from the front-right, 0.15 m before wall_pz, looking down 28 degrees past the
+    # sphere's left side: the sphere right of centre, the whole cube on the left
+    eye = (0.6, 0.0, 0.85)
+    assert inside(eye, 0.1) and length(sub(eye, sc)) > r and length(sub(eye, cc)) > h * math.sqrt(3.0)
+    g.camera("camera", eye=eye, target=(0.0, -0.6, -0.1), yfov_deg=60.0, width=480, height=360)
+    for name, d in [("top", Y), ("bottom", NEG_Y), ("left", NEG_X), ("right", X)]:
+        g.must_see("orange_sphere " + name, add(sc, mul(d, r)))
+    for sx in (-h, h):
+        for sy in (-h, h):
+            for sz in (-h, h):
+                label = "blue_cube corner x%s y%s z%s" % tuple("+" if v > 0 else "-" for v in (sx, sy, sz))
+                g.must_see(label, add(cc, quat_rotate(cube_rot, (sx, sy, sz))))
+    g.write(ambient=0.02, background=0.0, width=480, height=360)
+
+
 def main():
-    for build in (cornell, shininess, colors, lights, mirrors):
+    for build in (cornell, shininess, colors, lights, mirrors, mirror_box):
         if VERBOSE:
             print("%s:" % build.__name__)
         build()

@@ -10,7 +10,7 @@ use whitted::integrator::{Settings, render};
 use whitted::render::{SceneSource, fill_in_defaults, load};
 use whitted_geometry::{Accel, BvhQuality};
 
-const SCENES: &[&str] = &["cornell", "shininess", "colors", "lights", "mirrors"];
+const SCENES: &[&str] = &["cornell", "shininess", "colors", "lights", "mirrors", "mirror_box"];
 
 fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
