@@ -64,7 +64,7 @@ impl Settings {
 }
 
 /// Counts gathered during a render (summed over tiles; independent of thread count).
-/// The last five are the stability audit (docs/stability.md).
+/// Besides the ray counts, these are the stability audit (docs/stability.md).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Counters {
     pub primary_rays: u64,
