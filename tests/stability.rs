@@ -217,8 +217,8 @@ fn mirror_box_at_depth_1000_terminates() {
         // A path that bounces into a corner meets the next wall within the error bound
         // of its origin; that hit must count (the wall is across the surface the ray
         // leaves), or the path escapes through the corner. Before that rule 5 of these
-        // 768 paths escaped at kr = 1 (and 24% of 320x240 paths within 1000 bounces);
-        // measured 2026-12-13 with it: none here, 0.75% of 320x240 paths in 1000 bounces.
+        // 768 paths escaped at kr = 1 (and 320x240 paths made only 763 of 1000 bounces);
+        // measured 2026-12-13 with it: none here; 320x240 paths made 992.5 of 1000 bounces.
         let stopped = c.throughput_cut + c.depth_limited;
         assert_eq!(stopped, primary, "kr {kr}: {} of {primary} paths escaped: {c:?}", primary - stopped);
         assert_eq!(c.reflection_rays, primary * max_bounces_per_path, "kr {kr}: {c:?}");
