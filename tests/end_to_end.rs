@@ -402,3 +402,59 @@ fn audit_is_reported_and_strict_fails_without_writing() {
     assert_clean_failure(&strict, &dir, "--strict");
     assert!(!exr.exists(), "--strict wrote an output");
 }
+
+/// Issue 4 (part): `whitted diff` gives RMSE 0 on identical files, fails with
+/// --fail-above, writes a heat map, and agrees with OpenImageIO's idiff on RMS error and
+/// PSNR over all channels (checked where idiff, Debian package openimageio-tools, is
+/// installed).
+#[test]
+fn diff_measures_like_idiff() {
+    let dir = scratch("diff");
+    let scene = scene_path("cornell");
+    let (a, b) = (dir.join("a.exr"), dir.join("b.exr"));
+    for (out, spp) in [(&a, "1"), (&b, "4")] {
+        let args = ["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--width", "80", "--height", "60"];
+        assert_success(&whitted(&[&args[..], &["--spp", spp, "-q"]].concat(), &dir));
+    }
+    let overall = |out: &Output| -> (f64, f64) {
+        let text = String::from_utf8_lossy(&out.stdout);
+        let row: Vec<&str> =
+            text.lines().find(|l| l.starts_with("overall")).expect("an overall row").split_whitespace().collect();
+        (row[1].parse().unwrap(), row[3].parse().unwrap())
+    };
+    let same = whitted(&["diff", a.to_str().unwrap(), a.to_str().unwrap()], &dir);
+    assert_success(&same);
+    assert_eq!(overall(&same).0, 0.0);
+
+    let heat = dir.join("heat.png");
+    let all = whitted(
+        &["diff", a.to_str().unwrap(), b.to_str().unwrap(), "--layer", "all", "-o", heat.to_str().unwrap()],
+        &dir,
+    );
+    assert_success(&all);
+    let (rmse, psnr) = overall(&all);
+    assert!(rmse > 0.0);
+    assert_eq!(image::open(&heat).unwrap().to_rgb8().dimensions(), (80, 60));
+    assert_clean_failure(
+        &["diff", a.to_str().unwrap(), b.to_str().unwrap(), "--fail-above", "1e-9"],
+        &dir,
+        "--fail-above",
+    );
+
+    let Ok(idiff) = Command::new("idiff").args([&a, &b]).output() else {
+        eprintln!("idiff not installed: agreement not checked");
+        return;
+    };
+    let text = String::from_utf8_lossy(&idiff.stdout);
+    let value = |key: &str| -> f64 {
+        let line = text
+            .lines()
+            .find(|l| l.trim_start().starts_with(key))
+            .unwrap_or_else(|| panic!("idiff printed no {key}: {text}"));
+        line.split('=').nth(1).unwrap().trim().parse().unwrap()
+    };
+    let (idiff_rms, idiff_psnr) = (value("RMS error"), value("Peak SNR"));
+    eprintln!("whitted diff RMSE {rmse:e}, PSNR {psnr}; idiff RMS {idiff_rms:e}, PSNR {idiff_psnr}");
+    assert!((rmse - idiff_rms).abs() <= 1e-5 * idiff_rms, "RMSE {rmse} against idiff {idiff_rms}");
+    assert!((psnr - idiff_psnr).abs() <= 1e-3, "PSNR {psnr} against idiff {idiff_psnr}");
+}

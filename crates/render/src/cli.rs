@@ -25,6 +25,28 @@ pub struct Cli {
 pub enum Command {
     /// Render a glTF 2.0 scene (.gltf or .glb) to EXR and/or PNG.
     Render(RenderArgs),
+    /// Compare two EXR files: RMSE, relative MSE, PSNR and max error, per channel and
+    /// overall (the metrics of OpenImageIO's idiff; B is the reference).
+    Diff(DiffArgs),
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct DiffArgs {
+    /// The image to measure.
+    pub a: PathBuf,
+    /// The reference.
+    pub b: PathBuf,
+    /// Which channels: empty for beauty R, G, B; `all`; a layer prefix such as `albedo`
+    /// or `N`; or one channel such as `Z`.
+    #[arg(long, default_value = "", value_name = "L")]
+    pub layer: String,
+    /// Write a false-color PNG of the per-pixel largest difference (black = none,
+    /// white = the largest).
+    #[arg(short, long, value_name = "HEAT.png")]
+    pub output: Option<PathBuf>,
+    /// Exit with status 1 when the overall RMSE is above X (for scripts).
+    #[arg(long, value_name = "X")]
+    pub fail_above: Option<f64>,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -197,8 +219,12 @@ pub fn run() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args_os().map(|a| a.to_string_lossy().into_owned()).collect();
     let command_line = args.join(" ");
     let cli = Cli::parse_from(&args);
+    if let Some(Command::Diff(d)) = &cli.command {
+        return diff(d);
+    }
     let job = match cli.command {
         None => RenderOptions::defaults().job(SceneSource::Builtin, vec![PathBuf::from("whitted.png")], command_line),
+        Some(Command::Diff(_)) => unreachable!("handled above"),
         Some(Command::Render(r)) => {
             let outputs = if r.outputs.is_empty() {
                 let stem = r.scene.file_stem().map_or_else(|| "whitted".into(), |s| s.to_string_lossy().into_owned());
@@ -211,6 +237,25 @@ pub fn run() -> anyhow::Result<()> {
     };
     let summary = render::run(&job)?;
     println!("{}", summary.line());
+    Ok(())
+}
+
+fn diff(args: &DiffArgs) -> anyhow::Result<()> {
+    let a = crate::diff::read_exr(&args.a)?;
+    let b = crate::diff::read_exr(&args.b)?;
+    let rows = crate::diff::compare(&a, &b, &args.layer)
+        .map_err(|e| anyhow::anyhow!("{} against {}: {e}", args.a.display(), args.b.display()))?;
+    print!("{}", crate::diff::table(&rows));
+    if let Some(path) = &args.output {
+        let bytes = crate::diff::heat_map_png(&a, &b, &args.layer)?;
+        crate::output::write_atomically(path, &bytes)?;
+    }
+    let overall = rows.last().expect("compare returns the overall row").rmse;
+    if let Some(limit) = args.fail_above
+        && overall > limit
+    {
+        anyhow::bail!("overall RMSE {overall:.6e} is above --fail-above {limit:e}");
+    }
     Ok(())
 }
 

@@ -11,6 +11,7 @@
 
 pub mod camera;
 pub mod cli;
+pub mod diff;
 pub mod error;
 pub mod film;
 pub mod integrator;

@@ -1,0 +1,195 @@
+//! `whitted diff`: how far one EXR is from another, per channel and overall, in the
+//! metrics of OpenImageIO's `idiff` (RMS error, peak SNR, max error) plus relative MSE.
+//!
+//! - RMSE: `sqrt(mean((a - b)^2))` over the pixels (and, overall, over the channels).
+//! - relative MSE: `mean((a - b)^2 / (b^2 + 1e-2))`, with B the reference (pbrt's
+//!   definition, which keeps dark pixels from dominating).
+//! - PSNR: `20 log10(peak / RMSE)` with `peak` the largest absolute value in either image
+//!   over the compared channels, as `idiff` computes it (measured against idiff 2.4.7 on
+//!   whitted's own EXRs; tests/end_to_end.rs checks the agreement when idiff is installed).
+//! - max abs: the largest `|a - b|`, with its pixel.
+
+use std::path::Path;
+
+use anyhow::{Context, bail};
+use exr::prelude::{FlatSamples, read_all_flat_layers_from_file};
+
+/// One image's channels by name, as f32.
+pub struct Channels {
+    pub width: usize,
+    pub height: usize,
+    pub channels: Vec<(String, Vec<f32>)>,
+}
+
+/// Reads every channel of the first part of an EXR file.
+///
+/// # Errors
+/// When the file cannot be read or decoded.
+pub fn read_exr(path: &Path) -> anyhow::Result<Channels> {
+    let image =
+        read_all_flat_layers_from_file(path).with_context(|| format!("{}: cannot read as EXR", path.display()))?;
+    let Some(layer) = image.layer_data.first() else { bail!("{}: the EXR has no image part", path.display()) };
+    let channels = layer
+        .channel_data
+        .list
+        .iter()
+        .map(|c| {
+            let values = match &c.sample_data {
+                FlatSamples::F32(v) => v.clone(),
+                FlatSamples::F16(v) => v.iter().map(|h| h.to_f32()).collect(),
+                FlatSamples::U32(v) => v.iter().map(|&u| u as f32).collect(),
+            };
+            (c.name.to_string(), values)
+        })
+        .collect();
+    Ok(Channels { width: layer.size.0, height: layer.size.1, channels })
+}
+
+/// The metrics of one channel, or of all compared channels together.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Metrics {
+    pub name: String,
+    pub rmse: f64,
+    pub rel_mse: f64,
+    pub psnr: f64,
+    pub max_abs: f64,
+    /// `(x, y)` of the largest difference.
+    pub max_at: (usize, usize),
+}
+
+/// The channels a layer selector names: `""` (beauty R, G, B), `all`, a layer prefix
+/// (`albedo` gives `albedo.R`, ...), or one channel name (`Z`).
+pub fn select<'a>(image: &'a Channels, layer: &str) -> Vec<&'a str> {
+    let names = image.channels.iter().map(|(n, _)| n.as_str());
+    match layer {
+        "" => names.filter(|n| matches!(*n, "R" | "G" | "B")).collect(),
+        "all" => names.collect(),
+        l => names.filter(|n| *n == l || n.strip_prefix(l).is_some_and(|rest| rest.starts_with('.'))).collect(),
+    }
+}
+
+/// Compares the `layer` channels of `a` against the reference `b`: one row per channel,
+/// then the overall row.
+///
+/// # Errors
+/// When the sizes differ or a selected channel is missing from either image.
+pub fn compare(a: &Channels, b: &Channels, layer: &str) -> anyhow::Result<Vec<Metrics>> {
+    if (a.width, a.height) != (b.width, b.height) {
+        bail!("the images differ in size: {}x{} against {}x{}", a.width, a.height, b.width, b.height);
+    }
+    let names = select(a, layer);
+    if names.is_empty() {
+        bail!("no channel matches --layer {layer:?}");
+    }
+    let get = |img: &Channels, name: &str| -> anyhow::Result<Vec<f32>> {
+        img.channels
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.clone())
+            .with_context(|| format!("channel {name} is missing"))
+    };
+    let pairs: Vec<(String, Vec<f32>, Vec<f32>)> =
+        names.iter().map(|n| Ok((n.to_string(), get(a, n)?, get(b, n)?))).collect::<anyhow::Result<_>>()?;
+    let peak = pairs
+        .iter()
+        .flat_map(|(_, x, y)| x.iter().chain(y.iter()))
+        .fold(0.0f64, |m, v| if v.is_finite() { m.max(v.abs() as f64) } else { m });
+    let width = a.width;
+    let metrics = |name: &str, sets: &[(&[f32], &[f32])]| {
+        let (mut se, mut rel, mut n, mut max_abs, mut max_at) = (0.0f64, 0.0f64, 0usize, 0.0f64, (0, 0));
+        for (x, y) in sets {
+            for (i, (&p, &q)) in x.iter().zip(y.iter()).enumerate() {
+                let d = p as f64 - q as f64;
+                se += d * d;
+                rel += d * d / ((q as f64) * (q as f64) + 1e-2);
+                n += 1;
+                if d.abs() > max_abs {
+                    max_abs = d.abs();
+                    max_at = (i % width, i / width);
+                }
+            }
+        }
+        let rmse = (se / n as f64).sqrt();
+        let psnr = if rmse > 0.0 { 20.0 * (peak / rmse).log10() } else { f64::INFINITY };
+        Metrics { name: name.to_string(), rmse, rel_mse: rel / n as f64, psnr, max_abs, max_at }
+    };
+    let mut rows: Vec<Metrics> = pairs.iter().map(|(n, x, y)| metrics(n, &[(x.as_slice(), y.as_slice())])).collect();
+    let all: Vec<(&[f32], &[f32])> = pairs.iter().map(|(_, x, y)| (x.as_slice(), y.as_slice())).collect();
+    rows.push(metrics("overall", &all));
+    Ok(rows)
+}
+
+/// A false-color PNG of the per-pixel largest `|a - b|` over the `layer` channels, from
+/// black (no difference) through red and yellow to white (the largest difference).
+///
+/// # Errors
+/// As [`compare`]; encoding errors.
+pub fn heat_map_png(a: &Channels, b: &Channels, layer: &str) -> anyhow::Result<Vec<u8>> {
+    let names = select(a, layer);
+    let mut worst = vec![0.0f32; a.width * a.height];
+    for name in names {
+        let (Some((_, x)), Some((_, y))) =
+            (a.channels.iter().find(|(n, _)| n == name), b.channels.iter().find(|(n, _)| n == name))
+        else {
+            bail!("channel {name} is missing");
+        };
+        for (w, (p, q)) in worst.iter_mut().zip(x.iter().zip(y)) {
+            let d = (p - q).abs();
+            if d.is_finite() {
+                *w = w.max(d);
+            }
+        }
+    }
+    let scale = worst.iter().copied().fold(0.0f32, f32::max);
+    let ramp = |t: f32| {
+        let t = if scale > 0.0 { (t / scale).clamp(0.0, 1.0) } else { 0.0 };
+        let c = |lo: f32, hi: f32| (((t - lo) / (hi - lo)).clamp(0.0, 1.0) * 255.0) as u8;
+        [c(0.0, 1.0 / 3.0), c(1.0 / 3.0, 2.0 / 3.0), c(2.0 / 3.0, 1.0)]
+    };
+    let img = image::RgbImage::from_fn(a.width as u32, a.height as u32, |x, y| {
+        image::Rgb(ramp(worst[y as usize * a.width + x as usize]))
+    });
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut bytes, image::ImageFormat::Png)?;
+    Ok(bytes.into_inner())
+}
+
+/// The table `whitted diff` prints.
+pub fn table(rows: &[Metrics]) -> String {
+    let mut out =
+        format!("{:<10} {:>12} {:>12} {:>10} {:>12}  at\n", "channel", "RMSE", "rel. MSE", "PSNR dB", "max abs");
+    for m in rows {
+        out.push_str(&format!(
+            "{:<10} {:>12.6e} {:>12.6e} {:>10.4} {:>12.6e}  ({}, {})\n",
+            m.name, m.rmse, m.rel_mse, m.psnr, m.max_abs, m.max_at.0, m.max_at.1
+        ));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn image(channels: &[(&str, Vec<f32>)]) -> Channels {
+        Channels { width: 2, height: 1, channels: channels.iter().map(|(n, v)| (n.to_string(), v.clone())).collect() }
+    }
+
+    #[test]
+    fn metrics_have_their_closed_form() {
+        let a = image(&[("R", vec![1.0, 2.0]), ("G", vec![0.0, 0.0]), ("B", vec![0.5, 0.5]), ("Z", vec![9.0, 9.0])]);
+        let b = image(&[("R", vec![1.0, 4.0]), ("G", vec![0.0, 0.0]), ("B", vec![0.5, 0.5]), ("Z", vec![9.0, 9.0])]);
+        let rows = compare(&a, &b, "").unwrap();
+        assert_eq!(rows.iter().map(|m| m.name.as_str()).collect::<Vec<_>>(), ["R", "G", "B", "overall"]);
+        // R: differences 0 and 2: MSE 2, RMSE sqrt 2; relative MSE (0 + 4/16.01)/2.
+        assert!((rows[0].rmse - 2f64.sqrt()).abs() < 1e-12);
+        assert!((rows[0].rel_mse - 4.0 / 16.01 / 2.0).abs() < 1e-12);
+        assert_eq!((rows[0].max_abs, rows[0].max_at), (2.0, (1, 0)));
+        // Overall over 6 values: MSE 4/6; peak over R, G, B of both images is 4.
+        assert!((rows[3].rmse - (4.0f64 / 6.0).sqrt()).abs() < 1e-12);
+        assert!((rows[3].psnr - 20.0 * (4.0 / (4.0f64 / 6.0).sqrt()).log10()).abs() < 1e-9);
+        assert_eq!(rows[1].psnr, f64::INFINITY);
+        assert_eq!(select(&a, "Z"), ["Z"]);
+        assert!(compare(&a, &b, "albedo").is_err());
+    }
+}
