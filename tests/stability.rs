@@ -567,3 +567,36 @@ fn roulette_keeps_the_mean_and_ends_perfect_mirror_paths() {
     eprintln!("roulette at depth 1000: {per_path:.1} reflection rays per path");
     assert!(per_path < 12.0 && c.roulette_stopped > 0, "{c:?}");
 }
+
+/// Issue 3, grazing: a camera 1e-4 rad above a large lit plane, looking along it. The
+/// plane's pixels all shade to the same diffuse value (the light is straight above, so
+/// N.L = 1 everywhere), with no acne and no non-finite value, out to the horizon.
+#[test]
+fn camera_at_grazing_angle_sees_an_even_plane() {
+    let scene = code_scene(
+        vec![quad(Vec3::new(-1e4, 0.0, -1e4), Vec3::new(0.0, 0.0, 2e4), Vec3::new(2e4, 0.0, 0.0), 0)],
+        vec![material(0.5, 0.0, 1.0, 0.0)],
+        vec![Light::directional(Vec3::NEG_Y, Rgb::grey(1.0))],
+        Camera::look_at(
+            "grazing".into(),
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(0.0, 1.0 - 1e4 * 1e-4f32.tan(), -1e4),
+            Vec3::Y,
+            Projection::Perspective { yfov: 0.01 },
+        )
+        .unwrap(),
+        0.0,
+    );
+    let (film, c) = render_scene(scene, Settings::new(64, 64, 0));
+    assert_finite(&film, "grazing camera");
+    let plane: Vec<f32> = film.pixels.iter().filter(|p| p.alpha > 0.0).map(|p| p.color.r).collect();
+    eprintln!(
+        "grazing camera: {} plane pixels, values {:?}..{:?}",
+        plane.len(),
+        plane.iter().copied().fold(f32::INFINITY, f32::min),
+        plane.iter().copied().fold(0.0f32, f32::max)
+    );
+    assert!(plane.len() > 500, "the camera must see the plane");
+    assert!(plane.iter().all(|&v| v == 0.5), "uneven plane under a grazing camera");
+    assert_eq!(c.own_surface_shadows, 0);
+}
