@@ -458,3 +458,43 @@ fn diff_measures_like_idiff() {
     assert!((rmse - idiff_rms).abs() <= 1e-5 * idiff_rms, "RMSE {rmse} against idiff {idiff_rms}");
     assert!((psnr - idiff_psnr).abs() <= 1e-3, "PSNR {psnr} against idiff {idiff_psnr}");
 }
+
+/// Issue 4 (part): the additive layers sum to the beauty within float rounding, and the
+/// local layer is the depth-0 render.
+#[test]
+fn additive_layers_sum_to_beauty() {
+    let dir = scratch("layers");
+    let scene = scene_path("cornell");
+    let (deep, flat) = (dir.join("deep.exr"), dir.join("flat.exr"));
+    for (out, depth) in [(&deep, "5"), (&flat, "0")] {
+        let args = ["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--width", "80", "--height", "60"];
+        assert_success(&whitted(&[&args[..], &["--spp", "4", "--max-depth", depth, "-q"]].concat(), &dir));
+    }
+    let (_, _, d) = read_exr(&deep);
+    let (_, _, f) = read_exr(&flat);
+    let mut reflecting = 0;
+    for c in ["R", "G", "B"] {
+        let beauty = channel(&d, c);
+        let layer = |name: &str| channel(&d, &format!("{name}.{c}")).to_vec();
+        let (a, di, s, r, b, l) = (
+            layer("ambient"),
+            layer("diffuse"),
+            layer("specular"),
+            layer("reflection"),
+            layer("background"),
+            layer("local"),
+        );
+        for p in 0..beauty.len() {
+            let sum = a[p] + di[p] + s[p] + r[p] + b[p];
+            assert!(
+                (beauty[p] - sum).abs() <= 1e-5 * beauty[p].abs().max(1e-3),
+                "{c} pixel {p}: {} against {sum}",
+                beauty[p]
+            );
+            // The local layer of the deep render is the beauty of the depth-0 render.
+            assert!((l[p] - channel(&f, c)[p]).abs() <= 1e-5 * l[p].abs().max(1e-3), "{c} pixel {p}: local layer");
+            reflecting += usize::from(r[p] > 1e-3);
+        }
+    }
+    assert!(reflecting > 100, "the mirror sphere must add reflection: {reflecting}");
+}

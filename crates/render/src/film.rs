@@ -18,6 +18,29 @@ pub struct PixelValue {
     pub normal: Vec3,
     /// Diffuse reflectance kd of the first hit, textured.
     pub albedo: Rgb,
+    /// World-space position of the first hit, averaged over the samples that hit.
+    pub position: Vec3,
+    /// The first hit's local terms (the ambient term includes the scene's ambient
+    /// light), means over all samples like `color`.
+    pub ambient: Rgb,
+    pub diffuse: Rgb,
+    pub specular: Rgb,
+    /// Everything the mirror bounces from the first hit added (kr times the reflected
+    /// radiance, all depths).
+    pub reflection: Rgb,
+    /// The background seen by samples that hit nothing.
+    pub background: Rgb,
+    /// Material and instance (glTF node) of the first sample that hit; -1 where none did.
+    pub material_id: f32,
+    pub instance_id: f32,
+}
+
+impl PixelValue {
+    /// The local (depth 0) result: ambient + diffuse + specular, and the background where
+    /// samples missed.
+    pub fn local(&self) -> Rgb {
+        self.ambient + self.diffuse + self.specular + self.background
+    }
 }
 
 /// The image plane: `width * height` pixels, row by row from the top.

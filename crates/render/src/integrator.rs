@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use glam::Vec3;
 use rayon::prelude::*;
 use whitted_geometry::{Accel, Hit, Ray, offset_ray_origin};
-use whitted_shading::{LightSample, Model, Rgb, SurfacePoint, Visibility, local_illumination, phong};
+use whitted_shading::{LightSample, LocalTerms, Model, Rgb, SurfacePoint, Visibility, local_illumination, phong};
 
 use crate::camera::Camera;
 use crate::film::{Film, PixelValue};
@@ -254,6 +254,14 @@ struct FirstHit {
     depth: f32,
     normal: Vec3,
     albedo: Rgb,
+    /// World-space position (render space plus the scene's render origin).
+    position: Vec3,
+    material: u32,
+    instance: u32,
+    /// The local terms at the first hit.
+    terms: LocalTerms,
+    /// Everything the mirror bounces from the first hit added.
+    reflection: Rgb,
 }
 
 impl Tracer<'_> {
@@ -268,27 +276,50 @@ impl Tracer<'_> {
             let ray = self.camera.ray(fx, fy, self.aspect);
             counters.primary_rays += 1;
             let mut first = None;
-            let mut radiance = self.trace(&ray, 0, Rgb::WHITE, (x, y, i), counters, &mut first);
+            let radiance = self.trace(&ray, 0, Rgb::WHITE, (x, y, i), counters, &mut first);
             if !radiance.is_finite() {
+                // The sample counts as black in every layer.
                 counters.non_finite_samples += 1;
-                radiance = Rgb::BLACK;
+                continue;
             }
             value.color += radiance;
-            if let Some(f) = first {
-                n_hits += 1;
-                value.depth += f.depth;
-                value.normal += f.normal;
-                value.albedo += f.albedo;
+            match first {
+                Some(f) => {
+                    if n_hits == 0 {
+                        value.material_id = f.material as f32;
+                        value.instance_id = f.instance as f32;
+                    }
+                    n_hits += 1;
+                    value.depth += f.depth;
+                    value.normal += f.normal;
+                    value.albedo += f.albedo;
+                    value.position += f.position;
+                    value.ambient += f.terms.ambient;
+                    value.diffuse += f.terms.diffuse;
+                    value.specular += f.terms.specular;
+                    value.reflection += f.reflection;
+                }
+                None => value.background += radiance,
             }
         }
         let inv = 1.0 / spp as f32;
         value.color = value.color * inv;
         value.alpha = n_hits as f32 * inv;
+        // The additive layers are means over all samples, like the beauty, so that they
+        // sum to it.
+        value.ambient = value.ambient * inv;
+        value.diffuse = value.diffuse * inv;
+        value.specular = value.specular * inv;
+        value.reflection = value.reflection * inv;
+        value.background = value.background * inv;
         if n_hits > 0 {
             let inv_hits = 1.0 / n_hits as f32;
             value.depth *= inv_hits;
             value.normal = value.normal.normalize_or_zero();
             value.albedo = value.albedo * inv_hits;
+            value.position *= inv_hits;
+        } else {
+            (value.material_id, value.instance_id) = (-1.0, -1.0);
         }
         value
     }
@@ -340,6 +371,11 @@ impl Tracer<'_> {
                 depth: (hit.point - self.camera.position).dot(self.camera.forward),
                 normal,
                 albedo: reflectance.kd,
+                position: (hit.point.as_dvec3() + scene.render_origin).as_vec3(),
+                material: hit.material,
+                instance: hit.instance,
+                terms: LocalTerms::default(),
+                reflection: Rgb::BLACK,
             });
         }
 
@@ -357,13 +393,19 @@ impl Tracer<'_> {
             too_close: 0,
             own_surface: 0,
         };
-        let local = if reflectance.is_black() {
-            scene.ambient * reflectance.ka
+        let terms = if reflectance.is_black() {
+            LocalTerms { ambient: scene.ambient * reflectance.ka, ..LocalTerms::default() }
         } else {
             let terms = local_illumination(&surface, &reflectance, &scene.lights, scene.ambient, &mut shadows);
             counters.clamped_terms += terms.n_clamped as u64;
-            terms.total()
+            terms
         };
+        let local = terms.total();
+        if depth == 0
+            && let Some(f) = first.as_mut()
+        {
+            f.terms = terms;
+        }
         counters.shadow_rays += shadows.rays;
         counters.below_surface += shadows.below_surface;
         counters.self_hits_avoided += shadows.too_close as u64;
@@ -403,7 +445,13 @@ impl Tracer<'_> {
                     _ => 1.0,
                 };
                 counters.reflection_rays += 1;
-                radiance += kr * weight * self.trace(&ray, depth + 1, next * weight, sample, counters, first);
+                let reflected = kr * weight * self.trace(&ray, depth + 1, next * weight, sample, counters, first);
+                radiance += reflected;
+                if depth == 0
+                    && let Some(f) = first.as_mut()
+                {
+                    f.reflection = reflected;
+                }
             }
         }
         radiance

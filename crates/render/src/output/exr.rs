@@ -7,6 +7,15 @@
 //! | `Z` | depth of the first hit along the camera axis (meters; 0 where nothing was hit) |
 //! | `N.X N.Y N.Z` | world-space shading normal of the first hit |
 //! | `albedo.R albedo.G albedo.B` | diffuse reflectance kd of the first hit |
+//! | `P.X P.Y P.Z` | world-space position of the first hit (meters) |
+//! | `ambient.* diffuse.* specular.*` | the first hit's local terms (Phong radiance) |
+//! | `reflection.*` | what all mirror bounces added |
+//! | `background.*` | the background seen by samples that hit nothing |
+//! | `local.*` | the depth-0 result: ambient + diffuse + specular + background |
+//! | `material_id instance_id` | of the first sample that hit (glTF indices; -1: none) |
+//!
+//! The additive layers sum to the beauty: `R = ambient.R + diffuse.R + specular.R +
+//! reflection.R + background.R` within float rounding.
 //!
 //! Provenance goes into the header as string attributes named `whitted/...`.
 
@@ -36,6 +45,29 @@ pub fn encode(film: &Film, provenance: &Provenance) -> std::result::Result<Vec<u
         channel("albedo.R", &|p| p.albedo.r),
         channel("albedo.G", &|p| p.albedo.g),
         channel("albedo.B", &|p| p.albedo.b),
+        channel("P.X", &|p| p.position.x),
+        channel("P.Y", &|p| p.position.y),
+        channel("P.Z", &|p| p.position.z),
+        channel("ambient.R", &|p| p.ambient.r),
+        channel("ambient.G", &|p| p.ambient.g),
+        channel("ambient.B", &|p| p.ambient.b),
+        channel("diffuse.R", &|p| p.diffuse.r),
+        channel("diffuse.G", &|p| p.diffuse.g),
+        channel("diffuse.B", &|p| p.diffuse.b),
+        channel("specular.R", &|p| p.specular.r),
+        channel("specular.G", &|p| p.specular.g),
+        channel("specular.B", &|p| p.specular.b),
+        channel("reflection.R", &|p| p.reflection.r),
+        channel("reflection.G", &|p| p.reflection.g),
+        channel("reflection.B", &|p| p.reflection.b),
+        channel("background.R", &|p| p.background.r),
+        channel("background.G", &|p| p.background.g),
+        channel("background.B", &|p| p.background.b),
+        channel("local.R", &|p| p.local().r),
+        channel("local.G", &|p| p.local().g),
+        channel("local.B", &|p| p.local().b),
+        channel("material_id", &|p| p.material_id),
+        channel("instance_id", &|p| p.instance_id),
     ]);
     let mut attributes = LayerAttributes {
         software_name: Some(text(&format!("whitted {}", env!("CARGO_PKG_VERSION")))),
