@@ -498,3 +498,38 @@ fn additive_layers_sum_to_beauty() {
     }
     assert!(reflecting > 100, "the mirror sphere must add reflection: {reflecting}");
 }
+
+/// Issue 4 (part): `--aov` selects the layers, `all` writes every one, `--half` writes
+/// float16 except depth, positions and ids, and an unknown layer is a clear error.
+#[test]
+fn aov_selects_layers_and_half_halves_them() {
+    let dir = scratch("aov");
+    let scene = scene_path("cornell");
+    let run = |name: &str, extra: &[&str]| {
+        let out = dir.join(name);
+        let args =
+            ["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--width", "32", "--height", "24", "-q"];
+        assert_success(&whitted(&[&args[..], extra].concat(), &dir));
+        exr::prelude::read_all_flat_layers_from_file(&out).unwrap()
+    };
+    let names = |img: &exr::prelude::FlatImage| -> Vec<String> {
+        img.layer_data[0].channel_data.list.iter().map(|c| c.name.to_string()).collect()
+    };
+    let only = run("only.exr", &["--aov", "Z,N"]);
+    assert_eq!(names(&only), ["A", "B", "G", "N.X", "N.Y", "N.Z", "R", "Z"]);
+    let all = run("all.exr", &["--aov", "all"]);
+    assert_eq!(names(&all).len(), 34);
+    assert!(names(&all).iter().any(|n| n == "P.X") && names(&all).iter().any(|n| n == "material_id"));
+    let half = run("half.exr", &["--aov", "all", "--half"]);
+    for c in &half.layer_data[0].channel_data.list {
+        let is_f16 = matches!(c.sample_data, FlatSamples::F16(_));
+        let keeps_f32 =
+            matches!(c.name.to_string().as_str(), "Z" | "P.X" | "P.Y" | "P.Z" | "material_id" | "instance_id");
+        assert_eq!(is_f16, !keeps_f32, "channel {}", c.name);
+    }
+    // A command-line error is clap's: its usage lines, exit status 2.
+    let bad = whitted(&["render", scene.to_str().unwrap(), "--aov", "glow"], &dir);
+    let stderr = String::from_utf8_lossy(&bad.stderr);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(stderr.contains("unknown layer \"glow\"") && !stderr.contains("panicked"), "{stderr}");
+}

@@ -7,7 +7,11 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use whitted_geometry::BvhQuality;
 use whitted_shading::Model;
 
-use crate::output::{Display, png::ToneMap};
+use crate::output::{
+    Display,
+    exr::{Aov, ExrOptions},
+    png::ToneMap,
+};
 use crate::render::{self, Job, SceneSource};
 
 /// whitted: a CPU ray tracer for Phong local lighting and Whitted mirror reflections.
@@ -132,6 +136,17 @@ pub struct RenderOptions {
     #[arg(long, value_name = "D")]
     pub roulette: Option<u32>,
 
+    /// EXR layers besides beauty R G B A, comma-separated: Z, N, P, albedo, ambient,
+    /// diffuse, specular, reflection, background, local, material_id, instance_id; or
+    /// `all`. Default: Z, N, albedo and the additive layers (ambient, diffuse, specular,
+    /// reflection, background, local).
+    #[arg(long, value_name = "LIST", value_delimiter = ',', value_parser = parse_aov)]
+    pub aov: Vec<Vec<Aov>>,
+
+    /// Write EXR channels as float16 instead of float32 (Z, P and the ids stay float32).
+    #[arg(long)]
+    pub half: bool,
+
     /// Fail (exit 1, no output written) when the stability audit counts anything:
     /// non-finite samples, light terms clamped to stay finite, shadow rays blocked by
     /// their own triangle.
@@ -195,6 +210,10 @@ impl RenderOptions {
                     ToneMapArg::Reinhard => ToneMap::Reinhard,
                 },
             },
+            exr: ExrOptions {
+                aovs: if self.aov.is_empty() { Aov::DEFAULT.to_vec() } else { self.aov.concat() },
+                half: self.half,
+            },
             threads: self.threads,
             seed: self.seed,
             bvh: match self.bvh {
@@ -209,6 +228,17 @@ impl RenderOptions {
             command_line,
         }
     }
+}
+
+/// One `--aov` entry: a layer name, or `all`.
+fn parse_aov(name: &str) -> Result<Vec<Aov>, String> {
+    if name == "all" {
+        return Ok(Aov::ALL.to_vec());
+    }
+    Aov::parse(name).map(|a| vec![a]).ok_or_else(|| {
+        let names: Vec<&str> = Aov::ALL.iter().map(|a| a.name()).collect();
+        format!("unknown layer {name:?} (layers: {}, or all)", names.join(", "))
+    })
 }
 
 /// Parses the process's arguments and runs the command.

@@ -14,7 +14,7 @@ use whitted_shading::{Light, Model, Rgb};
 
 use crate::camera::{Camera, Projection};
 use crate::integrator::{self, Counters, Rendered, Settings};
-use crate::output::{self, Display, Provenance};
+use crate::output::{self, Display, Provenance, exr::ExrOptions};
 use crate::scene::{Scene, gltf};
 
 /// The most pixels whitted renders in one image (16384 x 16384).
@@ -42,6 +42,8 @@ pub struct Job {
     pub camera: usize,
     pub model: Option<Model>,
     pub display: Display,
+    /// Which layers EXR outputs carry, and in what precision.
+    pub exr: ExrOptions,
     /// Worker threads; 0 uses every core.
     pub threads: usize,
     pub seed: u64,
@@ -254,7 +256,7 @@ pub fn run(job: &Job) -> anyhow::Result<Summary> {
     }
     let provenance = provenance(job, &summary, &camera);
     for path in &job.outputs {
-        output::write(&rendered.film, path, &job.display, &provenance)?;
+        output::write(&rendered.film, path, &job.display, &job.exr, &provenance)?;
     }
     Ok(summary)
 }
@@ -336,6 +338,8 @@ fn provenance(job: &Job, s: &Summary, camera: &Camera) -> Provenance {
         ("commandLine".into(), job.command_line.clone()),
         ("resolution".into(), format!("{}x{}", s.width, s.height)),
         ("spp".into(), s.spp.to_string()),
+        ("layers".into(), job.exr.aovs.iter().map(|a| a.name()).collect::<Vec<_>>().join(",")),
+        ("precision".into(), if job.exr.half { "half (Z, P and ids float)" } else { "float" }.into()),
         ("maxDepth".into(), s.max_depth.to_string()),
         ("seed".into(), job.seed.to_string()),
         ("model".into(), model.into()),

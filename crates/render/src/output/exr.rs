@@ -22,53 +22,147 @@
 use exr::prelude::*;
 
 use super::Provenance;
-use crate::film::Film;
+use crate::film::{Film, PixelValue};
+
+/// A selectable group of EXR channels (`--aov`). Beauty `R G B A` is always written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Aov {
+    Depth,
+    Normal,
+    Position,
+    Albedo,
+    Ambient,
+    Diffuse,
+    Specular,
+    Reflection,
+    Background,
+    Local,
+    MaterialId,
+    InstanceId,
+}
+
+type Channel = (&'static str, fn(&PixelValue) -> f32);
+
+impl Aov {
+    /// What `--aov` writes by default: depth, normal, albedo and the additive layers.
+    pub const DEFAULT: &'static [Aov] = &[
+        Aov::Depth,
+        Aov::Normal,
+        Aov::Albedo,
+        Aov::Ambient,
+        Aov::Diffuse,
+        Aov::Specular,
+        Aov::Reflection,
+        Aov::Background,
+        Aov::Local,
+    ];
+    /// `--aov all`.
+    pub const ALL: &'static [Aov] = &[
+        Aov::Depth,
+        Aov::Normal,
+        Aov::Position,
+        Aov::Albedo,
+        Aov::Ambient,
+        Aov::Diffuse,
+        Aov::Specular,
+        Aov::Reflection,
+        Aov::Background,
+        Aov::Local,
+        Aov::MaterialId,
+        Aov::InstanceId,
+    ];
+
+    /// The name `--aov` takes (also the EXR layer name).
+    pub fn name(self) -> &'static str {
+        match self {
+            Aov::Depth => "Z",
+            Aov::Normal => "N",
+            Aov::Position => "P",
+            Aov::Albedo => "albedo",
+            Aov::Ambient => "ambient",
+            Aov::Diffuse => "diffuse",
+            Aov::Specular => "specular",
+            Aov::Reflection => "reflection",
+            Aov::Background => "background",
+            Aov::Local => "local",
+            Aov::MaterialId => "material_id",
+            Aov::InstanceId => "instance_id",
+        }
+    }
+
+    /// The layer named `name`, or None.
+    pub fn parse(name: &str) -> Option<Aov> {
+        Aov::ALL.iter().copied().find(|a| a.name() == name)
+    }
+
+    /// Depth, positions and ids stay float32 under `--half` (half precision would snap
+    /// depth to steps of 1/1024 of its value and ids above 2048).
+    fn keeps_f32(self) -> bool {
+        matches!(self, Aov::Depth | Aov::Position | Aov::MaterialId | Aov::InstanceId)
+    }
+
+    fn channels(self) -> Vec<Channel> {
+        // `rgb!(layer, expr)`: the three channels `layer.R/G/B` of a color expression.
+        macro_rules! rgb {
+            ($layer:literal, $p:ident => $color:expr) => {
+                vec![
+                    (concat!($layer, ".R"), |$p: &PixelValue| $color.r),
+                    (concat!($layer, ".G"), |$p: &PixelValue| $color.g),
+                    (concat!($layer, ".B"), |$p: &PixelValue| $color.b),
+                ]
+            };
+        }
+        match self {
+            Aov::Depth => vec![("Z", |p| p.depth)],
+            Aov::Normal => vec![("N.X", |p| p.normal.x), ("N.Y", |p| p.normal.y), ("N.Z", |p| p.normal.z)],
+            Aov::Position => vec![("P.X", |p| p.position.x), ("P.Y", |p| p.position.y), ("P.Z", |p| p.position.z)],
+            Aov::Albedo => rgb!("albedo", p => p.albedo),
+            Aov::Ambient => rgb!("ambient", p => p.ambient),
+            Aov::Diffuse => rgb!("diffuse", p => p.diffuse),
+            Aov::Specular => rgb!("specular", p => p.specular),
+            Aov::Reflection => rgb!("reflection", p => p.reflection),
+            Aov::Background => rgb!("background", p => p.background),
+            Aov::Local => rgb!("local", p => p.local()),
+            Aov::MaterialId => vec![("material_id", |p| p.material_id)],
+            Aov::InstanceId => vec![("instance_id", |p| p.instance_id)],
+        }
+    }
+}
+
+/// What goes into an EXR file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExrOptions {
+    pub aovs: Vec<Aov>,
+    /// Write float16 instead of float32 (except depth, positions and ids).
+    pub half: bool,
+}
+
+impl Default for ExrOptions {
+    fn default() -> Self {
+        Self { aovs: Aov::DEFAULT.to_vec(), half: false }
+    }
+}
 
 /// Encodes the film as an EXR file in memory.
 ///
 /// # Errors
 /// The encoder's message.
-pub fn encode(film: &Film, provenance: &Provenance) -> std::result::Result<Vec<u8>, String> {
+pub fn encode(film: &Film, options: &ExrOptions, provenance: &Provenance) -> std::result::Result<Vec<u8>, String> {
     let px = &film.pixels;
-    let channel = |name: &str, f: &dyn Fn(&crate::film::PixelValue) -> f32| {
-        AnyChannel::new(name, FlatSamples::F32(px.iter().map(|p| finite(f(p))).collect()))
+    let channel = |(name, f): Channel, half: bool| {
+        let samples = if half {
+            FlatSamples::F16(px.iter().map(|p| f16::from_f32(finite(f(p)))).collect())
+        } else {
+            FlatSamples::F32(px.iter().map(|p| finite(f(p))).collect())
+        };
+        AnyChannel::new(name, samples)
     };
-    let channels: SmallVec<[AnyChannel<FlatSamples>; 4]> = SmallVec::from_vec(vec![
-        channel("R", &|p| p.color.r),
-        channel("G", &|p| p.color.g),
-        channel("B", &|p| p.color.b),
-        channel("A", &|p| p.alpha),
-        channel("Z", &|p| p.depth),
-        channel("N.X", &|p| p.normal.x),
-        channel("N.Y", &|p| p.normal.y),
-        channel("N.Z", &|p| p.normal.z),
-        channel("albedo.R", &|p| p.albedo.r),
-        channel("albedo.G", &|p| p.albedo.g),
-        channel("albedo.B", &|p| p.albedo.b),
-        channel("P.X", &|p| p.position.x),
-        channel("P.Y", &|p| p.position.y),
-        channel("P.Z", &|p| p.position.z),
-        channel("ambient.R", &|p| p.ambient.r),
-        channel("ambient.G", &|p| p.ambient.g),
-        channel("ambient.B", &|p| p.ambient.b),
-        channel("diffuse.R", &|p| p.diffuse.r),
-        channel("diffuse.G", &|p| p.diffuse.g),
-        channel("diffuse.B", &|p| p.diffuse.b),
-        channel("specular.R", &|p| p.specular.r),
-        channel("specular.G", &|p| p.specular.g),
-        channel("specular.B", &|p| p.specular.b),
-        channel("reflection.R", &|p| p.reflection.r),
-        channel("reflection.G", &|p| p.reflection.g),
-        channel("reflection.B", &|p| p.reflection.b),
-        channel("background.R", &|p| p.background.r),
-        channel("background.G", &|p| p.background.g),
-        channel("background.B", &|p| p.background.b),
-        channel("local.R", &|p| p.local().r),
-        channel("local.G", &|p| p.local().g),
-        channel("local.B", &|p| p.local().b),
-        channel("material_id", &|p| p.material_id),
-        channel("instance_id", &|p| p.instance_id),
-    ]);
+    let beauty: [Channel; 4] = [("R", |p| p.color.r), ("G", |p| p.color.g), ("B", |p| p.color.b), ("A", |p| p.alpha)];
+    let mut list: Vec<AnyChannel<FlatSamples>> = beauty.into_iter().map(|c| channel(c, options.half)).collect();
+    for aov in &options.aovs {
+        list.extend(aov.channels().into_iter().map(|c| channel(c, options.half && !aov.keeps_f32())));
+    }
+    let channels: SmallVec<[AnyChannel<FlatSamples>; 4]> = SmallVec::from_vec(list);
     let mut attributes = LayerAttributes {
         software_name: Some(text(&format!("whitted {}", env!("CARGO_PKG_VERSION")))),
         ..LayerAttributes::default()

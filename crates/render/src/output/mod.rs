@@ -62,9 +62,15 @@ pub type Provenance = Vec<(String, String)>;
 ///
 /// # Errors
 /// An [`OutputError`] naming the file.
-pub fn write(film: &Film, path: &Path, display: &Display, provenance: &Provenance) -> Result<(), OutputError> {
+pub fn write(
+    film: &Film,
+    path: &Path,
+    display: &Display,
+    exr_options: &exr::ExrOptions,
+    provenance: &Provenance,
+) -> Result<(), OutputError> {
     let bytes = match Format::from_path(path)? {
-        Format::Exr => exr::encode(film, provenance),
+        Format::Exr => exr::encode(film, exr_options, provenance),
         Format::Png => png::encode(film, display),
     }
     .map_err(|message| OutputError::Encode { path: path.display().to_string(), message })?;
