@@ -497,6 +497,19 @@ fn additive_layers_sum_to_beauty() {
         }
     }
     assert!(reflecting > 100, "the mirror sphere must add reflection: {reflecting}");
+    // One light: the shadow layer lies in [0, 1] and takes both end values; the
+    // recursion mask is zero at depth 0 (nothing recursed, nothing cut).
+    assert!(channel(&d, "shadow").iter().all(|v| (0.0..=1.0).contains(v)));
+    assert!(channel(&d, "shadow").iter().any(|&v| v == 0.0) && channel(&d, "shadow").iter().any(|&v| v == 1.0));
+    assert!(channel(&f, "dropped").iter().all(|&v| v == 0.0));
+    // Between the facing mirrors of mirrors.gltf, depth 2 cuts paths: the mask shows them.
+    let cut = dir.join("cut.exr");
+    let mirrors = scene_path("mirrors");
+    let args = ["render", mirrors.to_str().unwrap(), "-o", cut.to_str().unwrap(), "--width", "64", "--height", "48"];
+    assert_success(&whitted(&[&args[..], &["--max-depth", "2", "-q"]].concat(), &dir));
+    let (_, _, m) = read_exr(&cut);
+    let masked = channel(&m, "dropped").iter().filter(|&&v| v > 0.0).count();
+    assert!(masked > 100, "only {masked} pixels are marked as cut at depth 2");
 }
 
 /// Issue 4 (part): `--aov` selects the layers, `all` writes every one, `--half` writes
@@ -518,7 +531,7 @@ fn aov_selects_layers_and_half_halves_them() {
     let only = run("only.exr", &["--aov", "Z,N"]);
     assert_eq!(names(&only), ["A", "B", "G", "N.X", "N.Y", "N.Z", "R", "Z"]);
     let all = run("all.exr", &["--aov", "all"]);
-    assert_eq!(names(&all).len(), 34);
+    assert_eq!(names(&all).len(), 36);
     assert!(names(&all).iter().any(|n| n == "P.X") && names(&all).iter().any(|n| n == "material_id"));
     let half = run("half.exr", &["--aov", "all", "--half"]);
     for c in &half.layer_data[0].channel_data.list {

@@ -137,9 +137,9 @@ pub struct RenderOptions {
     pub roulette: Option<u32>,
 
     /// EXR layers besides beauty R G B A, comma-separated: Z, N, P, albedo, ambient,
-    /// diffuse, specular, reflection, background, local, material_id, instance_id; or
-    /// `all`. Default: Z, N, albedo and the additive layers (ambient, diffuse, specular,
-    /// reflection, background, local).
+    /// diffuse, specular, reflection, background, local, material_id, instance_id,
+    /// shadow (share of lights visible), dropped (recursion cut); or `all`. Default: all
+    /// but P and the ids.
     #[arg(long, value_name = "LIST", value_delimiter = ',', value_parser = parse_aov)]
     pub aov: Vec<Vec<Aov>>,
 

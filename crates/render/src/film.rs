@@ -30,6 +30,13 @@ pub struct PixelValue {
     pub reflection: Rgb,
     /// The background seen by samples that hit nothing.
     pub background: Rgb,
+    /// Share of the lights that reach the first hit unblocked (0 where a light faces
+    /// away, is outside its cone or range, or is shadowed), averaged over the hits.
+    pub shadow: f32,
+    /// Mirror throughput not followed (cut at the depth limit or by the throughput
+    /// cutoff), mean per sample: non-zero marks the pixels where recursion was cut, and
+    /// the light dropped is at most this times the brightest radiance a bounce brings.
+    pub dropped: f32,
     /// Material and instance (glTF node) of the first sample that hit; -1 where none did.
     pub material_id: f32,
     pub instance_id: f32,

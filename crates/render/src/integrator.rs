@@ -203,6 +203,8 @@ struct ShadowRays<'a> {
     lights: &'a [whitted_shading::Light],
     hit: &'a Hit,
     rays: u64,
+    /// Lights found unblocked.
+    visible: u32,
     below_surface: u64,
     too_close: u32,
     own_surface: u64,
@@ -239,7 +241,10 @@ impl Visibility for ShadowRays<'_> {
             None => (Ray::leaving(origin, sample.to_light, self.geometric_normal), f32::INFINITY),
         };
         match self.accel.occluder(&ray, t_max, &mut self.too_close) {
-            None => true,
+            None => {
+                self.visible += 1;
+                true
+            }
             Some(blocker) => {
                 self.own_surface += u64::from(!behind && blocker == (self.hit.mesh, self.hit.triangle));
                 false
@@ -262,6 +267,8 @@ struct FirstHit {
     terms: LocalTerms,
     /// Everything the mirror bounces from the first hit added.
     reflection: Rgb,
+    /// Share of the scene's lights that reach the first hit unblocked.
+    lit: f32,
 }
 
 impl Tracer<'_> {
@@ -276,7 +283,9 @@ impl Tracer<'_> {
             let ray = self.camera.ray(fx, fy, self.aspect);
             counters.primary_rays += 1;
             let mut first = None;
+            let dropped_before = counters.dropped_throughput;
             let radiance = self.trace(&ray, 0, Rgb::WHITE, (x, y, i), counters, &mut first);
+            value.dropped += (counters.dropped_throughput - dropped_before) as f32;
             if !radiance.is_finite() {
                 // The sample counts as black in every layer.
                 counters.non_finite_samples += 1;
@@ -298,6 +307,7 @@ impl Tracer<'_> {
                     value.diffuse += f.terms.diffuse;
                     value.specular += f.terms.specular;
                     value.reflection += f.reflection;
+                    value.shadow += f.lit;
                 }
                 None => value.background += radiance,
             }
@@ -312,12 +322,14 @@ impl Tracer<'_> {
         value.specular = value.specular * inv;
         value.reflection = value.reflection * inv;
         value.background = value.background * inv;
+        value.dropped *= inv;
         if n_hits > 0 {
             let inv_hits = 1.0 / n_hits as f32;
             value.depth *= inv_hits;
             value.normal = value.normal.normalize_or_zero();
             value.albedo = value.albedo * inv_hits;
             value.position *= inv_hits;
+            value.shadow *= inv_hits;
         } else {
             (value.material_id, value.instance_id) = (-1.0, -1.0);
         }
@@ -376,6 +388,7 @@ impl Tracer<'_> {
                 instance: hit.instance,
                 terms: LocalTerms::default(),
                 reflection: Rgb::BLACK,
+                lit: 0.0,
             });
         }
 
@@ -389,6 +402,7 @@ impl Tracer<'_> {
             lights: &scene.lights,
             hit: &hit,
             rays: 0,
+            visible: 0,
             below_surface: 0,
             too_close: 0,
             own_surface: 0,
@@ -405,6 +419,7 @@ impl Tracer<'_> {
             && let Some(f) = first.as_mut()
         {
             f.terms = terms;
+            f.lit = if scene.lights.is_empty() { 0.0 } else { shadows.visible as f32 / scene.lights.len() as f32 };
         }
         counters.shadow_rays += shadows.rays;
         counters.below_surface += shadows.below_surface;

@@ -13,6 +13,8 @@
 //! | `background.*` | the background seen by samples that hit nothing |
 //! | `local.*` | the depth-0 result: ambient + diffuse + specular + background |
 //! | `material_id instance_id` | of the first sample that hit (glTF indices; -1: none) |
+//! | `shadow` | share of the lights reaching the first hit unblocked |
+//! | `dropped` | mirror throughput cut by the depth limit or cutoff (the recursion mask) |
 //!
 //! The additive layers sum to the beauty: `R = ambient.R + diffuse.R + specular.R +
 //! reflection.R + background.R` within float rounding.
@@ -39,12 +41,15 @@ pub enum Aov {
     Local,
     MaterialId,
     InstanceId,
+    Shadow,
+    Dropped,
 }
 
 type Channel = (&'static str, fn(&PixelValue) -> f32);
 
 impl Aov {
-    /// What `--aov` writes by default: depth, normal, albedo and the additive layers.
+    /// What `--aov` writes by default: depth, normal, albedo, the additive layers, shadow
+    /// and the recursion mask.
     pub const DEFAULT: &'static [Aov] = &[
         Aov::Depth,
         Aov::Normal,
@@ -55,6 +60,8 @@ impl Aov {
         Aov::Reflection,
         Aov::Background,
         Aov::Local,
+        Aov::Shadow,
+        Aov::Dropped,
     ];
     /// `--aov all`.
     pub const ALL: &'static [Aov] = &[
@@ -70,6 +77,8 @@ impl Aov {
         Aov::Local,
         Aov::MaterialId,
         Aov::InstanceId,
+        Aov::Shadow,
+        Aov::Dropped,
     ];
 
     /// The name `--aov` takes (also the EXR layer name).
@@ -87,6 +96,8 @@ impl Aov {
             Aov::Local => "local",
             Aov::MaterialId => "material_id",
             Aov::InstanceId => "instance_id",
+            Aov::Shadow => "shadow",
+            Aov::Dropped => "dropped",
         }
     }
 
@@ -125,6 +136,8 @@ impl Aov {
             Aov::Local => rgb!("local", p => p.local()),
             Aov::MaterialId => vec![("material_id", |p| p.material_id)],
             Aov::InstanceId => vec![("instance_id", |p| p.instance_id)],
+            Aov::Shadow => vec![("shadow", |p| p.shadow)],
+            Aov::Dropped => vec![("dropped", |p| p.dropped)],
         }
     }
 }
