@@ -500,7 +500,7 @@ fn additive_layers_sum_to_beauty() {
     // One light: the shadow layer lies in [0, 1] and takes both end values; the
     // recursion mask is zero at depth 0 (nothing recursed, nothing cut).
     assert!(channel(&d, "shadow").iter().all(|v| (0.0..=1.0).contains(v)));
-    assert!(channel(&d, "shadow").iter().any(|&v| v == 0.0) && channel(&d, "shadow").iter().any(|&v| v == 1.0));
+    assert!(channel(&d, "shadow").contains(&0.0) && channel(&d, "shadow").contains(&1.0));
     assert!(channel(&f, "dropped").iter().all(|&v| v == 0.0));
     // Between the facing mirrors of mirrors.gltf, depth 2 cuts paths: the mask shows them.
     let cut = dir.join("cut.exr");
