@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use exr::prelude::{FlatSamples, read_all_flat_layers_from_file};
+use exr::prelude::FlatSamples;
 use whitted::integrator::{Settings, render};
 use whitted::render::{SceneSource, fill_in_defaults, load};
 use whitted_geometry::{Accel, BvhQuality};
@@ -36,24 +36,10 @@ fn assert_success(out: &Output) {
     assert!(out.status.success(), "whitted failed: {}", String::from_utf8_lossy(&out.stderr));
 }
 
-/// Every channel of a single-part EXR, by name.
+/// Every channel of a single-part EXR, by name (the reader `whitted diff` uses).
 fn read_exr(path: &Path) -> (usize, usize, Vec<(String, Vec<f32>)>) {
-    let image = read_all_flat_layers_from_file(path).expect("EXR reads back");
-    let layer = &image.layer_data[0];
-    let channels = layer
-        .channel_data
-        .list
-        .iter()
-        .map(|c| {
-            let values = match &c.sample_data {
-                FlatSamples::F32(v) => v.clone(),
-                FlatSamples::F16(v) => v.iter().map(|h| h.to_f32()).collect(),
-                FlatSamples::U32(v) => v.iter().map(|&u| u as f32).collect(),
-            };
-            (c.name.to_string(), values)
-        })
-        .collect();
-    (layer.size.0, layer.size.1, channels)
+    let image = whitted::diff::read_exr(path).expect("EXR reads back");
+    (image.width, image.height, image.channels)
 }
 
 fn channel<'a>(channels: &'a [(String, Vec<f32>)], name: &str) -> &'a [f32] {

@@ -211,7 +211,7 @@ impl RenderOptions {
                 },
             },
             exr: ExrOptions {
-                aovs: if self.aov.is_empty() { Aov::DEFAULT.to_vec() } else { self.aov.concat() },
+                aovs: if self.aov.is_empty() { Aov::default_set() } else { self.aov.concat() },
                 half: self.half,
             },
             threads: self.threads,

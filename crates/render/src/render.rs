@@ -263,9 +263,9 @@ pub fn run(job: &Job) -> anyhow::Result<Summary> {
 
 /// The stability audit: the counts that say a value was not what the model asks for,
 /// each with what it counts. Empty for a clean render; `--strict` makes a non-empty
-/// audit an error. Self-hits avoided are not in it: they are the guard working (a ray
-/// from a smooth mesh's lifted shadow point grazing the next facet within the error
-/// bound of its origin), counted in the EXR header and in docs/stability.md.
+/// audit an error. Self-hits avoided are not in it: they are the guard working (hits
+/// within the error bound of a ray's origin, non-zero in ordinary scenes), counted in
+/// the EXR header and in docs/stability.md.
 pub fn audit(c: &Counters) -> Vec<(&'static str, u64)> {
     [
         ("non-finite samples (written as black)", c.non_finite_samples),

@@ -48,21 +48,6 @@ pub enum Aov {
 type Channel = (&'static str, fn(&PixelValue) -> f32);
 
 impl Aov {
-    /// What `--aov` writes by default: depth, normal, albedo, the additive layers, shadow
-    /// and the recursion mask.
-    pub const DEFAULT: &'static [Aov] = &[
-        Aov::Depth,
-        Aov::Normal,
-        Aov::Albedo,
-        Aov::Ambient,
-        Aov::Diffuse,
-        Aov::Specular,
-        Aov::Reflection,
-        Aov::Background,
-        Aov::Local,
-        Aov::Shadow,
-        Aov::Dropped,
-    ];
     /// `--aov all`.
     pub const ALL: &'static [Aov] = &[
         Aov::Depth,
@@ -80,6 +65,11 @@ impl Aov {
         Aov::Shadow,
         Aov::Dropped,
     ];
+
+    /// What `--aov` writes by default: everything but positions and ids.
+    pub fn default_set() -> Vec<Aov> {
+        Aov::ALL.iter().copied().filter(|a| !matches!(a, Aov::Position | Aov::MaterialId | Aov::InstanceId)).collect()
+    }
 
     /// The name `--aov` takes (also the EXR layer name).
     pub fn name(self) -> &'static str {
@@ -152,7 +142,7 @@ pub struct ExrOptions {
 
 impl Default for ExrOptions {
     fn default() -> Self {
-        Self { aovs: Aov::DEFAULT.to_vec(), half: false }
+        Self { aovs: Aov::default_set(), half: false }
     }
 }
 
