@@ -498,6 +498,69 @@ fn additive_layers_sum_to_beauty() {
     assert!(masked > 100, "only {masked} pixels are marked as cut at depth 2");
 }
 
+/// Issue 4: the bounce layers split `reflection` by bounce (bounce1..bounce16, then
+/// bounce_rest), and the light layers split the first hit's terms by light; recording
+/// them changes no other value.
+#[test]
+fn bounce_and_light_layers_split_their_sums() {
+    let dir = scratch("split_layers");
+    let render = |scene: &str, out: &str, extra: &[&str]| {
+        let (scene, out) = (scene_path(scene), dir.join(out));
+        let args = ["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--width", "64", "--height", "48"];
+        assert_success(&whitted(&[&args[..], &["-q"], extra].concat(), &dir));
+        read_exr(&out).2
+    };
+    let close = |a: f32, b: f32| (a - b).abs() <= 1e-5 * a.abs().max(b.abs()).max(1e-3);
+
+    // Facing mirrors at depth 20: sixteen single bounces and the rest.
+    let m = render("mirrors", "bounces.exr", &["--max-depth", "20", "--aov", "reflection,bounce"]);
+    let names: Vec<&str> = m.iter().map(|(n, _)| n.as_str()).filter(|n| n.starts_with("bounce")).collect();
+    assert_eq!(names.len(), 17 * 3, "{names:?}");
+    assert!(names.contains(&"bounce16.R") && names.contains(&"bounce_rest.B") && !names.contains(&"bounce17.R"));
+    let mut deep_pixels = 0;
+    for c in ["R", "G", "B"] {
+        let reflection = channel(&m, &format!("reflection.{c}"));
+        let layers: Vec<&[f32]> = (1..=16)
+            .map(|k| format!("bounce{k}.{c}"))
+            .chain([format!("bounce_rest.{c}")])
+            .map(|n| channel(&m, &n))
+            .collect();
+        for p in 0..reflection.len() {
+            let sum: f32 = layers.iter().map(|l| l[p]).sum();
+            assert!(close(sum, reflection[p]), "{c} pixel {p}: bounces sum to {sum}, reflection {}", reflection[p]);
+            assert!(layers.iter().all(|l| l[p] >= 0.0));
+            deep_pixels += usize::from(layers[2][p] > 0.0);
+        }
+        assert!(layers[0].iter().any(|&v| v > 1e-2), "the first bounce brings light");
+    }
+    assert!(deep_pixels > 50, "only {deep_pixels} pixel values see a third bounce");
+
+    // Three lights: their terms sum to the diffuse and specular layers; the ambient
+    // layer adds the scene's own ambient light (0.05 times ka) to theirs.
+    let terms = "ambient,diffuse,specular,light";
+    let l = render("lights", "lights.exr", &["--aov", terms]);
+    for c in ["R", "G", "B"] {
+        for term in ["diffuse", "specular", "ambient"] {
+            let total = channel(&l, &format!("{term}.{c}"));
+            let parts: Vec<&[f32]> = (0..3).map(|i| channel(&l, &format!("light{i}.{term}.{c}"))).collect();
+            for p in 0..total.len() {
+                let sum: f32 = parts.iter().map(|v| v[p]).sum();
+                if term == "ambient" {
+                    assert!(total[p] >= sum - 1e-6, "{term}.{c} pixel {p}: {sum} above {}", total[p]);
+                } else {
+                    assert!(close(sum, total[p]), "{term}.{c} pixel {p}: lights sum to {sum}, layer {}", total[p]);
+                }
+            }
+            assert!(parts.iter().all(|v| v.iter().any(|&x| x > 0.0)) || term == "ambient", "{term}: a dark light");
+        }
+    }
+    assert!(!l.iter().any(|(n, _)| n.starts_with("light3")));
+    let plain = render("lights", "plain.exr", &[]);
+    for c in ["R", "G", "B", "A"] {
+        assert_eq!(channel(&l, c), channel(&plain, c), "recording light layers changed {c}");
+    }
+}
+
 /// Issue 4 (part): `--aov` selects the layers, `all` writes every one, `--half` writes
 /// float16 except depth, positions and ids, and an unknown layer is a clear error.
 #[test]

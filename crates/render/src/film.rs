@@ -1,8 +1,9 @@
-//! The film: one value per pixel for every layer whitted writes (beauty color and
-//! coverage, and the first hit's depth, normal and albedo).
+//! The film: one value per pixel for every layer whitted writes: the fixed layers in
+//! [`PixelValue`], and the layers whose number depends on the render (one per mirror
+//! bounce, one per light) in planes beside it.
 
 use glam::Vec3;
-use whitted_shading::Rgb;
+use whitted_shading::{LocalTerms, Rgb};
 
 /// A pixel's layers, averaged over its samples.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -56,11 +57,42 @@ pub struct Film {
     pub width: u32,
     pub height: u32,
     pub pixels: Vec<PixelValue>,
+    /// Names of the bounce layers (`bounce1`, `bounce2`, ...; see
+    /// [`crate::integrator::Settings::bounce_layers`]); empty when not recorded.
+    pub bounce_names: Vec<String>,
+    /// What each bounce brought, `bounce_names.len()` values per pixel, pixel by pixel.
+    /// They sum to [`PixelValue::reflection`].
+    pub bounces: Vec<Rgb>,
+    /// Names of the per-light layers (`light0`, `light1`, ...); empty when not recorded.
+    pub light_names: Vec<String>,
+    /// Each light's local terms at the first hit, `light_names.len()` per pixel. With the
+    /// scene's ambient light they sum to the pixel's ambient, diffuse and specular.
+    pub lights: Vec<LocalTerms>,
 }
 
 impl Film {
     pub fn new(width: u32, height: u32) -> Self {
-        Self { width, height, pixels: vec![PixelValue::default(); width as usize * height as usize] }
+        Self {
+            width,
+            height,
+            pixels: vec![PixelValue::default(); width as usize * height as usize],
+            bounce_names: Vec::new(),
+            bounces: Vec::new(),
+            light_names: Vec::new(),
+            lights: Vec::new(),
+        }
+    }
+
+    /// Bounce layer `layer` of every pixel, row by row.
+    pub fn bounce_plane(&self, layer: usize) -> impl Iterator<Item = Rgb> + '_ {
+        let n = self.bounce_names.len();
+        self.bounces.iter().skip(layer).step_by(n.max(1)).copied()
+    }
+
+    /// Light `light`'s terms at every pixel, row by row.
+    pub fn light_plane(&self, light: usize) -> impl Iterator<Item = LocalTerms> + '_ {
+        let n = self.light_names.len();
+        self.lights.iter().skip(light).step_by(n.max(1)).copied()
     }
 
     pub fn set(&mut self, x: u32, y: u32, value: PixelValue) {

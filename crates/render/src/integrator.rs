@@ -10,7 +10,9 @@ use std::time::{Duration, Instant};
 use glam::Vec3;
 use rayon::prelude::*;
 use whitted_geometry::{Accel, Hit, Ray, offset_ray_origin};
-use whitted_shading::{LightSample, LocalTerms, Model, Rgb, SurfacePoint, Visibility, local_illumination, phong};
+use whitted_shading::{
+    LightSample, LocalTerms, Model, Rgb, SurfacePoint, Visibility, light_contribution, local_illumination, phong,
+};
 
 use crate::camera::Camera;
 use crate::film::{Film, PixelValue};
@@ -23,6 +25,8 @@ pub const MIN_THROUGHPUT: f32 = 1e-3;
 const SHADOW_EPSILON: f32 = 1e-4;
 /// Square tiles of this many pixels per side are the unit of parallel work.
 pub const TILE: u32 = 32;
+/// The most bounce layers a film records one by one; deeper bounces share one more.
+pub const MAX_BOUNCE_LAYERS: u32 = 16;
 
 /// What to render.
 #[derive(Clone, Debug, PartialEq)]
@@ -45,6 +49,12 @@ pub struct Settings {
     /// where deep bounces matter; for mirrors that absorb nothing (kr = 1) it is what
     /// stops paths early. `None` (the default) keeps the exact sum.
     pub roulette_from: Option<u32>,
+    /// Record what each mirror bounce brings: layers `bounce1` up to `bounceK`, with `K =
+    /// min(this, max depth, MAX_BOUNCE_LAYERS)`, and `bounce_rest` for the deeper
+    /// bounces when there are any. 0 records none.
+    pub bounce_layers: u32,
+    /// Record each light's local terms at the first hit (layers `light0`, `light1`, ...).
+    pub light_layers: bool,
 }
 
 impl Settings {
@@ -59,6 +69,8 @@ impl Settings {
             model: None,
             min_throughput: MIN_THROUGHPUT,
             roulette_from: None,
+            bounce_layers: 0,
+            light_layers: false,
         }
     }
 }
@@ -142,8 +154,18 @@ pub fn render(
 ) -> Rendered {
     let start = Instant::now();
     let max_depth = if scene.has_mirrors() { settings.max_depth } else { 0 };
-    let tracer =
-        Tracer { scene, accel, camera, settings, max_depth, aspect: settings.width as f32 / settings.height as f32 };
+    let bounce_names = bounce_names(settings.bounce_layers, max_depth);
+    let n_lights = if settings.light_layers { scene.lights.len() } else { 0 };
+    let tracer = Tracer {
+        scene,
+        accel,
+        camera,
+        settings,
+        max_depth,
+        aspect: settings.width as f32 / settings.height as f32,
+        n_bounce_slots: bounce_names.len(),
+        n_light_slots: n_lights,
+    };
     let tiles_x = settings.width.div_ceil(TILE);
     let tiles_y = settings.height.div_ceil(TILE);
     let n_tiles = (tiles_x * tiles_y) as usize;
@@ -155,33 +177,76 @@ pub fn render(
             let y0 = (t as u32 / tiles_x) * TILE;
             let x1 = (x0 + TILE).min(settings.width);
             let y1 = (y0 + TILE).min(settings.height);
-            let mut counters = Counters::default();
-            let mut pixels = Vec::with_capacity(((x1 - x0) * (y1 - y0)) as usize);
+            let n = ((x1 - x0) * (y1 - y0)) as usize;
+            let mut tile = TileResult {
+                counters: Counters::default(),
+                pixels: Vec::with_capacity(n),
+                bounces: Vec::with_capacity(n * tracer.n_bounce_slots),
+                lights: Vec::with_capacity(n * n_lights),
+                bounds: (x0, y0, x1, y1),
+            };
             for y in y0..y1 {
                 for x in x0..x1 {
-                    pixels.push(tracer.pixel(x, y, &mut counters));
+                    tracer.pixel(x, y, &mut tile);
                 }
             }
             progress(done.fetch_add(1, Ordering::Relaxed) + 1, n_tiles);
-            (pixels, counters, (x0, y0, x1, y1))
+            tile
         })
         .collect();
     let mut film = Film::new(settings.width, settings.height);
+    film.bounces = vec![Rgb::BLACK; film.pixels.len() * bounce_names.len()];
+    film.bounce_names = bounce_names;
+    film.lights = vec![LocalTerms::default(); film.pixels.len() * n_lights];
+    film.light_names = (0..n_lights).map(|i| format!("light{i}")).collect();
     let mut counters = Counters::default();
-    for (pixels, c, (x0, y0, x1, y1)) in tiles {
-        counters += c;
-        let mut it = pixels.into_iter();
+    let (nb, nl) = (film.bounce_names.len(), n_lights);
+    for tile in tiles {
+        counters += tile.counters;
+        let (x0, y0, x1, y1) = tile.bounds;
+        let mut i = 0;
         for y in y0..y1 {
             for x in x0..x1 {
-                film.set(x, y, it.next().expect("one value per pixel of the tile"));
+                let at = y as usize * settings.width as usize + x as usize;
+                film.pixels[at] = tile.pixels[i];
+                film.bounces[at * nb..(at + 1) * nb].copy_from_slice(&tile.bounces[i * nb..(i + 1) * nb]);
+                film.lights[at * nl..(at + 1) * nl].copy_from_slice(&tile.lights[i * nl..(i + 1) * nl]);
+                i += 1;
             }
         }
     }
     Rendered { film, counters, render_time: start.elapsed(), max_depth }
 }
 
-/// A finished tile: its pixels row by row, its counters, and its bounds `(x0, y0, x1, y1)`.
-type TileResult = (Vec<PixelValue>, Counters, (u32, u32, u32, u32));
+/// The names of the bounce layers recorded for `wanted` layers at bounce limit `max_depth`.
+pub fn bounce_names(wanted: u32, max_depth: u32) -> Vec<String> {
+    let k = wanted.min(max_depth).min(MAX_BOUNCE_LAYERS);
+    let mut names: Vec<String> = (1..=k).map(|b| format!("bounce{b}")).collect();
+    if k > 0 && max_depth > k {
+        names.push("bounce_rest".into());
+    }
+    names
+}
+
+/// A finished tile: its pixels row by row (with their bounce and light layers), its
+/// counters, and its bounds `(x0, y0, x1, y1)`.
+struct TileResult {
+    counters: Counters,
+    pixels: Vec<PixelValue>,
+    bounces: Vec<Rgb>,
+    lights: Vec<LocalTerms>,
+    bounds: (u32, u32, u32, u32),
+}
+
+/// What one sample records for the analysis layers, beside its radiance.
+struct SampleRecord<'a> {
+    first: Option<FirstHit>,
+    /// What each bounce brought (throughput times the local light or background found
+    /// there), by [`Tracer::n_bounce_slots`] slot; the last slot may gather the rest.
+    bounces: [Rgb; MAX_BOUNCE_LAYERS as usize + 1],
+    /// Each light's terms at the first hit, when recorded.
+    lights: &'a mut [LocalTerms],
+}
 
 struct Tracer<'a> {
     scene: &'a Scene,
@@ -190,6 +255,9 @@ struct Tracer<'a> {
     settings: &'a Settings,
     max_depth: u32,
     aspect: f32,
+    /// How many bounce and light layers the film records.
+    n_bounce_slots: usize,
+    n_light_slots: usize,
 }
 
 /// Shadow rays from one shaded point, over the BVH's occlusion query.
@@ -272,19 +340,33 @@ struct FirstHit {
 }
 
 impl Tracer<'_> {
-    fn pixel(&self, x: u32, y: u32, counters: &mut Counters) -> PixelValue {
+    /// Renders pixel `(x, y)` and appends it, with its bounce and light layers, to `tile`.
+    fn pixel(&self, x: u32, y: u32, tile: &mut TileResult) {
         let spp = self.settings.spp.max(1);
+        let counters = &mut tile.counters;
         let mut value = PixelValue::default();
         let mut n_hits = 0u32;
+        let (nb, nl) = (self.n_bounce_slots, self.n_light_slots);
+        let bounces_at = tile.bounces.len();
+        tile.bounces.resize(bounces_at + nb, Rgb::BLACK);
+        let lights_at = tile.lights.len();
+        tile.lights.resize(lights_at + 2 * nl, LocalTerms::default());
+        // The pixel's sums, then the sample's own light terms as scratch.
+        let (light_sum, light_sample) = tile.lights[lights_at..].split_at_mut(nl);
         for i in 0..spp {
             let (dx, dy) = pixel_sample(x, y, i, spp, self.settings.seed);
             let fx = (x as f32 + dx) / self.settings.width as f32;
             let fy = (y as f32 + dy) / self.settings.height as f32;
             let ray = self.camera.ray(fx, fy, self.aspect);
             counters.primary_rays += 1;
-            let mut first = None;
+            light_sample.fill(LocalTerms::default());
+            let mut record = SampleRecord {
+                first: None,
+                bounces: [Rgb::BLACK; MAX_BOUNCE_LAYERS as usize + 1],
+                lights: &mut *light_sample,
+            };
             let dropped_before = counters.dropped_throughput;
-            let radiance = self.trace(&ray, 0, Rgb::WHITE, (x, y, i), counters, &mut first);
+            let radiance = self.trace(&ray, 0, Rgb::WHITE, (x, y, i), counters, &mut record);
             value.dropped += (counters.dropped_throughput - dropped_before) as f32;
             if !radiance.is_finite() {
                 // The sample counts as black in every layer.
@@ -292,7 +374,13 @@ impl Tracer<'_> {
                 continue;
             }
             value.color += radiance;
-            match first {
+            for (sum, b) in tile.bounces[bounces_at..].iter_mut().zip(&record.bounces) {
+                *sum += *b;
+            }
+            for (sum, l) in light_sum.iter_mut().zip(record.lights.iter()) {
+                *sum += *l;
+            }
+            match record.first {
                 Some(f) => {
                     if n_hits == 0 {
                         value.material_id = f.material as f32;
@@ -323,6 +411,13 @@ impl Tracer<'_> {
         value.reflection = value.reflection * inv;
         value.background = value.background * inv;
         value.dropped *= inv;
+        for b in &mut tile.bounces[bounces_at..] {
+            *b = *b * inv;
+        }
+        for l in light_sum.iter_mut() {
+            *l = LocalTerms { ambient: l.ambient * inv, diffuse: l.diffuse * inv, specular: l.specular * inv, ..*l };
+        }
+        tile.lights.truncate(lights_at + nl);
         if n_hits > 0 {
             let inv_hits = 1.0 / n_hits as f32;
             value.depth *= inv_hits;
@@ -333,7 +428,7 @@ impl Tracer<'_> {
         } else {
             (value.material_id, value.instance_id) = (-1.0, -1.0);
         }
-        value
+        tile.pixels.push(value);
     }
 
     /// Radiance along `ray`. `throughput` is the product of the mirror reflectivities on
@@ -346,13 +441,14 @@ impl Tracer<'_> {
         throughput: Rgb,
         sample: (u32, u32, u32),
         counters: &mut Counters,
-        first: &mut Option<FirstHit>,
+        record: &mut SampleRecord,
     ) -> Rgb {
         let mut too_close = 0;
         let hit =
             if depth == 0 { self.accel.closest_hit(ray) } else { self.accel.closest_hit_counted(ray, &mut too_close) };
         counters.self_hits_avoided += too_close as u64;
         let Some(hit) = hit else {
+            self.record_bounce(record, depth, throughput * self.scene.background);
             return self.scene.background;
         };
         let scene = self.scene;
@@ -379,7 +475,7 @@ impl Tracer<'_> {
             reflectance.model = model;
         }
         if depth == 0 {
-            *first = Some(FirstHit {
+            record.first = Some(FirstHit {
                 depth: (hit.point - self.camera.position).dot(self.camera.forward),
                 normal,
                 albedo: reflectance.kd,
@@ -409,14 +505,25 @@ impl Tracer<'_> {
         };
         let terms = if reflectance.is_black() {
             LocalTerms { ambient: scene.ambient * reflectance.ka, ..LocalTerms::default() }
+        } else if depth == 0 && !record.lights.is_empty() {
+            // The sum of `local_illumination`, in its order, keeping each light's share.
+            let mut terms = LocalTerms { ambient: scene.ambient * reflectance.ka, ..LocalTerms::default() };
+            for (i, light) in scene.lights.iter().enumerate() {
+                let t = light_contribution(&surface, &reflectance, i, light, &mut shadows);
+                record.lights[i] = t;
+                terms += t;
+            }
+            counters.clamped_terms += terms.n_clamped as u64;
+            terms
         } else {
             let terms = local_illumination(&surface, &reflectance, &scene.lights, scene.ambient, &mut shadows);
             counters.clamped_terms += terms.n_clamped as u64;
             terms
         };
         let local = terms.total();
+        self.record_bounce(record, depth, throughput * local);
         if depth == 0
-            && let Some(f) = first.as_mut()
+            && let Some(f) = record.first.as_mut()
         {
             f.terms = terms;
             f.lit = if scene.lights.is_empty() { 0.0 } else { shadows.visible as f32 / scene.lights.len() as f32 };
@@ -460,16 +567,25 @@ impl Tracer<'_> {
                     _ => 1.0,
                 };
                 counters.reflection_rays += 1;
-                let reflected = kr * weight * self.trace(&ray, depth + 1, next * weight, sample, counters, first);
+                let reflected = kr * weight * self.trace(&ray, depth + 1, next * weight, sample, counters, record);
                 radiance += reflected;
                 if depth == 0
-                    && let Some(f) = first.as_mut()
+                    && let Some(f) = record.first.as_mut()
                 {
                     f.reflection = reflected;
                 }
             }
         }
         radiance
+    }
+
+    /// Adds what bounce `depth` brought to the sample's bounce layers (the first hit is
+    /// not a bounce; the last slot gathers the bounces past the recorded ones).
+    fn record_bounce(&self, record: &mut SampleRecord, depth: u32, light: Rgb) {
+        if depth > 0 && self.n_bounce_slots > 0 {
+            let slot = (depth as usize).min(self.n_bounce_slots) - 1;
+            record.bounces[slot] += light;
+        }
     }
 }
 

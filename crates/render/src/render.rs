@@ -14,7 +14,7 @@ use whitted_shading::{Light, Model, Rgb};
 
 use crate::camera::{Camera, Projection};
 use crate::integrator::{self, Counters, Rendered, Settings};
-use crate::output::{self, Display, Provenance, exr::ExrOptions};
+use crate::output::{self, Display, Provenance, exr::Aov, exr::ExrOptions};
 use crate::scene::{Scene, gltf};
 
 /// The most pixels whitted renders in one image (16384 x 16384).
@@ -198,6 +198,7 @@ pub fn run(job: &Job) -> anyhow::Result<Summary> {
     if job.spp == 0 {
         bail!("--spp must be at least 1");
     }
+    let writes_exr = job.outputs.iter().any(|p| output::Format::from_path(p).is_ok_and(|f| f == output::Format::Exr));
     let settings = Settings {
         width,
         height,
@@ -207,6 +208,14 @@ pub fn run(job: &Job) -> anyhow::Result<Summary> {
         model: job.model,
         min_throughput: job.min_throughput,
         roulette_from: job.roulette_from,
+        // The bounce and light layers take memory (three and nine floats a pixel each):
+        // they are recorded only for an EXR that asks for them.
+        bounce_layers: if writes_exr && job.exr.aovs.contains(&Aov::Bounces) {
+            integrator::MAX_BOUNCE_LAYERS
+        } else {
+            0
+        },
+        light_layers: writes_exr && job.exr.aovs.contains(&Aov::Lights),
     };
     if !job.quiet {
         for note in &scene.notes {
@@ -254,7 +263,10 @@ pub fn run(job: &Job) -> anyhow::Result<Summary> {
         }
         eprintln!("whitted: audit: {line}");
     }
-    let provenance = provenance(job, &summary, &camera);
+    let mut provenance = provenance(job, &summary, &camera);
+    for (layer, name) in rendered.film.light_names.iter().zip(&scene.light_names) {
+        provenance.push((layer.clone(), name.clone()));
+    }
     for path in &job.outputs {
         output::write(&rendered.film, path, &job.display, &job.exr, &provenance)?;
     }

@@ -10,6 +10,8 @@
 //! | `P.X P.Y P.Z` | world-space position of the first hit (meters) |
 //! | `ambient.* diffuse.* specular.*` | the first hit's local terms (Phong radiance) |
 //! | `reflection.*` | what all mirror bounces added |
+//! | `bounce1.*` ... `bounceK.*` | what the k-th mirror bounce brought (`bounce_rest.*`: bounces past 16) |
+//! | `light0.ambient.*`, `light0.diffuse.*`, `light0.specular.*`, ... | each light's terms at the first hit (`--aov light`) |
 //! | `background.*` | the background seen by samples that hit nothing |
 //! | `local.*` | the depth-0 result: ambient + diffuse + specular + background |
 //! | `material_id instance_id` | of the first sample that hit (glTF indices; -1: none) |
@@ -17,7 +19,9 @@
 //! | `dropped` | mirror throughput cut by the depth limit or cutoff (the recursion mask) |
 //!
 //! The additive layers sum to the beauty: `R = ambient.R + diffuse.R + specular.R +
-//! reflection.R + background.R` within float rounding.
+//! reflection.R + background.R` within float rounding; the bounce layers sum to
+//! `reflection`, and the light layers with the scene's ambient light to `ambient`,
+//! `diffuse` and `specular`.
 //!
 //! Provenance goes into the header as string attributes named `whitted/...`.
 
@@ -25,6 +29,7 @@ use exr::prelude::*;
 
 use super::Provenance;
 use crate::film::{Film, PixelValue};
+use whitted_shading::{LocalTerms, Rgb};
 
 /// A selectable group of EXR channels (`--aov`). Beauty `R G B A` is always written.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -37,6 +42,8 @@ pub enum Aov {
     Diffuse,
     Specular,
     Reflection,
+    Bounces,
+    Lights,
     Background,
     Local,
     MaterialId,
@@ -58,6 +65,8 @@ impl Aov {
         Aov::Diffuse,
         Aov::Specular,
         Aov::Reflection,
+        Aov::Bounces,
+        Aov::Lights,
         Aov::Background,
         Aov::Local,
         Aov::MaterialId,
@@ -66,9 +75,14 @@ impl Aov {
         Aov::Dropped,
     ];
 
-    /// What `--aov` writes by default: everything but positions and ids.
+    /// What `--aov` writes by default: everything but positions, ids and the per-light
+    /// layers (nine channels a light).
     pub fn default_set() -> Vec<Aov> {
-        Aov::ALL.iter().copied().filter(|a| !matches!(a, Aov::Position | Aov::MaterialId | Aov::InstanceId)).collect()
+        Aov::ALL
+            .iter()
+            .copied()
+            .filter(|a| !matches!(a, Aov::Position | Aov::MaterialId | Aov::InstanceId | Aov::Lights))
+            .collect()
     }
 
     /// The name `--aov` takes (also the EXR layer name).
@@ -82,6 +96,8 @@ impl Aov {
             Aov::Diffuse => "diffuse",
             Aov::Specular => "specular",
             Aov::Reflection => "reflection",
+            Aov::Bounces => "bounce",
+            Aov::Lights => "light",
             Aov::Background => "background",
             Aov::Local => "local",
             Aov::MaterialId => "material_id",
@@ -102,6 +118,47 @@ impl Aov {
         matches!(self, Aov::Depth | Aov::Position | Aov::MaterialId | Aov::InstanceId)
     }
 
+    /// The layer's channels of `film`, by name.
+    fn columns(self, film: &Film) -> Vec<(String, Vec<f32>)> {
+        let n = film.pixels.len();
+        let rgb = |layer: &str, colors: &mut dyn Iterator<Item = Rgb>| {
+            let (mut r, mut g, mut b) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+            for c in colors {
+                r.push(c.r);
+                g.push(c.g);
+                b.push(c.b);
+            }
+            [(format!("{layer}.R"), r), (format!("{layer}.G"), g), (format!("{layer}.B"), b)]
+        };
+        match self {
+            Aov::Bounces => film
+                .bounce_names
+                .iter()
+                .enumerate()
+                .flat_map(|(i, name)| rgb(name, &mut film.bounce_plane(i)))
+                .collect(),
+            Aov::Lights => film
+                .light_names
+                .iter()
+                .enumerate()
+                .flat_map(|(i, name)| {
+                    let terms: Vec<LocalTerms> = film.light_plane(i).collect();
+                    let mut cols = Vec::with_capacity(9);
+                    cols.extend(rgb(&format!("{name}.ambient"), &mut terms.iter().map(|t| t.ambient)));
+                    cols.extend(rgb(&format!("{name}.diffuse"), &mut terms.iter().map(|t| t.diffuse)));
+                    cols.extend(rgb(&format!("{name}.specular"), &mut terms.iter().map(|t| t.specular)));
+                    cols
+                })
+                .collect(),
+            fixed => fixed
+                .channels()
+                .into_iter()
+                .map(|(name, f)| (name.to_string(), film.pixels.iter().map(f).collect()))
+                .collect(),
+        }
+    }
+
+    /// The channels of the layers stored in [`PixelValue`].
     fn channels(self) -> Vec<Channel> {
         // `rgb!(layer, expr)`: the three channels `layer.R/G/B` of a color expression.
         macro_rules! rgb {
@@ -128,6 +185,7 @@ impl Aov {
             Aov::InstanceId => vec![("instance_id", |p| p.instance_id)],
             Aov::Shadow => vec![("shadow", |p| p.shadow)],
             Aov::Dropped => vec![("dropped", |p| p.dropped)],
+            Aov::Bounces | Aov::Lights => Vec::new(),
         }
     }
 }
@@ -151,19 +209,21 @@ impl Default for ExrOptions {
 /// # Errors
 /// The encoder's message.
 pub fn encode(film: &Film, options: &ExrOptions, provenance: &Provenance) -> std::result::Result<Vec<u8>, String> {
-    let px = &film.pixels;
-    let channel = |(name, f): Channel, half: bool| {
+    let channel = |(name, values): (String, Vec<f32>), half: bool| {
         let samples = if half {
-            FlatSamples::F16(px.iter().map(|p| f16::from_f32(finite(f(p)))).collect())
+            FlatSamples::F16(values.into_iter().map(|v| f16::from_f32(finite(v))).collect())
         } else {
-            FlatSamples::F32(px.iter().map(|p| finite(f(p))).collect())
+            FlatSamples::F32(values.into_iter().map(finite).collect())
         };
-        AnyChannel::new(name, samples)
+        AnyChannel::new(name.as_str(), samples)
     };
     let beauty: [Channel; 4] = [("R", |p| p.color.r), ("G", |p| p.color.g), ("B", |p| p.color.b), ("A", |p| p.alpha)];
-    let mut list: Vec<AnyChannel<FlatSamples>> = beauty.into_iter().map(|c| channel(c, options.half)).collect();
+    let mut list: Vec<AnyChannel<FlatSamples>> = beauty
+        .into_iter()
+        .map(|(name, f)| channel((name.to_string(), film.pixels.iter().map(f).collect()), options.half))
+        .collect();
     for aov in &options.aovs {
-        list.extend(aov.channels().into_iter().map(|c| channel(c, options.half && !aov.keeps_f32())));
+        list.extend(aov.columns(film).into_iter().map(|c| channel(c, options.half && !aov.keeps_f32())));
     }
     let channels: SmallVec<[AnyChannel<FlatSamples>; 4]> = SmallVec::from_vec(list);
     let mut attributes = LayerAttributes {
