@@ -561,6 +561,55 @@ fn bounce_and_light_layers_split_their_sums() {
     }
 }
 
+/// Issue 4: `whitted compare` writes each depth's EXR, the difference EXR and the
+/// side-by-side PNG, and prints the table `whitted diff` prints on the same two files.
+#[test]
+fn compare_matches_diff_on_its_own_files() {
+    let dir = scratch("compare");
+    let out = dir.join("cmp");
+    let scene = scene_path("cornell");
+    let args = ["compare", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--width", "80", "--height", "60"];
+    let run = whitted(&[&args[..], &["-q"]].concat(), &dir);
+    assert_success(&run);
+    let printed = String::from_utf8_lossy(&run.stdout).into_owned();
+    let (deep, flat) = (out.join("depth5.exr"), out.join("depth0.exr"));
+    let diff = whitted(&["diff", deep.to_str().unwrap(), flat.to_str().unwrap()], &dir);
+    assert_success(&diff);
+    let table = String::from_utf8_lossy(&diff.stdout).into_owned();
+    assert!(
+        table.lines().count() == 5 && printed.contains(&table),
+        "compare printed:\n{printed}\ndiff printed:\n{table}"
+    );
+
+    let (_, _, d) = read_exr(&deep);
+    let (_, _, f) = read_exr(&flat);
+    let (_, _, x) = read_exr(&out.join("difference.exr"));
+    let (mut sum, mut changed) = (0.0f64, 0usize);
+    for c in ["R", "G", "B"] {
+        let (a, b, delta) = (channel(&d, c), channel(&f, c), channel(&x, c));
+        for p in 0..a.len() {
+            assert_eq!(delta[p], a[p] - b[p], "difference.{c} at {p}");
+            sum += (a[p] - b[p]) as f64;
+        }
+    }
+    for p in 0..80 * 60 {
+        changed += usize::from(["R", "G", "B"].iter().any(|c| channel(&d, c)[p] != channel(&f, c)[p]));
+    }
+    let mean = sum / (3.0 * 80.0 * 60.0);
+    assert!(printed.contains(&format!("mean difference {mean:.6e}")), "{printed}");
+    assert!(printed.contains(&format!("({changed} of 4800)")), "{printed}");
+    assert!(changed > 50, "the mirror sphere changes {changed} pixels");
+    // Both EXRs carry the same channels, so position-matching tools (idiff) line up.
+    let names = |c: &[(String, Vec<f32>)]| c.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>();
+    assert_eq!(names(&d), names(&f));
+    let png = image::open(out.join("compare.png")).expect("the side-by-side PNG reads back").to_rgb8();
+    assert!(png.width() > 3 * 80 && png.height() > 60, "{}x{}", png.width(), png.height());
+
+    let bad = whitted(&["compare", scene.to_str().unwrap(), "--depths", "5", "-o", out.to_str().unwrap()], &dir);
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("at least two"));
+}
+
 /// Issue 4 (part): `--aov` selects the layers, `all` writes every one, `--half` writes
 /// float16 except depth, positions and ids, and an unknown layer is a clear error.
 #[test]
@@ -580,7 +629,8 @@ fn aov_selects_layers_and_half_halves_them() {
     let only = run("only.exr", &["--aov", "Z,N"]);
     assert_eq!(names(&only), ["A", "B", "G", "N.X", "N.Y", "N.Z", "R", "Z"]);
     let all = run("all.exr", &["--aov", "all"]);
-    assert_eq!(names(&all).len(), 36);
+    // 36 fixed channels, bounce1..5 (the default depth) and one light's nine.
+    assert_eq!(names(&all).len(), 36 + 5 * 3 + 9);
     assert!(names(&all).iter().any(|n| n == "P.X") && names(&all).iter().any(|n| n == "material_id"));
     let half = run("half.exr", &["--aov", "all", "--half"]);
     for c in &half.layer_data[0].channel_data.list {

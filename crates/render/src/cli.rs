@@ -29,6 +29,9 @@ pub struct Cli {
 pub enum Command {
     /// Render a glTF 2.0 scene (.gltf or .glb) to EXR and/or PNG.
     Render(RenderArgs),
+    /// Render a scene at two (or more) bounce limits with one BVH: the EXRs, their
+    /// difference, a side-by-side PNG, and what the mirror bounces add.
+    Compare(CompareArgs),
     /// Compare two EXR files: RMSE, relative MSE, PSNR and max error, per channel and
     /// overall (the metrics of OpenImageIO's idiff; B is the reference).
     Diff(DiffArgs),
@@ -64,11 +67,51 @@ pub struct RenderArgs {
     #[arg(short, long = "output", value_name = "OUT")]
     pub outputs: Vec<PathBuf>,
 
+    /// Mirror bounces. 0 is local illumination only (Phong with shadows); each bounce
+    /// adds kr times the light seen in the mirror direction.
+    #[arg(long, default_value_t = DEFAULT_MAX_DEPTH, value_name = "D")]
+    pub max_depth: u32,
+
+    /// EXR layers besides beauty R G B A, comma-separated: Z, N, P, albedo, ambient,
+    /// diffuse, specular, reflection, bounce (bounce1..bounceK, one per mirror bounce),
+    /// light (light0.ambient/diffuse/specular, ... one set per light), background,
+    /// local, material_id, instance_id, shadow (share of lights visible), dropped
+    /// (recursion cut); or `all`. Default: all but P, the ids and light.
+    #[arg(long, value_name = "LIST", value_delimiter = ',', value_parser = parse_aov)]
+    pub aov: Vec<Vec<Aov>>,
+
+    /// Write EXR channels as float16 instead of float32 (Z, P and the ids stay float32).
+    #[arg(long)]
+    pub half: bool,
+
     #[command(flatten)]
     pub options: RenderOptions,
 }
 
-/// The options shared by every render.
+#[derive(Args, Debug, Clone)]
+pub struct CompareArgs {
+    /// The scene: a .gltf or .glb file.
+    pub scene: PathBuf,
+
+    /// The bounce limits to render, comma-separated; the last is measured against the
+    /// first.
+    #[arg(long, value_name = "LIST", value_delimiter = ',', default_values_t = [0, 5])]
+    pub depths: Vec<u32>,
+
+    /// Folder for depthD.exr (one per depth), difference.exr (last minus first) and
+    /// compare.png (side by side, with the false-color difference). Made if missing.
+    /// Default: SCENE-compare in the current folder.
+    #[arg(short = 'o', long = "output", value_name = "DIR")]
+    pub dir: Option<PathBuf>,
+
+    #[command(flatten)]
+    pub options: RenderOptions,
+}
+
+/// The default of `--max-depth`.
+pub const DEFAULT_MAX_DEPTH: u32 = 5;
+
+/// The options shared by `render` and `compare`.
 #[derive(Args, Debug, Clone)]
 pub struct RenderOptions {
     /// Image width in pixels. Default: the scene's extras.whitted.width, else from the
@@ -85,11 +128,6 @@ pub struct RenderOptions {
     /// multi-jittered sampling (stratified, deterministic per pixel and --seed).
     #[arg(long, default_value_t = 1, value_name = "N")]
     pub spp: u32,
-
-    /// Mirror bounces. 0 is local illumination only (Phong with shadows); each bounce
-    /// adds kr times the light seen in the mirror direction.
-    #[arg(long, default_value_t = 5, value_name = "D")]
-    pub max_depth: u32,
 
     /// Which camera to look through: the index among the scene's camera nodes, in the
     /// order of the node graph. A scene without cameras gets one that frames it.
@@ -135,18 +173,6 @@ pub struct RenderOptions {
     /// Off by default: the exact sum.
     #[arg(long, value_name = "D")]
     pub roulette: Option<u32>,
-
-    /// EXR layers besides beauty R G B A, comma-separated: Z, N, P, albedo, ambient,
-    /// diffuse, specular, reflection, bounce (bounce1..bounceK, one per mirror bounce),
-    /// light (light0.ambient/diffuse/specular, ... one set per light), background,
-    /// local, material_id, instance_id, shadow (share of lights visible), dropped
-    /// (recursion cut); or `all`. Default: all but P, the ids and light.
-    #[arg(long, value_name = "LIST", value_delimiter = ',', value_parser = parse_aov)]
-    pub aov: Vec<Vec<Aov>>,
-
-    /// Write EXR channels as float16 instead of float32 (Z, P and the ids stay float32).
-    #[arg(long)]
-    pub half: bool,
 
     /// Fail (exit 1, no output written) when the stability audit counts anything:
     /// non-finite samples, light terms clamped to stay finite, shadow rays blocked by
@@ -198,7 +224,7 @@ impl RenderOptions {
             width: self.width,
             height: self.height,
             spp: self.spp,
-            max_depth: self.max_depth,
+            max_depth: DEFAULT_MAX_DEPTH,
             camera: self.camera,
             model: self.model.map(|m| match m {
                 ModelArg::Phong => Model::Phong,
@@ -211,10 +237,7 @@ impl RenderOptions {
                     ToneMapArg::Reinhard => ToneMap::Reinhard,
                 },
             },
-            exr: ExrOptions {
-                aovs: if self.aov.is_empty() { Aov::default_set() } else { self.aov.concat() },
-                half: self.half,
-            },
+            exr: ExrOptions::default(),
             threads: self.threads,
             seed: self.seed,
             bvh: match self.bvh {
@@ -253,17 +276,33 @@ pub fn run() -> anyhow::Result<()> {
     if let Some(Command::Diff(d)) = &cli.command {
         return diff(d);
     }
+    let stem = |scene: &std::path::Path| {
+        scene.file_stem().map_or_else(|| "whitted".to_string(), |s| s.to_string_lossy().into_owned())
+    };
     let job = match cli.command {
         None => RenderOptions::defaults().job(SceneSource::Builtin, vec![PathBuf::from("whitted.png")], command_line),
         Some(Command::Diff(_)) => unreachable!("handled above"),
+        Some(Command::Compare(c)) => {
+            let dir = c.dir.clone().unwrap_or_else(|| PathBuf::from(format!("{}-compare", stem(&c.scene))));
+            let job = c.options.job(SceneSource::File(c.scene.clone()), Vec::new(), command_line);
+            let comparison = crate::compare::run(&job, &c.depths, &dir)?;
+            for summary in &comparison.summaries {
+                println!("{}", summary.line());
+            }
+            print!("{}", comparison.report());
+            return Ok(());
+        }
         Some(Command::Render(r)) => {
             let outputs = if r.outputs.is_empty() {
-                let stem = r.scene.file_stem().map_or_else(|| "whitted".into(), |s| s.to_string_lossy().into_owned());
-                vec![PathBuf::from(format!("{stem}.png"))]
+                vec![PathBuf::from(format!("{}.png", stem(&r.scene)))]
             } else {
                 r.outputs.clone()
             };
-            r.options.job(SceneSource::File(r.scene.clone()), outputs, command_line)
+            let mut job = r.options.job(SceneSource::File(r.scene.clone()), outputs, command_line);
+            job.max_depth = r.max_depth;
+            job.exr =
+                ExrOptions { aovs: if r.aov.is_empty() { Aov::default_set() } else { r.aov.concat() }, half: r.half };
+            job
         }
     };
     let summary = render::run(&job)?;
@@ -303,7 +342,7 @@ mod tests {
     #[test]
     fn defaults_match_the_help() {
         let d = RenderOptions::defaults();
-        assert_eq!((d.spp, d.max_depth, d.camera, d.threads, d.seed), (1, 5, 0, 0, 0));
+        assert_eq!((d.spp, d.camera, d.threads, d.seed), (1, 0, 0, 0));
         assert_eq!(d.tonemap, ToneMapArg::Clamp);
     }
 
@@ -329,7 +368,7 @@ mod tests {
         let Some(Command::Render(r)) = cli.command else { panic!("render expected") };
         assert_eq!(r.outputs, vec![PathBuf::from("x.exr"), PathBuf::from("x.png")]);
         assert_eq!(
-            (r.options.spp, r.options.max_depth, r.options.model, r.options.exposure),
+            (r.options.spp, r.max_depth, r.options.model, r.options.exposure),
             (4, 0, Some(ModelArg::Blinn), -1.5)
         );
     }

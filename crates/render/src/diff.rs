@@ -141,17 +141,7 @@ pub fn heat_map_png(a: &Channels, b: &Channels, layer: &str) -> anyhow::Result<V
         }
     }
     let scale = worst.iter().copied().fold(0.0f32, f32::max);
-    let ramp = |t: f32| {
-        let t = if scale > 0.0 { (t / scale).clamp(0.0, 1.0) } else { 0.0 };
-        let c = |lo: f32, hi: f32| (((t - lo) / (hi - lo)).clamp(0.0, 1.0) * 255.0) as u8;
-        [c(0.0, 1.0 / 3.0), c(1.0 / 3.0, 2.0 / 3.0), c(2.0 / 3.0, 1.0)]
-    };
-    let img = image::RgbImage::from_fn(a.width as u32, a.height as u32, |x, y| {
-        image::Rgb(ramp(worst[y as usize * a.width + x as usize]))
-    });
-    let mut bytes = std::io::Cursor::new(Vec::new());
-    img.write_to(&mut bytes, image::ImageFormat::Png)?;
-    Ok(bytes.into_inner())
+    crate::compare::heat_panel(&worst, a.width, a.height, scale as f64).encode_png().map_err(anyhow::Error::msg)
 }
 
 /// The table `whitted diff` prints.

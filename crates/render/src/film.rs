@@ -83,6 +83,22 @@ impl Film {
         }
     }
 
+    /// Gives the film the bounce layers `names`, of which its own are the first: the
+    /// others hold no light. Renders at different bounce limits then have the same
+    /// channels (tools such as `idiff` match channels by position, not name).
+    pub fn pad_bounces(&mut self, names: &[String]) {
+        let old = self.bounce_names.len();
+        if names.len() <= old || names[..old] != self.bounce_names[..] {
+            return;
+        }
+        let mut bounces = vec![Rgb::BLACK; self.pixels.len() * names.len()];
+        for (p, chunk) in bounces.chunks_mut(names.len()).enumerate() {
+            chunk[..old].copy_from_slice(&self.bounces[p * old..(p + 1) * old]);
+        }
+        self.bounces = bounces;
+        self.bounce_names = names.to_vec();
+    }
+
     /// Bounce layer `layer` of every pixel, row by row.
     pub fn bounce_plane(&self, layer: usize) -> impl Iterator<Item = Rgb> + '_ {
         let n = self.bounce_names.len();

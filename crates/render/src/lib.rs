@@ -11,8 +11,10 @@
 
 pub mod camera;
 pub mod cli;
+pub mod compare;
 pub mod diff;
 pub mod error;
+pub mod figure;
 pub mod film;
 pub mod integrator;
 pub mod output;

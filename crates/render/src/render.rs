@@ -171,6 +171,15 @@ pub fn resolution(
     Ok((w, h))
 }
 
+/// A job's scene, loaded and ready to render: defaults filled in, the camera chosen and
+/// the settings made.
+pub struct Prepared {
+    pub scene: Scene,
+    pub camera: Camera,
+    pub settings: Settings,
+    pub load_time: Duration,
+}
+
 /// Runs a whole job.
 ///
 /// # Errors
@@ -180,6 +189,22 @@ pub fn run(job: &Job) -> anyhow::Result<Summary> {
     for path in &job.outputs {
         output::check_writable(path)?;
     }
+    let mut prepared = prepare(job)?;
+    let pool = thread_pool(job.threads)?;
+    let (accel, rendered) = pool.install(|| {
+        let accel = build_accel(&mut prepared.scene, job.bvh);
+        let rendered = render_with_progress(&prepared.scene, &accel, &prepared.camera, &prepared.settings, job.quiet);
+        (accel, rendered)
+    });
+    finish(job, &prepared, &accel, &rendered)
+}
+
+/// Loads the job's scene, fills in what it lacks, picks the camera and makes the
+/// settings; prints the scene's notes unless the job is quiet.
+///
+/// # Errors
+/// Bad input: the scene, the size, the camera index, the sample count.
+pub fn prepare(job: &Job) -> anyhow::Result<Prepared> {
     let load_start = Instant::now();
     let mut scene = load(&job.scene)?;
     let load_time = load_start.elapsed();
@@ -226,14 +251,29 @@ pub fn run(job: &Job) -> anyhow::Result<Summary> {
             eprintln!("whitted: left out: {}", left_out.join("; "));
         }
     }
+    Ok(Prepared { scene, camera, settings, load_time })
+}
 
-    let pool =
-        rayon::ThreadPoolBuilder::new().num_threads(job.threads).build().context("cannot start the worker threads")?;
-    let (accel, rendered) = pool.install(|| {
-        let accel = Accel::build(std::mem::take(&mut scene.meshes), job.bvh);
-        let rendered = render_with_progress(&scene, &accel, &camera, &settings, job.quiet);
-        (accel, rendered)
-    });
+/// A pool of `threads` workers (0: one per core) for the BVH build and the render.
+///
+/// # Errors
+/// When the threads cannot be started.
+pub fn thread_pool(threads: usize) -> anyhow::Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new().num_threads(threads).build().context("cannot start the worker threads")
+}
+
+/// Builds the BVH over the scene's meshes (which move into it).
+pub fn build_accel(scene: &mut Scene, quality: BvhQuality) -> Accel {
+    Accel::build(std::mem::take(&mut scene.meshes), quality)
+}
+
+/// After a render: the notes on left-out triangles, the summary, the stability audit
+/// (an error under `--strict`, before anything is written), and every output.
+///
+/// # Errors
+/// `--strict` with a non-empty audit; a failed write.
+pub fn finish(job: &Job, prepared: &Prepared, accel: &Accel, rendered: &Rendered) -> anyhow::Result<Summary> {
+    let scene = &prepared.scene;
     let bvh = accel.stats();
     if !job.quiet && bvh.n_degenerate + bvh.n_duplicates > 0 {
         eprintln!(
@@ -243,13 +283,13 @@ pub fn run(job: &Job) -> anyhow::Result<Summary> {
     }
     let summary = Summary {
         scene: scene.name.clone(),
-        width,
-        height,
+        width: prepared.settings.width,
+        height: prepared.settings.height,
         spp: job.spp,
         max_depth: rendered.max_depth,
         n_triangles: bvh.n_triangles,
         n_lights: scene.lights.len(),
-        load_time,
+        load_time: prepared.load_time,
         bvh,
         render_time: rendered.render_time,
         counters: rendered.counters,
@@ -263,7 +303,7 @@ pub fn run(job: &Job) -> anyhow::Result<Summary> {
         }
         eprintln!("whitted: audit: {line}");
     }
-    let mut provenance = provenance(job, &summary, &camera);
+    let mut provenance = provenance(job, &summary, &prepared.camera);
     for (layer, name) in rendered.film.light_names.iter().zip(&scene.light_names) {
         provenance.push((layer.clone(), name.clone()));
     }
@@ -304,7 +344,13 @@ pub fn left_out(scene: &Scene, settings: &Settings) -> Vec<String> {
     out
 }
 
-fn render_with_progress(scene: &Scene, accel: &Accel, camera: &Camera, settings: &Settings, quiet: bool) -> Rendered {
+pub fn render_with_progress(
+    scene: &Scene,
+    accel: &Accel,
+    camera: &Camera,
+    settings: &Settings,
+    quiet: bool,
+) -> Rendered {
     let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden());
     bar.set_style(
         ProgressStyle::with_template("{spinner} rendering [{bar:40}] {percent:>3}% {elapsed_precise} (eta {eta})")

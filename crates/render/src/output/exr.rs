@@ -225,6 +225,44 @@ pub fn encode(film: &Film, options: &ExrOptions, provenance: &Provenance) -> std
     for aov in &options.aovs {
         list.extend(aov.columns(film).into_iter().map(|c| channel(c, options.half && !aov.keeps_f32())));
     }
+    encode_channels((film.width as usize, film.height as usize), list, provenance)
+}
+
+/// Encodes float32 channels by name (each `width * height` values, row by row) as an
+/// EXR file in memory, with the same compression and header as a render's.
+///
+/// # Errors
+/// The encoder's message.
+pub fn encode_columns(
+    size: (usize, usize),
+    columns: Vec<(String, Vec<f32>)>,
+    provenance: &Provenance,
+) -> std::result::Result<Vec<u8>, String> {
+    let list = columns
+        .into_iter()
+        .map(|(name, values)| {
+            AnyChannel::new(name.as_str(), FlatSamples::F32(values.into_iter().map(finite).collect()))
+        })
+        .collect();
+    encode_channels(size, list, provenance)
+}
+
+fn encode_channels(
+    size: (usize, usize),
+    list: Vec<AnyChannel<FlatSamples>>,
+    provenance: &Provenance,
+) -> std::result::Result<Vec<u8>, String> {
+    // pLinear (a hint for lossy compression): colors are not perceptually linear,
+    // depth, normals, positions, ids and shares are. The exr crate guesses this from
+    // the bare names R, G, B only, so layered colors (`diffuse.R`) would be marked linear.
+    let list = list
+        .into_iter()
+        .map(|mut c| {
+            let last = c.name.to_string().rsplit('.').next().unwrap_or_default().to_string();
+            c.quantize_linearly = !matches!(last.as_str(), "R" | "G" | "B");
+            c
+        })
+        .collect();
     let channels: SmallVec<[AnyChannel<FlatSamples>; 4]> = SmallVec::from_vec(list);
     let mut attributes = LayerAttributes {
         software_name: Some(text(&format!("whitted {}", env!("CARGO_PKG_VERSION")))),
@@ -235,8 +273,7 @@ pub fn encode(film: &Film, options: &ExrOptions, provenance: &Provenance) -> std
     }
     let encoding =
         Encoding { compression: Compression::ZIP16, blocks: Blocks::ScanLines, line_order: LineOrder::Increasing };
-    let layer =
-        Layer::new((film.width as usize, film.height as usize), attributes, encoding, AnyChannels::sort(channels));
+    let layer = Layer::new(size, attributes, encoding, AnyChannels::sort(channels));
     let mut bytes = std::io::Cursor::new(Vec::new());
     Image::from_layer(layer).write().to_buffered(&mut bytes).map_err(|e| e.to_string())?;
     Ok(bytes.into_inner())

@@ -1,0 +1,285 @@
+//! `whitted compare`: the same view rendered at several bounce limits, one BVH for all,
+//! and what the mirror bounces add. It writes each render's EXR, a difference EXR, and a
+//! side-by-side PNG (each render, then the false-color difference of the last against
+//! the first with its legend), and prints the numbers.
+//!
+//! The numbers are computed from the EXR files as written, with [`crate::diff`], so that
+//! `whitted diff DIR/depth5.exr DIR/depth0.exr` prints the same RMSE, PSNR and max.
+//!
+//! Each depth is a render of its own rather than the deep render's `local` and `bounceK`
+//! layers summed: each EXR is then exactly what `whitted render --max-depth D` writes,
+//! and the first render (usually depth 0) costs little beside the deep one.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+
+use crate::diff::{self, Channels, Metrics};
+use crate::figure::{self, Canvas};
+use crate::integrator;
+use crate::output::{self, Display, png::display_byte};
+use crate::render::{self, Job, Summary};
+
+/// What a comparison measured: the difference of the last render against the first.
+#[derive(Clone, Debug)]
+pub struct Comparison {
+    pub depths: Vec<u32>,
+    /// One summary per depth, in the order asked.
+    pub summaries: Vec<Summary>,
+    /// The metrics of `whitted diff` (beauty R, G, B; the last row is overall) of each
+    /// later depth against the first.
+    pub metrics: Vec<Vec<Metrics>>,
+    /// Mean of `last - first` over the pixels and R, G, B.
+    pub mean_difference: f64,
+    /// Share of the pixels where any of R, G, B differs at all.
+    pub changed: f64,
+    pub n_changed: usize,
+    pub n_pixels: usize,
+    /// `sum(last - first) / sum(last)` over the pixels and R, G, B: the share of the
+    /// deeper image's light that the extra bounces brought.
+    pub reflection_share: f64,
+    /// The files written.
+    pub outputs: Vec<PathBuf>,
+}
+
+/// The EXR of depth `d` in `dir`.
+pub fn depth_path(dir: &Path, d: u32) -> PathBuf {
+    dir.join(format!("depth{d}.exr"))
+}
+
+/// Renders `job`'s scene at each of `depths` (at least two, all different), writes the
+/// files into `dir` (made if missing) and measures the last depth against the first.
+/// `job.outputs` and `job.max_depth` are ignored.
+///
+/// # Errors
+/// Bad input as for a render, fewer than two depths, a folder that cannot be made, a
+/// failed write.
+pub fn run(job: &Job, depths: &[u32], dir: &Path) -> anyhow::Result<Comparison> {
+    if depths.len() < 2 {
+        bail!("--depths needs at least two bounce limits, such as 0,5");
+    }
+    for (i, d) in depths.iter().enumerate() {
+        if depths[..i].contains(d) {
+            bail!("--depths lists {d} twice");
+        }
+    }
+    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot make the output folder", dir.display()))?;
+    let exrs: Vec<PathBuf> = depths.iter().map(|&d| depth_path(dir, d)).collect();
+    let difference_path = dir.join("difference.exr");
+    let png_path = dir.join("compare.png");
+
+    let mut template = job.clone();
+    template.outputs = exrs.clone();
+    template.max_depth = depths.iter().copied().max().unwrap_or(0);
+    let mut prepared = render::prepare(&template)?;
+    let pool = render::thread_pool(job.threads)?;
+    let accel = pool.install(|| render::build_accel(&mut prepared.scene, job.bvh));
+    let mut summaries = Vec::new();
+    for (&depth, exr) in depths.iter().zip(&exrs) {
+        let mut one = template.clone();
+        one.max_depth = depth;
+        one.outputs = vec![exr.clone()];
+        prepared.settings.max_depth = depth;
+        let mut rendered = pool.install(|| {
+            render::render_with_progress(&prepared.scene, &accel, &prepared.camera, &prepared.settings, job.quiet)
+        });
+        if prepared.settings.bounce_layers > 0 && prepared.scene.has_mirrors() {
+            rendered.film.pad_bounces(&integrator::bounce_names(prepared.settings.bounce_layers, template.max_depth));
+        }
+        summaries.push(render::finish(&one, &prepared, &accel, &rendered)?);
+    }
+
+    let images: Vec<Channels> = exrs.iter().map(|p| diff::read_exr(p)).collect::<anyhow::Result<_>>()?;
+    let first = &images[0];
+    let last = images.last().expect("at least two images");
+    let metrics: Vec<Vec<Metrics>> =
+        images[1..].iter().map(|img| diff::compare(img, first, "")).collect::<anyhow::Result<_>>()?;
+
+    let beauty = |img: &Channels| -> anyhow::Result<[Vec<f32>; 3]> {
+        let get = |name: &str| {
+            img.channels.iter().find(|(n, _)| n == name).map(|(_, v)| v.clone()).context("beauty channel missing")
+        };
+        Ok([get("R")?, get("G")?, get("B")?])
+    };
+    let (a, b) = (beauty(last)?, beauty(first)?);
+    let n_pixels = first.width * first.height;
+    let (mut sum_diff, mut sum_last, mut n_changed) = (0.0f64, 0.0f64, 0usize);
+    let mut worst = vec![0.0f32; n_pixels];
+    let mut signed: [Vec<f32>; 3] = Default::default();
+    for c in 0..3 {
+        signed[c] = a[c].iter().zip(&b[c]).map(|(x, y)| x - y).collect();
+    }
+    for p in 0..n_pixels {
+        let mut changed = false;
+        for c in 0..3 {
+            let d = a[c][p] as f64 - b[c][p] as f64;
+            sum_diff += d;
+            sum_last += a[c][p] as f64;
+            changed |= a[c][p] != b[c][p];
+            worst[p] = worst[p].max(d.abs() as f32);
+        }
+        n_changed += usize::from(changed);
+    }
+    let mean_difference = sum_diff / (3 * n_pixels) as f64;
+    let reflection_share = if sum_last > 0.0 { sum_diff / sum_last } else { 0.0 };
+
+    let (d0, dn) = (depths[0], *depths.last().expect("at least two depths"));
+    let provenance = vec![
+        ("version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
+        ("commandLine".to_string(), job.command_line.clone()),
+        ("difference".to_string(), format!("depth {dn} minus depth {d0}; maxabs: largest |difference| over R, G, B")),
+    ];
+    let [dr, dg, db] = signed;
+    let columns = vec![("R".into(), dr), ("G".into(), dg), ("B".into(), db), ("maxabs".into(), worst.clone())];
+    let bytes = output::exr::encode_columns((first.width, first.height), columns, &provenance)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", difference_path.display()))?;
+    output::write_atomically(&difference_path, &bytes)?;
+
+    let max_abs = metrics.last().and_then(|m| m.last()).map_or(0.0, |m| m.max_abs);
+    let scale = color_scale(&worst);
+    let panels: Vec<(String, Canvas)> = depths
+        .iter()
+        .zip(&images)
+        .map(|(&d, img)| {
+            let title = if d == 0 { "depth 0 (local)".to_string() } else { format!("depth {d} (recursive)") };
+            (title, display_panel(img, &job.display))
+        })
+        .chain([(format!("|depth {dn} - depth {d0}|"), heat_panel(&worst, first.width, first.height, scale))])
+        .collect();
+    let footer = format!(
+        "depth {dn} against depth {d0}: mean difference {}, max {}, {:.1}% of pixels changed, {:.1}% of the light from the extra bounces",
+        figure::format_tick(mean_difference),
+        figure::format_tick(max_abs),
+        100.0 * n_changed as f64 / n_pixels as f64,
+        100.0 * reflection_share
+    );
+    let mut footer = vec![footer];
+    if scale < max_abs {
+        footer.push(format!(
+            "false color: white from {} (the 99th percentile of the changed pixels) up to the max, {}",
+            figure::format_tick(scale),
+            figure::format_tick(max_abs)
+        ));
+    }
+    let sheet = contact_sheet(&panels, scale, "largest |difference| over R, G, B (linear)", &footer);
+    let bytes = sheet.encode_png().map_err(|e| anyhow::anyhow!("{}: {e}", png_path.display()))?;
+    output::write_atomically(&png_path, &bytes)?;
+
+    let mut outputs = exrs;
+    outputs.extend([difference_path, png_path]);
+    Ok(Comparison {
+        depths: depths.to_vec(),
+        summaries,
+        metrics,
+        mean_difference,
+        changed: n_changed as f64 / n_pixels as f64,
+        n_changed,
+        n_pixels,
+        reflection_share,
+        outputs,
+    })
+}
+
+impl Comparison {
+    /// What `whitted compare` prints after the renders' summary lines.
+    pub fn report(&self) -> String {
+        let (d0, dn) = (self.depths[0], *self.depths.last().expect("at least two depths"));
+        let overall = self.metrics.last().and_then(|m| m.last()).expect("an overall row");
+        let mut out = format!("depth {dn} against depth {d0} (beauty R, G, B):\n");
+        out.push_str(&format!(
+            "  mean difference {:.6e}, max {:.6e} at ({}, {})\n",
+            self.mean_difference, overall.max_abs, overall.max_at.0, overall.max_at.1
+        ));
+        out.push_str(&format!(
+            "  pixels changed: {:.2}% ({} of {})\n",
+            100.0 * self.changed,
+            self.n_changed,
+            self.n_pixels
+        ));
+        out.push_str(&format!("  share of the light from the extra bounces: {:.2}%\n", 100.0 * self.reflection_share));
+        for (d, rows) in self.depths[1..].iter().zip(&self.metrics) {
+            out.push_str(&format!(
+                "depth {d} against depth {d0}, as `whitted diff {} {}`:\n",
+                self.outputs[self.depths.iter().position(|x| x == d).unwrap_or(0)].display(),
+                self.outputs[0].display()
+            ));
+            out.push_str(&diff::table(rows));
+        }
+        let files: Vec<String> = self.outputs.iter().map(|p| p.display().to_string()).collect();
+        out.push_str(&format!("-> {}\n", files.join(", ")));
+        out
+    }
+}
+
+/// An EXR's beauty as the PNG output shows it (exposure, tone map, sRGB).
+fn display_panel(img: &Channels, display: &Display) -> Canvas {
+    let get = |name: &str| img.channels.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_slice());
+    let (r, g, b) = (get("R").unwrap_or(&[]), get("G").unwrap_or(&[]), get("B").unwrap_or(&[]));
+    let mut data = Vec::with_capacity(img.width * img.height * 3);
+    for p in 0..img.width * img.height {
+        for channel in [r, g, b] {
+            data.push(display_byte(channel.get(p).copied().unwrap_or(0.0), display));
+        }
+    }
+    Canvas::from_rgb8(img.width as u32, img.height as u32, &data).expect("one RGB triple a pixel")
+}
+
+/// The difference that shows white: the 99th percentile of the pixels that changed, so
+/// that one bright highlight seen in a mirror does not leave the rest of the map black.
+pub fn color_scale(worst: &[f32]) -> f64 {
+    let mut changed: Vec<f32> = worst.iter().copied().filter(|&v| v > 0.0 && v.is_finite()).collect();
+    if changed.is_empty() {
+        return 0.0;
+    }
+    changed.sort_by(f32::total_cmp);
+    changed[((changed.len() - 1) as f64 * 0.99).round() as usize] as f64
+}
+
+/// The false-color image of `values` (0 black, `scale` white).
+pub fn heat_panel(values: &[f32], width: usize, height: usize, scale: f64) -> Canvas {
+    let mut data = Vec::with_capacity(values.len() * 3);
+    for &v in values {
+        let t = if scale > 0.0 { (v as f64 / scale) as f32 } else { 0.0 };
+        data.extend(figure::heat_color(t));
+    }
+    Canvas::from_rgb8(width as u32, height as u32, &data).expect("one value a pixel")
+}
+
+/// Panels side by side with their titles above, the legend under the last (the
+/// difference), and a footer line.
+fn contact_sheet(panels: &[(String, Canvas)], scale: f64, legend_label: &str, footer: &[String]) -> Canvas {
+    const MARGIN: u32 = 16;
+    const TEXT: u32 = 2;
+    const LEGEND_H: u32 = 24;
+    let white = [255, 255, 255];
+    let ink = [20, 20, 20];
+    let title_h = figure::text_height(TEXT) + 8;
+    let panel_h = panels.iter().map(|(_, c)| c.height()).max().unwrap_or(0);
+    let last_w = panels.last().map_or(0, |(_, c)| c.width());
+    let bar_w = last_w.clamp(120, 400);
+    let (legend_w, legend_h) = figure::legend_bar_size(bar_w, LEGEND_H, legend_label);
+    let width = MARGIN
+        + panels
+            .iter()
+            .map(|(_, c)| c.width() + MARGIN)
+            .sum::<u32>()
+            .max(footer.iter().map(|line| figure::text_width(line, TEXT) + MARGIN).max().unwrap_or(0))
+            .max(legend_w + MARGIN);
+    let line_h = figure::text_height(TEXT) + 6;
+    let height = MARGIN + title_h + panel_h + MARGIN + legend_h + MARGIN + footer.len() as u32 * line_h + MARGIN;
+    let mut sheet = Canvas::new(width, height, white);
+    let mut x = MARGIN;
+    for (title, panel) in panels {
+        sheet.draw_text_centered((x + panel.width() / 2) as i32, MARGIN as i32, title, TEXT, ink);
+        sheet.blit(x as i32, (MARGIN + title_h) as i32, panel);
+        x += panel.width() + MARGIN;
+    }
+    let legend_x = (x - MARGIN - last_w + last_w.saturating_sub(legend_w) / 2).min(width - MARGIN - legend_w) as i32;
+    let legend_y = (MARGIN + title_h + panel_h + MARGIN) as i32;
+    figure::legend_bar(&mut sheet, legend_x.max(MARGIN as i32), legend_y, bar_w, LEGEND_H, scale, legend_label);
+    let footer_y = height - MARGIN - footer.len() as u32 * line_h;
+    for (i, line) in footer.iter().enumerate() {
+        sheet.draw_text(MARGIN as i32, (footer_y + i as u32 * line_h) as i32, line, TEXT, ink);
+    }
+    sheet
+}
