@@ -460,6 +460,25 @@ class Gltf:
             height,
         )
 
+    def ortho_camera(self, name, eye, target, ymag, width, height, up=Y):
+        """Orthographic camera; ymag is half the view's height (glTF's definition)."""
+        rot = look_rotation(sub(target, eye), up)
+        self.cameras.append(
+            {
+                "name": name,
+                "type": "orthographic",
+                "orthographic": {
+                    "xmag": clean(ymag * width / height, 7),
+                    "ymag": clean(ymag, 7),
+                    "znear": 0.01,
+                    "zfar": 100.0,
+                },
+            }
+        )
+        self.node(name, camera=len(self.cameras) - 1, translation=eye, rotation=rot)
+        self.camera_info = ([clean(c) for c in eye], stored_quat(rot), None, width, height)
+        self.ortho_ymag = ymag
+
     def _light(self, name, light, translation, rotation):
         light["name"] = name
         self.lights.append(light)
@@ -500,6 +519,9 @@ class Gltf:
         c = quat_rotate(inv, sub(p, eye))
         if c[2] >= -0.01:
             return None
+        if yfov is None:  # orthographic
+            ymag = self.ortho_ymag
+            return ((c[0] / (ymag * w / h) + 1.0) * 0.5 * w, (1.0 - c[1] / ymag) * 0.5 * h)
         t = math.tan(yfov / 2.0)
         ndc_x = c[0] / (-c[2] * t * (w / h))
         ndc_y = c[1] / (-c[2] * t)
@@ -517,7 +539,7 @@ class Gltf:
 
     # -- output
 
-    def write(self, ambient, background, width, height):
+    def write(self, ambient, background, width, height, analytic=None):
         assert self.camera_info is not None and len(self.cameras) == 1
         self.check_frame()
         doc = {
@@ -553,6 +575,8 @@ class Gltf:
                 }
             ],
         }
+        if analytic is not None:
+            doc["scenes"][0]["extras"]["whitted_analytic"] = analytic
         text = json.dumps(doc, indent=1, ensure_ascii=True)
         # keep short lists of numbers on one line
         text = re.sub(
@@ -854,8 +878,27 @@ def mirror_box():
     g.write(ambient=0.02, background=0.0, width=480, height=360)
 
 
+def analytic_sphere():
+    """A unit sphere alone under a directional light, seen by an orthographic camera: its
+    image has a closed form (crates/render/src/analytic.rs), declared in the scene's
+    extras.whitted_analytic, so `whitted study` measures against the exact image. The
+    sphere is tessellated finely (256 x 128) so that the tessellation error (a chord's
+    sagitta is 7.5e-5 of the radius; interpolated normals are off by about as much) stays
+    below the sampling error studied; the highlight is broad (n = 20) for the same reason."""
+    g = Gltf("analytic_sphere")
+    mat = g.material("orange_phong", kd=[0.8, 0.45, 0.15], ks=0.3, shininess=20.0)
+    g.node("sphere", mesh=g.mesh("sphere", g.geometry(uv_sphere(1.0, segments=256, rings=128)), mat))
+    # light from the upper left front: N.L = 1 at N = L, the terminator crosses the view
+    g.directional_light("sun", (3.0, 3.0, 3.0), (0.5, -0.6, -0.62), 1.0, 1.5)
+    g.ortho_camera("camera", eye=(0.0, 0.0, 5.0), target=(0.0, 0.0, 0.0), ymag=1.25, width=256, height=256)
+    for name, d in [("top", Y), ("bottom", NEG_Y), ("left", NEG_X), ("right", X)]:
+        g.must_see("sphere " + name, d)
+    g.write(ambient=0.05, background=0.0, width=256, height=256,
+            analytic={"sphere": {"center": [0.0, 0.0, 0.0], "radius": 1.0}})
+
+
 def main():
-    for build in (cornell, shininess, colors, lights, mirrors, mirror_box):
+    for build in (cornell, shininess, colors, lights, mirrors, mirror_box, analytic_sphere):
         if VERBOSE:
             print("%s:" % build.__name__)
         build()

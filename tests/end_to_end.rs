@@ -610,6 +610,66 @@ fn compare_matches_diff_on_its_own_files() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("at least two"));
 }
 
+/// Issue 5: `whitted study` writes its table, plot and summary; errors fall as spp grows,
+/// the fitted slope is reported, a rerun gives the same errors, and on the analytic
+/// sphere the reference is the closed form.
+#[test]
+fn study_writes_its_files_and_repeats_its_errors() {
+    let dir = scratch("study");
+    let run = |scene: &str, out: &str, extra: &[&str]| {
+        let (scene, out) = (scene_path(scene), dir.join(out));
+        let args = ["study", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--width", "64", "--height", "48"];
+        let result = whitted(&[&args[..], &["-q", "--repeats", "1"], extra].concat(), &dir);
+        assert_success(&result);
+        let json: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("study.json")).unwrap()).expect("study.json parses");
+        (out, json, String::from_utf8_lossy(&result.stdout).into_owned())
+    };
+    let sweep = ["--spp", "1,4,16", "--sampler", "stratified,sobol", "--reference-spp", "64"];
+    let (out, json, printed) = run("cornell", "cornell", &sweep);
+    for file in ["study.csv", "study.json", "study.svg", "study.png", "study.md"] {
+        assert!(out.join(file).is_file(), "{file} missing");
+    }
+    let csv = std::fs::read_to_string(out.join("study.csv")).unwrap();
+    assert!(csv.starts_with("axis,sampler,spp,depth,bvh,load_s,build_s,render_s,time_s"));
+    // 2 samplers x 3 spp, depths 0,1,2,3,4,6,8 (cornell has a mirror), 3 BVH qualities.
+    assert_eq!(csv.lines().count(), 1 + 6 + 7 + 3);
+    let runs = json["runs"].as_array().unwrap();
+    let rmse = |axis: &str, sampler: &str, spp: u64| {
+        runs.iter()
+            .find(|r| r["axis"] == axis && r["sampler"] == sampler && r["spp"] == spp)
+            .map(|r| r["rmse"].as_f64().unwrap())
+            .unwrap()
+    };
+    for s in ["stratified", "sobol"] {
+        assert!(rmse("spp", s, 1) > rmse("spp", s, 4) && rmse("spp", s, 4) > rmse("spp", s, 16), "{s}");
+        let slope = json["slopes"][s].as_f64().unwrap();
+        assert!((-1.5..-0.3).contains(&slope), "{s}: slope {slope}");
+    }
+    assert!(json["references"][0].as_str().unwrap().contains("64 spp"));
+    assert!(printed.contains("fitted slope"), "{printed}");
+    // The converged depth has no error left; depth 0 misses the mirror's light.
+    let depth_rmse = |d: u64| runs.iter().find(|r| r["axis"] == "depth" && r["depth"] == d).unwrap()["rmse"].as_f64();
+    assert!(depth_rmse(0).unwrap() > depth_rmse(8).unwrap());
+    // The BVH changes no pixel.
+    let bvh: Vec<f64> = runs.iter().filter(|r| r["axis"] == "bvh").map(|r| r["rmse"].as_f64().unwrap()).collect();
+    assert!(bvh.len() == 3 && bvh.iter().all(|&e| e == bvh[0]), "{bvh:?}");
+
+    // A rerun: the same errors, to the last digit.
+    let (_, again, _) = run("cornell", "cornell-again", &sweep);
+    let errors =
+        |j: &serde_json::Value| j["runs"].as_array().unwrap().iter().map(|r| r["rmse"].clone()).collect::<Vec<_>>();
+    assert_eq!(errors(&json), errors(&again));
+
+    // The analytic sphere: measured against the closed form, and the error falls.
+    let (_, analytic, _) =
+        run("analytic_sphere", "analytic", &["--spp", "1,4,16", "--sampler", "cmj", "--bvh", "medium"]);
+    assert!(analytic["references"][0].as_str().unwrap().starts_with("closed form"), "{}", analytic["references"]);
+    let a = analytic["runs"].as_array().unwrap();
+    let e: Vec<f64> = a.iter().filter(|r| r["axis"] == "spp").map(|r| r["rmse"].as_f64().unwrap()).collect();
+    assert!(e[0] > e[1] && e[1] > e[2], "{e:?}");
+}
+
 /// Issue 4 (part): `--aov` selects the layers, `all` writes every one, `--half` writes
 /// float16 except depth, positions and ids, and an unknown layer is a clear error.
 #[test]

@@ -13,6 +13,7 @@ use crate::output::{
     png::ToneMap,
 };
 use crate::render::{self, Job, SceneSource};
+use crate::sampler::Sampler;
 
 /// whitted: a CPU ray tracer for Phong local lighting and Whitted mirror reflections.
 ///
@@ -32,6 +33,10 @@ pub enum Command {
     /// Render a scene at two (or more) bounce limits with one BVH: the EXRs, their
     /// difference, a side-by-side PNG, and what the mirror bounces add.
     Compare(CompareArgs),
+    /// Measure error against run time: render a sweep of settings (spp per sampler,
+    /// depth, BVH quality), compare each image with a reference, and write study.csv,
+    /// study.json, study.svg/png and study.md.
+    Study(StudyArgs),
     /// Compare two EXR files: RMSE, relative MSE, PSNR and max error, per channel and
     /// overall (the metrics of OpenImageIO's idiff; B is the reference).
     Diff(DiffArgs),
@@ -108,6 +113,91 @@ pub struct CompareArgs {
     pub options: RenderOptions,
 }
 
+#[derive(Args, Debug, Clone)]
+pub struct StudyArgs {
+    /// The scene: a .gltf or .glb file.
+    pub scene: PathBuf,
+
+    /// Sample counts to sweep (for each sampler); the first is also the spp of the depth
+    /// and BVH sweeps.
+    #[arg(long, value_name = "LIST", value_delimiter = ',', default_values_t = [1, 2, 4, 8, 16])]
+    pub spp: Vec<u32>,
+
+    /// Bounce limits to sweep, each measured against the converged recursion (1000
+    /// bounces) at the same spp. Default: 0,1,2,3,4,6,8 when the scene has mirrors.
+    #[arg(long, value_name = "LIST", value_delimiter = ',')]
+    pub depth: Option<Vec<u32>>,
+
+    /// BVH qualities to sweep (time changes, the image does not).
+    #[arg(long, value_enum, value_name = "LIST", value_delimiter = ',', default_values_t = [BvhArg::Fast, BvhArg::Medium, BvhArg::High])]
+    pub bvh: Vec<BvhArg>,
+
+    /// Samplers to sweep over the spp list.
+    #[arg(long, value_enum, value_name = "LIST", value_delimiter = ',', default_values_t = [SamplerArg::Random, SamplerArg::Stratified, SamplerArg::Cmj, SamplerArg::Sobol])]
+    pub sampler: Vec<SamplerArg>,
+
+    /// Run every combination of the lists instead of one axis at a time.
+    #[arg(long)]
+    pub grid: bool,
+
+    /// Measure against this EXR (same size) instead of the closed form or a render.
+    #[arg(long, value_name = "FILE.exr", conflicts_with = "reference_spp")]
+    pub reference: Option<PathBuf>,
+
+    /// Without --reference and without a closed form for the scene: the reference is a
+    /// render at this many spp.
+    #[arg(long, default_value_t = 256, value_name = "N")]
+    pub reference_spp: u32,
+
+    /// Timed runs per setting; the median time is reported.
+    #[arg(long, default_value_t = 3, value_name = "N")]
+    pub repeats: u32,
+
+    /// Folder for the study's files (made if missing). Default: SCENE-study.
+    #[arg(short = 'o', long = "output", value_name = "DIR")]
+    pub dir: Option<PathBuf>,
+
+    /// The bounce limit of the spp and BVH sweeps.
+    #[arg(long, default_value_t = DEFAULT_MAX_DEPTH, value_name = "D")]
+    pub max_depth: u32,
+
+    /// Image width in pixels (default: as for render).
+    #[arg(long, value_name = "W")]
+    pub width: Option<u32>,
+
+    /// Image height in pixels (default: as for render).
+    #[arg(long, value_name = "H")]
+    pub height: Option<u32>,
+
+    /// Which camera to look through.
+    #[arg(long, default_value_t = 0, value_name = "I")]
+    pub camera: usize,
+
+    /// The sampler of the depth and BVH sweeps and of a rendered reference.
+    #[arg(long = "base-sampler", value_enum, default_value_t = SamplerArg::Cmj, value_name = "S")]
+    pub base_sampler: SamplerArg,
+
+    /// Worker threads; 0 uses every core.
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub threads: usize,
+
+    /// Seed of the sample patterns: the same seed gives the same errors.
+    #[arg(long, default_value_t = 0, value_name = "S")]
+    pub seed: u64,
+
+    /// No progress lines on stderr.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+fn bvh_quality(b: BvhArg) -> BvhQuality {
+    match b {
+        BvhArg::Fast => BvhQuality::Fast,
+        BvhArg::Medium => BvhQuality::Medium,
+        BvhArg::High => BvhQuality::High,
+    }
+}
+
 /// The default of `--max-depth`.
 pub const DEFAULT_MAX_DEPTH: u32 = 5;
 
@@ -128,6 +218,12 @@ pub struct RenderOptions {
     /// multi-jittered sampling (stratified, deterministic per pixel and --seed).
     #[arg(long, default_value_t = 1, value_name = "N")]
     pub spp: u32,
+
+    /// Where a pixel's samples go: random (independent), stratified (jittered grid),
+    /// cmj (correlated multi-jitter) or sobol (Owen-scrambled). All but random put a
+    /// single sample at the pixel's center. docs/error-vs-time.md compares them.
+    #[arg(long, value_enum, default_value_t = SamplerArg::Cmj, value_name = "S")]
+    pub sampler: SamplerArg,
 
     /// Which camera to look through: the index among the scene's camera nodes, in the
     /// order of the node graph. A scene without cameras gets one that frames it.
@@ -200,6 +296,25 @@ pub enum ToneMapArg {
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SamplerArg {
+    Random,
+    Stratified,
+    Cmj,
+    Sobol,
+}
+
+impl SamplerArg {
+    pub fn sampler(self) -> Sampler {
+        match self {
+            SamplerArg::Random => Sampler::Random,
+            SamplerArg::Stratified => Sampler::Stratified,
+            SamplerArg::Cmj => Sampler::Cmj,
+            SamplerArg::Sobol => Sampler::Sobol,
+        }
+    }
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BvhArg {
     Fast,
     Medium,
@@ -224,6 +339,7 @@ impl RenderOptions {
             width: self.width,
             height: self.height,
             spp: self.spp,
+            sampler: self.sampler.sampler(),
             max_depth: DEFAULT_MAX_DEPTH,
             camera: self.camera,
             model: self.model.map(|m| match m {
@@ -240,11 +356,7 @@ impl RenderOptions {
             exr: ExrOptions::default(),
             threads: self.threads,
             seed: self.seed,
-            bvh: match self.bvh {
-                BvhArg::Fast => BvhQuality::Fast,
-                BvhArg::Medium => BvhQuality::Medium,
-                BvhArg::High => BvhQuality::High,
-            },
+            bvh: bvh_quality(self.bvh),
             min_throughput: self.min_throughput,
             roulette_from: self.roulette,
             strict: self.strict,
@@ -282,6 +394,37 @@ pub fn run() -> anyhow::Result<()> {
     let job = match cli.command {
         None => RenderOptions::defaults().job(SceneSource::Builtin, vec![PathBuf::from("whitted.png")], command_line),
         Some(Command::Diff(_)) => unreachable!("handled above"),
+        Some(Command::Study(a)) => {
+            let dir = a.dir.clone().unwrap_or_else(|| PathBuf::from(format!("{}-study", stem(&a.scene))));
+            let mut options = RenderOptions::defaults();
+            (options.width, options.height, options.camera, options.threads, options.seed, options.quiet) =
+                (a.width, a.height, a.camera, a.threads, a.seed, a.quiet);
+            options.sampler = a.base_sampler;
+            let mut job = options.job(SceneSource::File(a.scene.clone()), Vec::new(), command_line);
+            job.max_depth = a.max_depth;
+            // Loading once to learn whether the scene has mirrors is cheap beside the study.
+            let depths = match &a.depth {
+                Some(d) => d.clone(),
+                None if render::load(&job.scene)?.has_mirrors() => vec![0, 1, 2, 3, 4, 6, 8],
+                None => Vec::new(),
+            };
+            let plan = crate::study::Plan {
+                spp: a.spp.clone(),
+                depths,
+                bvh: a.bvh.iter().map(|&b| bvh_quality(b)).collect(),
+                samplers: a.sampler.iter().map(|s| s.sampler()).collect(),
+                grid: a.grid,
+                reference: match &a.reference {
+                    Some(path) => crate::study::ReferenceChoice::File(path.clone()),
+                    None => crate::study::ReferenceChoice::Spp(a.reference_spp),
+                },
+                repeats: a.repeats,
+            };
+            let study = crate::study::run(&job, &plan, &dir)?;
+            print!("{}", study.summary());
+            println!("-> {}", dir.display());
+            return Ok(());
+        }
         Some(Command::Compare(c)) => {
             let dir = c.dir.clone().unwrap_or_else(|| PathBuf::from(format!("{}-compare", stem(&c.scene))));
             let job = c.options.job(SceneSource::File(c.scene.clone()), Vec::new(), command_line);

@@ -4,7 +4,8 @@
 //! Everything a figure needs is here, so figures look the same on every machine and the
 //! crate gains no font files or plotting dependency: a 5x9 bitmap font of printable ASCII
 //! ([`Canvas::draw_text`]), anti-aliased lines and discs, [`heat_color`] with its
-//! [`legend_bar`], and a [`LogLogPlot`]. PNG encoding goes through `image`.
+//! [`legend_bar`], and a [`LogLogPlot`]. PNG encoding goes through `image`. The plot can
+//! also be written as SVG ([`LogLogPlot::to_svg`]) from the same layout as its pixels.
 //!
 //! Coordinates are pixels, x to the right and y down; pixel `(i, j)` is centered on the
 //! point `(i, j)`, so a 1-px line between integer points covers whole pixels. Drawing
@@ -24,6 +25,7 @@
 //! };
 //! let png = plot.draw(640, 480).encode_png().unwrap();
 //! assert!(png.starts_with(b"\x89PNG"));
+//! assert!(plot.to_svg(640, 480).contains("<text"));
 //! ```
 
 use std::io::Cursor;
@@ -649,6 +651,89 @@ fn log_point(x: f64, y: f64) -> Option<(f64, f64)> {
     (x.is_finite() && y.is_finite() && x > 0.0 && y > 0.0).then(|| (x.log10(), y.log10()))
 }
 
+/// A line of text placed in pixels: the top-left corner of its bitmap box (see
+/// [`Canvas::draw_text`]), its scale and color.
+#[derive(Clone, Debug, PartialEq)]
+struct PlacedText {
+    x: i32,
+    y: i32,
+    text: String,
+    scale: u32,
+    color: [u8; 3],
+}
+
+impl PlacedText {
+    /// `text` with its inked part centered on `center_x`, as [`Canvas::draw_text_centered`] puts it.
+    fn centered(center_x: i32, y: i32, text: &str, scale: u32, color: [u8; 3]) -> Self {
+        Self { x: center_x - (ink_width(text, scale) / 2) as i32, y, text: text.into(), scale, color }
+    }
+}
+
+/// A run of a series' line through consecutive plottable points, at least two of them, in
+/// pixels (centers, as [`Canvas::draw_thick_line`] takes them).
+#[derive(Clone, Debug, PartialEq)]
+struct Curve {
+    color: [u8; 3],
+    points: Vec<(f32, f32)>,
+}
+
+/// A point's marker: a disc of the series color on a slightly larger white one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Marker {
+    x: f32,
+    y: f32,
+    color: [u8; 3],
+}
+
+/// One legend row: a sample of the series' line from `line_x.0` to `line_x.1` at `line_y`,
+/// its marker on the sample's middle and its name.
+#[derive(Clone, Debug, PartialEq)]
+struct LegendEntry {
+    color: [u8; 3],
+    line_x: (f32, f32),
+    line_y: f32,
+    marker_x: f32,
+    name: PlacedText,
+}
+
+/// The legend box (white, framed) and its rows.
+#[derive(Clone, Debug, PartialEq)]
+struct Legend {
+    rect: Rect,
+    entries: Vec<LegendEntry>,
+}
+
+/// Everything inside and around the frame of a [`LogLogPlot`], in drawing order within each
+/// field; fields are drawn in declaration order.
+#[derive(Clone, Debug, PartialEq)]
+struct PlotBody {
+    /// Gridlines (minor ones before the decade over them) and their tick marks, as filled
+    /// pixel rectangles with their colors.
+    grid: Vec<(Rect, [u8; 3])>,
+    /// The frame, drawn as a 1-px outline on its outermost pixels.
+    frame: Rect,
+    /// Decade labels, axis titles and "no data".
+    texts: Vec<PlacedText>,
+    /// Width of series lines, in pixels.
+    line_width: f32,
+    curves: Vec<Curve>,
+    /// Radius of the colored marker disc, in pixels; the white disc under it is 1 px larger.
+    marker_radius: f32,
+    markers: Vec<Marker>,
+    /// Point labels, in the series color over a white halo.
+    point_labels: Vec<PlacedText>,
+    legend: Option<Legend>,
+}
+
+/// Where every part of a [`LogLogPlot`] goes on a canvas of a given size, computed once for
+/// both [`LogLogPlot::draw`] and [`LogLogPlot::to_svg`] so the raster and the vector figure agree.
+#[derive(Clone, Debug, PartialEq)]
+struct PlotLayout {
+    title: Option<PlacedText>,
+    /// `None` when the canvas is too small for a frame; only the title is drawn then.
+    body: Option<PlotBody>,
+}
+
 impl LogLogPlot {
     /// Draws the plot on a white `width` x `height` canvas: title, the y title above the
     /// axis, framed log10 axes over whole decades around the data with decade gridlines,
@@ -658,7 +743,118 @@ impl LogLogPlot {
     /// Points that can't go on a log axis are skipped; with none at all the axes span
     /// 1..10 and say "no data". Never panics, whatever the size or the data.
     pub fn draw(&self, width: u32, height: u32) -> Canvas {
+        let layout = self.layout(width, height);
         let mut canvas = Canvas::new(width, height, WHITE);
+        let text = |canvas: &mut Canvas, t: &PlacedText| canvas.draw_text(t.x, t.y, &t.text, t.scale, t.color);
+        if let Some(title) = &layout.title {
+            text(&mut canvas, title);
+        }
+        let Some(body) = &layout.body else { return canvas };
+        for &(r, color) in &body.grid {
+            canvas.fill_rect(r.x, r.y, r.w as u32, r.h as u32, color);
+        }
+        let frame = body.frame;
+        canvas.stroke_rect(frame.x, frame.y, frame.w as u32, frame.h as u32, INK);
+        for t in &body.texts {
+            text(&mut canvas, t);
+        }
+        for curve in &body.curves {
+            for pair in curve.points.windows(2) {
+                let ((x0, y0), (x1, y1)) = (pair[0], pair[1]);
+                canvas.draw_thick_line(x0, y0, x1, y1, body.line_width, curve.color);
+            }
+        }
+        for m in &body.markers {
+            canvas.draw_disc(m.x, m.y, body.marker_radius + 1.0, WHITE);
+            canvas.draw_disc(m.x, m.y, body.marker_radius, m.color);
+        }
+        for t in &body.point_labels {
+            canvas.draw_text_halo(t.x, t.y, &t.text, t.scale, t.color, WHITE);
+        }
+        if let Some(legend) = &body.legend {
+            let r = legend.rect;
+            canvas.fill_rect(r.x, r.y, r.w as u32, r.h as u32, WHITE);
+            canvas.stroke_rect(r.x, r.y, r.w as u32, r.h as u32, INK);
+            for entry in &legend.entries {
+                let ((x0, x1), y) = (entry.line_x, entry.line_y);
+                canvas.draw_thick_line(x0, y, x1, y, body.line_width, entry.color);
+                canvas.draw_disc(entry.marker_x, y, body.marker_radius, entry.color);
+                text(&mut canvas, &entry.name);
+            }
+        }
+        canvas
+    }
+
+    /// The plot of [`draw`](Self::draw) as a standalone SVG 1.1 document `width` x `height`
+    /// px, with the same layout: every position comes from the same computation, so lines,
+    /// markers, gridlines and frames land where `draw` puts them. Text is live
+    /// `font-family="monospace"` text sized so that a character advances about as far as
+    /// the bitmap font's 6-px cell (10 px per text scale, for the usual 0.6 em advance),
+    /// with the bitmap's baseline; `&`, `<`, `>` and quotes are escaped, control characters
+    /// become `?`. Numbers carry at most 2 decimals. Never panics, whatever the size or the data.
+    pub fn to_svg(&self, width: u32, height: u32) -> String {
+        let layout = self.layout(width, height);
+        let mut svg = String::new();
+        svg.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+        svg.push_str(&format!(
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"{width}\" height=\"{height}\" \
+             viewBox=\"0 0 {width} {height}\" font-family=\"monospace\" xml:space=\"preserve\">\n"
+        ));
+        svg.push_str(&svg_rect(Rect { x: 0, y: 0, w: width as i32, h: height as i32 }, WHITE));
+        if let Some(title) = &layout.title {
+            svg.push_str(&svg_text(title, None));
+        }
+        if let Some(body) = &layout.body {
+            for &(r, color) in &body.grid {
+                svg.push_str(&svg_rect(r, color));
+            }
+            svg.push_str(&svg_outline(body.frame, None));
+            for t in &body.texts {
+                svg.push_str(&svg_text(t, None));
+            }
+            for curve in &body.curves {
+                let points: Vec<String> =
+                    curve.points.iter().map(|&(x, y)| format!("{},{}", svg_center(x), svg_center(y))).collect();
+                svg.push_str(&format!(
+                    "<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"{}\" \
+                     stroke-linecap=\"round\" stroke-linejoin=\"round\"/>\n",
+                    points.join(" "),
+                    svg_color(curve.color),
+                    svg_number(body.line_width as f64),
+                ));
+            }
+            for m in &body.markers {
+                svg.push_str(&svg_disc(m.x, m.y, body.marker_radius + 1.0, WHITE));
+                svg.push_str(&svg_disc(m.x, m.y, body.marker_radius, m.color));
+            }
+            for t in &body.point_labels {
+                svg.push_str(&svg_text(t, Some(WHITE)));
+            }
+            if let Some(legend) = &body.legend {
+                svg.push_str(&svg_outline(legend.rect, Some(WHITE)));
+                for entry in &legend.entries {
+                    let ((x0, x1), y) = (entry.line_x, entry.line_y);
+                    svg.push_str(&format!(
+                        "<line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"{}\" stroke-width=\"{}\" \
+                         stroke-linecap=\"round\"/>\n",
+                        svg_center(x0),
+                        svg_center(y),
+                        svg_center(x1),
+                        svg_center(y),
+                        svg_color(entry.color),
+                        svg_number(body.line_width as f64),
+                    ));
+                    svg.push_str(&svg_disc(entry.marker_x, y, body.marker_radius, entry.color));
+                    svg.push_str(&svg_text(&entry.name, None));
+                }
+            }
+        }
+        svg.push_str("</svg>\n");
+        svg
+    }
+
+    /// Places every part of the plot on a `width` x `height` canvas; see [`Self::draw`].
+    fn layout(&self, width: u32, height: u32) -> PlotLayout {
         let s = (width / 640).min(height / 480).max(1);
         let (si, th, cap) = (s as i32, text_height(s) as i32, CAP_HEIGHT as i32 * s as i32);
         let (gap, tick) = (4 * si, 4 * si);
@@ -694,17 +890,18 @@ impl LogLogPlot {
             bottom += th + gap;
         }
         let frame = Rect { x: left, y: top, w: width as i32 - left - right, h: height as i32 - top - bottom };
-        if !self.title.is_empty() {
+        let title = (!self.title.is_empty()).then(|| {
             let center = if frame.w > 0 { frame.x + frame.w / 2 } else { width as i32 / 2 };
-            canvas.draw_text_centered(center, gap, &self.title, s + 1, INK);
-        }
+            PlacedText::centered(center, gap, &self.title, s + 1, INK)
+        });
         if frame.w < 16 || frame.h < 16 {
-            return canvas;
+            return PlotLayout { title, body: None };
         }
         let area = PlotArea::new(frame, x_decades, y_decades, marker_radius as f64);
         let frame_bottom = frame.y + frame.h - 1;
 
         // Step: gridlines, minor ones first so decades draw over them.
+        let mut grid = Vec::new();
         for (decades, vertical) in [(x_decades, true), (y_decades, false)] {
             let decade_px = if vertical {
                 area.x_pixel(decades.lo as f64 + 1.0) - area.x_pixel(decades.lo as f64)
@@ -716,77 +913,79 @@ impl LogLogPlot {
                     if decade_px >= 40.0 && e < decades.hi { &[2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0] } else { &[] };
                 for (m, color) in minors.iter().map(|&m| (m.log10(), MINOR_GRID)).chain([(0.0, GRID)]) {
                     let at = e as f64 + m;
+                    let len = if m == 0.0 { tick } else { tick / 2 };
                     if vertical {
                         let px = area.x_pixel(at).round() as i32;
-                        canvas.fill_rect(px, frame.y, 1, frame.h as u32, color);
-                        canvas.fill_rect(px, frame_bottom + 1, 1, if m == 0.0 { tick } else { tick / 2 } as u32, INK);
+                        grid.push((Rect { x: px, y: frame.y, w: 1, h: frame.h }, color));
+                        grid.push((Rect { x: px, y: frame_bottom + 1, w: 1, h: len }, INK));
                     } else {
                         let py = area.y_pixel(at).round() as i32;
-                        canvas.fill_rect(frame.x, py, frame.w as u32, 1, color);
-                        let len = if m == 0.0 { tick } else { tick / 2 };
-                        canvas.fill_rect(frame.x - len, py, len as u32, 1, INK);
+                        grid.push((Rect { x: frame.x, y: py, w: frame.w, h: 1 }, color));
+                        grid.push((Rect { x: frame.x - len, y: py, w: len, h: 1 }, INK));
                     }
                 }
             }
         }
-        canvas.stroke_rect(frame.x, frame.y, frame.w as u32, frame.h as u32, INK);
 
         // Step: decade labels, thinned out when they would crowd.
+        let mut texts = Vec::new();
         let x_span = area.x_pixel(x_decades.hi as f64) - area.x_pixel(x_decades.lo as f64);
         let x_label_w = (x_decades.lo..=x_decades.hi).map(|e| ink_width(&decade_label(e), s)).max().unwrap_or(0);
         let x_step = PlotArea::label_step(x_decades, x_span, (x_label_w as i32 + 3 * gap) as f64);
         for e in (x_decades.lo..=x_decades.hi).filter(|e| e.rem_euclid(x_step) == 0) {
             let px = area.x_pixel(e as f64).round() as i32;
-            canvas.draw_text_centered(px, frame_bottom + tick + gap, &decade_label(e), s, INK);
+            texts.push(PlacedText::centered(px, frame_bottom + tick + gap, &decade_label(e), s, INK));
         }
         let y_span = area.y_pixel(y_decades.lo as f64) - area.y_pixel(y_decades.hi as f64);
         let y_step = PlotArea::label_step(y_decades, y_span, (th + gap) as f64);
         for e in (y_decades.lo..=y_decades.hi).filter(|e| e.rem_euclid(y_step) == 0) {
             let text = decade_label(e);
             let py = area.y_pixel(e as f64).round() as i32;
-            canvas.draw_text(frame.x - tick - gap - ink_width(&text, s) as i32, py - cap / 2, &text, s, INK);
+            let x = frame.x - tick - gap - ink_width(&text, s) as i32;
+            texts.push(PlacedText { x, y: py - cap / 2, text, scale: s, color: INK });
         }
 
         // Step: axis titles.
         if !self.y_label.is_empty() {
-            canvas.draw_text(frame.x, y_title_y, &self.y_label, s, INK);
+            texts.push(PlacedText { x: frame.x, y: y_title_y, text: self.y_label.clone(), scale: s, color: INK });
         }
         if !self.x_label.is_empty() {
-            canvas.draw_text_centered(
-                frame.x + frame.w / 2,
-                frame_bottom + tick + gap + th + gap,
-                &self.x_label,
-                s,
-                INK,
-            );
+            let y = frame_bottom + tick + gap + th + gap;
+            texts.push(PlacedText::centered(frame.x + frame.w / 2, y, &self.x_label, s, INK));
         }
         if valid.is_empty() {
-            canvas.draw_text_centered(frame.x + frame.w / 2, frame.y + frame.h / 2 - cap / 2, "no data", s, INK);
+            let y = frame.y + frame.h / 2 - cap / 2;
+            texts.push(PlacedText::centered(frame.x + frame.w / 2, y, "no data", s, INK));
         }
 
-        // Step: the series, lines under markers, markers under labels.
+        // Step: the series, lines under markers, markers under labels; each line breaks
+        // at points that can't be plotted.
         let pixel = |x: f64, y: f64| log_point(x, y).map(|(lx, ly)| (area.x_pixel(lx) as f32, area.y_pixel(ly) as f32));
-        let line_width = 1.5 * s as f32;
+        let mut curves = Vec::new();
         for series in &self.series {
-            let mut previous = None;
-            for &(x, y, _) in &series.points {
-                let current = pixel(x, y);
-                if let (Some((x0, y0)), Some((x1, y1))) = (previous, current) {
-                    canvas.draw_thick_line(x0, y0, x1, y1, line_width, series.color);
+            let mut run = Vec::new();
+            for at in series.points.iter().map(|p| pixel(p.0, p.1)).chain([None]) {
+                match at {
+                    Some(at) => run.push(at),
+                    None if run.len() >= 2 => {
+                        curves.push(Curve { color: series.color, points: std::mem::take(&mut run) })
+                    }
+                    None => run.clear(),
                 }
-                previous = current;
             }
         }
-        let mut taken = Vec::new();
-        for series in &self.series {
-            for (px, py) in series.points.iter().filter_map(|p| pixel(p.0, p.1)) {
-                canvas.draw_disc(px, py, marker_radius + 1.0, WHITE);
-                canvas.draw_disc(px, py, marker_radius, series.color);
-                let r = marker_radius.ceil() as i32 + 1;
-                taken.push(Rect { x: px as i32 - r, y: py as i32 - r, w: 2 * r + 1, h: 2 * r + 1 });
-            }
-        }
+        let markers: Vec<Marker> = self
+            .series
+            .iter()
+            .flat_map(|series| {
+                series.points.iter().filter_map(|p| pixel(p.0, p.1)).map(|(x, y)| Marker { x, y, color: series.color })
+            })
+            .collect();
+        let r = marker_radius.ceil() as i32 + 1;
+        let mut taken: Vec<Rect> =
+            markers.iter().map(|m| Rect { x: m.x as i32 - r, y: m.y as i32 - r, w: 2 * r + 1, h: 2 * r + 1 }).collect();
         let inside = Rect { x: frame.x + 1, y: frame.y + 1, w: frame.w - 2, h: frame.h - 2 };
+        let mut point_labels = Vec::new();
         for series in &self.series {
             for (x, y, text) in &series.points {
                 let Some((px, py)) = pixel(*x, *y) else { continue };
@@ -796,31 +995,156 @@ impl LogLogPlot {
                 let offset = (marker_radius + 1.0).ceil() as i32 + 3 * si;
                 let spot = label_spot((px as i32, py as i32), offset, text, s, inside, &taken);
                 taken.push(Rect { x: spot.x - 1, y: spot.y - 1, w: spot.w + 2, h: spot.h + 2 });
-                canvas.draw_text_halo(spot.x, spot.y, text, s, series.color, WHITE);
+                point_labels.push(PlacedText {
+                    x: spot.x,
+                    y: spot.y,
+                    text: text.clone(),
+                    scale: s,
+                    color: series.color,
+                });
             }
         }
 
         // Step: the legend, one row per series with a sample of its line and marker.
-        if legend_w > 0 {
-            let legend = Rect {
+        let legend = (legend_w > 0).then(|| {
+            let rect = Rect {
                 x: frame.x + frame.w + 2 * gap,
                 y: frame.y,
                 w: legend_w,
                 h: 2 * legend_pad - gap + self.series.len() as i32 * entry_h,
             };
-            canvas.fill_rect(legend.x, legend.y, legend.w as u32, legend.h as u32, WHITE);
-            canvas.stroke_rect(legend.x, legend.y, legend.w as u32, legend.h as u32, INK);
-            for (i, series) in self.series.iter().enumerate() {
-                let row_y = legend.y + legend_pad + i as i32 * entry_h;
-                let mid = (row_y + cap / 2) as f32;
-                let x0 = (legend.x + legend_pad) as f32;
-                canvas.draw_thick_line(x0, mid, x0 + sample_w as f32, mid, line_width, series.color);
-                canvas.draw_disc(x0 + sample_w as f32 / 2.0, mid, marker_radius, series.color);
-                canvas.draw_text(legend.x + 2 * legend_pad + sample_w, row_y, &series.name, s, INK);
-            }
-        }
-        canvas
+            let entries = self
+                .series
+                .iter()
+                .enumerate()
+                .map(|(i, series)| {
+                    let row_y = rect.y + legend_pad + i as i32 * entry_h;
+                    let x0 = (rect.x + legend_pad) as f32;
+                    let name_x = rect.x + 2 * legend_pad + sample_w;
+                    LegendEntry {
+                        color: series.color,
+                        line_x: (x0, x0 + sample_w as f32),
+                        line_y: (row_y + cap / 2) as f32,
+                        marker_x: x0 + sample_w as f32 / 2.0,
+                        name: PlacedText { x: name_x, y: row_y, text: series.name.clone(), scale: s, color: INK },
+                    }
+                })
+                .collect();
+            Legend { rect, entries }
+        });
+
+        let body = PlotBody {
+            grid,
+            frame,
+            texts,
+            line_width: 1.5 * s as f32,
+            curves,
+            marker_radius,
+            markers,
+            point_labels,
+            legend,
+        };
+        PlotLayout { title, body: Some(body) }
     }
+}
+
+/// Font size of SVG text per unit of text scale, in px. Common monospace faces advance
+/// 0.6 em per character, so 10 px gives the bitmap font's [`ADVANCE`] of 6 px, and their
+/// capitals stand about 0.7 em, near its [`CAP_HEIGHT`] of 7 px.
+const SVG_FONT_SIZE: u32 = 10;
+
+/// `v` with at most 2 decimals and no trailing zeros; `-0` is `0` and a non-finite value,
+/// which no layout should produce, is `0` too so the document stays valid.
+fn svg_number(v: f64) -> String {
+    if !v.is_finite() {
+        return "0".into();
+    }
+    let text = format!("{v:.2}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if text == "-0" { "0".into() } else { text.into() }
+}
+
+/// The SVG coordinate of the pixel center `v`: pixel `i` covers `i..i + 1` in SVG but is
+/// centered on `i` on the canvas.
+fn svg_center(v: f32) -> String {
+    svg_number(v as f64 + 0.5)
+}
+
+fn svg_color(c: [u8; 3]) -> String {
+    format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
+}
+
+/// `text` safe inside an SVG element or attribute; control characters, which XML 1.0 can't
+/// hold and the bitmap font draws as `?`, become `?`.
+fn escape_xml(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            c if c.is_control() => out.push('?'),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// The pixels `r` covers, filled with `color`, as [`Canvas::fill_rect`] fills them.
+fn svg_rect(r: Rect, color: [u8; 3]) -> String {
+    format!("<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"{}\"/>\n", r.x, r.y, r.w, r.h, svg_color(color))
+}
+
+/// A 1-px [`INK`] outline on the outermost pixels of `r`, as [`Canvas::stroke_rect`] draws
+/// it, over `fill` if any.
+fn svg_outline(r: Rect, fill: Option<[u8; 3]>) -> String {
+    let fill = fill.map_or("none".into(), svg_color);
+    format!(
+        "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"{fill}\" stroke=\"{}\" stroke-width=\"1\"/>\n",
+        svg_number(r.x as f64 + 0.5),
+        svg_number(r.y as f64 + 0.5),
+        (r.w - 1).max(0),
+        (r.h - 1).max(0),
+        svg_color(INK),
+    )
+}
+
+/// A disc of `radius` px centered on the pixel center `(x, y)`.
+fn svg_disc(x: f32, y: f32, radius: f32, color: [u8; 3]) -> String {
+    format!(
+        "<circle cx=\"{}\" cy=\"{}\" r=\"{}\" fill=\"{}\"/>\n",
+        svg_center(x),
+        svg_center(y),
+        svg_number(radius as f64),
+        svg_color(color)
+    )
+}
+
+/// `t` as SVG text over the same box as the bitmap's: baseline [`CAP_HEIGHT`] font pixels
+/// below the top, and shifted left by half a font pixel because a monospace glyph sits in
+/// the middle of its advance while a bitmap glyph leaves its blank column on the right.
+/// With `halo`, a 2-px outline of that color is written first, as
+/// [`Canvas::draw_text_halo`] does (SVG 1.1 has no `paint-order`).
+fn svg_text(t: &PlacedText, halo: Option<[u8; 3]>) -> String {
+    let s = t.scale as f64;
+    let position = format!(
+        "x=\"{}\" y=\"{}\" font-size=\"{}\"",
+        svg_number(t.x as f64 - 0.5 * s),
+        svg_number(t.y as f64 + CAP_HEIGHT as f64 * s),
+        SVG_FONT_SIZE * t.scale,
+    );
+    let text = escape_xml(&t.text);
+    let mut out = String::new();
+    if let Some(halo) = halo {
+        let halo = svg_color(halo);
+        out.push_str(&format!(
+            "<text {position} fill=\"{halo}\" stroke=\"{halo}\" stroke-width=\"2\" stroke-linejoin=\"round\">{text}</text>\n"
+        ));
+    }
+    out.push_str(&format!("<text {position} fill=\"{}\">{text}</text>\n", svg_color(t.color)));
+    out
 }
 
 /// Where to write `text` beside the marker at `center`, `offset` px from it: to the right
@@ -1111,6 +1435,204 @@ mod tests {
         assert_eq!(Decades::around(std::iter::empty()), Decades { lo: 0, hi: 1 });
     }
 
+    /// FNV-1a over the size and the pixels, to pin a raster without storing it.
+    fn pixel_hash(canvas: &Canvas) -> u64 {
+        let bytes = canvas.width().to_le_bytes().into_iter().chain(canvas.height().to_le_bytes());
+        bytes
+            .chain(canvas.pixels().iter().flatten().copied())
+            .fold(0xcbf2_9ce4_8422_2325, |h, b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+    }
+
+    /// Plots covering every branch of the layout: labels that crowd, one and two text
+    /// scales, thinned decade labels, minor gridlines, no legend, no data, no titles.
+    fn layout_cases() -> Vec<(LogLogPlot, u32, u32)> {
+        let spp = [1, 4, 16, 64];
+        let make = |name: &str, color, t0: f64, e0: f64| Series {
+            name: name.into(),
+            color,
+            points: spp.iter().map(|&n| (t0 * n as f64, e0 / (n as f64).sqrt(), format!("spp {n}"))).collect(),
+        };
+        let study = LogLogPlot {
+            title: "RMSE against render time".into(),
+            x_label: "time (s)".into(),
+            y_label: "RMSE".into(),
+            series: vec![
+                make("local (depth 0)", palette(0), 0.01, 0.1),
+                make("recursive (depth 5)", palette(1), 0.15, 0.024),
+            ],
+        };
+        let crowded = LogLogPlot {
+            series: (0..3)
+                .map(|k| Series {
+                    name: format!("series {k} <&>"),
+                    color: palette(k),
+                    points: (0..12)
+                        .map(|i| (1.0 + i as f64 * 0.1, 2.0 + k as f64 * 0.05 + i as f64 * 0.01, format!("p{i}")))
+                        .collect(),
+                })
+                .collect(),
+            ..study.clone()
+        };
+        let wide = vec![series(&[(1e-6, 2e5), (1e-2, 1.0), (3e5, 1e-7)]), series(&[(0.0, 1.0), (1e3, f64::NAN)])];
+        let untitled = LogLogPlot { series: study.series.clone(), ..LogLogPlot::default() };
+        vec![
+            (study.clone(), 800, 600),
+            (study.clone(), 1280, 960),
+            (study, 300, 200),
+            (crowded.clone(), 640, 480),
+            (crowded, 1920, 1440),
+            (plot(vec![series(&[(3.0, 3.0)])]), 440, 220),
+            (plot(vec![]), 440, 160),
+            (plot(wide), 440, 300),
+            (untitled, 500, 400),
+        ]
+    }
+
+    /// `draw` as it was before the layout moved into `PlotLayout` (shared with `to_svg`):
+    /// the refactor must not change a pixel. The hashes are exact, so a deliberate change
+    /// to the plot's look (or a libm whose `log10` rounds differently) needs them
+    /// regenerated: the failure message prints each new hash.
+    #[test]
+    fn plot_pixels_match_the_reference() {
+        // Hashes of the pixels drawn by the code before the refactor (commit b71d06c, x86_64 Linux).
+        let expected: [u64; 9] = [
+            0xee7d_7277_10a6_597d,
+            0x38f8_d66f_dad8_c255,
+            0xe38e_98f9_09a4_050f,
+            0xeb16_3da1_b376_0db0,
+            0x7351_6edb_4f28_ddee,
+            0x5456_eb8e_0478_d3d0,
+            0x0390_3efb_2b01_dbda,
+            0x5414_55fe_3852_6644,
+            0xf509_edfb_defb_dabc,
+        ];
+        let cases = layout_cases();
+        assert_eq!(cases.len(), expected.len());
+        for ((plot, w, h), expected) in cases.iter().zip(expected) {
+            let hash = pixel_hash(&plot.draw(*w, *h));
+            assert_eq!(hash, expected, "{w}x{h} plot titled {:?}: got {hash:#018x}", plot.title);
+        }
+    }
+
+    /// Checks that `svg` is one `<svg>` element, after an optional XML declaration, in
+    /// which every element opened is closed in order and text holds no raw `<` or `&`.
+    fn check_well_formed(svg: &str) {
+        let body = match svg.strip_prefix("<?xml") {
+            Some(rest) => rest.split_once("?>").map_or("", |(_, body)| body).trim_start(),
+            None => svg,
+        };
+        assert!(body.starts_with("<svg "), "{}", &body[..body.len().min(40)]);
+        let mut open: Vec<&str> = Vec::new();
+        let mut rest = body;
+        while let Some(start) = rest.find('<') {
+            let text = &rest[..start];
+            assert!(
+                text.split('&')
+                    .skip(1)
+                    .all(|t| ["amp;", "lt;", "gt;", "quot;", "apos;"].iter().any(|e| t.starts_with(e)))
+            );
+            let end = rest[start..].find('>').expect("unterminated tag") + start;
+            let tag = &rest[start + 1..end];
+            assert!(!tag.contains('<'), "<{tag}>");
+            if let Some(name) = tag.strip_prefix('/') {
+                assert_eq!(open.pop(), Some(name), "</{name}> closes the wrong element");
+            } else if !tag.ends_with('/') {
+                let name = tag.split_whitespace().next().unwrap_or("");
+                assert!(name.chars().all(|c| c.is_ascii_alphanumeric()) && !name.is_empty(), "<{tag}>");
+                open.push(name);
+            }
+            rest = &rest[end + 1..];
+            if open.is_empty() {
+                break;
+            }
+        }
+        assert!(open.is_empty(), "unclosed {open:?}");
+        assert_eq!(rest.trim(), "", "content after </svg>");
+        assert_eq!(svg.matches("<text").count(), svg.matches("</text>").count());
+        assert_eq!(svg.matches("<svg").count(), 1);
+    }
+
+    #[test]
+    fn svg_numbers_have_at_most_two_decimals() {
+        for (v, expected) in
+            [(1.23456, "1.23"), (2.0, "2"), (0.5, "0.5"), (100.1, "100.1"), (-0.001, "0"), (-7.25, "-7.25")]
+        {
+            assert_eq!(svg_number(v), expected, "svg_number({v})");
+        }
+        assert_eq!(svg_number(f64::NAN), "0");
+        assert_eq!(svg_center(10.0), "10.5");
+        assert_eq!(svg_color([31, 90, 180]), "#1f5ab4");
+        assert_eq!(escape_xml("a<&>\"'\u{7}é"), "a&lt;&amp;&gt;&quot;&apos;?é");
+    }
+
+    #[test]
+    fn svg_is_well_formed_and_holds_every_name_and_label() {
+        for (plot, w, h) in layout_cases() {
+            let svg = plot.to_svg(w, h);
+            check_well_formed(&svg);
+            assert!(svg.contains(&format!("width=\"{w}\" height=\"{h}\"")));
+            assert!(svg.contains("font-family=\"monospace\""));
+            for series in &plot.series {
+                assert!(svg.contains(&format!(">{}</text>", escape_xml(&series.name))), "{:?}", series.name);
+                for (_, _, label) in series.points.iter().filter(|p| log_point(p.0, p.1).is_some()) {
+                    assert!(svg.contains(&format!(">{}</text>", escape_xml(label))), "{label:?}");
+                }
+            }
+            for text in [&plot.title, &plot.x_label, &plot.y_label].into_iter().filter(|t| !t.is_empty()) {
+                assert!(svg.contains(&format!(">{text}</text>")), "{text:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn svg_escapes_markup_in_text() {
+        let mut plot = plot(vec![series(&[(1.0, 2.0), (3.0, 4.0)])]);
+        plot.series[0].name = "a <&> \"b\"".into();
+        plot.series[0].points[1].2 = "x<&>y".into();
+        plot.title = "</svg>".into();
+        let svg = plot.to_svg(640, 480);
+        check_well_formed(&svg);
+        assert!(svg.contains(">a &lt;&amp;&gt; &quot;b&quot;</text>"));
+        assert!(svg.contains(">x&lt;&amp;&gt;y</text>"));
+        assert!(svg.contains(">&lt;/svg&gt;</text>"));
+        assert!(!svg.contains("<&>"));
+    }
+
+    #[test]
+    fn svg_survives_odd_data_and_sizes() {
+        let cases = [
+            vec![],
+            vec![series(&[])],
+            vec![series(&[(0.0, 1.0), (-1.0, 2.0), (f64::NAN, 1.0), (1.0, f64::INFINITY)])],
+            vec![series(&[(10.0, 0.1), (10.0, 0.1)])],
+            vec![series(&[(f64::MIN_POSITIVE, 1e-320), (f64::MAX, 1e300)])],
+            vec![series(&[(1.0, 1.0), (f64::NAN, 2.0), (2.0, 3.0)]), series(&[(5.0, 5.0)])],
+        ];
+        for case in cases {
+            for (w, h) in [(640, 480), (1, 1), (0, 0), (40, 30), (2000, 100)] {
+                let svg = plot(case.clone()).to_svg(w, h);
+                check_well_formed(&svg);
+                assert!(!svg.contains("NaN") && !svg.contains("inf"), "{svg}");
+            }
+        }
+        let svg = plot(vec![]).to_svg(640, 480);
+        assert!(svg.contains(">no data</text>"));
+    }
+
+    #[test]
+    fn svg_marker_sits_on_the_drawn_marker() {
+        let plot = plot(vec![series(&[(3.0, 3.0)])]);
+        let svg = plot.to_svg(640, 480);
+        let marker = svg.lines().find(|l| l.starts_with("<circle") && l.contains("#1f5ab4")).unwrap();
+        let attribute = |name: &str| -> f32 {
+            let value = marker.split(&format!(" {name}=\"")).nth(1).unwrap();
+            value[..value.find('"').unwrap()].parse().unwrap()
+        };
+        // SVG coordinates put pixel centers at +0.5.
+        let (x, y) = ((attribute("cx") - 0.5).round() as i32, (attribute("cy") - 0.5).round() as i32);
+        assert_eq!(plot.draw(640, 480).get(x, y), Some(palette(0)));
+    }
+
     #[test]
     fn palette_colors_differ() {
         for i in 0..8 {
@@ -1161,5 +1683,18 @@ mod tests {
         let wide = vec![series(&[(1e-6, 2e5), (1e-2, 1.0), (3e5, 1e-7)]), series(&[(0.0, 1.0), (1e3, f64::NAN)])];
         canvas.blit(830, y + 400, &plot(wide).draw(440, 300));
         std::fs::write(path, canvas.encode_png().unwrap()).unwrap();
+    }
+
+    /// Writes the study plot of [`layout_cases`] as SVG, and as PNG beside it, to the paths
+    /// in `WHITTED_FIGURE_SAMPLE_SVG` and `WHITTED_FIGURE_SAMPLE_SVG_PNG`, for comparing
+    /// the two; does nothing without them.
+    #[test]
+    fn sample_svg() {
+        let Some(path) = std::env::var_os("WHITTED_FIGURE_SAMPLE_SVG") else { return };
+        let (plot, w, h) = &layout_cases()[0];
+        std::fs::write(path, plot.to_svg(*w, *h)).unwrap();
+        if let Some(png) = std::env::var_os("WHITTED_FIGURE_SAMPLE_SVG_PNG") {
+            std::fs::write(png, plot.draw(*w, *h).encode_png().unwrap()).unwrap();
+        }
     }
 }

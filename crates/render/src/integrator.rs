@@ -16,7 +16,7 @@ use whitted_shading::{
 
 use crate::camera::Camera;
 use crate::film::{Film, PixelValue};
-use crate::sampler::{path_random, pixel_sample};
+use crate::sampler::{Sampler, path_random};
 use crate::scene::Scene;
 
 /// The default of [`Settings::min_throughput`].
@@ -35,6 +35,8 @@ pub struct Settings {
     pub height: u32,
     /// Samples per pixel, at least 1.
     pub spp: u32,
+    /// Where each pixel's samples go.
+    pub sampler: Sampler,
     /// Mirror bounces; 0 is local illumination only.
     pub max_depth: u32,
     pub seed: u64,
@@ -64,6 +66,7 @@ impl Settings {
             width,
             height,
             spp: 1,
+            sampler: Sampler::default(),
             max_depth,
             seed: 0,
             model: None,
@@ -354,7 +357,7 @@ impl Tracer<'_> {
         // The pixel's sums, then the sample's own light terms as scratch.
         let (light_sum, light_sample) = tile.lights[lights_at..].split_at_mut(nl);
         for i in 0..spp {
-            let (dx, dy) = pixel_sample(x, y, i, spp, self.settings.seed);
+            let (dx, dy) = self.settings.sampler.sample(x, y, i, spp, self.settings.seed);
             let fx = (x as f32 + dx) / self.settings.width as f32;
             let fy = (y as f32 + dy) / self.settings.height as f32;
             let ray = self.camera.ray(fx, fy, self.aspect);

@@ -9,6 +9,7 @@
 //! assert!(scene.n_triangles() > 0);
 //! ```
 
+pub mod analytic;
 pub mod camera;
 pub mod cli;
 pub mod compare;
@@ -21,6 +22,7 @@ pub mod output;
 pub mod render;
 pub mod sampler;
 pub mod scene;
+pub mod study;
 
 /// The built-in default scene (`scenes/cornell.gltf`, compiled into the binary).
 pub const DEFAULT_SCENE: &[u8] = include_bytes!("../../../scenes/cornell.gltf");

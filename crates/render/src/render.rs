@@ -15,6 +15,7 @@ use whitted_shading::{Light, Model, Rgb};
 use crate::camera::{Camera, Projection};
 use crate::integrator::{self, Counters, Rendered, Settings};
 use crate::output::{self, Display, Provenance, exr::Aov, exr::ExrOptions};
+use crate::sampler::Sampler;
 use crate::scene::{Scene, gltf};
 
 /// The most pixels whitted renders in one image (16384 x 16384).
@@ -37,6 +38,7 @@ pub struct Job {
     pub width: Option<u32>,
     pub height: Option<u32>,
     pub spp: u32,
+    pub sampler: Sampler,
     pub max_depth: u32,
     /// Index of the camera among the scene's camera nodes.
     pub camera: usize,
@@ -228,6 +230,7 @@ pub fn prepare(job: &Job) -> anyhow::Result<Prepared> {
         width,
         height,
         spp: job.spp,
+        sampler: job.sampler,
         max_depth: job.max_depth,
         seed: job.seed,
         model: job.model,
@@ -396,6 +399,7 @@ fn provenance(job: &Job, s: &Summary, camera: &Camera) -> Provenance {
         ("commandLine".into(), job.command_line.clone()),
         ("resolution".into(), format!("{}x{}", s.width, s.height)),
         ("spp".into(), s.spp.to_string()),
+        ("sampler".into(), job.sampler.name().into()),
         ("layers".into(), job.exr.aovs.iter().map(|a| a.name()).collect::<Vec<_>>().join(",")),
         ("precision".into(), if job.exr.half { "half (Z, P and ids float)" } else { "float" }.into()),
         ("maxDepth".into(), s.max_depth.to_string()),

@@ -2,10 +2,99 @@
 //! the sample index, the sample count and the seed: never on threads or tile order, so
 //! tiles rendered anywhere match a full render bit for bit.
 //!
-//! One sample per pixel goes through the pixel's center. More samples follow Kensler's
-//! correlated multi-jittered pattern ("Correlated Multi-Jittered Sampling", Pixar
-//! technical memo 13-01, 2013): stratified on an m x n grid and in both 1D projections,
-//! for any sample count.
+//! Four patterns ([`Sampler`]); docs/error-vs-time.md measures them against each other.
+//! With every pattern but `random`, one sample per pixel goes through the pixel's center.
+//!
+//! - `random`: independent uniform positions (hashed).
+//! - `stratified`: jittered, one sample in each of `count` distinct cells of an m x n grid
+//!   (m = ceil(sqrt(count)), n = ceil(count / m)), the cells chosen by a hashed permutation.
+//! - `cmj`: Kensler's correlated multi-jittered pattern ("Correlated Multi-Jittered
+//!   Sampling", Pixar technical memo 13-01, 2013): stratified on an m x n grid and in both
+//!   1D projections, for any sample count.
+//! - `sobol`: the first two dimensions of the Sobol sequence (the van der Corput sequence
+//!   and the dimension whose direction numbers are `v_j = v_{j-1} xor (v_{j-1} >> 1)`),
+//!   each Owen-scrambled per pixel with the hash-based nested uniform scramble of Burley,
+//!   "Practical Hash-based Owen Scrambling", JCGT 9(4), 2020.
+
+/// Where the samples of a pixel go.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Sampler {
+    Random,
+    Stratified,
+    #[default]
+    Cmj,
+    Sobol,
+}
+
+impl Sampler {
+    pub const ALL: [Sampler; 4] = [Sampler::Random, Sampler::Stratified, Sampler::Cmj, Sampler::Sobol];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Sampler::Random => "random",
+            Sampler::Stratified => "stratified",
+            Sampler::Cmj => "cmj",
+            Sampler::Sobol => "sobol",
+        }
+    }
+
+    /// The position in `[0, 1)^2` inside pixel `(x, y)` of sample `index` of `count`.
+    pub fn sample(self, x: u32, y: u32, index: u32, count: u32, seed: u64) -> (f32, f32) {
+        let p = pattern(x, y, seed);
+        if self == Sampler::Random {
+            return (rand_float(index, p.wrapping_mul(0x2c1b3c6d)), rand_float(index, p.wrapping_mul(0x297a2d39)));
+        }
+        if count <= 1 {
+            return (0.5, 0.5);
+        }
+        let (u, v) = match self {
+            Sampler::Random => unreachable!("handled above"),
+            Sampler::Cmj => return pixel_sample(x, y, index, count, seed),
+            Sampler::Stratified => {
+                let m = (count as f32).sqrt().ceil() as u32;
+                let n = count.div_ceil(m);
+                let cell = permute(index, m * n, p.wrapping_mul(0x1b873593));
+                let jx = rand_float(index, p.wrapping_mul(0x85ebca6b));
+                let jy = rand_float(index, p.wrapping_mul(0xc2b2ae35));
+                (((cell % m) as f32 + jx) / m as f32, ((cell / m) as f32 + jy) / n as f32)
+            }
+            Sampler::Sobol => {
+                let sx = owen_scramble(index.reverse_bits(), p.wrapping_mul(0x27d4eb2f));
+                let sy = owen_scramble(sobol_second(index), p.wrapping_mul(0x165667b1));
+                (sx as f32 * (1.0 / 4294967296.0), sy as f32 * (1.0 / 4294967296.0))
+            }
+        };
+        (u.min(1.0 - f32::EPSILON / 2.0), v.min(1.0 - f32::EPSILON / 2.0))
+    }
+}
+
+/// The second dimension of the Sobol sequence at `index`, as 32 fractional bits: the xor
+/// of the direction numbers `v_0 = 2^31`, `v_j = v_{j-1} xor (v_{j-1} >> 1)` of the
+/// index's set bits.
+fn sobol_second(mut index: u32) -> u32 {
+    let (mut v, mut out) = (1u32 << 31, 0u32);
+    while index != 0 {
+        if index & 1 == 1 {
+            out ^= v;
+        }
+        index >>= 1;
+        v ^= v >> 1;
+    }
+    out
+}
+
+/// Burley's nested uniform (Owen) scramble of 32 fractional bits: each bit is flipped
+/// depending on the bits above it only, through his Laine-Karras-style hash applied to
+/// the bit-reversed value.
+fn owen_scramble(bits: u32, seed: u32) -> u32 {
+    let mut x = bits.reverse_bits();
+    x = x.wrapping_add(seed);
+    x ^= x.wrapping_mul(0x6c50b47c);
+    x ^= x.wrapping_mul(0xb82f1e52);
+    x ^= x.wrapping_mul(0xc7afe638);
+    x ^= x.wrapping_mul(0x8d22f6e6);
+    x.reverse_bits()
+}
 
 /// A bijective hash permutation of `0..l` selected by `p` (Kensler 2013, listing 2).
 fn permute(mut i: u32, l: u32, p: u32) -> u32 {
@@ -103,6 +192,61 @@ mod tests {
     #[test]
     fn one_sample_is_the_center() {
         assert_eq!(pixel_sample(3, 4, 0, 1, 7), (0.5, 0.5));
+        for s in [Sampler::Stratified, Sampler::Cmj, Sampler::Sobol] {
+            assert_eq!(s.sample(3, 4, 0, 1, 7), (0.5, 0.5));
+        }
+        assert_ne!(Sampler::Random.sample(3, 4, 0, 1, 7), (0.5, 0.5));
+    }
+
+    /// The cells of an `m x m` grid the samples fall in, sorted.
+    fn cells(s: Sampler, count: u32, m: u32) -> Vec<u32> {
+        let mut c: Vec<u32> = (0..count)
+            .map(|i| s.sample(7, 9, i, count, 3))
+            .map(|(u, v)| (u * m as f32) as u32 + m * (v * m as f32) as u32)
+            .collect();
+        c.sort();
+        c
+    }
+
+    #[test]
+    fn stratified_and_sobol_fill_every_cell() {
+        // Jittered: 9 samples, one in each cell of the 3x3 grid; 5 samples in 5 distinct
+        // cells of the 3x2 grid.
+        assert_eq!(cells(Sampler::Stratified, 9, 3), (0..9).collect::<Vec<_>>());
+        let mut five: Vec<(u32, u32)> = (0..5)
+            .map(|i| Sampler::Stratified.sample(1, 1, i, 5, 0))
+            .map(|(u, v)| ((u * 3.0) as u32, (v * 2.0) as u32))
+            .collect();
+        five.sort();
+        five.dedup();
+        assert_eq!(five.len(), 5);
+        // Owen-scrambled Sobol is a (0, 2)-net: 16 points fill the 4x4 cells and each of
+        // the 16 columns, and 64 points the 8x8 cells.
+        assert_eq!(cells(Sampler::Sobol, 16, 4), (0..16).collect::<Vec<_>>());
+        assert_eq!(cells(Sampler::Sobol, 64, 8), (0..64).collect::<Vec<_>>());
+        let mut cols: Vec<u32> = (0..16).map(|i| (Sampler::Sobol.sample(7, 9, i, 16, 3).0 * 16.0) as u32).collect();
+        cols.sort();
+        assert_eq!(cols, (0..16).collect::<Vec<_>>());
+        // The unscrambled second dimension starts 0, 1/2, 3/4, 1/4 (direction numbers).
+        let first: Vec<f64> = (0..4).map(|i| sobol_second(i) as f64 / 4294967296.0).collect();
+        assert_eq!(first, [0.0, 0.5, 0.75, 0.25]);
+    }
+
+    #[test]
+    fn every_sampler_is_uniform_over_the_pixel() {
+        for s in Sampler::ALL {
+            let n = 20_000;
+            let (mut su, mut sv) = (0.0f64, 0.0f64);
+            for p in 0..n / 16 {
+                for i in 0..16 {
+                    let (u, v) = s.sample(p, p / 7, i, 16, 5);
+                    assert!((0.0..1.0).contains(&u) && (0.0..1.0).contains(&v), "{s:?}");
+                    (su, sv) = (su + u as f64, sv + v as f64);
+                }
+            }
+            let count = (n / 16 * 16) as f64;
+            assert!((su / count - 0.5).abs() < 0.01 && (sv / count - 0.5).abs() < 0.01, "{s:?}");
+        }
     }
 
     #[test]

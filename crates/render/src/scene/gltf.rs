@@ -402,6 +402,10 @@ impl<'a> Loader<'a> {
         // then keeps its full precision for a scene placed far away (at 1e5 m, f32 steps
         // by 8 mm; near the origin by less than a micrometer).
         scene.render_origin = world_center(&meshes);
+        if let Some(sphere) = scene.analytic_sphere.as_mut() {
+            // Given in world space, like the file's nodes.
+            sphere.center -= scene.render_origin;
+        }
         let render_from_world = DMat4::from_translation(-scene.render_origin);
         let to_render = |world: &DMat4| (render_from_world * *world).as_mat4();
         for (mesh, world) in meshes {
@@ -447,6 +451,26 @@ impl<'a> Loader<'a> {
 
     fn scene_extras(&self, gscene: &gltf::Scene, scene: &mut Scene) -> Result<(), LoadError> {
         let Some(extras) = self.extras(gscene.extras(), "scene")? else { return Ok(()) };
+        if let Some(a) = extras.get("whitted_analytic") {
+            let what = "scene extras.whitted_analytic";
+            let sphere = a.get("sphere").ok_or_else(|| self.invalid(what, "it names no sphere"))?;
+            let center = sphere
+                .get("center")
+                .and_then(Value::as_array)
+                .filter(|c| c.len() == 3)
+                .and_then(|c| c.iter().map(Value::as_f64).collect::<Option<Vec<f64>>>())
+                .filter(|c| c.iter().all(|v| v.is_finite()))
+                .ok_or_else(|| self.invalid(what, "sphere.center must be three finite numbers"))?;
+            let radius = sphere
+                .get("radius")
+                .and_then(Value::as_f64)
+                .filter(|r| r.is_finite() && *r > 0.0)
+                .ok_or_else(|| self.invalid(what, "sphere.radius must be a positive number"))?;
+            scene.analytic_sphere = Some(crate::scene::AnalyticSphere {
+                center: glam::DVec3::new(center[0], center[1], center[2]),
+                radius,
+            });
+        }
         let Some(w) = extras.get("whitted") else { return Ok(()) };
         let what = "scene extras.whitted";
         if let Some(a) = color_field(w, "ambient").map_err(|e| self.invalid(what, e))? {

@@ -48,6 +48,13 @@ impl SceneMaterial {
     }
 }
 
+/// A sphere by center (render space) and radius.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AnalyticSphere {
+    pub center: DVec3,
+    pub radius: f64,
+}
+
 /// Everything a render needs, in world space.
 #[derive(Clone, Debug, Default)]
 pub struct Scene {
@@ -68,6 +75,10 @@ pub struct Scene {
     pub render_origin: DVec3,
     /// Resolution the scene asks for (`extras.whitted.width/height`).
     pub resolution: (Option<u32>, Option<u32>),
+    /// A sphere whose image has a closed form (`extras.whitted_analytic.sphere`, in
+    /// render space): the scene is that sphere alone, tessellated, and
+    /// [`crate::analytic`] computes its exact image.
+    pub analytic_sphere: Option<AnalyticSphere>,
     /// What the loader filled in or left out, said once on stderr.
     pub notes: Vec<String>,
 }

@@ -1,0 +1,599 @@
+//! `whitted study`: what each setting costs and what it buys. Renders a sweep of
+//! settings, times each run in phases, measures each image against a reference with the
+//! metrics of `whitted diff`, and writes the table (CSV, JSON), the plot of error
+//! against time (SVG, PNG) and a summary (Markdown).
+//!
+//! Axes are swept one at a time around a base setting (the sampler axis crosses the spp
+//! axis, so each sampler gets its own error-against-time curve), or all together with
+//! `--grid`. The reference is stated in every output:
+//! - for the spp, sampler and BVH axes: a given EXR, else the closed-form image when the
+//!   scene declares one ([`crate::analytic`]), else a render at `--reference-spp`;
+//! - for the depth axis: the same spp and sampler at [`CONVERGED_DEPTH`] bounces (the
+//!   throughput cutoff ends paths long before), so that only the truncation is measured.
+//!
+//! The reference image is written to DIR/reference.exr.
+//!
+//! Time is BVH build plus render, the median over `--repeats` runs; loading is shared and
+//! reported once. Errors do not depend on threads or repeats: every repeat's image is
+//! checked to be bit-identical to the first.
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, bail};
+use whitted_geometry::{Accel, BvhQuality};
+
+use crate::diff::{self, Channels, Metrics};
+use crate::figure::{LogLogPlot, Series, palette};
+use crate::film::Film;
+use crate::integrator::{self, Counters, Settings};
+use crate::output;
+use crate::render::{self, Job};
+use crate::sampler::Sampler;
+
+/// The bounce limit the depth axis measures against.
+pub const CONVERGED_DEPTH: u32 = 1000;
+
+/// What to sweep.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    pub spp: Vec<u32>,
+    pub depths: Vec<u32>,
+    pub bvh: Vec<BvhQuality>,
+    pub samplers: Vec<Sampler>,
+    /// Every combination instead of one axis at a time.
+    pub grid: bool,
+    pub reference: ReferenceChoice,
+    /// Timed runs per setting (the median is reported).
+    pub repeats: u32,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum ReferenceChoice {
+    File(PathBuf),
+    /// The closed form if the scene has one, else a render at this many spp.
+    Spp(u32),
+}
+
+/// One run of the sweep.
+#[derive(Clone, Debug)]
+pub struct Run {
+    /// Which axis this run belongs to: `spp`, `depth`, `bvh` or `grid`.
+    pub axis: &'static str,
+    pub sampler: Sampler,
+    pub spp: u32,
+    pub depth: u32,
+    pub bvh: BvhQuality,
+    pub build: Duration,
+    pub render: Duration,
+    pub counters: Counters,
+    pub metrics: Metrics,
+    /// Which reference the metrics are against (an index into [`Study::references`]).
+    pub reference: usize,
+}
+
+impl Run {
+    /// Build plus render: what the setting costs.
+    pub fn seconds(&self) -> f64 {
+        (self.build + self.render).as_secs_f64()
+    }
+
+    /// A short label of the swept value, for the plot.
+    pub fn label(&self) -> String {
+        match self.axis {
+            "depth" => format!("d {}", self.depth),
+            "bvh" => bvh_name(self.bvh).to_string(),
+            "grid" => format!("{} {} d{} {}", self.sampler.name(), self.spp, self.depth, bvh_name(self.bvh)),
+            _ => format!("spp {}", self.spp),
+        }
+    }
+}
+
+/// The result of a study.
+#[derive(Clone, Debug)]
+pub struct Study {
+    pub scene: String,
+    pub width: u32,
+    pub height: u32,
+    pub load: Duration,
+    /// The base setting the one-axis sweeps vary around.
+    pub base_spp: u32,
+    pub base_depth: u32,
+    pub threads: usize,
+    pub repeats: u32,
+    /// What each reference is, in words.
+    pub references: Vec<String>,
+    pub runs: Vec<Run>,
+    /// The least-squares slope of log RMSE against log spp, per sampler.
+    pub slopes: Vec<(Sampler, f64)>,
+}
+
+pub fn bvh_name(q: BvhQuality) -> &'static str {
+    match q {
+        BvhQuality::Fast => "fast",
+        BvhQuality::Medium => "medium",
+        BvhQuality::High => "high",
+    }
+}
+
+/// Runs the study of `job`'s scene and writes its files into `dir` (made if missing).
+///
+/// # Errors
+/// Bad input as for a render; a reference of another size; a failed write.
+pub fn run(job: &Job, plan: &Plan, dir: &Path) -> anyhow::Result<Study> {
+    if plan.spp.is_empty() || plan.spp.contains(&0) {
+        bail!("--spp needs one or more sample counts of at least 1");
+    }
+    if plan.repeats == 0 {
+        bail!("--repeats must be at least 1");
+    }
+    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot make the output folder", dir.display()))?;
+    let mut template = job.clone();
+    template.outputs = Vec::new();
+    let mut prepared = render::prepare(&template)?;
+    let pool = render::thread_pool(job.threads)?;
+    let meshes = prepared.scene.meshes.clone();
+    let base_bvh = job.bvh;
+    let (base_spp, base_depth) = (plan.spp[0], job.max_depth);
+    let say = |line: String| {
+        if !job.quiet {
+            eprintln!("whitted: study: {line}");
+        }
+    };
+
+    // The reference of the spp, sampler and BVH axes.
+    let (width, height) = (prepared.settings.width, prepared.settings.height);
+    let mut references = Vec::new();
+    let accel = pool.install(|| render::build_accel(&mut prepared.scene, base_bvh));
+    let reference: Channels = match &plan.reference {
+        ReferenceChoice::File(path) => {
+            let r = diff::read_exr(path)?;
+            if (r.width, r.height) != (width as usize, height as usize) {
+                bail!(
+                    "{}: the reference is {}x{}, the study renders {width}x{height}",
+                    path.display(),
+                    r.width,
+                    r.height
+                );
+            }
+            references.push(format!("the EXR file {}", path.display()));
+            r
+        }
+        ReferenceChoice::Spp(n) if prepared.scene.analytic_sphere.is_some() => {
+            let _ = n;
+            say("computing the closed-form reference".into());
+            let pixels = pool
+                .install(|| crate::analytic::image(&prepared.scene, &prepared.camera, width, height))
+                .map_err(|e| anyhow::anyhow!("{}: {e}", prepared.scene.name))?;
+            references.push(crate::analytic::description());
+            rgb_channels(width, height, pixels.iter().map(|c| [c.r, c.g, c.b]))
+        }
+        ReferenceChoice::Spp(n) => {
+            let settings =
+                Settings { spp: *n, sampler: job.sampler, max_depth: base_depth, ..prepared.settings.clone() };
+            say(format!("rendering the reference at {n} spp"));
+            let r = pool.install(|| {
+                render::render_with_progress(&prepared.scene, &accel, &prepared.camera, &settings, job.quiet)
+            });
+            references.push(format!(
+                "a render at {n} spp ({} sampler, depth {}, seed {})",
+                job.sampler.name(),
+                r.max_depth,
+                job.seed
+            ));
+            film_channels(&r.film)
+        }
+    };
+
+    let reference_exr = dir.join("reference.exr");
+    let provenance = vec![
+        ("version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
+        ("commandLine".to_string(), job.command_line.clone()),
+        ("reference".to_string(), references[0].clone()),
+    ];
+    let columns = reference.channels.iter().filter(|(n, _)| matches!(n.as_str(), "R" | "G" | "B")).cloned().collect();
+    let bytes = output::exr::encode_columns((width as usize, height as usize), columns, &provenance)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", reference_exr.display()))?;
+    output::write_atomically(&reference_exr, &bytes)?;
+
+    // The settings to run, with the reference each is measured against.
+    struct Want {
+        axis: &'static str,
+        sampler: Sampler,
+        spp: u32,
+        depth: u32,
+        bvh: BvhQuality,
+    }
+    let mut wants = Vec::new();
+    if plan.grid {
+        for &sampler in &plan.samplers {
+            for &spp in &plan.spp {
+                for &depth in if plan.depths.is_empty() { std::slice::from_ref(&base_depth) } else { &plan.depths } {
+                    for &bvh in if plan.bvh.is_empty() { std::slice::from_ref(&base_bvh) } else { &plan.bvh } {
+                        wants.push(Want { axis: "grid", sampler, spp, depth, bvh });
+                    }
+                }
+            }
+        }
+    } else {
+        for &sampler in &plan.samplers {
+            for &spp in &plan.spp {
+                wants.push(Want { axis: "spp", sampler, spp, depth: base_depth, bvh: base_bvh });
+            }
+        }
+        for &depth in &plan.depths {
+            wants.push(Want { axis: "depth", sampler: job.sampler, spp: base_spp, depth, bvh: base_bvh });
+        }
+        for &bvh in &plan.bvh {
+            wants.push(Want { axis: "bvh", sampler: job.sampler, spp: base_spp, depth: base_depth, bvh });
+        }
+    }
+
+    // The depth axis's references: converged recursion at each (spp, sampler) it uses.
+    let mut converged: Vec<((u32, Sampler), usize, Channels)> = Vec::new();
+    let mut accels: Vec<(BvhQuality, Accel)> = vec![(base_bvh, accel)];
+    let mut runs = Vec::new();
+    for (k, want) in wants.iter().enumerate() {
+        if !accels.iter().any(|(q, _)| *q == want.bvh) {
+            let mut scene = prepared.scene.clone();
+            scene.meshes = meshes.clone();
+            accels.push((want.bvh, pool.install(|| render::build_accel(&mut scene, want.bvh))));
+        }
+        let settings =
+            Settings { spp: want.spp, sampler: want.sampler, max_depth: want.depth, ..prepared.settings.clone() };
+        let reference_index = if want.axis == "depth" {
+            let key = (want.spp, want.sampler);
+            if !converged.iter().any(|(k, _, _)| *k == key) {
+                let deep = Settings { max_depth: CONVERGED_DEPTH, ..settings.clone() };
+                let accel = &accels[0].1;
+                let r =
+                    pool.install(|| integrator::render(&prepared.scene, accel, &prepared.camera, &deep, &|_, _| {}));
+                references.push(format!(
+                    "the same view at {} spp ({} sampler) with {CONVERGED_DEPTH} bounces (converged recursion: paths end at the throughput cutoff {})",
+                    want.spp,
+                    want.sampler.name(),
+                    settings.min_throughput
+                ));
+                converged.push((key, references.len() - 1, film_channels(&r.film)));
+            }
+            converged.iter().find(|(k, _, _)| *k == key).map(|(_, i, _)| *i).expect("just made")
+        } else {
+            0
+        };
+        let accel = &accels.iter().find(|(q, _)| *q == want.bvh).expect("built above").1;
+        let mut times = Vec::new();
+        let mut first: Option<(Film, Counters)> = None;
+        for _ in 0..plan.repeats {
+            let build = if want.axis == "bvh" || want.axis == "grid" {
+                // Each repeat of a BVH setting pays its own build.
+                let mut scene = prepared.scene.clone();
+                scene.meshes = meshes.clone();
+                let start = Instant::now();
+                let a = pool.install(|| render::build_accel(&mut scene, want.bvh));
+                let t = start.elapsed();
+                drop(a);
+                t
+            } else {
+                accel.stats().build_time
+            };
+            let r =
+                pool.install(|| integrator::render(&prepared.scene, accel, &prepared.camera, &settings, &|_, _| {}));
+            times.push((build, r.render_time));
+            match &first {
+                None => first = Some((r.film, r.counters)),
+                Some((film, _)) => {
+                    if film.pixels.iter().zip(&r.film.pixels).any(|(a, b)| a.color != b.color) {
+                        bail!("{}: a repeat of the same setting gave another image", prepared.scene.name);
+                    }
+                }
+            }
+        }
+        let (film, counters) = first.expect("at least one repeat");
+        times.sort_by_key(|(b, r)| *b + *r);
+        let (build, render_time) = times[times.len() / 2];
+        let against = if want.axis == "depth" {
+            &converged.iter().find(|(_, i, _)| *i == reference_index).expect("made above").2
+        } else {
+            &reference
+        };
+        let rows = diff::compare(&film_channels(&film), against, "")?;
+        let metrics = rows.last().expect("an overall row").clone();
+        say(format!(
+            "[{}/{}] {} axis: {} spp {} depth {} bvh {}: {:.3} s, RMSE {:.4e}",
+            k + 1,
+            wants.len(),
+            want.axis,
+            want.sampler.name(),
+            want.spp,
+            want.depth,
+            bvh_name(want.bvh),
+            (build + render_time).as_secs_f64(),
+            metrics.rmse
+        ));
+        runs.push(Run {
+            axis: want.axis,
+            sampler: want.sampler,
+            spp: want.spp,
+            depth: want.depth,
+            bvh: want.bvh,
+            build,
+            render: render_time,
+            counters,
+            metrics,
+            reference: reference_index,
+        });
+    }
+
+    let slopes = plan
+        .samplers
+        .iter()
+        .filter_map(|&s| {
+            let points: Vec<(f64, f64)> = runs
+                .iter()
+                .filter(|r| r.axis == "spp" && r.sampler == s && r.metrics.rmse > 0.0)
+                .map(|r| ((r.spp as f64).ln(), r.metrics.rmse.ln()))
+                .collect();
+            fit_slope(&points).map(|slope| (s, slope))
+        })
+        .collect();
+    let study = Study {
+        scene: prepared.scene.name.clone(),
+        width,
+        height,
+        load: prepared.load_time,
+        base_spp,
+        base_depth,
+        threads: pool.current_num_threads(),
+        repeats: plan.repeats,
+        references,
+        runs,
+        slopes,
+    };
+    study.write(dir)?;
+    Ok(study)
+}
+
+/// The least-squares slope of `y` against `x`; `None` for fewer than two distinct x.
+pub fn fit_slope(points: &[(f64, f64)]) -> Option<f64> {
+    let n = points.len() as f64;
+    if points.len() < 2 {
+        return None;
+    }
+    let (mx, my) = (points.iter().map(|p| p.0).sum::<f64>() / n, points.iter().map(|p| p.1).sum::<f64>() / n);
+    let sxx: f64 = points.iter().map(|p| (p.0 - mx) * (p.0 - mx)).sum();
+    let sxy: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    (sxx > 0.0).then(|| sxy / sxx)
+}
+
+/// The beauty R, G, B of a film, as `whitted diff` reads an EXR.
+pub fn film_channels(film: &Film) -> Channels {
+    rgb_channels(film.width, film.height, film.pixels.iter().map(|p| [p.color.r, p.color.g, p.color.b]))
+}
+
+fn rgb_channels(width: u32, height: u32, pixels: impl Iterator<Item = [f32; 3]>) -> Channels {
+    let (mut r, mut g, mut b) = (Vec::new(), Vec::new(), Vec::new());
+    for [x, y, z] in pixels {
+        r.push(x);
+        g.push(y);
+        b.push(z);
+    }
+    Channels {
+        width: width as usize,
+        height: height as usize,
+        channels: vec![("R".into(), r), ("G".into(), g), ("B".into(), b)],
+    }
+}
+
+impl Study {
+    /// Writes study.csv, study.json, study.svg, study.png and study.md into `dir`.
+    ///
+    /// # Errors
+    /// A failed write.
+    pub fn write(&self, dir: &Path) -> anyhow::Result<()> {
+        output::write_atomically(&dir.join("study.csv"), self.csv().as_bytes())?;
+        let json = serde_json::to_string_pretty(&self.json()).context("study.json")?;
+        output::write_atomically(&dir.join("study.json"), json.as_bytes())?;
+        let plot = self.plot();
+        output::write_atomically(&dir.join("study.svg"), plot.to_svg(1000, 700).as_bytes())?;
+        let png = plot.draw(1000, 700).encode_png().map_err(anyhow::Error::msg)?;
+        output::write_atomically(&dir.join("study.png"), &png)?;
+        output::write_atomically(&dir.join("study.md"), self.summary().as_bytes())?;
+        Ok(())
+    }
+
+    /// One row per run.
+    pub fn csv(&self) -> String {
+        let mut out = String::from(
+            "axis,sampler,spp,depth,bvh,load_s,build_s,render_s,time_s,primary_rays,shadow_rays,reflection_rays,rmse,rel_mse,psnr_db,max_abs,reference\n",
+        );
+        for r in &self.runs {
+            out.push_str(&format!(
+                "{},{},{},{},{},{:.6},{:.6},{:.6},{:.6},{},{},{},{:.6e},{:.6e},{:.4},{:.6e},\"{}\"\n",
+                r.axis,
+                r.sampler.name(),
+                r.spp,
+                r.depth,
+                bvh_name(r.bvh),
+                self.load.as_secs_f64(),
+                r.build.as_secs_f64(),
+                r.render.as_secs_f64(),
+                r.seconds(),
+                r.counters.primary_rays,
+                r.counters.shadow_rays,
+                r.counters.reflection_rays,
+                r.metrics.rmse,
+                r.metrics.rel_mse,
+                r.metrics.psnr,
+                r.metrics.max_abs,
+                self.references[r.reference].replace('"', "'"),
+            ));
+        }
+        out
+    }
+
+    pub fn json(&self) -> serde_json::Value {
+        let finite = |v: f64| if v.is_finite() { serde_json::json!(v) } else { serde_json::Value::Null };
+        serde_json::json!({
+            "scene": self.scene,
+            "resolution": [self.width, self.height],
+            "whitted": env!("CARGO_PKG_VERSION"),
+            "threads": self.threads,
+            "repeats": self.repeats,
+            "load_s": self.load.as_secs_f64(),
+            "base": {"spp": self.base_spp, "depth": self.base_depth},
+            "references": self.references,
+            "slopes": self.slopes.iter().map(|(s, v)| (s.name().to_string(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
+            "runs": self.runs.iter().map(|r| serde_json::json!({
+                "axis": r.axis,
+                "sampler": r.sampler.name(),
+                "spp": r.spp,
+                "depth": r.depth,
+                "bvh": bvh_name(r.bvh),
+                "build_s": r.build.as_secs_f64(),
+                "render_s": r.render.as_secs_f64(),
+                "time_s": r.seconds(),
+                "rays": {"primary": r.counters.primary_rays, "shadow": r.counters.shadow_rays, "reflection": r.counters.reflection_rays},
+                "rmse": r.metrics.rmse,
+                "rel_mse": r.metrics.rel_mse,
+                "psnr_db": finite(r.metrics.psnr),
+                "max_abs": r.metrics.max_abs,
+                "reference": r.reference,
+            })).collect::<Vec<_>>(),
+        })
+    }
+
+    /// Error against time, one series per sampler (over spp) and per other axis.
+    pub fn plot(&self) -> LogLogPlot {
+        let mut series: Vec<Series> = Vec::new();
+        let mut add = |name: String, runs: Vec<&Run>| {
+            if !runs.is_empty() {
+                let color = palette(series.len());
+                let points = runs.iter().map(|r| (r.seconds(), r.metrics.rmse, r.label())).collect();
+                series.push(Series { name, color, points });
+            }
+        };
+        let samplers: Vec<Sampler> =
+            Sampler::ALL.into_iter().filter(|s| self.runs.iter().any(|r| r.sampler == *s)).collect();
+        for s in &samplers {
+            let slope =
+                self.slopes.iter().find(|(x, _)| x == s).map(|(_, v)| format!(", slope {v:.2}")).unwrap_or_default();
+            add(
+                format!("{} over spp{slope}", s.name()),
+                self.runs.iter().filter(|r| r.axis == "spp" && r.sampler == *s).collect(),
+            );
+            add(
+                format!("grid, {}", s.name()),
+                self.runs.iter().filter(|r| r.axis == "grid" && r.sampler == *s).collect(),
+            );
+        }
+        add(
+            format!("depth at {} spp (vs converged)", self.base_spp),
+            self.runs.iter().filter(|r| r.axis == "depth").collect(),
+        );
+        add(format!("bvh at {} spp", self.base_spp), self.runs.iter().filter(|r| r.axis == "bvh").collect());
+        LogLogPlot {
+            title: format!("{}: error against time ({}x{})", short_name(&self.scene), self.width, self.height),
+            x_label: "BVH build + render time (s), median".into(),
+            y_label: "RMSE of beauty R, G, B".into(),
+            series,
+        }
+    }
+
+    /// The one-paragraph study.md.
+    pub fn summary(&self) -> String {
+        let mut out = format!("# Study of {}\n\n", self.scene);
+        out.push_str(&format!(
+            "{}x{}, {} threads, median of {} timed run{} per setting, loading {:.3} s (shared). ",
+            self.width,
+            self.height,
+            self.threads,
+            self.repeats,
+            if self.repeats == 1 { "" } else { "s" },
+            self.load.as_secs_f64()
+        ));
+        out.push_str(&format!("Errors are the RMSE of beauty R, G, B against {}", self.references[0]));
+        if self.references.len() > 1 {
+            out.push_str(&format!("; the depth axis against {}", self.references[1..].join("; ")));
+        }
+        out.push_str(". ");
+        for (s, slope) in &self.slopes {
+            let runs: Vec<&Run> = self.runs.iter().filter(|r| r.axis == "spp" && r.sampler == *s).collect();
+            if let (Some(a), Some(b)) = (runs.first(), runs.last()) {
+                out.push_str(&format!(
+                    "{}: RMSE {:.3e} at {} spp ({:.3} s) to {:.3e} at {} spp ({:.3} s), fitted slope {:.2} in log RMSE against log spp. ",
+                    s.name(),
+                    a.metrics.rmse,
+                    a.spp,
+                    a.seconds(),
+                    b.metrics.rmse,
+                    b.spp,
+                    b.seconds(),
+                    slope
+                ));
+            }
+        }
+        // The sampler with the lowest error at the largest sample count, at about the same time.
+        let top = self.runs.iter().filter(|r| r.axis == "spp").map(|r| r.spp).max();
+        if let Some(top) = top {
+            let best = self
+                .runs
+                .iter()
+                .filter(|r| r.axis == "spp" && r.spp == top)
+                .min_by(|a, b| a.metrics.rmse.total_cmp(&b.metrics.rmse));
+            if let Some(b) = best {
+                out.push_str(&format!(
+                    "At {top} spp the lowest error is {}'s ({:.3e}). ",
+                    b.sampler.name(),
+                    b.metrics.rmse
+                ));
+            }
+        }
+        let depth: Vec<&Run> = self.runs.iter().filter(|r| r.axis == "depth").collect();
+        if !depth.is_empty() {
+            let parts: Vec<String> = depth
+                .iter()
+                .map(|r| format!("depth {}: {:.3e} in {:.3} s", r.depth, r.metrics.rmse, r.seconds()))
+                .collect();
+            out.push_str(&format!("Truncating the recursion: {}. ", parts.join(", ")));
+        }
+        let bvh: Vec<&Run> = self.runs.iter().filter(|r| r.axis == "bvh").collect();
+        if !bvh.is_empty() {
+            let parts: Vec<String> = bvh
+                .iter()
+                .map(|r| {
+                    format!(
+                        "{} {:.1} ms build + {:.3} s render",
+                        bvh_name(r.bvh),
+                        r.build.as_secs_f64() * 1e3,
+                        r.render.as_secs_f64()
+                    )
+                })
+                .collect();
+            out.push_str(&format!("BVH quality changes the time, not the image: {}. ", parts.join(", ")));
+        }
+        out.push_str(
+            "\n\nFiles: study.csv and study.json (one row per run), study.svg and study.png (the plot), reference.exr (the reference of the spp, sampler and BVH axes).\n",
+        );
+        out
+    }
+}
+
+/// The scene's file name without its folders.
+fn short_name(scene: &str) -> &str {
+    scene.rsplit('/').next().unwrap_or(scene)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slope_of_a_power_law() {
+        // RMSE = 0.3 * spp^-0.75 exactly: the fit recovers -0.75.
+        let points: Vec<(f64, f64)> =
+            [1.0f64, 2.0, 4.0, 8.0, 16.0].iter().map(|&n| (n.ln(), (0.3 * n.powf(-0.75)).ln())).collect();
+        assert!((fit_slope(&points).unwrap() + 0.75).abs() < 1e-12);
+        assert_eq!(fit_slope(&points[..1]), None);
+        assert_eq!(fit_slope(&[(1.0, 2.0), (1.0, 3.0)]), None);
+    }
+}
