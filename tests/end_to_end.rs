@@ -632,8 +632,9 @@ fn study_writes_its_files_and_repeats_its_errors() {
     }
     let csv = std::fs::read_to_string(out.join("study.csv")).unwrap();
     assert!(csv.starts_with("axis,sampler,spp,depth,bvh,load_s,build_s,render_s,time_s"));
-    // 2 samplers x 3 spp, depths 0,1,2,3,4,6,8 (cornell has a mirror), 3 BVH qualities.
-    assert_eq!(csv.lines().count(), 1 + 6 + 7 + 3);
+    // 2 samplers x 3 spp, depths 0,1,2,3,4,6,8,12,16,24,32 (cornell has a mirror), 3 BVH
+    // qualities.
+    assert_eq!(csv.lines().count(), 1 + 6 + 11 + 3);
     let runs = json["runs"].as_array().unwrap();
     let rmse = |axis: &str, sampler: &str, spp: u64| {
         runs.iter()

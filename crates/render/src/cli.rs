@@ -124,7 +124,8 @@ pub struct StudyArgs {
     pub spp: Vec<u32>,
 
     /// Bounce limits to sweep, each measured against the converged recursion (1000
-    /// bounces) at the same spp. Default: 0,1,2,3,4,6,8 when the scene has mirrors.
+    /// bounces) at the same spp. Default: 0,1,2,3,4,6,8,12,16,24,32 when the scene has
+    /// mirrors.
     #[arg(long, value_name = "LIST", value_delimiter = ',')]
     pub depth: Option<Vec<u32>>,
 
@@ -174,7 +175,7 @@ pub struct StudyArgs {
     pub camera: usize,
 
     /// The sampler of the depth and BVH sweeps and of a rendered reference.
-    #[arg(long = "base-sampler", value_enum, default_value_t = SamplerArg::Cmj, value_name = "S")]
+    #[arg(long = "base-sampler", value_enum, default_value_t = SamplerArg::Sobol, value_name = "S")]
     pub base_sampler: SamplerArg,
 
     /// Worker threads; 0 uses every core.
@@ -214,15 +215,16 @@ pub struct RenderOptions {
     #[arg(long, value_name = "H")]
     pub height: Option<u32>,
 
-    /// Samples per pixel. 1 traces each pixel's center; more are placed by correlated
-    /// multi-jittered sampling (stratified, deterministic per pixel and --seed).
+    /// Samples per pixel. 1 traces each pixel's center; more are placed by --sampler
+    /// (deterministic per pixel and --seed).
     #[arg(long, default_value_t = 1, value_name = "N")]
     pub spp: u32,
 
     /// Where a pixel's samples go: random (independent), stratified (jittered grid),
-    /// cmj (correlated multi-jitter) or sobol (Owen-scrambled). All but random put a
-    /// single sample at the pixel's center. docs/error-vs-time.md compares them.
-    #[arg(long, value_enum, default_value_t = SamplerArg::Cmj, value_name = "S")]
+    /// cmj (correlated multi-jitter) or sobol (Owen-scrambled; the lowest error for the
+    /// time). All but random put a single sample at the pixel's center.
+    /// docs/error-vs-time.md compares them.
+    #[arg(long, value_enum, default_value_t = SamplerArg::Sobol, value_name = "S")]
     pub sampler: SamplerArg,
 
     /// Which camera to look through: the index among the scene's camera nodes, in the
@@ -405,7 +407,7 @@ pub fn run() -> anyhow::Result<()> {
             // Loading once to learn whether the scene has mirrors is cheap beside the study.
             let depths = match &a.depth {
                 Some(d) => d.clone(),
-                None if render::load(&job.scene)?.has_mirrors() => vec![0, 1, 2, 3, 4, 6, 8],
+                None if render::load(&job.scene)?.has_mirrors() => vec![0, 1, 2, 3, 4, 6, 8, 12, 16, 24, 32],
                 None => Vec::new(),
             };
             let plan = crate::study::Plan {

@@ -21,8 +21,10 @@
 pub enum Sampler {
     Random,
     Stratified,
-    #[default]
     Cmj,
+    /// The default: the lowest error at equal time in docs/error-vs-time.md (2-9% below
+    /// cmj at 2 to 8 spp on the Cornell box, even elsewhere), at no extra cost.
+    #[default]
     Sobol,
 }
 
@@ -173,8 +175,11 @@ pub fn pixel_sample(x: u32, y: u32, index: u32, count: u32, seed: u64) -> (f32, 
         return (0.5, 0.5);
     }
     let p = pattern(x, y, seed);
-    let m = (count as f32).sqrt() as u32;
-    let n = count.div_ceil(m);
+    // An m x n grid with m * n = count exactly (m the largest divisor up to the square
+    // root): with more cells than samples, the cells left empty would always be the
+    // last row's, a bias measured at 32 spp (5 x 7 cells) in docs/error-vs-time.md.
+    let m = (1..=(count as f32).sqrt() as u32).rev().find(|m| count % m == 0).unwrap_or(1);
+    let n = count / m;
     let s = permute(index, count, p.wrapping_mul(0x51633e2d));
     let sx = permute(s % m, m, p.wrapping_mul(0x68bc21eb));
     let sy = permute(s / m, n, p.wrapping_mul(0x02e5be93));
@@ -270,6 +275,26 @@ mod tests {
         cols.sort();
         assert_eq!(cols, (0..16).collect::<Vec<_>>());
         assert!(samples.iter().all(|&(u, v)| (0.0..1.0).contains(&u) && (0.0..1.0).contains(&v)));
+    }
+
+    /// Any count, 32 or a prime among them, puts exactly count/m samples in each of the
+    /// m columns and count/n in each of the n rows of its grid: no part of the pixel is
+    /// sampled less than another.
+    #[test]
+    fn cmj_covers_the_pixel_evenly_for_any_count() {
+        for count in [2u32, 3, 5, 7, 10, 12, 32, 50] {
+            let m = (1..=(count as f32).sqrt() as u32).rev().find(|m| count % m == 0).unwrap();
+            let n = count / m;
+            let mut rows = vec![0u32; n as usize];
+            let mut cols = vec![0u32; count as usize];
+            for i in 0..count {
+                let (u, v) = pixel_sample(4, 2, i, count, 11);
+                rows[(v * n as f32) as usize] += 1;
+                cols[(u * count as f32) as usize] += 1;
+            }
+            assert!(rows.iter().all(|&r| r == m), "{count}: rows {rows:?}");
+            assert!(cols.iter().all(|&c| c == 1), "{count}: columns {cols:?}");
+        }
     }
 
     #[test]
