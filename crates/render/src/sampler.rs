@@ -178,7 +178,7 @@ pub fn pixel_sample(x: u32, y: u32, index: u32, count: u32, seed: u64) -> (f32, 
     // An m x n grid with m * n = count exactly (m the largest divisor up to the square
     // root): with more cells than samples, the cells left empty would always be the
     // last row's, a bias measured at 32 spp (5 x 7 cells) in docs/error-vs-time.md.
-    let m = (1..=(count as f32).sqrt() as u32).rev().find(|m| count % m == 0).unwrap_or(1);
+    let m = (1..=(count as f32).sqrt() as u32).rev().find(|m| count.is_multiple_of(*m)).unwrap_or(1);
     let n = count / m;
     let s = permute(index, count, p.wrapping_mul(0x51633e2d));
     let sx = permute(s % m, m, p.wrapping_mul(0x68bc21eb));
@@ -283,7 +283,7 @@ mod tests {
     #[test]
     fn cmj_covers_the_pixel_evenly_for_any_count() {
         for count in [2u32, 3, 5, 7, 10, 12, 32, 50] {
-            let m = (1..=(count as f32).sqrt() as u32).rev().find(|m| count % m == 0).unwrap();
+            let m = (1..=(count as f32).sqrt() as u32).rev().find(|m| count.is_multiple_of(*m)).unwrap();
             let n = count / m;
             let mut rows = vec![0u32; n as usize];
             let mut cols = vec![0u32; count as usize];

@@ -169,8 +169,15 @@ pub fn run(job: &Job, plan: &Plan, dir: &Path) -> anyhow::Result<Study> {
             rgb_channels(width, height, pixels.iter().map(|c| [c.r, c.g, c.b]))
         }
         ReferenceChoice::Spp(n) => {
-            let settings =
-                Settings { spp: *n, sampler: job.sampler, max_depth: base_depth, ..prepared.settings.clone() };
+            // Another seed than the runs': with the same one, a Sobol run's samples would be
+            // the first of the reference's own and share its error.
+            let settings = Settings {
+                spp: *n,
+                sampler: job.sampler,
+                max_depth: base_depth,
+                seed: reference_seed(job.seed),
+                ..prepared.settings.clone()
+            };
             say(format!("rendering the reference at {n} spp"));
             let r = pool.install(|| {
                 render::render_with_progress(&prepared.scene, &accel, &prepared.camera, &settings, job.quiet)
@@ -179,7 +186,7 @@ pub fn run(job: &Job, plan: &Plan, dir: &Path) -> anyhow::Result<Study> {
                 "a render at {n} spp ({} sampler, depth {}, seed {})",
                 job.sampler.name(),
                 r.max_depth,
-                job.seed
+                reference_seed(job.seed)
             ));
             film_channels(&r.film)
         }
@@ -351,6 +358,12 @@ pub fn run(job: &Job, plan: &Plan, dir: &Path) -> anyhow::Result<Study> {
     };
     study.write(dir)?;
     Ok(study)
+}
+
+/// The seed of a rendered reference: not the runs' own, so that no run's samples are
+/// part of the reference.
+pub fn reference_seed(seed: u64) -> u64 {
+    seed.wrapping_add(1)
 }
 
 /// The least-squares slope of `y` against `x`; `None` for fewer than two distinct x.
