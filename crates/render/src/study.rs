@@ -502,8 +502,8 @@ impl Study {
         let depth: Vec<&Run> = self.runs.iter().filter(|r| r.axis == "depth").collect();
         // A log axis cannot show an error of 0: say where the recursion is already exact.
         let exact = depth.iter().filter(|r| r.metrics.rmse == 0.0).map(|r| r.depth).min();
-        let note = exact.map(|d| format!("; exact from d {d}, not drawn")).unwrap_or_default();
-        add(format!("depth at {} spp (vs converged{note})", self.base_spp), depth);
+        let note = exact.map(|d| format!(", 0 from d {d}")).unwrap_or_default();
+        add(format!("depth at {} spp{note}", self.base_spp), depth);
         add(format!("bvh at {} spp", self.base_spp), self.runs.iter().filter(|r| r.axis == "bvh").collect());
         LogLogPlot {
             title: format!("{}: error against time ({}x{})", short_name(&self.scene), self.width, self.height),
