@@ -882,9 +882,8 @@ def analytic_sphere():
     """A unit sphere alone under a directional light, seen by an orthographic camera: its
     image has a closed form (crates/render/src/analytic.rs), declared in the scene's
     extras.whitted_analytic, so `whitted study` measures against the exact image. The
-    sphere is tessellated finely (256 x 128) so that the tessellation error (a chord's
-    sagitta is 7.5e-5 of the radius; interpolated normals are off by about as much) stays
-    below the sampling error studied; the highlight is broad (n = 20) for the same reason."""
+    sphere is tessellated finely (256 x 128: a chord's sagitta is 7.5e-5 of the radius)
+    so that the tessellation error stays below the sampling error studied; the highlight is broad (n = 20) for the same reason."""
     g = Gltf("analytic_sphere")
     mat = g.material("orange_phong", kd=[0.8, 0.45, 0.15], ks=0.3, shininess=20.0)
     g.node("sphere", mesh=g.mesh("sphere", g.geometry(uv_sphere(1.0, segments=256, rings=128)), mat))

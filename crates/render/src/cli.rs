@@ -404,15 +404,9 @@ pub fn run() -> anyhow::Result<()> {
             options.sampler = a.base_sampler;
             let mut job = options.job(SceneSource::File(a.scene.clone()), Vec::new(), command_line);
             job.max_depth = a.max_depth;
-            // Loading once to learn whether the scene has mirrors is cheap beside the study.
-            let depths = match &a.depth {
-                Some(d) => d.clone(),
-                None if render::load(&job.scene)?.has_mirrors() => vec![0, 1, 2, 3, 4, 6, 8, 12, 16, 24, 32],
-                None => Vec::new(),
-            };
             let plan = crate::study::Plan {
                 spp: a.spp.clone(),
-                depths,
+                depths: a.depth.clone(),
                 bvh: a.bvh.iter().map(|&b| bvh_quality(b)).collect(),
                 samplers: a.sampler.iter().map(|s| s.sampler()).collect(),
                 grid: a.grid,

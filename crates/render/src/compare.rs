@@ -95,19 +95,13 @@ pub fn run(job: &Job, depths: &[u32], dir: &Path) -> anyhow::Result<Comparison> 
     let metrics: Vec<Vec<Metrics>> =
         images[1..].iter().map(|img| diff::compare(img, first, "")).collect::<anyhow::Result<_>>()?;
 
-    let beauty = |img: &Channels| -> anyhow::Result<[Vec<f32>; 3]> {
-        let get = |name: &str| {
-            img.channels.iter().find(|(n, _)| n == name).map(|(_, v)| v.clone()).context("beauty channel missing")
-        };
-        Ok([get("R")?, get("G")?, get("B")?])
-    };
     let (a, b) = (beauty(last)?, beauty(first)?);
+    let worst = diff::largest_difference(last, first, "")?;
     let n_pixels = first.width * first.height;
     let (mut sum_diff, mut sum_last, mut n_changed) = (0.0f64, 0.0f64, 0usize);
-    let mut worst = vec![0.0f32; n_pixels];
     let mut signed: [Vec<f32>; 3] = Default::default();
     for c in 0..3 {
-        signed[c] = a[c].iter().zip(&b[c]).map(|(x, y)| x - y).collect();
+        signed[c] = a[c].iter().zip(b[c]).map(|(x, y)| x - y).collect();
     }
     for p in 0..n_pixels {
         let mut changed = false;
@@ -116,7 +110,6 @@ pub fn run(job: &Job, depths: &[u32], dir: &Path) -> anyhow::Result<Comparison> 
             sum_diff += d;
             sum_last += a[c][p] as f64;
             changed |= a[c][p] != b[c][p];
-            worst[p] = worst[p].max(d.abs() as f32);
         }
         n_changed += usize::from(changed);
     }
@@ -144,7 +137,10 @@ pub fn run(job: &Job, depths: &[u32], dir: &Path) -> anyhow::Result<Comparison> 
             let title = if d == 0 { "depth 0 (local)".to_string() } else { format!("depth {d} (recursive)") };
             (title, display_panel(img, &job.display))
         })
-        .chain([(format!("|depth {dn} - depth {d0}|"), heat_panel(&worst, first.width, first.height, scale))])
+        .chain([(
+            format!("|depth {dn} - depth {d0}|"),
+            figure::heat_map(&worst, first.width as u32, first.height as u32, scale),
+        )])
         .collect();
     let footer = format!(
         "depth {dn} against depth {d0}: mean difference {}, max {}, {:.1}% of pixels changed, {:.1}% of the light from the extra bounces",
@@ -197,10 +193,11 @@ impl Comparison {
             self.n_pixels
         ));
         out.push_str(&format!("  share of the light from the extra bounces: {:.2}%\n", 100.0 * self.reflection_share));
-        for (d, rows) in self.depths[1..].iter().zip(&self.metrics) {
+        // The outputs start with the depths' EXRs, in the order of the depths.
+        for ((d, rows), exr) in self.depths[1..].iter().zip(&self.metrics).zip(&self.outputs[1..]) {
             out.push_str(&format!(
                 "depth {d} against depth {d0}, as `whitted diff {} {}`:\n",
-                self.outputs[self.depths.iter().position(|x| x == d).unwrap_or(0)].display(),
+                exr.display(),
                 self.outputs[0].display()
             ));
             out.push_str(&diff::table(rows));
@@ -211,10 +208,15 @@ impl Comparison {
     }
 }
 
+/// An image's beauty channels R, G, B.
+fn beauty(img: &Channels) -> anyhow::Result<[&[f32]; 3]> {
+    let get = |name: &str| img.get(name).context("beauty channel missing");
+    Ok([get("R")?, get("G")?, get("B")?])
+}
+
 /// An EXR's beauty as the PNG output shows it (exposure, tone map, sRGB).
 fn display_panel(img: &Channels, display: &Display) -> Canvas {
-    let get = |name: &str| img.channels.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_slice());
-    let (r, g, b) = (get("R").unwrap_or(&[]), get("G").unwrap_or(&[]), get("B").unwrap_or(&[]));
+    let (r, g, b) = (img.get("R").unwrap_or(&[]), img.get("G").unwrap_or(&[]), img.get("B").unwrap_or(&[]));
     let mut data = Vec::with_capacity(img.width * img.height * 3);
     for p in 0..img.width * img.height {
         for channel in [r, g, b] {
@@ -233,16 +235,6 @@ pub fn color_scale(worst: &[f32]) -> f64 {
     }
     changed.sort_by(f32::total_cmp);
     changed[((changed.len() - 1) as f64 * 0.99).round() as usize] as f64
-}
-
-/// The false-color image of `values` (0 black, `scale` white).
-pub fn heat_panel(values: &[f32], width: usize, height: usize, scale: f64) -> Canvas {
-    let mut data = Vec::with_capacity(values.len() * 3);
-    for &v in values {
-        let t = if scale > 0.0 { (v as f64 / scale) as f32 } else { 0.0 };
-        data.extend(figure::heat_color(t));
-    }
-    Canvas::from_rgb8(width as u32, height as u32, &data).expect("one value a pixel")
 }
 
 /// Panels side by side with their titles above, the legend under the last (the

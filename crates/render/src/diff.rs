@@ -21,6 +21,13 @@ pub struct Channels {
     pub channels: Vec<(String, Vec<f32>)>,
 }
 
+impl Channels {
+    /// The values of channel `name`.
+    pub fn get(&self, name: &str) -> Option<&[f32]> {
+        self.channels.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_slice())
+    }
+}
+
 /// Reads every channel of the first part of an EXR file.
 ///
 /// # Errors
@@ -82,11 +89,7 @@ pub fn compare(a: &Channels, b: &Channels, layer: &str) -> anyhow::Result<Vec<Me
         bail!("no channel matches --layer {layer:?}");
     }
     let get = |img: &Channels, name: &str| -> anyhow::Result<Vec<f32>> {
-        img.channels
-            .iter()
-            .find(|(n, _)| n == name)
-            .map(|(_, v)| v.clone())
-            .with_context(|| format!("channel {name} is missing"))
+        img.get(name).map(<[f32]>::to_vec).with_context(|| format!("channel {name} is missing"))
     };
     let pairs: Vec<(String, Vec<f32>, Vec<f32>)> =
         names.iter().map(|n| Ok((n.to_string(), get(a, n)?, get(b, n)?))).collect::<anyhow::Result<_>>()?;
@@ -119,18 +122,15 @@ pub fn compare(a: &Channels, b: &Channels, layer: &str) -> anyhow::Result<Vec<Me
     Ok(rows)
 }
 
-/// A false-color PNG of the per-pixel largest `|a - b|` over the `layer` channels, from
-/// black (no difference) through red and yellow to white (the largest difference).
+/// The per-pixel largest `|a - b|` over the `layer` channels (non-finite differences
+/// count as 0).
 ///
 /// # Errors
-/// As [`compare`]; encoding errors.
-pub fn heat_map_png(a: &Channels, b: &Channels, layer: &str) -> anyhow::Result<Vec<u8>> {
-    let names = select(a, layer);
+/// When a selected channel is missing from either image.
+pub fn largest_difference(a: &Channels, b: &Channels, layer: &str) -> anyhow::Result<Vec<f32>> {
     let mut worst = vec![0.0f32; a.width * a.height];
-    for name in names {
-        let (Some((_, x)), Some((_, y))) =
-            (a.channels.iter().find(|(n, _)| n == name), b.channels.iter().find(|(n, _)| n == name))
-        else {
+    for name in select(a, layer) {
+        let (Some(x), Some(y)) = (a.get(name), b.get(name)) else {
             bail!("channel {name} is missing");
         };
         for (w, (p, q)) in worst.iter_mut().zip(x.iter().zip(y)) {
@@ -140,8 +140,20 @@ pub fn heat_map_png(a: &Channels, b: &Channels, layer: &str) -> anyhow::Result<V
             }
         }
     }
+    Ok(worst)
+}
+
+/// A false-color PNG of [`largest_difference`], from black (no difference) through red
+/// and yellow to white (the largest difference).
+///
+/// # Errors
+/// As [`largest_difference`]; encoding errors.
+pub fn heat_map_png(a: &Channels, b: &Channels, layer: &str) -> anyhow::Result<Vec<u8>> {
+    let worst = largest_difference(a, b, layer)?;
     let scale = worst.iter().copied().fold(0.0f32, f32::max);
-    crate::compare::heat_panel(&worst, a.width, a.height, scale as f64).encode_png().map_err(anyhow::Error::msg)
+    crate::figure::heat_map(&worst, a.width as u32, a.height as u32, scale as f64)
+        .encode_png()
+        .map_err(anyhow::Error::msg)
 }
 
 /// The table `whitted diff` prints.

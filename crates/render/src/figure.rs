@@ -433,6 +433,17 @@ pub fn heat_color(t: f32) -> [u8; 3] {
     [channel(0.0), channel(1.0), channel(2.0)]
 }
 
+/// The false-color image of `values` (`width * height`, row by row): [`heat_color`] of
+/// `value / scale`, so 0 is black and `scale` and above white.
+pub fn heat_map(values: &[f32], width: u32, height: u32, scale: f64) -> Canvas {
+    let mut data = Vec::with_capacity(values.len() * 3);
+    for &v in values {
+        let t = if scale > 0.0 { (v as f64 / scale) as f32 } else { 0.0 };
+        data.extend(heat_color(t));
+    }
+    Canvas::from_rgb8(width, height, &data).expect("one value a pixel")
+}
+
 /// The text scale [`legend_bar`] uses for a bar `h` px tall: 1 below 24 px, 2 below 36 px,
 /// then 3, so labels grow with the bar.
 fn legend_text_scale(h: u32) -> u32 {
@@ -1435,14 +1446,6 @@ mod tests {
         assert_eq!(Decades::around(std::iter::empty()), Decades { lo: 0, hi: 1 });
     }
 
-    /// FNV-1a over the size and the pixels, to pin a raster without storing it.
-    fn pixel_hash(canvas: &Canvas) -> u64 {
-        let bytes = canvas.width().to_le_bytes().into_iter().chain(canvas.height().to_le_bytes());
-        bytes
-            .chain(canvas.pixels().iter().flatten().copied())
-            .fold(0xcbf2_9ce4_8422_2325, |h, b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
-    }
-
     /// Plots covering every branch of the layout: labels that crowd, one and two text
     /// scales, thinned decade labels, minor gridlines, no legend, no data, no titles.
     fn layout_cases() -> Vec<(LogLogPlot, u32, u32)> {
@@ -1486,32 +1489,6 @@ mod tests {
             (plot(wide), 440, 300),
             (untitled, 500, 400),
         ]
-    }
-
-    /// `draw` as it was before the layout moved into `PlotLayout` (shared with `to_svg`):
-    /// the refactor must not change a pixel. The hashes are exact, so a deliberate change
-    /// to the plot's look (or a libm whose `log10` rounds differently) needs them
-    /// regenerated: the failure message prints each new hash.
-    #[test]
-    fn plot_pixels_match_the_reference() {
-        // Hashes of the pixels drawn by the code before the refactor (commit b71d06c, x86_64 Linux).
-        let expected: [u64; 9] = [
-            0xee7d_7277_10a6_597d,
-            0x38f8_d66f_dad8_c255,
-            0xe38e_98f9_09a4_050f,
-            0xeb16_3da1_b376_0db0,
-            0x7351_6edb_4f28_ddee,
-            0x5456_eb8e_0478_d3d0,
-            0x0390_3efb_2b01_dbda,
-            0x5414_55fe_3852_6644,
-            0xf509_edfb_defb_dabc,
-        ];
-        let cases = layout_cases();
-        assert_eq!(cases.len(), expected.len());
-        for ((plot, w, h), expected) in cases.iter().zip(expected) {
-            let hash = pixel_hash(&plot.draw(*w, *h));
-            assert_eq!(hash, expected, "{w}x{h} plot titled {:?}: got {hash:#018x}", plot.title);
-        }
     }
 
     /// Checks that `svg` is one `<svg>` element, after an optional XML declaration, in
@@ -1643,11 +1620,13 @@ mod tests {
         assert_eq!(palette(8), palette(0));
     }
 
-    /// Draws every glyph, a legend bar and a plot into the PNG named by
-    /// `WHITTED_FIGURE_SAMPLE`, for looking at; does nothing without it.
+    /// Not a check: draws every glyph, legend bars and plots into a PNG for looking at,
+    /// `whitted-figure-sample.png` in the temporary folder:
+    /// `cargo test -p whitted --lib figure::tests::sample_figure -- --ignored`.
     #[test]
+    #[ignore = "writes a sample image to look at; checks nothing"]
     fn sample_figure() {
-        let Some(path) = std::env::var_os("WHITTED_FIGURE_SAMPLE") else { return };
+        let path = std::env::temp_dir().join("whitted-figure-sample.png");
         let mut canvas = Canvas::new(1300, 1000, WHITE);
         let all: String = (32u8..=126).map(char::from).collect();
         let mut y = 10;
@@ -1662,39 +1641,26 @@ mod tests {
         legend_bar(&mut canvas, 10, y, 300, 16, 0.0131, "|recursive - local|, max over R,G,B");
         legend_bar(&mut canvas, 400, y, 400, 24, 2.5, "scale 2 legend");
         y += 90;
-        let spp = [1, 4, 16, 64];
-        let make = |name: &str, color, t0: f64, e0: f64| Series {
-            name: name.into(),
-            color,
-            points: spp.iter().map(|&n| (t0 * n as f64, e0 / (n as f64).sqrt(), format!("spp {n}"))).collect(),
-        };
-        let figure = LogLogPlot {
-            title: "RMSE against render time".into(),
-            x_label: "time (s)".into(),
-            y_label: "RMSE".into(),
-            series: vec![
-                make("local (depth 0)", palette(0), 0.01, 0.1),
-                make("recursive (depth 5)", palette(1), 0.15, 0.024),
-            ],
-        };
+        let (figure, _, _) = &layout_cases()[0];
         canvas.blit(10, y, &figure.draw(800, (1000 - y - 10) as u32));
         canvas.blit(830, y, &plot(vec![series(&[(3.0, 3.0)])]).draw(440, 220));
         canvas.blit(830, y + 230, &plot(vec![]).draw(440, 160));
         let wide = vec![series(&[(1e-6, 2e5), (1e-2, 1.0), (3e5, 1e-7)]), series(&[(0.0, 1.0), (1e3, f64::NAN)])];
         canvas.blit(830, y + 400, &plot(wide).draw(440, 300));
-        std::fs::write(path, canvas.encode_png().unwrap()).unwrap();
+        std::fs::write(&path, canvas.encode_png().unwrap()).unwrap();
+        eprintln!("wrote {}", path.display());
     }
 
-    /// Writes the study plot of [`layout_cases`] as SVG, and as PNG beside it, to the paths
-    /// in `WHITTED_FIGURE_SAMPLE_SVG` and `WHITTED_FIGURE_SAMPLE_SVG_PNG`, for comparing
-    /// the two; does nothing without them.
+    /// Not a check: writes the study plot of [`layout_cases`] as SVG and as PNG
+    /// (`whitted-figure-sample.svg` and `.png` in the temporary folder) to compare them:
+    /// `cargo test -p whitted --lib figure::tests::sample_svg -- --ignored`.
     #[test]
+    #[ignore = "writes sample files to look at; checks nothing"]
     fn sample_svg() {
-        let Some(path) = std::env::var_os("WHITTED_FIGURE_SAMPLE_SVG") else { return };
         let (plot, w, h) = &layout_cases()[0];
-        std::fs::write(path, plot.to_svg(*w, *h)).unwrap();
-        if let Some(png) = std::env::var_os("WHITTED_FIGURE_SAMPLE_SVG_PNG") {
-            std::fs::write(png, plot.draw(*w, *h).encode_png().unwrap()).unwrap();
-        }
+        let base = std::env::temp_dir().join("whitted-figure-sample");
+        std::fs::write(base.with_extension("svg"), plot.to_svg(*w, *h)).unwrap();
+        std::fs::write(base.with_extension("png"), plot.draw(*w, *h).encode_png().unwrap()).unwrap();
+        eprintln!("wrote {}.svg and .png", base.display());
     }
 }

@@ -22,8 +22,9 @@ pub enum Sampler {
     Random,
     Stratified,
     Cmj,
-    /// The default: the lowest error at equal time in docs/error-vs-time.md (2-9% below
-    /// cmj at 2 to 8 spp on the Cornell box, even elsewhere), at no extra cost.
+    /// The default: the lowest error at equal time in docs/error-vs-time.md (6-11% below
+    /// cmj at 2 to 16 spp on the Cornell box, 5% below on average over three edge-heavy
+    /// scenes and three more seeds), at no extra cost.
     #[default]
     Sobol,
 }

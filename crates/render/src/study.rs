@@ -18,7 +18,7 @@
 //! checked to be bit-identical to the first.
 
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use anyhow::{Context, bail};
 use whitted_geometry::{Accel, BvhQuality};
@@ -33,12 +33,15 @@ use crate::sampler::Sampler;
 
 /// The bounce limit the depth axis measures against.
 pub const CONVERGED_DEPTH: u32 = 1000;
+/// The depth axis when none is given, for scenes with mirrors (without, it is empty).
+pub const DEFAULT_DEPTHS: [u32; 11] = [0, 1, 2, 3, 4, 6, 8, 12, 16, 24, 32];
 
 /// What to sweep.
 #[derive(Clone, Debug)]
 pub struct Plan {
     pub spp: Vec<u32>,
-    pub depths: Vec<u32>,
+    /// `None`: [`DEFAULT_DEPTHS`] when the scene has mirrors, else no depth axis.
+    pub depths: Option<Vec<u32>>,
     pub bvh: Vec<BvhQuality>,
     pub samplers: Vec<Sampler>,
     /// Every combination instead of one axis at a time.
@@ -133,6 +136,11 @@ pub fn run(job: &Job, plan: &Plan, dir: &Path) -> anyhow::Result<Study> {
     let mut prepared = render::prepare(&template)?;
     let pool = render::thread_pool(job.threads)?;
     let meshes = prepared.scene.meshes.clone();
+    let depths = match &plan.depths {
+        Some(d) => d.clone(),
+        None if prepared.scene.has_mirrors() => DEFAULT_DEPTHS.to_vec(),
+        None => Vec::new(),
+    };
     let base_bvh = job.bvh;
     let (base_spp, base_depth) = (plan.spp[0], job.max_depth);
     let say = |line: String| {
@@ -159,8 +167,7 @@ pub fn run(job: &Job, plan: &Plan, dir: &Path) -> anyhow::Result<Study> {
             references.push(format!("the EXR file {}", path.display()));
             r
         }
-        ReferenceChoice::Spp(n) if prepared.scene.analytic_sphere.is_some() => {
-            let _ = n;
+        ReferenceChoice::Spp(_) if prepared.scene.analytic_sphere.is_some() => {
             say("computing the closed-form reference".into());
             let pixels = pool
                 .install(|| crate::analytic::image(&prepared.scene, &prepared.camera, width, height))
@@ -215,7 +222,7 @@ pub fn run(job: &Job, plan: &Plan, dir: &Path) -> anyhow::Result<Study> {
     if plan.grid {
         for &sampler in &plan.samplers {
             for &spp in &plan.spp {
-                for &depth in if plan.depths.is_empty() { std::slice::from_ref(&base_depth) } else { &plan.depths } {
+                for &depth in if depths.is_empty() { std::slice::from_ref(&base_depth) } else { &depths } {
                     for &bvh in if plan.bvh.is_empty() { std::slice::from_ref(&base_bvh) } else { &plan.bvh } {
                         wants.push(Want { axis: "grid", sampler, spp, depth, bvh });
                     }
@@ -228,7 +235,7 @@ pub fn run(job: &Job, plan: &Plan, dir: &Path) -> anyhow::Result<Study> {
                 wants.push(Want { axis: "spp", sampler, spp, depth: base_depth, bvh: base_bvh });
             }
         }
-        for &depth in &plan.depths {
+        for &depth in &depths {
             wants.push(Want { axis: "depth", sampler: job.sampler, spp: base_spp, depth, bvh: base_bvh });
         }
         for &bvh in &plan.bvh {
@@ -236,56 +243,44 @@ pub fn run(job: &Job, plan: &Plan, dir: &Path) -> anyhow::Result<Study> {
         }
     }
 
-    // The depth axis's references: converged recursion at each (spp, sampler) it uses.
+    // The depth axis's references: converged recursion at each (spp, sampler) it uses,
+    // with the index of its description in `references`.
     let mut converged: Vec<((u32, Sampler), usize, Channels)> = Vec::new();
-    let mut accels: Vec<(BvhQuality, Accel)> = vec![(base_bvh, accel)];
     let mut runs = Vec::new();
     for (k, want) in wants.iter().enumerate() {
-        if !accels.iter().any(|(q, _)| *q == want.bvh) {
-            let mut scene = prepared.scene.clone();
-            scene.meshes = meshes.clone();
-            accels.push((want.bvh, pool.install(|| render::build_accel(&mut scene, want.bvh))));
-        }
         let settings =
             Settings { spp: want.spp, sampler: want.sampler, max_depth: want.depth, ..prepared.settings.clone() };
-        let reference_index = if want.axis == "depth" {
+        let converged_at = if want.axis == "depth" {
             let key = (want.spp, want.sampler);
-            if !converged.iter().any(|(k, _, _)| *k == key) {
-                let deep = Settings { max_depth: CONVERGED_DEPTH, ..settings.clone() };
-                let accel = &accels[0].1;
-                let r =
-                    pool.install(|| integrator::render(&prepared.scene, accel, &prepared.camera, &deep, &|_, _| {}));
-                references.push(format!(
-                    "the same view at {} spp ({} sampler) with {CONVERGED_DEPTH} bounces (converged recursion: paths end at the throughput cutoff {})",
-                    want.spp,
-                    want.sampler.name(),
-                    settings.min_throughput
-                ));
-                converged.push((key, references.len() - 1, film_channels(&r.film)));
-            }
-            converged.iter().find(|(k, _, _)| *k == key).map(|(_, i, _)| *i).expect("just made")
+            Some(match converged.iter().position(|(k, _, _)| *k == key) {
+                Some(at) => at,
+                None => {
+                    let deep = Settings { max_depth: CONVERGED_DEPTH, ..settings.clone() };
+                    let r = pool
+                        .install(|| integrator::render(&prepared.scene, &accel, &prepared.camera, &deep, &|_, _| {}));
+                    references.push(format!(
+                        "the same view at {} spp ({} sampler) with {CONVERGED_DEPTH} bounces (converged recursion: paths end at the throughput cutoff {})",
+                        want.spp,
+                        want.sampler.name(),
+                        settings.min_throughput
+                    ));
+                    converged.push((key, references.len() - 1, film_channels(&r.film)));
+                    converged.len() - 1
+                }
+            })
         } else {
-            0
+            None
         };
-        let accel = &accels.iter().find(|(q, _)| *q == want.bvh).expect("built above").1;
+        // A BVH setting (and a grid point) pays its own build in every repeat; the other
+        // axes share the base BVH and report its build.
+        let own_build = want.axis == "bvh" || want.axis == "grid";
         let mut times = Vec::new();
         let mut first: Option<(Film, Counters)> = None;
         for _ in 0..plan.repeats {
-            let build = if want.axis == "bvh" || want.axis == "grid" {
-                // Each repeat of a BVH setting pays its own build.
-                let mut scene = prepared.scene.clone();
-                scene.meshes = meshes.clone();
-                let start = Instant::now();
-                let a = pool.install(|| render::build_accel(&mut scene, want.bvh));
-                let t = start.elapsed();
-                drop(a);
-                t
-            } else {
-                accel.stats().build_time
-            };
-            let r =
-                pool.install(|| integrator::render(&prepared.scene, accel, &prepared.camera, &settings, &|_, _| {}));
-            times.push((build, r.render_time));
+            let own = own_build.then(|| pool.install(|| Accel::build(meshes.clone(), want.bvh)));
+            let used = own.as_ref().unwrap_or(&accel);
+            let r = pool.install(|| integrator::render(&prepared.scene, used, &prepared.camera, &settings, &|_, _| {}));
+            times.push((used.stats().build_time, r.render_time));
             match &first {
                 None => first = Some((r.film, r.counters)),
                 Some((film, _)) => {
@@ -298,10 +293,9 @@ pub fn run(job: &Job, plan: &Plan, dir: &Path) -> anyhow::Result<Study> {
         let (film, counters) = first.expect("at least one repeat");
         times.sort_by_key(|(b, r)| *b + *r);
         let (build, render_time) = times[times.len() / 2];
-        let against = if want.axis == "depth" {
-            &converged.iter().find(|(_, i, _)| *i == reference_index).expect("made above").2
-        } else {
-            &reference
+        let (against, reference_index) = match converged_at {
+            Some(at) => (&converged[at].2, converged[at].1),
+            None => (&reference, 0),
         };
         let rows = diff::compare(&film_channels(&film), against, "")?;
         let metrics = rows.last().expect("an overall row").clone();
