@@ -33,6 +33,7 @@ pub enum BvhKind {
 
 /// Build effort: obvhs's `fast_build`, `medium_build` and `slow_build` presets.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum BvhQuality {
     Fast,
     #[default]

@@ -33,3 +33,32 @@ pub enum OutputError {
     #[error("{path}: {message}")]
     Encode { path: String, message: String },
 }
+
+/// Why a job failed.
+#[derive(Debug, Error)]
+pub enum Error {
+    /// The scene could not be loaded.
+    #[error(transparent)]
+    Load(#[from] LoadError),
+    /// An output could not be written (or will not be writable).
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// The image size is zero or above [`crate::job::MAX_PIXELS`].
+    #[error(
+        "impossible image size {width}x{height} (--width and --height: each at least 1, at most {max} pixels in all)",
+        max = crate::job::MAX_PIXELS
+    )]
+    ImageSize { width: u32, height: u32 },
+    /// The camera index names no camera; `cameras` says which there are.
+    #[error("{scene}: --camera {index} is out of range ({cameras})")]
+    CameraOutOfRange { scene: String, index: usize, cameras: String },
+    /// A render needs at least one sample per pixel.
+    #[error("--spp must be at least 1")]
+    NoSamples,
+    /// `--strict` and the stability audit counted something; nothing was written.
+    #[error("{scene}: --strict: the stability audit counted {audit}; no output was written")]
+    Strict { scene: String, audit: String },
+    /// The worker threads could not be started.
+    #[error("cannot start the worker threads")]
+    ThreadPool(#[source] rayon::ThreadPoolBuildError),
+}

@@ -51,6 +51,27 @@ impl PixelValue {
     }
 }
 
+/// What a render records: the image size and the layers whose memory depends on the
+/// scene (they are recorded only when an output asks for them).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FilmSpec {
+    pub width: u32,
+    pub height: u32,
+    /// Record what each mirror bounce brings: layers `bounce1` up to `bounceK`, with `K =
+    /// min(this, max depth, MAX_BOUNCE_LAYERS)`, and `bounce_rest` for the deeper
+    /// bounces when there are any. 0 records none.
+    pub bounce_layers: u32,
+    /// Record each light's local terms at the first hit (layers `light0`, `light1`, ...).
+    pub light_layers: bool,
+}
+
+impl FilmSpec {
+    /// `width x height` pixels with the fixed layers only.
+    pub fn new(width: u32, height: u32) -> Self {
+        Self { width, height, bounce_layers: 0, light_layers: false }
+    }
+}
+
 /// The image plane: `width * height` pixels, row by row from the top.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Film {
@@ -58,7 +79,7 @@ pub struct Film {
     pub height: u32,
     pub pixels: Vec<PixelValue>,
     /// Names of the bounce layers (`bounce1`, `bounce2`, ...; see
-    /// [`crate::integrator::Settings::bounce_layers`]); empty when not recorded.
+    /// [`FilmSpec::bounce_layers`]); empty when not recorded.
     pub bounce_names: Vec<String>,
     /// What each bounce brought, `bounce_names.len()` values per pixel, pixel by pixel.
     /// They sum to [`PixelValue::reflection`].

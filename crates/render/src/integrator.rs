@@ -4,7 +4,7 @@
 //! The integrator looks at the scene before it starts and leaves out what the scene does
 //! not need: without a mirror material the bounce limit is 0, whatever was asked.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
 use glam::Vec3;
@@ -15,10 +15,12 @@ use whitted_shading::{
 };
 
 use crate::camera::Camera;
-use crate::film::{Film, PixelValue};
+use crate::film::{Film, FilmSpec, PixelValue};
 use crate::sampler::{Sampler, path_random};
 use crate::scene::Scene;
 
+/// The default of [`Settings::max_depth`].
+pub const MAX_DEPTH: u32 = 5;
 /// The default of [`Settings::min_throughput`].
 pub const MIN_THROUGHPUT: f32 = 1e-3;
 /// Shadow rays toward point and spot lights end this fraction short of the light.
@@ -28,11 +30,10 @@ pub const TILE: u32 = 32;
 /// The most bounce layers a film records one by one; deeper bounces share one more.
 pub const MAX_BOUNCE_LAYERS: u32 = 16;
 
-/// What to render.
+/// How to trace: the sampling, the recursion and its cutoffs. What the image is (its size
+/// and the layers it records) is a [`FilmSpec`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct Settings {
-    pub width: u32,
-    pub height: u32,
     /// Samples per pixel, at least 1.
     pub spp: u32,
     /// Where each pixel's samples go.
@@ -51,30 +52,28 @@ pub struct Settings {
     /// where deep bounces matter; for mirrors that absorb nothing (kr = 1) it is what
     /// stops paths early. `None` (the default) keeps the exact sum.
     pub roulette_from: Option<u32>,
-    /// Record what each mirror bounce brings: layers `bounce1` up to `bounceK`, with `K =
-    /// min(this, max depth, MAX_BOUNCE_LAYERS)`, and `bounce_rest` for the deeper
-    /// bounces when there are any. 0 records none.
-    pub bounce_layers: u32,
-    /// Record each light's local terms at the first hit (layers `light0`, `light1`, ...).
-    pub light_layers: bool,
 }
 
-impl Settings {
-    /// `width x height`, one sample per pixel, the given depth, the default cutoff.
-    pub fn new(width: u32, height: u32, max_depth: u32) -> Self {
+impl Default for Settings {
+    /// What `whitted render` does without options: one sample per pixel, [`MAX_DEPTH`]
+    /// bounces, the default cutoff, no roulette.
+    fn default() -> Self {
         Self {
-            width,
-            height,
             spp: 1,
             sampler: Sampler::default(),
-            max_depth,
+            max_depth: MAX_DEPTH,
             seed: 0,
             model: None,
             min_throughput: MIN_THROUGHPUT,
             roulette_from: None,
-            bounce_layers: 0,
-            light_layers: false,
         }
+    }
+}
+
+impl Settings {
+    /// The defaults with a bounce limit of `max_depth`.
+    pub fn with_depth(max_depth: u32) -> Self {
+        Self { max_depth, ..Self::default() }
     }
 }
 
@@ -152,34 +151,37 @@ pub fn render(
     scene: &Scene,
     accel: &Accel,
     camera: &Camera,
+    spec: &FilmSpec,
     settings: &Settings,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Rendered {
     let start = Instant::now();
     let max_depth = if scene.has_mirrors() { settings.max_depth } else { 0 };
-    let bounce_names = bounce_names(settings.bounce_layers, max_depth);
-    let n_lights = if settings.light_layers { scene.lights.len() } else { 0 };
+    let bounce_names = bounce_names(spec.bounce_layers, max_depth);
+    let n_lights = if spec.light_layers { scene.lights.len() } else { 0 };
+    let (width, height) = (spec.width, spec.height);
     let tracer = Tracer {
         scene,
         accel,
         camera,
         settings,
+        width,
+        height,
         max_depth,
-        aspect: settings.width as f32 / settings.height as f32,
+        aspect: width as f32 / height as f32,
         n_bounce_slots: bounce_names.len(),
         n_light_slots: n_lights,
     };
-    let tiles_x = settings.width.div_ceil(TILE);
-    let tiles_y = settings.height.div_ceil(TILE);
-    let n_tiles = (tiles_x * tiles_y) as usize;
+    let tiles_x = width.div_ceil(TILE);
+    let n_tiles = n_tiles(width, height);
     let done = std::sync::atomic::AtomicUsize::new(0);
     let tiles: Vec<TileResult> = (0..n_tiles)
         .into_par_iter()
         .map(|t| {
             let x0 = (t as u32 % tiles_x) * TILE;
             let y0 = (t as u32 / tiles_x) * TILE;
-            let x1 = (x0 + TILE).min(settings.width);
-            let y1 = (y0 + TILE).min(settings.height);
+            let x1 = (x0 + TILE).min(width);
+            let y1 = (y0 + TILE).min(height);
             let n = ((x1 - x0) * (y1 - y0)) as usize;
             let mut tile = TileResult {
                 counters: Counters::default(),
@@ -197,7 +199,7 @@ pub fn render(
             tile
         })
         .collect();
-    let mut film = Film::new(settings.width, settings.height);
+    let mut film = Film::new(width, height);
     film.bounces = vec![Rgb::BLACK; film.pixels.len() * bounce_names.len()];
     film.bounce_names = bounce_names;
     film.lights = vec![LocalTerms::default(); film.pixels.len() * n_lights];
@@ -210,7 +212,7 @@ pub fn render(
         let mut i = 0;
         for y in y0..y1 {
             for x in x0..x1 {
-                let at = y as usize * settings.width as usize + x as usize;
+                let at = y as usize * width as usize + x as usize;
                 film.pixels[at] = tile.pixels[i];
                 film.bounces[at * nb..(at + 1) * nb].copy_from_slice(&tile.bounces[i * nb..(i + 1) * nb]);
                 film.lights[at * nl..(at + 1) * nl].copy_from_slice(&tile.lights[i * nl..(i + 1) * nl]);
@@ -219,6 +221,12 @@ pub fn render(
         }
     }
     Rendered { film, counters, render_time: start.elapsed(), max_depth }
+}
+
+/// How many tiles a `width x height` render is cut into (the `total` its progress
+/// counts to).
+pub fn n_tiles(width: u32, height: u32) -> usize {
+    (width.div_ceil(TILE) * height.div_ceil(TILE)) as usize
 }
 
 /// The names of the bounce layers recorded for `wanted` layers at bounce limit `max_depth`.
@@ -256,6 +264,8 @@ struct Tracer<'a> {
     accel: &'a Accel,
     camera: &'a Camera,
     settings: &'a Settings,
+    width: u32,
+    height: u32,
     max_depth: u32,
     aspect: f32,
     /// How many bounce and light layers the film records.
@@ -358,8 +368,8 @@ impl Tracer<'_> {
         let (light_sum, light_sample) = tile.lights[lights_at..].split_at_mut(nl);
         for i in 0..spp {
             let (dx, dy) = self.settings.sampler.sample(x, y, i, spp, self.settings.seed);
-            let fx = (x as f32 + dx) / self.settings.width as f32;
-            let fy = (y as f32 + dy) / self.settings.height as f32;
+            let fx = (x as f32 + dx) / self.width as f32;
+            let fy = (y as f32 + dy) / self.height as f32;
             let ray = self.camera.ray(fx, fy, self.aspect);
             counters.primary_rays += 1;
             light_sample.fill(LocalTerms::default());
@@ -590,16 +600,4 @@ impl Tracer<'_> {
             record.bounces[slot] += light;
         }
     }
-}
-
-/// Whether a progress bar is worth showing: set once a render has run for a second.
-pub fn long_running(start: Instant, shown: &AtomicBool) -> bool {
-    if shown.load(Ordering::Relaxed) {
-        return true;
-    }
-    if start.elapsed() >= Duration::from_secs(1) {
-        shown.store(true, Ordering::Relaxed);
-        return true;
-    }
-    false
 }

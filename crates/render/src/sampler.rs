@@ -18,6 +18,7 @@
 
 /// Where the samples of a pixel go.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Sampler {
     Random,
     Stratified,

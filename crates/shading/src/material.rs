@@ -5,6 +5,7 @@ use crate::Rgb;
 
 /// The specular model.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Model {
     /// `max(R.V, 0)^n` with `R = reflect(-L, N)`.
     #[default]

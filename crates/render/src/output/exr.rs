@@ -207,8 +207,12 @@ impl Default for ExrOptions {
 /// Encodes the film as an EXR file in memory.
 ///
 /// # Errors
-/// The encoder's message.
-pub fn encode(film: &Film, options: &ExrOptions, provenance: &Provenance) -> std::result::Result<Vec<u8>, String> {
+/// The encoder's error.
+pub fn encode(
+    film: &Film,
+    options: &ExrOptions,
+    provenance: &Provenance,
+) -> std::result::Result<Vec<u8>, exr::error::Error> {
     let channel = |(name, values): (String, Vec<f32>), half: bool| {
         let samples = if half {
             FlatSamples::F16(values.into_iter().map(|v| f16::from_f32(finite(v))).collect())
@@ -232,12 +236,12 @@ pub fn encode(film: &Film, options: &ExrOptions, provenance: &Provenance) -> std
 /// EXR file in memory, with the same compression and header as a render's.
 ///
 /// # Errors
-/// The encoder's message.
+/// The encoder's error.
 pub fn encode_columns(
     size: (usize, usize),
     columns: Vec<(String, Vec<f32>)>,
     provenance: &Provenance,
-) -> std::result::Result<Vec<u8>, String> {
+) -> std::result::Result<Vec<u8>, exr::error::Error> {
     let list = columns
         .into_iter()
         .map(|(name, values)| {
@@ -251,7 +255,7 @@ fn encode_channels(
     size: (usize, usize),
     list: Vec<AnyChannel<FlatSamples>>,
     provenance: &Provenance,
-) -> std::result::Result<Vec<u8>, String> {
+) -> std::result::Result<Vec<u8>, exr::error::Error> {
     // pLinear (a hint for lossy compression): colors are not perceptually linear,
     // depth, normals, positions, ids and shares are. The exr crate guesses this from
     // the bare names R, G, B only, so layered colors (`diffuse.R`) would be marked linear.
@@ -268,14 +272,14 @@ fn encode_channels(
         software_name: Some(text(&format!("whitted {}", env!("CARGO_PKG_VERSION")))),
         ..LayerAttributes::default()
     };
-    for (key, value) in provenance {
+    for (key, value) in provenance.entries() {
         attributes.other.insert(text(&format!("whitted/{key}")), AttributeValue::Text(text(value)));
     }
     let encoding =
         Encoding { compression: Compression::ZIP16, blocks: Blocks::ScanLines, line_order: LineOrder::Increasing };
     let layer = Layer::new(size, attributes, encoding, AnyChannels::sort(channels));
     let mut bytes = std::io::Cursor::new(Vec::new());
-    Image::from_layer(layer).write().to_buffered(&mut bytes).map_err(|e| e.to_string())?;
+    Image::from_layer(layer).write().to_buffered(&mut bytes)?;
     Ok(bytes.into_inner())
 }
 

@@ -47,16 +47,36 @@ impl Format {
     }
 }
 
-/// How PNG output maps linear values to display values.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// How PNG output maps linear values to display values (by default: unchanged, then
+/// clamped).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Display {
     /// Exposure in stops: values are multiplied by `2^exposure` first.
     pub exposure: f32,
     pub tone_map: png::ToneMap,
 }
 
-/// Key-value provenance stored in EXR headers.
-pub type Provenance = Vec<(String, String)>;
+/// Key-value provenance stored in EXR headers as `whitted/KEY` text attributes. Every
+/// file whitted writes starts with the same two: the version and the command line.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Provenance(Vec<(String, String)>);
+
+impl Provenance {
+    /// `version` and `commandLine`.
+    pub fn new(command_line: &str) -> Self {
+        Self(vec![("version".into(), env!("CARGO_PKG_VERSION").into()), ("commandLine".into(), command_line.into())])
+    }
+
+    /// Adds `key = value` after the entries so far.
+    pub fn push(&mut self, key: impl Into<String>, value: impl Into<String>) {
+        self.0.push((key.into(), value.into()));
+    }
+
+    /// The entries in order.
+    pub fn entries(&self) -> &[(String, String)] {
+        &self.0
+    }
+}
 
 /// Writes `film` to `path` in the format its extension names.
 ///
@@ -69,11 +89,11 @@ pub fn write(
     exr_options: &exr::ExrOptions,
     provenance: &Provenance,
 ) -> Result<(), OutputError> {
+    let encode_error = |message: String| OutputError::Encode { path: path.display().to_string(), message };
     let bytes = match Format::from_path(path)? {
-        Format::Exr => exr::encode(film, exr_options, provenance),
-        Format::Png => png::encode(film, display),
-    }
-    .map_err(|message| OutputError::Encode { path: path.display().to_string(), message })?;
+        Format::Exr => exr::encode(film, exr_options, provenance).map_err(|e| encode_error(e.to_string()))?,
+        Format::Png => png::encode(film, display).map_err(|e| encode_error(e.to_string()))?,
+    };
     write_atomically(path, &bytes)
 }
 

@@ -13,6 +13,7 @@ use crate::film::Film;
 
 /// The tone map applied before sRGB encoding.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum ToneMap {
     #[default]
     Clamp,
@@ -44,14 +45,14 @@ pub fn display_byte(linear: f32, display: &Display) -> u8 {
 /// Encodes the beauty layer as an 8-bit sRGB PNG in memory.
 ///
 /// # Errors
-/// The encoder's message.
-pub fn encode(film: &Film, display: &Display) -> Result<Vec<u8>, String> {
+/// The encoder's error.
+pub fn encode(film: &Film, display: &Display) -> Result<Vec<u8>, image::ImageError> {
     let img: ImageBuffer<PngRgb<u8>, Vec<u8>> = ImageBuffer::from_fn(film.width, film.height, |x, y| {
         let c = film.get(x, y).color;
         PngRgb([display_byte(c.r, display), display_byte(c.g, display), display_byte(c.b, display)])
     });
     let mut bytes = std::io::Cursor::new(Vec::new());
-    img.write_to(&mut bytes, image::ImageFormat::Png).map_err(|e| e.to_string())?;
+    img.write_to(&mut bytes, image::ImageFormat::Png)?;
     Ok(bytes.into_inner())
 }
 

@@ -1,21 +1,20 @@
 //! One render job from scene file to image files: load, fill in what the scene lacks
-//! (camera, light), build the BVH, render in a thread pool with a progress bar, write
-//! every output, and summarize.
+//! (camera, light), build the BVH, render in a thread pool, write every output, and
+//! summarize. Nothing is printed: notes, the stability audit and what was left out come
+//! back in [`Prepared`] and [`Summary`], and progress goes to an [`Observer`].
 
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use anyhow::{Context, bail};
 use glam::Vec3;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use whitted_geometry::{Accel, BuildStats, BvhQuality};
 use whitted_shading::{Light, Model, Rgb};
 
 use crate::camera::{Camera, Projection};
+use crate::error::Error;
+use crate::film::FilmSpec;
 use crate::integrator::{self, Counters, Rendered, Settings};
 use crate::output::{self, Display, Provenance, exr::Aov, exr::ExrOptions};
-use crate::sampler::Sampler;
 use crate::scene::{Scene, gltf};
 
 /// The most pixels whitted renders in one image (16384 x 16384).
@@ -29,38 +28,72 @@ pub enum SceneSource {
     Builtin,
 }
 
-/// Everything the `render` command was asked.
+/// Everything a render was asked.
 #[derive(Clone, Debug)]
 pub struct Job {
     pub scene: SceneSource,
     /// Files to write; the format follows each extension.
     pub outputs: Vec<PathBuf>,
+    /// The image size asked for; `None` takes the scene's (see [`resolution`]).
     pub width: Option<u32>,
     pub height: Option<u32>,
-    pub spp: u32,
-    pub sampler: Sampler,
-    pub max_depth: u32,
     /// Index of the camera among the scene's camera nodes.
     pub camera: usize,
-    pub model: Option<Model>,
+    /// How to trace.
+    pub settings: Settings,
     pub display: Display,
     /// Which layers EXR outputs carry, and in what precision.
     pub exr: ExrOptions,
     /// Worker threads; 0 uses every core.
     pub threads: usize,
-    pub seed: u64,
     pub bvh: BvhQuality,
-    /// See [`Settings::min_throughput`].
-    pub min_throughput: f32,
-    /// See [`Settings::roulette_from`].
-    pub roulette_from: Option<u32>,
     /// Fail when the stability audit counts anything (see [`audit`]).
     pub strict: bool,
-    /// No notes and no progress bar on stderr.
-    pub quiet: bool,
     /// The command line, for the EXR header.
     pub command_line: String,
 }
+
+impl Job {
+    /// A job with the defaults of `whitted render`: the scene's size and first camera,
+    /// [`Settings::default`], no exposure change, the default EXR layers, every core.
+    pub fn new(scene: SceneSource, outputs: Vec<PathBuf>) -> Self {
+        Self {
+            scene,
+            outputs,
+            width: None,
+            height: None,
+            camera: 0,
+            settings: Settings::default(),
+            display: Display::default(),
+            exr: ExrOptions::default(),
+            threads: 0,
+            bvh: BvhQuality::default(),
+            strict: false,
+            command_line: String::new(),
+        }
+    }
+}
+
+/// What a running job tells its caller as it goes. The library prints nothing; the
+/// binary shows these (notes, a progress bar), and `()` ignores them all.
+pub trait Observer: Sync {
+    /// The scene is loaded and ready: [`Prepared::notes`] and [`Prepared::left_out`]
+    /// say what was filled in and what the render will skip.
+    fn prepared(&self, _prepared: &Prepared) {}
+    /// A render of `n_tiles` tiles starts.
+    fn render_started(&self, _n_tiles: usize) {}
+    /// `done` of `n_tiles` tiles are finished (called from any worker thread).
+    fn tiles_done(&self, _done: usize, _n_tiles: usize) {}
+    /// The render has finished (its outputs are not written yet).
+    fn render_finished(&self) {}
+    /// A render is summarized, before its outputs are written: [`Summary::notes`] and
+    /// [`Summary::audit`] are for the user.
+    fn finished(&self, _summary: &Summary) {}
+    /// A step of a longer job (a study's runs), in words.
+    fn step(&self, _what: &str) {}
+}
+
+impl Observer for () {}
 
 /// What a finished render reports.
 #[derive(Clone, Debug)]
@@ -77,6 +110,10 @@ pub struct Summary {
     pub render_time: Duration,
     pub counters: Counters,
     pub outputs: Vec<PathBuf>,
+    /// What the BVH build left out, in words (empty when nothing).
+    pub notes: Vec<String>,
+    /// The stability audit (see [`audit`]); empty for a clean render.
+    pub audit: Vec<(&'static str, u64)>,
 }
 
 impl Summary {
@@ -105,13 +142,22 @@ impl Summary {
             outputs.join(", ")
         )
     }
+
+    /// The audit as one line: `3 non-finite samples (written as black), ...`.
+    pub fn audit_line(&self) -> String {
+        audit_line(&self.audit)
+    }
+}
+
+fn audit_line(audit: &[(&'static str, u64)]) -> String {
+    audit.iter().map(|(what, n)| format!("{n} {what}")).collect::<Vec<_>>().join(", ")
 }
 
 /// Loads the job's scene.
 ///
 /// # Errors
 /// The loader's one-line error.
-pub fn load(source: &SceneSource) -> anyhow::Result<Scene> {
+pub fn load(source: &SceneSource) -> Result<Scene, Error> {
     Ok(match source {
         SceneSource::File(path) => gltf::load(path)?,
         SceneSource::Builtin => gltf::load_slice(crate::DEFAULT_SCENE, "built-in cornell box", None)?,
@@ -146,13 +192,13 @@ pub fn fill_in_defaults(scene: &mut Scene, aspect: f32) {
 /// aspect ratio with height 480, else 640x480.
 ///
 /// # Errors
-/// When the size is zero or above [`MAX_PIXELS`].
+/// [`Error::ImageSize`] when the size is zero or above [`MAX_PIXELS`].
 pub fn resolution(
     job_w: Option<u32>,
     job_h: Option<u32>,
     scene: &Scene,
     aspect: Option<f32>,
-) -> anyhow::Result<(u32, u32)> {
+) -> Result<(u32, u32), Error> {
     let w = job_w.or(scene.resolution.0);
     let h = job_h.or(scene.resolution.1);
     let a = aspect.unwrap_or(4.0 / 3.0);
@@ -166,20 +212,24 @@ pub fn resolution(
         },
     };
     if w == 0 || h == 0 || w as u64 * h as u64 > MAX_PIXELS {
-        bail!(
-            "impossible image size {w}x{h} (--width and --height: each at least 1, at most {MAX_PIXELS} pixels in all)"
-        );
+        return Err(Error::ImageSize { width: w, height: h });
     }
     Ok((w, h))
 }
 
-/// A job's scene, loaded and ready to render: defaults filled in, the camera chosen and
-/// the settings made.
+/// A job's scene, loaded and ready to render: defaults filled in, the camera chosen, the
+/// film and the settings made.
 pub struct Prepared {
     pub scene: Scene,
     pub camera: Camera,
+    pub film: FilmSpec,
     pub settings: Settings,
     pub load_time: Duration,
+    /// What the loader and [`fill_in_defaults`] say about the scene (the scene's own
+    /// notes).
+    pub notes: Vec<String>,
+    /// What the scene lets the render skip (see [`left_out`]).
+    pub left_out: Vec<String>,
 }
 
 /// Runs a whole job.
@@ -187,26 +237,27 @@ pub struct Prepared {
 /// # Errors
 /// Bad input (scene, size, camera index, output name) or a failed write; no output is
 /// touched before the render has succeeded.
-pub fn run(job: &Job) -> anyhow::Result<Summary> {
+pub fn run(job: &Job, observer: &dyn Observer) -> Result<Summary, Error> {
     for path in &job.outputs {
         output::check_writable(path)?;
     }
     let mut prepared = prepare(job)?;
+    observer.prepared(&prepared);
     let pool = thread_pool(job.threads)?;
     let (accel, rendered) = pool.install(|| {
         let accel = build_accel(&mut prepared.scene, job.bvh);
-        let rendered = render_with_progress(&prepared.scene, &accel, &prepared.camera, &prepared.settings, job.quiet);
+        let rendered = render(&prepared, &accel, observer);
         (accel, rendered)
     });
-    finish(job, &prepared, &accel, &rendered)
+    finish(job, &prepared, &accel, &rendered, observer)
 }
 
-/// Loads the job's scene, fills in what it lacks, picks the camera and makes the
-/// settings; prints the scene's notes unless the job is quiet.
+/// Loads the job's scene, fills in what it lacks, picks the camera and makes the film
+/// and settings.
 ///
 /// # Errors
 /// Bad input: the scene, the size, the camera index, the sample count.
-pub fn prepare(job: &Job) -> anyhow::Result<Prepared> {
+pub fn prepare(job: &Job) -> Result<Prepared, Error> {
     let load_start = Instant::now();
     let mut scene = load(&job.scene)?;
     let load_time = load_start.elapsed();
@@ -214,28 +265,21 @@ pub fn prepare(job: &Job) -> anyhow::Result<Prepared> {
     let n_file_cameras = scene.cameras.len();
     let (width, height) = resolution(job.width, job.height, &scene, file_aspect)?;
     fill_in_defaults(&mut scene, width as f32 / height as f32);
-    let camera = scene.cameras.get(job.camera).cloned().with_context(|| {
-        let has = match n_file_cameras {
+    let Some(camera) = scene.cameras.get(job.camera).cloned() else {
+        let cameras = match n_file_cameras {
             0 => "the scene has no camera; whitted frames one as --camera 0".to_string(),
             1 => "the scene has 1 camera, --camera 0".to_string(),
             n => format!("the scene has {n} cameras, --camera 0 to {}", n - 1),
         };
-        format!("{}: --camera {} is out of range ({has})", scene.name, job.camera)
-    })?;
-    if job.spp == 0 {
-        bail!("--spp must be at least 1");
+        return Err(Error::CameraOutOfRange { scene: scene.name.clone(), index: job.camera, cameras });
+    };
+    if job.settings.spp == 0 {
+        return Err(Error::NoSamples);
     }
     let writes_exr = job.outputs.iter().any(|p| output::Format::from_path(p).is_ok_and(|f| f == output::Format::Exr));
-    let settings = Settings {
+    let film = FilmSpec {
         width,
         height,
-        spp: job.spp,
-        sampler: job.sampler,
-        max_depth: job.max_depth,
-        seed: job.seed,
-        model: job.model,
-        min_throughput: job.min_throughput,
-        roulette_from: job.roulette_from,
         // The bounce and light layers take memory (three and nine floats a pixel each):
         // they are recorded only for an EXR that asks for them.
         bounce_layers: if writes_exr && job.exr.aovs.contains(&Aov::Bounces) {
@@ -245,24 +289,18 @@ pub fn prepare(job: &Job) -> anyhow::Result<Prepared> {
         },
         light_layers: writes_exr && job.exr.aovs.contains(&Aov::Lights),
     };
-    if !job.quiet {
-        for note in &scene.notes {
-            eprintln!("whitted: note: {note}");
-        }
-        let left_out = left_out(&scene, &settings);
-        if !left_out.is_empty() {
-            eprintln!("whitted: left out: {}", left_out.join("; "));
-        }
-    }
-    Ok(Prepared { scene, camera, settings, load_time })
+    let settings = job.settings.clone();
+    let notes = scene.notes.clone();
+    let left_out = left_out(&scene, &settings);
+    Ok(Prepared { scene, camera, film, settings, load_time, notes, left_out })
 }
 
 /// A pool of `threads` workers (0: one per core) for the BVH build and the render.
 ///
 /// # Errors
-/// When the threads cannot be started.
-pub fn thread_pool(threads: usize) -> anyhow::Result<rayon::ThreadPool> {
-    rayon::ThreadPoolBuilder::new().num_threads(threads).build().context("cannot start the worker threads")
+/// [`Error::ThreadPool`] when the threads cannot be started.
+pub fn thread_pool(threads: usize) -> Result<rayon::ThreadPool, Error> {
+    rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(Error::ThreadPool)
 }
 
 /// Builds the BVH over the scene's meshes (which move into it).
@@ -270,25 +308,54 @@ pub fn build_accel(scene: &mut Scene, quality: BvhQuality) -> Accel {
     Accel::build(std::mem::take(&mut scene.meshes), quality)
 }
 
-/// After a render: the notes on left-out triangles, the summary, the stability audit
-/// (an error under `--strict`, before anything is written), and every output.
+/// Renders a prepared scene (in the current rayon pool), telling `observer` how far it
+/// has got.
+pub fn render(prepared: &Prepared, accel: &Accel, observer: &dyn Observer) -> Rendered {
+    render_with(prepared, &prepared.settings, accel, observer)
+}
+
+/// [`render`] with other settings than the prepared ones (a study's sweep).
+pub fn render_with(prepared: &Prepared, settings: &Settings, accel: &Accel, observer: &dyn Observer) -> Rendered {
+    let tiles = integrator::n_tiles(prepared.film.width, prepared.film.height);
+    observer.render_started(tiles);
+    let rendered =
+        integrator::render(&prepared.scene, accel, &prepared.camera, &prepared.film, settings, &|done, total| {
+            observer.tiles_done(done, total)
+        });
+    observer.render_finished();
+    rendered
+}
+
+/// After a render: the summary (with the notes on left-out triangles and the stability
+/// audit, an error under `--strict` before anything is written), then every output.
 ///
 /// # Errors
-/// `--strict` with a non-empty audit; a failed write.
-pub fn finish(job: &Job, prepared: &Prepared, accel: &Accel, rendered: &Rendered) -> anyhow::Result<Summary> {
+/// [`Error::Strict`] with a non-empty audit; a failed write.
+pub fn finish(
+    job: &Job,
+    prepared: &Prepared,
+    accel: &Accel,
+    rendered: &Rendered,
+    observer: &dyn Observer,
+) -> Result<Summary, Error> {
     let scene = &prepared.scene;
     let bvh = accel.stats();
-    if !job.quiet && bvh.n_degenerate + bvh.n_duplicates > 0 {
-        eprintln!(
-            "whitted: note: left out {} triangles without area (or with a non-finite vertex) and {} exact duplicates",
+    let mut notes = Vec::new();
+    if bvh.n_degenerate + bvh.n_duplicates > 0 {
+        notes.push(format!(
+            "left out {} triangles without area (or with a non-finite vertex) and {} exact duplicates",
             bvh.n_degenerate, bvh.n_duplicates
-        );
+        ));
+    }
+    let audit = audit(&rendered.counters);
+    if job.strict && !audit.is_empty() {
+        return Err(Error::Strict { scene: scene.name.clone(), audit: audit_line(&audit) });
     }
     let summary = Summary {
         scene: scene.name.clone(),
-        width: prepared.settings.width,
-        height: prepared.settings.height,
-        spp: job.spp,
+        width: prepared.film.width,
+        height: prepared.film.height,
+        spp: prepared.settings.spp,
         max_depth: rendered.max_depth,
         n_triangles: bvh.n_triangles,
         n_lights: scene.lights.len(),
@@ -297,18 +364,13 @@ pub fn finish(job: &Job, prepared: &Prepared, accel: &Accel, rendered: &Rendered
         render_time: rendered.render_time,
         counters: rendered.counters,
         outputs: job.outputs.clone(),
+        notes,
+        audit,
     };
-    let audit = audit(&rendered.counters);
-    if !audit.is_empty() {
-        let line = audit.iter().map(|(what, n)| format!("{n} {what}")).collect::<Vec<_>>().join(", ");
-        if job.strict {
-            bail!("{}: --strict: the stability audit counted {line}; no output was written", scene.name);
-        }
-        eprintln!("whitted: audit: {line}");
-    }
+    observer.finished(&summary);
     let mut provenance = provenance(job, &summary, &prepared.camera);
     for (layer, name) in rendered.film.light_names.iter().zip(&scene.light_names) {
-        provenance.push((layer.clone(), name.clone()));
+        provenance.push(layer.clone(), name.clone());
     }
     for path in &job.outputs {
         output::write(&rendered.film, path, &job.display, &job.exr, &provenance)?;
@@ -347,43 +409,14 @@ pub fn left_out(scene: &Scene, settings: &Settings) -> Vec<String> {
     out
 }
 
-pub fn render_with_progress(
-    scene: &Scene,
-    accel: &Accel,
-    camera: &Camera,
-    settings: &Settings,
-    quiet: bool,
-) -> Rendered {
-    let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden());
-    bar.set_style(
-        ProgressStyle::with_template("{spinner} rendering [{bar:40}] {percent:>3}% {elapsed_precise} (eta {eta})")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    let start = Instant::now();
-    let shown = AtomicBool::new(false);
-    let progress = |done: usize, total: usize| {
-        if quiet {
-            return;
-        }
-        if integrator::long_running(start, &shown) && bar.length().is_none() {
-            bar.set_length(total as u64);
-            bar.set_draw_target(ProgressDrawTarget::stderr());
-        }
-        bar.set_position(done as u64);
-    };
-    let rendered = integrator::render(scene, accel, camera, settings, &progress);
-    if shown.load(Ordering::Relaxed) {
-        bar.finish_and_clear();
-    }
-    rendered
-}
-
+/// The EXR header's record of a render: what was asked, what the scene was, what it
+/// cost and what the stability audit counted.
 fn provenance(job: &Job, s: &Summary, camera: &Camera) -> Provenance {
     let scene_hash = match &job.scene {
         SceneSource::File(path) => std::fs::read(path).map(|b| fnv1a64(&b)).unwrap_or(0),
         SceneSource::Builtin => fnv1a64(crate::DEFAULT_SCENE),
     };
-    let model = match job.model {
+    let model = match job.settings.model {
         Some(Model::Phong) => "phong (all materials)",
         Some(Model::Blinn) => "blinn (all materials)",
         None => "per material",
@@ -392,37 +425,37 @@ fn provenance(job: &Job, s: &Summary, camera: &Camera) -> Provenance {
         Projection::Perspective { yfov } => format!("perspective yfov {yfov}"),
         Projection::Orthographic { ymag } => format!("orthographic ymag {ymag}"),
     };
-    vec![
-        ("version".into(), env!("CARGO_PKG_VERSION").into()),
-        ("scene".into(), s.scene.clone()),
-        ("sceneHashFnv1a64".into(), format!("{scene_hash:016x}")),
-        ("commandLine".into(), job.command_line.clone()),
-        ("resolution".into(), format!("{}x{}", s.width, s.height)),
-        ("spp".into(), s.spp.to_string()),
-        ("sampler".into(), job.sampler.name().into()),
-        ("layers".into(), job.exr.aovs.iter().map(|a| a.name()).collect::<Vec<_>>().join(",")),
-        ("precision".into(), if job.exr.half { "half (Z, P and ids float)" } else { "float" }.into()),
-        ("maxDepth".into(), s.max_depth.to_string()),
-        ("seed".into(), job.seed.to_string()),
-        ("model".into(), model.into()),
-        ("camera".into(), format!("{} ({projection})", camera.name)),
-        ("bvhBuildSeconds".into(), format!("{:.6}", s.bvh.build_time.as_secs_f64())),
-        ("renderSeconds".into(), format!("{:.6}", s.render_time.as_secs_f64())),
-        ("primaryRays".into(), s.counters.primary_rays.to_string()),
-        ("shadowRays".into(), s.counters.shadow_rays.to_string()),
-        ("reflectionRays".into(), s.counters.reflection_rays.to_string()),
-        ("nonFiniteSamples".into(), s.counters.non_finite_samples.to_string()),
-        ("clampedLightTerms".into(), s.counters.clamped_terms.to_string()),
-        ("selfHitsAvoided".into(), s.counters.self_hits_avoided.to_string()),
-        ("ownSurfaceShadowRays".into(), s.counters.own_surface_shadows.to_string()),
-        ("lightsBehindSurface".into(), s.counters.below_surface.to_string()),
-        ("pathsCutAtDepth".into(), s.counters.depth_limited.to_string()),
-        ("pathsCutByThroughput".into(), s.counters.throughput_cut.to_string()),
-        ("droppedThroughput".into(), format!("{:e}", s.counters.dropped_throughput)),
-        ("minThroughput".into(), job.min_throughput.to_string()),
-        ("rouletteFrom".into(), job.roulette_from.map_or("off".into(), |d| d.to_string())),
-        ("pathsEndedByRoulette".into(), s.counters.roulette_stopped.to_string()),
-    ]
+    let settings = &job.settings;
+    let c = &s.counters;
+    let mut p = Provenance::new(&job.command_line);
+    p.push("scene", s.scene.clone());
+    p.push("sceneHashFnv1a64", format!("{scene_hash:016x}"));
+    p.push("resolution", format!("{}x{}", s.width, s.height));
+    p.push("spp", s.spp.to_string());
+    p.push("sampler", settings.sampler.name());
+    p.push("layers", job.exr.aovs.iter().map(|a| a.name()).collect::<Vec<_>>().join(","));
+    p.push("precision", if job.exr.half { "half (Z, P and ids float)" } else { "float" });
+    p.push("maxDepth", s.max_depth.to_string());
+    p.push("seed", settings.seed.to_string());
+    p.push("model", model);
+    p.push("camera", format!("{} ({projection})", camera.name));
+    p.push("bvhBuildSeconds", format!("{:.6}", s.bvh.build_time.as_secs_f64()));
+    p.push("renderSeconds", format!("{:.6}", s.render_time.as_secs_f64()));
+    p.push("primaryRays", c.primary_rays.to_string());
+    p.push("shadowRays", c.shadow_rays.to_string());
+    p.push("reflectionRays", c.reflection_rays.to_string());
+    p.push("nonFiniteSamples", c.non_finite_samples.to_string());
+    p.push("clampedLightTerms", c.clamped_terms.to_string());
+    p.push("selfHitsAvoided", c.self_hits_avoided.to_string());
+    p.push("ownSurfaceShadowRays", c.own_surface_shadows.to_string());
+    p.push("lightsBehindSurface", c.below_surface.to_string());
+    p.push("pathsCutAtDepth", c.depth_limited.to_string());
+    p.push("pathsCutByThroughput", c.throughput_cut.to_string());
+    p.push("droppedThroughput", format!("{:e}", c.dropped_throughput));
+    p.push("minThroughput", settings.min_throughput.to_string());
+    p.push("rouletteFrom", settings.roulette_from.map_or("off".into(), |d| d.to_string()));
+    p.push("pathsEndedByRoulette", c.roulette_stopped.to_string());
+    p
 }
 
 /// FNV-1a, 64 bit: a short fingerprint of the scene file for the EXR header.

@@ -11,8 +11,9 @@
 
 use std::path::Path;
 
-use anyhow::{Context, bail};
 use exr::prelude::{FlatSamples, read_all_flat_layers_from_file};
+
+use crate::Error;
 
 /// One image's channels by name, as f32.
 pub struct Channels {
@@ -32,10 +33,12 @@ impl Channels {
 ///
 /// # Errors
 /// When the file cannot be read or decoded.
-pub fn read_exr(path: &Path) -> anyhow::Result<Channels> {
+pub fn read_exr(path: &Path) -> Result<Channels, Error> {
     let image =
-        read_all_flat_layers_from_file(path).with_context(|| format!("{}: cannot read as EXR", path.display()))?;
-    let Some(layer) = image.layer_data.first() else { bail!("{}: the EXR has no image part", path.display()) };
+        read_all_flat_layers_from_file(path).map_err(|source| Error::ReadExr { path: path.to_path_buf(), source })?;
+    let Some(layer) = image.layer_data.first() else {
+        return Err(Error::NoImagePart { path: path.to_path_buf() });
+    };
     let channels = layer
         .channel_data
         .list
@@ -80,19 +83,19 @@ pub fn select<'a>(image: &'a Channels, layer: &str) -> Vec<&'a str> {
 ///
 /// # Errors
 /// When the sizes differ or a selected channel is missing from either image.
-pub fn compare(a: &Channels, b: &Channels, layer: &str) -> anyhow::Result<Vec<Metrics>> {
+pub fn compare(a: &Channels, b: &Channels, layer: &str) -> Result<Vec<Metrics>, Error> {
     if (a.width, a.height) != (b.width, b.height) {
-        bail!("the images differ in size: {}x{} against {}x{}", a.width, a.height, b.width, b.height);
+        return Err(Error::SizeMismatch { a: (a.width, a.height), b: (b.width, b.height) });
     }
     let names = select(a, layer);
     if names.is_empty() {
-        bail!("no channel matches --layer {layer:?}");
+        return Err(Error::NoChannel { layer: layer.to_string() });
     }
-    let get = |img: &Channels, name: &str| -> anyhow::Result<Vec<f32>> {
-        img.get(name).map(<[f32]>::to_vec).with_context(|| format!("channel {name} is missing"))
+    let get = |img: &Channels, name: &str| -> Result<Vec<f32>, Error> {
+        img.get(name).map(<[f32]>::to_vec).ok_or_else(|| Error::MissingChannel { name: name.to_string() })
     };
     let pairs: Vec<(String, Vec<f32>, Vec<f32>)> =
-        names.iter().map(|n| Ok((n.to_string(), get(a, n)?, get(b, n)?))).collect::<anyhow::Result<_>>()?;
+        names.iter().map(|n| Ok((n.to_string(), get(a, n)?, get(b, n)?))).collect::<Result<_, Error>>()?;
     let peak = pairs
         .iter()
         .flat_map(|(_, x, y)| x.iter().chain(y.iter()))
@@ -127,11 +130,11 @@ pub fn compare(a: &Channels, b: &Channels, layer: &str) -> anyhow::Result<Vec<Me
 ///
 /// # Errors
 /// When a selected channel is missing from either image.
-pub fn largest_difference(a: &Channels, b: &Channels, layer: &str) -> anyhow::Result<Vec<f32>> {
+pub fn largest_difference(a: &Channels, b: &Channels, layer: &str) -> Result<Vec<f32>, Error> {
     let mut worst = vec![0.0f32; a.width * a.height];
     for name in select(a, layer) {
         let (Some(x), Some(y)) = (a.get(name), b.get(name)) else {
-            bail!("channel {name} is missing");
+            return Err(Error::MissingChannel { name: name.to_string() });
         };
         for (w, (p, q)) in worst.iter_mut().zip(x.iter().zip(y)) {
             let d = (p - q).abs();
@@ -148,12 +151,12 @@ pub fn largest_difference(a: &Channels, b: &Channels, layer: &str) -> anyhow::Re
 ///
 /// # Errors
 /// As [`largest_difference`]; encoding errors.
-pub fn heat_map_png(a: &Channels, b: &Channels, layer: &str) -> anyhow::Result<Vec<u8>> {
+pub fn heat_map_png(a: &Channels, b: &Channels, layer: &str) -> Result<Vec<u8>, Error> {
     let worst = largest_difference(a, b, layer)?;
     let scale = worst.iter().copied().fold(0.0f32, f32::max);
     crate::figure::heat_map(&worst, a.width as u32, a.height as u32, scale as f64)
         .encode_png()
-        .map_err(anyhow::Error::msg)
+        .map_err(|message| Error::Encode { what: "the heat map".into(), message })
 }
 
 /// The table `whitted diff` prints.

@@ -12,13 +12,13 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, bail};
+use whitted::integrator;
+use whitted::job::{self, Job, Observer, Summary};
+use whitted::output::{self, Display, Provenance, png::display_byte};
 
+use crate::Error;
 use crate::diff::{self, Channels, Metrics};
 use crate::figure::{self, Canvas};
-use crate::integrator;
-use crate::output::{self, Display, png::display_byte};
-use crate::render::{self, Job, Summary};
 
 /// What a comparison measured: the difference of the last render against the first.
 #[derive(Clone, Debug)]
@@ -49,51 +49,51 @@ pub fn depth_path(dir: &Path, d: u32) -> PathBuf {
 
 /// Renders `job`'s scene at each of `depths` (at least two, all different), writes the
 /// files into `dir` (made if missing) and measures the last depth against the first.
-/// `job.outputs` and `job.max_depth` are ignored.
+/// `job.outputs` and `job.settings.max_depth` are ignored.
 ///
 /// # Errors
 /// Bad input as for a render, fewer than two depths, a folder that cannot be made, a
 /// failed write.
-pub fn run(job: &Job, depths: &[u32], dir: &Path) -> anyhow::Result<Comparison> {
+pub fn run(job: &Job, depths: &[u32], dir: &Path, observer: &dyn Observer) -> Result<Comparison, Error> {
     if depths.len() < 2 {
-        bail!("--depths needs at least two bounce limits, such as 0,5");
+        return Err(Error::Options("--depths needs at least two bounce limits, such as 0,5".into()));
     }
     for (i, d) in depths.iter().enumerate() {
         if depths[..i].contains(d) {
-            bail!("--depths lists {d} twice");
+            return Err(Error::Options(format!("--depths lists {d} twice")));
         }
     }
-    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot make the output folder", dir.display()))?;
+    std::fs::create_dir_all(dir).map_err(|source| Error::Folder { path: dir.to_path_buf(), source })?;
     let exrs: Vec<PathBuf> = depths.iter().map(|&d| depth_path(dir, d)).collect();
     let difference_path = dir.join("difference.exr");
     let png_path = dir.join("compare.png");
 
     let mut template = job.clone();
     template.outputs = exrs.clone();
-    template.max_depth = depths.iter().copied().max().unwrap_or(0);
-    let mut prepared = render::prepare(&template)?;
-    let pool = render::thread_pool(job.threads)?;
-    let accel = pool.install(|| render::build_accel(&mut prepared.scene, job.bvh));
+    template.settings.max_depth = depths.iter().copied().max().unwrap_or(0);
+    let mut prepared = job::prepare(&template)?;
+    observer.prepared(&prepared);
+    let pool = job::thread_pool(job.threads)?;
+    let accel = pool.install(|| job::build_accel(&mut prepared.scene, job.bvh));
     let mut summaries = Vec::new();
     for (&depth, exr) in depths.iter().zip(&exrs) {
         let mut one = template.clone();
-        one.max_depth = depth;
+        one.settings.max_depth = depth;
         one.outputs = vec![exr.clone()];
         prepared.settings.max_depth = depth;
-        let mut rendered = pool.install(|| {
-            render::render_with_progress(&prepared.scene, &accel, &prepared.camera, &prepared.settings, job.quiet)
-        });
-        if prepared.settings.bounce_layers > 0 && prepared.scene.has_mirrors() {
-            rendered.film.pad_bounces(&integrator::bounce_names(prepared.settings.bounce_layers, template.max_depth));
+        let mut rendered = pool.install(|| job::render(&prepared, &accel, observer));
+        if prepared.film.bounce_layers > 0 && prepared.scene.has_mirrors() {
+            let names = integrator::bounce_names(prepared.film.bounce_layers, template.settings.max_depth);
+            rendered.film.pad_bounces(&names);
         }
-        summaries.push(render::finish(&one, &prepared, &accel, &rendered)?);
+        summaries.push(job::finish(&one, &prepared, &accel, &rendered, observer)?);
     }
 
-    let images: Vec<Channels> = exrs.iter().map(|p| diff::read_exr(p)).collect::<anyhow::Result<_>>()?;
+    let images: Vec<Channels> = exrs.iter().map(|p| diff::read_exr(p)).collect::<Result<_, _>>()?;
     let first = &images[0];
     let last = images.last().expect("at least two images");
     let metrics: Vec<Vec<Metrics>> =
-        images[1..].iter().map(|img| diff::compare(img, first, "")).collect::<anyhow::Result<_>>()?;
+        images[1..].iter().map(|img| diff::compare(img, first, "")).collect::<Result<_, _>>()?;
 
     let (a, b) = (beauty(last)?, beauty(first)?);
     let worst = diff::largest_difference(last, first, "")?;
@@ -117,15 +117,12 @@ pub fn run(job: &Job, depths: &[u32], dir: &Path) -> anyhow::Result<Comparison> 
     let reflection_share = if sum_last > 0.0 { sum_diff / sum_last } else { 0.0 };
 
     let (d0, dn) = (depths[0], *depths.last().expect("at least two depths"));
-    let provenance = vec![
-        ("version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
-        ("commandLine".to_string(), job.command_line.clone()),
-        ("difference".to_string(), format!("depth {dn} minus depth {d0}; maxabs: largest |difference| over R, G, B")),
-    ];
+    let mut provenance = Provenance::new(&job.command_line);
+    provenance.push("difference", format!("depth {dn} minus depth {d0}; maxabs: largest |difference| over R, G, B"));
     let [dr, dg, db] = signed;
     let columns = vec![("R".into(), dr), ("G".into(), dg), ("B".into(), db), ("maxabs".into(), worst.clone())];
     let bytes = output::exr::encode_columns((first.width, first.height), columns, &provenance)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", difference_path.display()))?;
+        .map_err(|e| Error::Encode { what: difference_path.display().to_string(), message: e.to_string() })?;
     output::write_atomically(&difference_path, &bytes)?;
 
     let max_abs = metrics.last().and_then(|m| m.last()).map_or(0.0, |m| m.max_abs);
@@ -158,7 +155,8 @@ pub fn run(job: &Job, depths: &[u32], dir: &Path) -> anyhow::Result<Comparison> 
         ));
     }
     let sheet = contact_sheet(&panels, scale, "largest |difference| over R, G, B (linear)", &footer);
-    let bytes = sheet.encode_png().map_err(|e| anyhow::anyhow!("{}: {e}", png_path.display()))?;
+    let bytes =
+        sheet.encode_png().map_err(|message| Error::Encode { what: png_path.display().to_string(), message })?;
     output::write_atomically(&png_path, &bytes)?;
 
     let mut outputs = exrs;
@@ -209,8 +207,8 @@ impl Comparison {
 }
 
 /// An image's beauty channels R, G, B.
-fn beauty(img: &Channels) -> anyhow::Result<[&[f32]; 3]> {
-    let get = |name: &str| img.get(name).context("beauty channel missing");
+fn beauty(img: &Channels) -> Result<[&[f32]; 3], Error> {
+    let get = |name: &str| img.get(name).ok_or_else(|| Error::MissingChannel { name: name.to_string() });
     Ok([get("R")?, get("G")?, get("B")?])
 }
 

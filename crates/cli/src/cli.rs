@@ -1,19 +1,25 @@
-//! The command line. `whitted` alone renders the built-in Cornell box to `whitted.png`;
-//! `whitted render SCENE` renders a glTF file.
+//! The command line: flags, and what each command prints. `whitted` alone renders the
+//! built-in Cornell box to `whitted.png`; `whitted render SCENE` renders a glTF file.
+//! The option enums are the libraries' own (their `clap` feature derives `ValueEnum`),
+//! and the options that several commands share are flattened from one struct each.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
-use whitted_geometry::BvhQuality;
-use whitted_shading::Model;
-
-use crate::output::{
+use anyhow::Context;
+use clap::{Args, Parser, Subcommand};
+use whitted::integrator::{MAX_DEPTH, MIN_THROUGHPUT, Settings};
+use whitted::job::{self, Job, SceneSource};
+use whitted::output::{
     Display,
     exr::{Aov, ExrOptions},
     png::ToneMap,
 };
-use crate::render::{self, Job, SceneSource};
-use crate::sampler::Sampler;
+use whitted::sampler::Sampler;
+use whitted_analysis::{compare, diff, study};
+use whitted_geometry::BvhQuality;
+use whitted_shading::Model;
+
+use crate::progress::Terminal;
 
 /// whitted: a CPU ray tracer for Phong local lighting and Whitted mirror reflections.
 ///
@@ -23,11 +29,11 @@ use crate::sampler::Sampler;
 #[command(name = "whitted", version, about, long_about)]
 pub struct Cli {
     #[command(subcommand)]
-    pub command: Option<Command>,
+    command: Option<Command>,
 }
 
 #[derive(Subcommand, Debug)]
-pub enum Command {
+enum Command {
     /// Render a glTF 2.0 scene (.gltf or .glb) to EXR and/or PNG.
     Render(RenderArgs),
     /// Render a scene at two (or more) bounce limits with one BVH: the EXRs, their
@@ -43,39 +49,39 @@ pub enum Command {
 }
 
 #[derive(Args, Debug, Clone)]
-pub struct DiffArgs {
+struct DiffArgs {
     /// The image to measure.
-    pub a: PathBuf,
+    a: PathBuf,
     /// The reference.
-    pub b: PathBuf,
+    b: PathBuf,
     /// Which channels: empty for beauty R, G, B; `all`; a layer prefix such as `albedo`
     /// or `N`; or one channel such as `Z`.
     #[arg(long, default_value = "", value_name = "L")]
-    pub layer: String,
+    layer: String,
     /// Write a false-color PNG of the per-pixel largest difference (black = none,
     /// white = the largest).
     #[arg(short, long, value_name = "HEAT.png")]
-    pub output: Option<PathBuf>,
+    output: Option<PathBuf>,
     /// Exit with status 1 when the overall RMSE is above X (for scripts).
     #[arg(long, value_name = "X")]
-    pub fail_above: Option<f64>,
+    fail_above: Option<f64>,
 }
 
 #[derive(Args, Debug, Clone)]
-pub struct RenderArgs {
+struct RenderArgs {
     /// The scene: a .gltf (with external or embedded buffers) or .glb file.
-    pub scene: PathBuf,
+    scene: PathBuf,
 
     /// Output file; .exr writes linear float32 with depth, normal and albedo layers,
     /// .png writes 8-bit sRGB after --exposure and --tonemap. Repeat to write several
     /// from one render. Default: the scene's name with .png, in the current folder.
     #[arg(short, long = "output", value_name = "OUT")]
-    pub outputs: Vec<PathBuf>,
+    outputs: Vec<PathBuf>,
 
     /// Mirror bounces. 0 is local illumination only (Phong with shadows); each bounce
     /// adds kr times the light seen in the mirror direction.
-    #[arg(long, default_value_t = DEFAULT_MAX_DEPTH, value_name = "D")]
-    pub max_depth: u32,
+    #[arg(long, default_value_t = MAX_DEPTH, value_name = "D")]
+    max_depth: u32,
 
     /// EXR layers besides beauty R G B A, comma-separated: Z, N, P, albedo, ambient,
     /// diffuse, specular, reflection, bounce (bounce1..bounceK, one per mirror bounce),
@@ -83,186 +89,165 @@ pub struct RenderArgs {
     /// local, material_id, instance_id, shadow (share of lights visible), dropped
     /// (recursion cut); or `all`. Default: all but P, the ids and light.
     #[arg(long, value_name = "LIST", value_delimiter = ',', value_parser = parse_aov)]
-    pub aov: Vec<Vec<Aov>>,
+    aov: Vec<Vec<Aov>>,
 
     /// Write EXR channels as float16 instead of float32 (Z, P and the ids stay float32).
     #[arg(long)]
-    pub half: bool,
+    half: bool,
 
     #[command(flatten)]
-    pub options: RenderOptions,
+    options: RenderOptions,
 }
 
 #[derive(Args, Debug, Clone)]
-pub struct CompareArgs {
+struct CompareArgs {
     /// The scene: a .gltf or .glb file.
-    pub scene: PathBuf,
+    scene: PathBuf,
 
     /// The bounce limits to render, comma-separated; the last is measured against the
     /// first.
     #[arg(long, value_name = "LIST", value_delimiter = ',', default_values_t = [0, 5])]
-    pub depths: Vec<u32>,
+    depths: Vec<u32>,
 
     /// Folder for depthD.exr (one per depth), difference.exr (last minus first) and
     /// compare.png (side by side, with the false-color difference). Made if missing.
     /// Default: SCENE-compare in the current folder.
     #[arg(short = 'o', long = "output", value_name = "DIR")]
-    pub dir: Option<PathBuf>,
+    dir: Option<PathBuf>,
 
     #[command(flatten)]
-    pub options: RenderOptions,
+    options: RenderOptions,
 }
 
 #[derive(Args, Debug, Clone)]
-pub struct StudyArgs {
+struct StudyArgs {
     /// The scene: a .gltf or .glb file.
-    pub scene: PathBuf,
+    scene: PathBuf,
 
     /// Sample counts to sweep (for each sampler); the first is also the spp of the depth
     /// and BVH sweeps.
     #[arg(long, value_name = "LIST", value_delimiter = ',', default_values_t = [1, 2, 4, 8, 16])]
-    pub spp: Vec<u32>,
+    spp: Vec<u32>,
 
     /// Bounce limits to sweep, each measured against the converged recursion (1000
     /// bounces) at the same spp. Default: 0,1,2,3,4,6,8,12,16,24,32 when the scene has
     /// mirrors.
     #[arg(long, value_name = "LIST", value_delimiter = ',')]
-    pub depth: Option<Vec<u32>>,
+    depth: Option<Vec<u32>>,
 
     /// BVH qualities to sweep (time changes, the image does not).
-    #[arg(long, value_enum, value_name = "LIST", value_delimiter = ',', default_values_t = [BvhArg::Fast, BvhArg::Medium, BvhArg::High])]
-    pub bvh: Vec<BvhArg>,
+    #[arg(long, value_enum, value_name = "LIST", value_delimiter = ',', default_values_t = [BvhQuality::Fast, BvhQuality::Medium, BvhQuality::High])]
+    bvh: Vec<BvhQuality>,
 
     /// Samplers to sweep over the spp list.
-    #[arg(long, value_enum, value_name = "LIST", value_delimiter = ',', default_values_t = [SamplerArg::Random, SamplerArg::Stratified, SamplerArg::Cmj, SamplerArg::Sobol])]
-    pub sampler: Vec<SamplerArg>,
+    #[arg(long, value_enum, value_name = "LIST", value_delimiter = ',', default_values_t = Sampler::ALL)]
+    sampler: Vec<Sampler>,
 
     /// Run every combination of the lists instead of one axis at a time.
     #[arg(long)]
-    pub grid: bool,
+    grid: bool,
 
     /// Measure against this EXR (same size) instead of the closed form or a render.
     #[arg(long, value_name = "FILE.exr", conflicts_with = "reference_spp")]
-    pub reference: Option<PathBuf>,
+    reference: Option<PathBuf>,
 
     /// Without --reference and without a closed form for the scene: the reference is a
     /// render at this many spp.
     #[arg(long, default_value_t = 256, value_name = "N")]
-    pub reference_spp: u32,
+    reference_spp: u32,
 
     /// Timed runs per setting; the median time is reported.
     #[arg(long, default_value_t = 3, value_name = "N")]
-    pub repeats: u32,
+    repeats: u32,
 
     /// Folder for the study's files (made if missing). Default: SCENE-study.
     #[arg(short = 'o', long = "output", value_name = "DIR")]
-    pub dir: Option<PathBuf>,
+    dir: Option<PathBuf>,
 
     /// The bounce limit of the spp and BVH sweeps.
-    #[arg(long, default_value_t = DEFAULT_MAX_DEPTH, value_name = "D")]
-    pub max_depth: u32,
-
-    /// Image width in pixels (default: as for render).
-    #[arg(long, value_name = "W")]
-    pub width: Option<u32>,
-
-    /// Image height in pixels (default: as for render).
-    #[arg(long, value_name = "H")]
-    pub height: Option<u32>,
-
-    /// Which camera to look through.
-    #[arg(long, default_value_t = 0, value_name = "I")]
-    pub camera: usize,
+    #[arg(long, default_value_t = MAX_DEPTH, value_name = "D")]
+    max_depth: u32,
 
     /// The sampler of the depth and BVH sweeps and of a rendered reference.
-    #[arg(long = "base-sampler", value_enum, default_value_t = SamplerArg::Sobol, value_name = "S")]
-    pub base_sampler: SamplerArg,
+    #[arg(long = "base-sampler", value_enum, default_value_t = Sampler::Sobol, value_name = "S")]
+    base_sampler: Sampler,
 
-    /// Worker threads; 0 uses every core.
-    #[arg(long, default_value_t = 0, value_name = "N")]
-    pub threads: usize,
-
-    /// Seed of the sample patterns: the same seed gives the same errors.
-    #[arg(long, default_value_t = 0, value_name = "S")]
-    pub seed: u64,
-
-    /// No progress lines on stderr.
-    #[arg(short, long)]
-    pub quiet: bool,
+    #[command(flatten)]
+    view: ViewOptions,
 }
 
-fn bvh_quality(b: BvhArg) -> BvhQuality {
-    match b {
-        BvhArg::Fast => BvhQuality::Fast,
-        BvhArg::Medium => BvhQuality::Medium,
-        BvhArg::High => BvhQuality::High,
-    }
-}
-
-/// The default of `--max-depth`.
-pub const DEFAULT_MAX_DEPTH: u32 = 5;
-
-/// The options shared by `render` and `compare`.
+/// The options of every command that renders.
 #[derive(Args, Debug, Clone)]
-pub struct RenderOptions {
+struct ViewOptions {
     /// Image width in pixels. Default: the scene's extras.whitted.width, else from the
     /// height and the camera's aspect ratio, else 640.
     #[arg(long, value_name = "W")]
-    pub width: Option<u32>,
+    width: Option<u32>,
 
     /// Image height in pixels. Default: the scene's extras.whitted.height, else from the
     /// width and the camera's aspect ratio, else 480.
     #[arg(long, value_name = "H")]
-    pub height: Option<u32>,
+    height: Option<u32>,
+
+    /// Which camera to look through: the index among the scene's camera nodes, in the
+    /// order of the node graph. A scene without cameras gets one that frames it.
+    #[arg(long, default_value_t = 0, value_name = "I")]
+    camera: usize,
+
+    /// Worker threads; 0 uses every core. The image does not depend on it.
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    threads: usize,
+
+    /// Seed of the sample pattern (images with the same seed are identical).
+    #[arg(long, default_value_t = 0, value_name = "S")]
+    seed: u64,
+
+    /// Print only the summary line: no notes, no progress bar.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+/// The options shared by `render` and `compare`.
+#[derive(Args, Debug, Clone)]
+struct RenderOptions {
+    #[command(flatten)]
+    view: ViewOptions,
 
     /// Samples per pixel. 1 traces each pixel's center; more are placed by --sampler
     /// (deterministic per pixel and --seed).
     #[arg(long, default_value_t = 1, value_name = "N")]
-    pub spp: u32,
+    spp: u32,
 
     /// Where a pixel's samples go: random (independent), stratified (jittered grid),
     /// cmj (correlated multi-jitter) or sobol (Owen-scrambled; the lowest error for the
     /// time). All but random put a single sample at the pixel's center.
     /// docs/error-vs-time.md compares them.
-    #[arg(long, value_enum, default_value_t = SamplerArg::Sobol, value_name = "S")]
-    pub sampler: SamplerArg,
-
-    /// Which camera to look through: the index among the scene's camera nodes, in the
-    /// order of the node graph. A scene without cameras gets one that frames it.
-    #[arg(long, default_value_t = 0, value_name = "I")]
-    pub camera: usize,
+    #[arg(long, value_enum, default_value_t = Sampler::Sobol, value_name = "S")]
+    sampler: Sampler,
 
     /// Use this specular model for every material instead of each material's own
     /// (extras.whitted_phong.model, default phong).
     #[arg(long, value_enum, value_name = "MODEL")]
-    pub model: Option<ModelArg>,
+    model: Option<Model>,
 
     /// PNG exposure in stops: linear values are multiplied by 2^EV before the tone map.
     /// EXR output is never changed by it.
     #[arg(long, default_value_t = 0.0, value_name = "EV", allow_negative_numbers = true)]
-    pub exposure: f32,
+    exposure: f32,
 
     /// PNG tone map: clamp shows values up to 1 exactly and clips the rest; reinhard
     /// maps x to x/(1+x) and keeps highlight detail.
-    #[arg(long, value_enum, default_value_t = ToneMapArg::Clamp, value_name = "MAP")]
-    pub tonemap: ToneMapArg,
-
-    /// Worker threads; 0 uses every core. The image does not depend on it.
-    #[arg(long, default_value_t = 0, value_name = "N")]
-    pub threads: usize,
-
-    /// Seed of the sample pattern (images with the same seed are identical).
-    #[arg(long, default_value_t = 0, value_name = "S")]
-    pub seed: u64,
+    #[arg(long, value_enum, default_value_t = ToneMap::Clamp, value_name = "MAP")]
+    tonemap: ToneMap,
 
     /// BVH build effort: fast builds quicker, high traces a little faster.
-    #[arg(long, value_enum, default_value_t = BvhArg::Medium, value_name = "Q")]
-    pub bvh: BvhArg,
+    #[arg(long, value_enum, default_value_t = BvhQuality::Medium, value_name = "Q")]
+    bvh: BvhQuality,
 
     /// Mirror paths stop when the product of their reflectivities kr falls below this
     /// (as well as at --max-depth); the light they drop is counted in the EXR header.
-    #[arg(long, default_value_t = crate::integrator::MIN_THROUGHPUT, value_name = "T")]
-    pub min_throughput: f32,
+    #[arg(long, default_value_t = MIN_THROUGHPUT, value_name = "T")]
+    min_throughput: f32,
 
     /// Russian roulette from bounce D on: a mirror path goes on with probability
     /// q = clamp(throughput, 0.05, 0.8) and its further light counts 1/q times. Same
@@ -270,62 +255,18 @@ pub struct RenderOptions {
     /// mirrors that absorb nothing (kr = 1), which only --max-depth stops otherwise.
     /// Off by default: the exact sum.
     #[arg(long, value_name = "D")]
-    pub roulette: Option<u32>,
+    roulette: Option<u32>,
 
     /// Fail (exit 1, no output written) when the stability audit counts anything:
     /// non-finite samples, light terms clamped to stay finite, shadow rays blocked by
     /// their own triangle.
     #[arg(long)]
-    pub strict: bool,
-
-    /// Print only the summary line: no notes, no progress bar.
-    #[arg(short, long)]
-    pub quiet: bool,
-}
-
-#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ModelArg {
-    /// max(R.V, 0)^n
-    Phong,
-    /// max(N.H, 0)^n
-    Blinn,
-}
-
-#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ToneMapArg {
-    Clamp,
-    Reinhard,
-}
-
-#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SamplerArg {
-    Random,
-    Stratified,
-    Cmj,
-    Sobol,
-}
-
-impl SamplerArg {
-    pub fn sampler(self) -> Sampler {
-        match self {
-            SamplerArg::Random => Sampler::Random,
-            SamplerArg::Stratified => Sampler::Stratified,
-            SamplerArg::Cmj => Sampler::Cmj,
-            SamplerArg::Sobol => Sampler::Sobol,
-        }
-    }
-}
-
-#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum BvhArg {
-    Fast,
-    Medium,
-    High,
+    strict: bool,
 }
 
 impl RenderOptions {
     /// The defaults, as `whitted` with no arguments uses them.
-    pub fn defaults() -> Self {
+    fn defaults() -> Self {
         #[derive(Parser)]
         struct Only {
             #[command(flatten)]
@@ -334,36 +275,30 @@ impl RenderOptions {
         Only::parse_from(["whitted"]).options
     }
 
-    fn job(&self, scene: SceneSource, outputs: Vec<PathBuf>, command_line: String) -> Job {
+    /// The job these options ask for, at bounce limit `max_depth`.
+    fn job(&self, scene: SceneSource, outputs: Vec<PathBuf>, max_depth: u32, command_line: &str) -> Job {
+        let view = &self.view;
         Job {
             scene,
             outputs,
-            width: self.width,
-            height: self.height,
-            spp: self.spp,
-            sampler: self.sampler.sampler(),
-            max_depth: DEFAULT_MAX_DEPTH,
-            camera: self.camera,
-            model: self.model.map(|m| match m {
-                ModelArg::Phong => Model::Phong,
-                ModelArg::Blinn => Model::Blinn,
-            }),
-            display: Display {
-                exposure: self.exposure,
-                tone_map: match self.tonemap {
-                    ToneMapArg::Clamp => ToneMap::Clamp,
-                    ToneMapArg::Reinhard => ToneMap::Reinhard,
-                },
+            width: view.width,
+            height: view.height,
+            camera: view.camera,
+            settings: Settings {
+                spp: self.spp,
+                sampler: self.sampler,
+                max_depth,
+                seed: view.seed,
+                model: self.model,
+                min_throughput: self.min_throughput,
+                roulette_from: self.roulette,
             },
+            display: Display { exposure: self.exposure, tone_map: self.tonemap },
             exr: ExrOptions::default(),
-            threads: self.threads,
-            seed: self.seed,
-            bvh: bvh_quality(self.bvh),
-            min_throughput: self.min_throughput,
-            roulette_from: self.roulette,
+            threads: view.threads,
+            bvh: self.bvh,
             strict: self.strict,
-            quiet: self.quiet,
-            command_line,
+            command_line: command_line.to_string(),
         }
     }
 }
@@ -379,6 +314,11 @@ fn parse_aov(name: &str) -> Result<Vec<Aov>, String> {
     })
 }
 
+/// The file name of `scene` without its extension, for default output names.
+fn stem(scene: &Path) -> String {
+    scene.file_stem().map_or_else(|| "whitted".to_string(), |s| s.to_string_lossy().into_owned())
+}
+
 /// Parses the process's arguments and runs the command.
 ///
 /// # Errors
@@ -386,78 +326,78 @@ fn parse_aov(name: &str) -> Result<Vec<Aov>, String> {
 pub fn run() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args_os().map(|a| a.to_string_lossy().into_owned()).collect();
     let command_line = args.join(" ");
-    let cli = Cli::parse_from(&args);
-    if let Some(Command::Diff(d)) = &cli.command {
-        return diff(d);
-    }
-    let stem = |scene: &std::path::Path| {
-        scene.file_stem().map_or_else(|| "whitted".to_string(), |s| s.to_string_lossy().into_owned())
-    };
-    let job = match cli.command {
-        None => RenderOptions::defaults().job(SceneSource::Builtin, vec![PathBuf::from("whitted.png")], command_line),
-        Some(Command::Diff(_)) => unreachable!("handled above"),
-        Some(Command::Study(a)) => {
-            let dir = a.dir.clone().unwrap_or_else(|| PathBuf::from(format!("{}-study", stem(&a.scene))));
-            let mut options = RenderOptions::defaults();
-            (options.width, options.height, options.camera, options.threads, options.seed, options.quiet) =
-                (a.width, a.height, a.camera, a.threads, a.seed, a.quiet);
-            options.sampler = a.base_sampler;
-            let mut job = options.job(SceneSource::File(a.scene.clone()), Vec::new(), command_line);
-            job.max_depth = a.max_depth;
-            let plan = crate::study::Plan {
-                spp: a.spp.clone(),
-                depths: a.depth.clone(),
-                bvh: a.bvh.iter().map(|&b| bvh_quality(b)).collect(),
-                samplers: a.sampler.iter().map(|s| s.sampler()).collect(),
-                grid: a.grid,
-                reference: match &a.reference {
-                    Some(path) => crate::study::ReferenceChoice::File(path.clone()),
-                    None => crate::study::ReferenceChoice::Spp(a.reference_spp),
-                },
-                repeats: a.repeats,
-            };
-            let study = crate::study::run(&job, &plan, &dir)?;
-            print!("{}", study.summary());
-            println!("-> {}", dir.display());
-            return Ok(());
+    match Cli::parse_from(&args).command {
+        None => {
+            let job = RenderOptions::defaults().job(
+                SceneSource::Builtin,
+                vec![PathBuf::from("whitted.png")],
+                MAX_DEPTH,
+                &command_line,
+            );
+            render(&job, false)
+        }
+        Some(Command::Render(r)) => {
+            let outputs =
+                if r.outputs.is_empty() { vec![PathBuf::from(format!("{}.png", stem(&r.scene)))] } else { r.outputs };
+            let mut job = r.options.job(SceneSource::File(r.scene), outputs, r.max_depth, &command_line);
+            job.exr =
+                ExrOptions { aovs: if r.aov.is_empty() { Aov::default_set() } else { r.aov.concat() }, half: r.half };
+            render(&job, r.options.view.quiet)
         }
         Some(Command::Compare(c)) => {
-            let dir = c.dir.clone().unwrap_or_else(|| PathBuf::from(format!("{}-compare", stem(&c.scene))));
-            let job = c.options.job(SceneSource::File(c.scene.clone()), Vec::new(), command_line);
-            let comparison = crate::compare::run(&job, &c.depths, &dir)?;
+            let dir = c.dir.unwrap_or_else(|| PathBuf::from(format!("{}-compare", stem(&c.scene))));
+            let job = c.options.job(SceneSource::File(c.scene), Vec::new(), MAX_DEPTH, &command_line);
+            let comparison = compare::run(&job, &c.depths, &dir, &Terminal::new(c.options.view.quiet))?;
             for summary in &comparison.summaries {
                 println!("{}", summary.line());
             }
             print!("{}", comparison.report());
-            return Ok(());
+            Ok(())
         }
-        Some(Command::Render(r)) => {
-            let outputs = if r.outputs.is_empty() {
-                vec![PathBuf::from(format!("{}.png", stem(&r.scene)))]
-            } else {
-                r.outputs.clone()
-            };
-            let mut job = r.options.job(SceneSource::File(r.scene.clone()), outputs, command_line);
-            job.max_depth = r.max_depth;
-            job.exr =
-                ExrOptions { aovs: if r.aov.is_empty() { Aov::default_set() } else { r.aov.concat() }, half: r.half };
-            job
-        }
-    };
-    let summary = render::run(&job)?;
+        Some(Command::Study(a)) => study(a, &command_line),
+        Some(Command::Diff(d)) => diff(&d),
+    }
+}
+
+fn render(job: &Job, quiet: bool) -> anyhow::Result<()> {
+    let summary = job::run(job, &Terminal::new(quiet))?;
     println!("{}", summary.line());
     Ok(())
 }
 
+fn study(a: StudyArgs, command_line: &str) -> anyhow::Result<()> {
+    let dir = a.dir.clone().unwrap_or_else(|| PathBuf::from(format!("{}-study", stem(&a.scene))));
+    let mut options = RenderOptions::defaults();
+    options.view = a.view.clone();
+    options.sampler = a.base_sampler;
+    let job = options.job(SceneSource::File(a.scene.clone()), Vec::new(), a.max_depth, command_line);
+    let plan = study::Plan {
+        spp: a.spp,
+        depths: a.depth,
+        bvh: a.bvh,
+        samplers: a.sampler,
+        grid: a.grid,
+        reference: match a.reference {
+            Some(path) => study::ReferenceChoice::File(path),
+            None => study::ReferenceChoice::Spp(a.reference_spp),
+        },
+        repeats: a.repeats,
+    };
+    let study = study::run(&job, &plan, &dir, &Terminal::new(a.view.quiet))?;
+    print!("{}", study.summary());
+    println!("-> {}", dir.display());
+    Ok(())
+}
+
 fn diff(args: &DiffArgs) -> anyhow::Result<()> {
-    let a = crate::diff::read_exr(&args.a)?;
-    let b = crate::diff::read_exr(&args.b)?;
-    let rows = crate::diff::compare(&a, &b, &args.layer)
-        .map_err(|e| anyhow::anyhow!("{} against {}: {e}", args.a.display(), args.b.display()))?;
-    print!("{}", crate::diff::table(&rows));
+    let a = diff::read_exr(&args.a)?;
+    let b = diff::read_exr(&args.b)?;
+    let rows = diff::compare(&a, &b, &args.layer)
+        .with_context(|| format!("{} against {}", args.a.display(), args.b.display()))?;
+    print!("{}", diff::table(&rows));
     if let Some(path) = &args.output {
-        let bytes = crate::diff::heat_map_png(&a, &b, &args.layer)?;
-        crate::output::write_atomically(path, &bytes)?;
+        let bytes = diff::heat_map_png(&a, &b, &args.layer)?;
+        whitted::output::write_atomically(path, &bytes)?;
     }
     let overall = rows.last().expect("compare returns the overall row").rmse;
     if let Some(limit) = args.fail_above
@@ -481,8 +421,13 @@ mod tests {
     #[test]
     fn defaults_match_the_help() {
         let d = RenderOptions::defaults();
-        assert_eq!((d.spp, d.camera, d.threads, d.seed), (1, 0, 0, 0));
-        assert_eq!(d.tonemap, ToneMapArg::Clamp);
+        assert_eq!((d.spp, d.view.camera, d.view.threads, d.view.seed), (1, 0, 0, 0));
+        assert_eq!(d.tonemap, ToneMap::Clamp);
+        // The flags' defaults are the library's.
+        let job = d.job(SceneSource::Builtin, Vec::new(), MAX_DEPTH, "");
+        assert_eq!(job.settings, Settings::default());
+        assert_eq!(job.display, Display::default());
+        assert_eq!(job.bvh, BvhQuality::default());
     }
 
     #[test]
@@ -506,9 +451,6 @@ mod tests {
         ]);
         let Some(Command::Render(r)) = cli.command else { panic!("render expected") };
         assert_eq!(r.outputs, vec![PathBuf::from("x.exr"), PathBuf::from("x.png")]);
-        assert_eq!(
-            (r.options.spp, r.max_depth, r.options.model, r.options.exposure),
-            (4, 0, Some(ModelArg::Blinn), -1.5)
-        );
+        assert_eq!((r.options.spp, r.max_depth, r.options.model, r.options.exposure), (4, 0, Some(Model::Blinn), -1.5));
     }
 }

@@ -5,14 +5,14 @@
 use std::path::Path;
 
 use serde_json::{Value, json};
-use whitted::film::Film;
+use whitted::film::{Film, FilmSpec};
 use whitted::integrator::{Counters, Settings, render};
-use whitted::render::fill_in_defaults;
+use whitted::job::fill_in_defaults;
 use whitted::scene::gltf::load_slice;
 use whitted_geometry::{Accel, BvhQuality};
 
 fn scene_json(name: &str) -> Value {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes").join(format!("{name}.gltf"));
+    let path = Path::new(env!("WHITTED_ROOT")).join("scenes").join(format!("{name}.gltf"));
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
@@ -23,8 +23,7 @@ fn render_json(gltf: &Value, w: u32, h: u32, max_depth: u32) -> (Film, Counters)
     fill_in_defaults(&mut scene, w as f32 / h as f32);
     let camera = scene.cameras[0].clone();
     let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
-    let settings = Settings::new(w, h, max_depth);
-    let out = render(&scene, &accel, &camera, &settings, &|_, _| {});
+    let out = render(&scene, &accel, &camera, &FilmSpec::new(w, h), &Settings::with_depth(max_depth), &|_, _| {});
     (out.film, out.counters)
 }
 
@@ -179,9 +178,9 @@ fn code_scene(
     }
 }
 
-fn render_scene(mut scene: Scene, settings: Settings) -> (Film, Counters) {
+fn render_scene(mut scene: Scene, (w, h): (u32, u32), settings: Settings) -> (Film, Counters) {
     let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
-    let out = render(&scene, &accel, &scene.cameras[0], &settings, &|_, _| {});
+    let out = render(&scene, &accel, &scene.cameras[0], &FilmSpec::new(w, h), &settings, &|_, _| {});
     (out.film, out.counters)
 }
 
@@ -211,7 +210,7 @@ fn mirror_box_at_depth_1000_terminates() {
             0.0,
         );
         let (w, h) = (32, 24);
-        let (film, c) = render_scene(scene, Settings::new(w, h, 1000));
+        let (film, c) = render_scene(scene, (w, h), Settings::with_depth(1000));
         assert_finite(&film, "mirror box");
         let primary = (w * h) as u64;
         // A path that bounces into a corner meets the next wall within the error bound
@@ -262,7 +261,7 @@ fn grazing_light_lights_a_plane_evenly() {
         .unwrap(),
         0.0,
     );
-    let (film, c) = render_scene(scene, Settings::new(64, 64, 0));
+    let (film, c) = render_scene(scene, (64, 64), Settings::with_depth(0));
     let expected = 1000.0 * 0.5 * elevation.sin();
     let worst = film.pixels.iter().map(|p| (p.color.r - expected).abs() / expected).fold(0.0f32, f32::max);
     eprintln!("grazing light: max relative deviation {worst:.2e} over {} pixels", film.pixels.len());
@@ -303,7 +302,7 @@ fn smooth_normals_do_not_leak_light_through_surfaces() {
         .unwrap(),
         0.1,
     );
-    let (film, c) = render_scene(scene, Settings::new(48, 48, 0));
+    let (film, c) = render_scene(scene, (48, 48), Settings::with_depth(0));
     let ambient = 0.1 * 0.8;
     // Rows 8.. are y < 0.67: the line from there to the light passes through the wall.
     for y in 8..48 {
@@ -325,7 +324,7 @@ fn smooth_normals_do_not_leak_light_through_surfaces() {
     let (w, h) = (96, 96);
     let camera = scene.cameras[0].clone();
     let accel = Accel::build(scene.meshes.clone(), BvhQuality::Medium);
-    let (film, _) = render_scene(scene, Settings::new(w, h, 0));
+    let (film, _) = render_scene(scene, (w, h), Settings::with_depth(0));
     let mut away = 0;
     for y in 0..h {
         for x in 0..w {
@@ -367,7 +366,7 @@ fn coarse_smooth_sphere_has_no_terminator_bands() {
         let (w, h) = (128, 128);
         let camera = scene.cameras[0].clone();
         let accel = Accel::build(scene.meshes.clone(), BvhQuality::Medium);
-        let (film, _) = render_scene(scene, Settings::new(w, h, 0));
+        let (film, _) = render_scene(scene, (w, h), Settings::with_depth(0));
         let (mut dark, mut lit, mut facet_away) = (0, 0, 0);
         for y in 0..h {
             for x in 0..w {
@@ -402,7 +401,7 @@ fn lights_inside_meshes_and_on_surfaces() {
         camera.clone(),
         0.0,
     );
-    let (film, _) = render_scene(inside, Settings::new(48, 32, 0));
+    let (film, _) = render_scene(inside, (48, 32), Settings::with_depth(0));
     assert!(film.pixels.iter().all(|p| p.color == Rgb::BLACK), "light escaped the closed box");
 
     for height in [0.0f32, 1e-6] {
@@ -413,7 +412,7 @@ fn lights_inside_meshes_and_on_surfaces() {
             camera.clone(),
             0.0,
         );
-        let (film, c) = render_scene(on_surface, Settings::new(48, 32, 0));
+        let (film, c) = render_scene(on_surface, (48, 32), Settings::with_depth(0));
         assert_finite(&film, "light on a surface");
         assert_eq!(c.non_finite_samples, 0);
     }
@@ -452,7 +451,7 @@ fn degenerate_triangles_and_bad_normals_render_finite() {
     let accel = Accel::build(scene.meshes.clone(), BvhQuality::Medium);
     // [0,0,0], the collinear [0,3,1] and [2,2,5] have no area.
     assert_eq!(accel.stats().n_degenerate, 3);
-    let (film, c) = render_scene(scene, Settings::new(64, 64, 0));
+    let (film, c) = render_scene(scene, (64, 64), Settings::with_depth(0));
     assert_finite(&film, "degenerate triangles");
     assert_eq!(c.non_finite_samples, 0);
     assert!(film.pixels.iter().any(|p| p.alpha > 0.0));
@@ -543,11 +542,11 @@ fn roulette_keeps_the_mean_and_ends_perfect_mirror_paths() {
     let (w, h) = (24, 18);
     let mean = |film: &Film| film.pixels.iter().map(|p| p.color.r as f64).sum::<f64>() / film.pixels.len() as f64;
     // Both at the same 64 sample positions per pixel: only the roulette differs.
-    let mut settings = Settings::new(w, h, 12);
+    let mut settings = Settings::with_depth(12);
     settings.spp = 64;
-    let (exact, exact_c) = render_scene(scene(), settings.clone());
+    let (exact, exact_c) = render_scene(scene(), (w, h), settings.clone());
     settings.roulette_from = Some(5);
-    let (rr, rr_c) = render_scene(scene(), settings.clone());
+    let (rr, rr_c) = render_scene(scene(), (w, h), settings.clone());
     let (m_exact, m_rr) = (mean(&exact), mean(&rr));
     eprintln!(
         "roulette: mean {m_rr:.5} against exact {m_exact:.5} (depth 12); rays per sample {:.1} against {:.1}",
@@ -557,12 +556,12 @@ fn roulette_keeps_the_mean_and_ends_perfect_mirror_paths() {
     assert!((m_rr - m_exact).abs() <= 0.01 * m_exact, "roulette mean {m_rr} against exact {m_exact}");
     assert_finite(&rr, "roulette");
     // The same seed gives the same image.
-    assert_eq!(render_scene(scene(), settings.clone()).0, rr);
+    assert_eq!(render_scene(scene(), (w, h), settings.clone()).0, rr);
 
     // At depth 1000: exact paths make 1000 bounces, roulette paths about 5 + 1/(1 - 0.8).
-    let mut deep = Settings::new(w, h, 1000);
+    let mut deep = Settings::with_depth(1000);
     deep.roulette_from = Some(5);
-    let (_, c) = render_scene(scene(), deep);
+    let (_, c) = render_scene(scene(), (w, h), deep);
     let per_path = c.reflection_rays as f64 / c.primary_rays as f64;
     eprintln!("roulette at depth 1000: {per_path:.1} reflection rays per path");
     assert!(per_path < 12.0 && c.roulette_stopped > 0, "{c:?}");
@@ -587,7 +586,7 @@ fn camera_at_grazing_angle_sees_an_even_plane() {
         .unwrap(),
         0.0,
     );
-    let (film, c) = render_scene(scene, Settings::new(64, 64, 0));
+    let (film, c) = render_scene(scene, (64, 64), Settings::with_depth(0));
     assert_finite(&film, "grazing camera");
     let plane: Vec<f32> = film.pixels.iter().filter(|p| p.alpha > 0.0).map(|p| p.color.r).collect();
     eprintln!(

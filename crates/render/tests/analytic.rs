@@ -20,6 +20,7 @@
 
 use glam::{Vec2, Vec3};
 use whitted::camera::{Camera, Projection};
+use whitted::film::FilmSpec;
 use whitted::integrator::{Settings, render};
 use whitted::scene::{Scene, SceneMaterial};
 use whitted_geometry::{Accel, BvhQuality, Mesh};
@@ -115,8 +116,7 @@ fn check(model: Model, shininess: f32, inverted: bool) {
     let (e, ia) = (1.5, 0.3);
     let mut scene = sphere_scene(reflectance, -to_light, e, ia, inverted);
     let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
-    let settings = Settings::new(RES, RES, 0);
-    let out = render(&scene, &accel, &scene.cameras[0], &settings, &|_, _| {});
+    let out = render(&scene, &accel, &scene.cameras[0], &FilmSpec::new(RES, RES), &Settings::with_depth(0), &|_, _| {});
 
     let (mut worst_abs, mut worst_rel, mut compared, mut left_out) = (0.0f32, 0.0f32, 0, 0);
     for py in 0..RES {

@@ -1,19 +1,16 @@
 //! End-to-end tests of the `whitted` program: every scene renders and its files read
-//! back, lights add in linear EXR, the mirror bounces change only the mirror's pixels,
+//! back, lights add in linear EXR,
 //! images do not depend on threads, and bad input fails with one clear line.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use exr::prelude::FlatSamples;
-use whitted::integrator::{Settings, render};
-use whitted::render::{SceneSource, fill_in_defaults, load};
-use whitted_geometry::{Accel, BvhQuality};
 
 const SCENES: &[&str] = &["cornell", "shininess", "colors", "lights", "mirrors", "mirror_box"];
 
 fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+    PathBuf::from(env!("WHITTED_ROOT"))
 }
 
 fn scene_path(name: &str) -> PathBuf {
@@ -38,7 +35,7 @@ fn assert_success(out: &Output) {
 
 /// Every channel of a single-part EXR, by name (the reader `whitted diff` uses).
 fn read_exr(path: &Path) -> (usize, usize, Vec<(String, Vec<f32>)>) {
-    let image = whitted::diff::read_exr(path).expect("EXR reads back");
+    let image = whitted_analysis::diff::read_exr(path).expect("EXR reads back");
     (image.width, image.height, image.channels)
 }
 
@@ -158,52 +155,6 @@ fn lights_add_in_linear_exr() {
 
 /// Depth 0 against depth 5 on the Cornell box: pixels whose primary ray hits a
 /// non-mirror surface are bit-identical; the mirror's pixels change.
-#[test]
-fn mirror_bounces_change_only_the_mirror_pixels() {
-    let mut scene = load(&SceneSource::File(scene_path("cornell"))).unwrap();
-    let (w, h) = (160, 120);
-    fill_in_defaults(&mut scene, w as f32 / h as f32);
-    let camera = scene.cameras[0].clone();
-    let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
-    let settings = |max_depth| Settings::new(w, h, max_depth);
-    let local = render(&scene, &accel, &camera, &settings(0), &|_, _| {});
-    let recursive = render(&scene, &accel, &camera, &settings(5), &|_, _| {});
-    let (mut mirror_pixels, mut changed_mirror_pixels) = (0, 0);
-    for y in 0..h {
-        for x in 0..w {
-            let ray = camera.ray((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32, w as f32 / h as f32);
-            let sees_mirror =
-                accel.closest_hit(&ray).is_some_and(|hit| scene.materials[hit.material as usize].material.is_mirror());
-            let (a, b) = (local.film.get(x, y).color, recursive.film.get(x, y).color);
-            if sees_mirror {
-                mirror_pixels += 1;
-                changed_mirror_pixels += usize::from(a != b);
-            } else {
-                assert_eq!(a, b, "pixel ({x}, {y}) does not see the mirror but changed with depth");
-            }
-        }
-    }
-    assert!(mirror_pixels > 500, "the mirror sphere covers only {mirror_pixels} pixels");
-    // The rest of the mirror reflects the box's open front, where the background is black.
-    assert!(
-        changed_mirror_pixels * 10 > mirror_pixels * 8,
-        "{changed_mirror_pixels} of {mirror_pixels} mirror pixels changed"
-    );
-    assert!(recursive.counters.reflection_rays > 0 && local.counters.reflection_rays == 0);
-}
-
-/// Leaving out: a scene without mirrors traces no reflection rays at any depth.
-#[test]
-fn no_reflection_rays_without_mirrors() {
-    let mut scene = load(&SceneSource::File(scene_path("shininess"))).unwrap();
-    fill_in_defaults(&mut scene, 2.0);
-    let camera = scene.cameras[0].clone();
-    let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Fast);
-    let settings = Settings::new(64, 32, 8);
-    let r = render(&scene, &accel, &camera, &settings, &|_, _| {});
-    assert_eq!((r.max_depth, r.counters.reflection_rays), (0, 0));
-}
-
 #[test]
 fn image_does_not_depend_on_thread_count() {
     let dir = scratch("threads");

@@ -20,16 +20,16 @@
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use anyhow::{Context, bail};
+use whitted::film::Film;
+use whitted::integrator::{Counters, Settings};
+use whitted::job::{self, Job, Observer};
+use whitted::output::{self, Provenance};
+use whitted::sampler::Sampler;
 use whitted_geometry::{Accel, BvhQuality};
 
+use crate::Error;
 use crate::diff::{self, Channels, Metrics};
 use crate::figure::{LogLogPlot, Series, palette};
-use crate::film::Film;
-use crate::integrator::{self, Counters, Settings};
-use crate::output;
-use crate::render::{self, Job};
-use crate::sampler::Sampler;
 
 /// The bounce limit the depth axis measures against.
 pub const CONVERGED_DEPTH: u32 = 1000;
@@ -58,11 +58,36 @@ pub enum ReferenceChoice {
     Spp(u32),
 }
 
+/// What a run varies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Axis {
+    /// Samples per pixel, for one sampler.
+    Spp,
+    /// The bounce limit, against converged recursion.
+    Depth,
+    /// BVH build quality (time changes, the image does not).
+    Bvh,
+    /// One point of the `--grid` of every combination.
+    Grid,
+}
+
+impl Axis {
+    /// The name in the CSV, JSON and progress lines.
+    pub fn name(self) -> &'static str {
+        match self {
+            Axis::Spp => "spp",
+            Axis::Depth => "depth",
+            Axis::Bvh => "bvh",
+            Axis::Grid => "grid",
+        }
+    }
+}
+
 /// One run of the sweep.
 #[derive(Clone, Debug)]
 pub struct Run {
-    /// Which axis this run belongs to: `spp`, `depth`, `bvh` or `grid`.
-    pub axis: &'static str,
+    /// Which axis this run belongs to.
+    pub axis: Axis,
     pub sampler: Sampler,
     pub spp: u32,
     pub depth: u32,
@@ -84,10 +109,10 @@ impl Run {
     /// A short label of the swept value, for the plot.
     pub fn label(&self) -> String {
         match self.axis {
-            "depth" => format!("d {}", self.depth),
-            "bvh" => bvh_name(self.bvh).to_string(),
-            "grid" => format!("{} {} d{} {}", self.sampler.name(), self.spp, self.depth, bvh_name(self.bvh)),
-            _ => format!("spp {}", self.spp),
+            Axis::Depth => format!("d {}", self.depth),
+            Axis::Bvh => bvh_name(self.bvh).to_string(),
+            Axis::Grid => format!("{} {} d{} {}", self.sampler.name(), self.spp, self.depth, bvh_name(self.bvh)),
+            Axis::Spp => format!("spp {}", self.spp),
         }
     }
 }
@@ -123,18 +148,19 @@ pub fn bvh_name(q: BvhQuality) -> &'static str {
 ///
 /// # Errors
 /// Bad input as for a render; a reference of another size; a failed write.
-pub fn run(job: &Job, plan: &Plan, dir: &Path) -> anyhow::Result<Study> {
+pub fn run(job: &Job, plan: &Plan, dir: &Path, observer: &dyn Observer) -> Result<Study, Error> {
     if plan.spp.is_empty() || plan.spp.contains(&0) {
-        bail!("--spp needs one or more sample counts of at least 1");
+        return Err(Error::Options("--spp needs one or more sample counts of at least 1".into()));
     }
     if plan.repeats == 0 {
-        bail!("--repeats must be at least 1");
+        return Err(Error::Options("--repeats must be at least 1".into()));
     }
-    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot make the output folder", dir.display()))?;
+    std::fs::create_dir_all(dir).map_err(|source| Error::Folder { path: dir.to_path_buf(), source })?;
     let mut template = job.clone();
     template.outputs = Vec::new();
-    let mut prepared = render::prepare(&template)?;
-    let pool = render::thread_pool(job.threads)?;
+    let mut prepared = job::prepare(&template)?;
+    observer.prepared(&prepared);
+    let pool = job::thread_pool(job.threads)?;
     let meshes = prepared.scene.meshes.clone();
     let depths = match &plan.depths {
         Some(d) => d.clone(),
@@ -142,36 +168,29 @@ pub fn run(job: &Job, plan: &Plan, dir: &Path) -> anyhow::Result<Study> {
         None => Vec::new(),
     };
     let base_bvh = job.bvh;
-    let (base_spp, base_depth) = (plan.spp[0], job.max_depth);
-    let say = |line: String| {
-        if !job.quiet {
-            eprintln!("whitted: study: {line}");
-        }
-    };
+    let (base_spp, base_depth) = (plan.spp[0], job.settings.max_depth);
+    let say = |line: String| observer.step(&line);
 
     // The reference of the spp, sampler and BVH axes.
-    let (width, height) = (prepared.settings.width, prepared.settings.height);
+    let (width, height) = (prepared.film.width, prepared.film.height);
     let mut references = Vec::new();
-    let accel = pool.install(|| render::build_accel(&mut prepared.scene, base_bvh));
+    let accel = pool.install(|| job::build_accel(&mut prepared.scene, base_bvh));
     let reference: Channels = match &plan.reference {
         ReferenceChoice::File(path) => {
             let r = diff::read_exr(path)?;
             if (r.width, r.height) != (width as usize, height as usize) {
-                bail!(
-                    "{}: the reference is {}x{}, the study renders {width}x{height}",
-                    path.display(),
-                    r.width,
-                    r.height
-                );
+                return Err(Error::ReferenceSize {
+                    path: path.clone(),
+                    reference: (r.width, r.height),
+                    renders: (width, height),
+                });
             }
             references.push(format!("the EXR file {}", path.display()));
             r
         }
         ReferenceChoice::Spp(_) if prepared.scene.analytic_sphere.is_some() => {
             say("computing the closed-form reference".into());
-            let pixels = pool
-                .install(|| crate::analytic::image(&prepared.scene, &prepared.camera, width, height))
-                .map_err(|e| anyhow::anyhow!("{}: {e}", prepared.scene.name))?;
+            let pixels = pool.install(|| crate::analytic::image(&prepared.scene, &prepared.camera, width, height))?;
             references.push(crate::analytic::description());
             rgb_channels(width, height, pixels.iter().map(|c| [c.r, c.g, c.b]))
         }
@@ -180,39 +199,33 @@ pub fn run(job: &Job, plan: &Plan, dir: &Path) -> anyhow::Result<Study> {
             // the first of the reference's own and share its error.
             let settings = Settings {
                 spp: *n,
-                sampler: job.sampler,
                 max_depth: base_depth,
-                seed: reference_seed(job.seed),
+                seed: reference_seed(job.settings.seed),
                 ..prepared.settings.clone()
             };
             say(format!("rendering the reference at {n} spp"));
-            let r = pool.install(|| {
-                render::render_with_progress(&prepared.scene, &accel, &prepared.camera, &settings, job.quiet)
-            });
+            let r = pool.install(|| job::render_with(&prepared, &settings, &accel, observer));
             references.push(format!(
                 "a render at {n} spp ({} sampler, depth {}, seed {})",
-                job.sampler.name(),
+                job.settings.sampler.name(),
                 r.max_depth,
-                reference_seed(job.seed)
+                reference_seed(job.settings.seed)
             ));
             film_channels(&r.film)
         }
     };
 
     let reference_exr = dir.join("reference.exr");
-    let provenance = vec![
-        ("version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
-        ("commandLine".to_string(), job.command_line.clone()),
-        ("reference".to_string(), references[0].clone()),
-    ];
+    let mut provenance = Provenance::new(&job.command_line);
+    provenance.push("reference", references[0].clone());
     let columns = reference.channels.iter().filter(|(n, _)| matches!(n.as_str(), "R" | "G" | "B")).cloned().collect();
     let bytes = output::exr::encode_columns((width as usize, height as usize), columns, &provenance)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", reference_exr.display()))?;
+        .map_err(|e| Error::Encode { what: reference_exr.display().to_string(), message: e.to_string() })?;
     output::write_atomically(&reference_exr, &bytes)?;
 
     // The settings to run, with the reference each is measured against.
     struct Want {
-        axis: &'static str,
+        axis: Axis,
         sampler: Sampler,
         spp: u32,
         depth: u32,
@@ -224,7 +237,7 @@ pub fn run(job: &Job, plan: &Plan, dir: &Path) -> anyhow::Result<Study> {
             for &spp in &plan.spp {
                 for &depth in if depths.is_empty() { std::slice::from_ref(&base_depth) } else { &depths } {
                     for &bvh in if plan.bvh.is_empty() { std::slice::from_ref(&base_bvh) } else { &plan.bvh } {
-                        wants.push(Want { axis: "grid", sampler, spp, depth, bvh });
+                        wants.push(Want { axis: Axis::Grid, sampler, spp, depth, bvh });
                     }
                 }
             }
@@ -232,14 +245,14 @@ pub fn run(job: &Job, plan: &Plan, dir: &Path) -> anyhow::Result<Study> {
     } else {
         for &sampler in &plan.samplers {
             for &spp in &plan.spp {
-                wants.push(Want { axis: "spp", sampler, spp, depth: base_depth, bvh: base_bvh });
+                wants.push(Want { axis: Axis::Spp, sampler, spp, depth: base_depth, bvh: base_bvh });
             }
         }
         for &depth in &depths {
-            wants.push(Want { axis: "depth", sampler: job.sampler, spp: base_spp, depth, bvh: base_bvh });
+            wants.push(Want { axis: Axis::Depth, sampler: job.settings.sampler, spp: base_spp, depth, bvh: base_bvh });
         }
         for &bvh in &plan.bvh {
-            wants.push(Want { axis: "bvh", sampler: job.sampler, spp: base_spp, depth: base_depth, bvh });
+            wants.push(Want { axis: Axis::Bvh, sampler: job.settings.sampler, spp: base_spp, depth: base_depth, bvh });
         }
     }
 
@@ -250,14 +263,13 @@ pub fn run(job: &Job, plan: &Plan, dir: &Path) -> anyhow::Result<Study> {
     for (k, want) in wants.iter().enumerate() {
         let settings =
             Settings { spp: want.spp, sampler: want.sampler, max_depth: want.depth, ..prepared.settings.clone() };
-        let converged_at = if want.axis == "depth" {
+        let converged_at = if want.axis == Axis::Depth {
             let key = (want.spp, want.sampler);
             Some(match converged.iter().position(|(k, _, _)| *k == key) {
                 Some(at) => at,
                 None => {
                     let deep = Settings { max_depth: CONVERGED_DEPTH, ..settings.clone() };
-                    let r = pool
-                        .install(|| integrator::render(&prepared.scene, &accel, &prepared.camera, &deep, &|_, _| {}));
+                    let r = pool.install(|| job::render_with(&prepared, &deep, &accel, &()));
                     references.push(format!(
                         "the same view at {} spp ({} sampler) with {CONVERGED_DEPTH} bounces (converged recursion: paths end at the throughput cutoff {})",
                         want.spp,
@@ -273,19 +285,19 @@ pub fn run(job: &Job, plan: &Plan, dir: &Path) -> anyhow::Result<Study> {
         };
         // A BVH setting (and a grid point) pays its own build in every repeat; the other
         // axes share the base BVH and report its build.
-        let own_build = want.axis == "bvh" || want.axis == "grid";
+        let own_build = matches!(want.axis, Axis::Bvh | Axis::Grid);
         let mut times = Vec::new();
         let mut first: Option<(Film, Counters)> = None;
         for _ in 0..plan.repeats {
             let own = own_build.then(|| pool.install(|| Accel::build(meshes.clone(), want.bvh)));
             let used = own.as_ref().unwrap_or(&accel);
-            let r = pool.install(|| integrator::render(&prepared.scene, used, &prepared.camera, &settings, &|_, _| {}));
+            let r = pool.install(|| job::render_with(&prepared, &settings, used, &()));
             times.push((used.stats().build_time, r.render_time));
             match &first {
                 None => first = Some((r.film, r.counters)),
                 Some((film, _)) => {
                     if film.pixels.iter().zip(&r.film.pixels).any(|(a, b)| a.color != b.color) {
-                        bail!("{}: a repeat of the same setting gave another image", prepared.scene.name);
+                        return Err(Error::Unrepeatable { scene: prepared.scene.name.clone() });
                     }
                 }
             }
@@ -303,7 +315,7 @@ pub fn run(job: &Job, plan: &Plan, dir: &Path) -> anyhow::Result<Study> {
             "[{}/{}] {} axis: {} spp {} depth {} bvh {}: {:.3} s, RMSE {:.4e}",
             k + 1,
             wants.len(),
-            want.axis,
+            want.axis.name(),
             want.sampler.name(),
             want.spp,
             want.depth,
@@ -331,7 +343,7 @@ pub fn run(job: &Job, plan: &Plan, dir: &Path) -> anyhow::Result<Study> {
         .filter_map(|&s| {
             let points: Vec<(f64, f64)> = runs
                 .iter()
-                .filter(|r| r.axis == "spp" && r.sampler == s && r.metrics.rmse > 0.0)
+                .filter(|r| r.axis == Axis::Spp && r.sampler == s && r.metrics.rmse > 0.0)
                 .map(|r| ((r.spp as f64).ln(), r.metrics.rmse.ln()))
                 .collect();
             fit_slope(&points).map(|slope| (s, slope))
@@ -396,13 +408,17 @@ impl Study {
     ///
     /// # Errors
     /// A failed write.
-    pub fn write(&self, dir: &Path) -> anyhow::Result<()> {
+    pub fn write(&self, dir: &Path) -> Result<(), Error> {
         output::write_atomically(&dir.join("study.csv"), self.csv().as_bytes())?;
-        let json = serde_json::to_string_pretty(&self.json()).context("study.json")?;
+        let json = serde_json::to_string_pretty(&self.json())
+            .map_err(|e| Error::Encode { what: "study.json".into(), message: e.to_string() })?;
         output::write_atomically(&dir.join("study.json"), json.as_bytes())?;
         let plot = self.plot();
         output::write_atomically(&dir.join("study.svg"), plot.to_svg(1000, 700).as_bytes())?;
-        let png = plot.draw(1000, 700).encode_png().map_err(anyhow::Error::msg)?;
+        let png = plot
+            .draw(1000, 700)
+            .encode_png()
+            .map_err(|message| Error::Encode { what: dir.join("study.png").display().to_string(), message })?;
         output::write_atomically(&dir.join("study.png"), &png)?;
         output::write_atomically(&dir.join("study.md"), self.summary().as_bytes())?;
         Ok(())
@@ -416,7 +432,7 @@ impl Study {
         for r in &self.runs {
             out.push_str(&format!(
                 "{},{},{},{},{},{:.6},{:.6},{:.6},{:.6},{},{},{},{:.6e},{:.6e},{:.4},{:.6e},\"{}\"\n",
-                r.axis,
+                r.axis.name(),
                 r.sampler.name(),
                 r.spp,
                 r.depth,
@@ -451,7 +467,7 @@ impl Study {
             "references": self.references,
             "slopes": self.slopes.iter().map(|(s, v)| (s.name().to_string(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
             "runs": self.runs.iter().map(|r| serde_json::json!({
-                "axis": r.axis,
+                "axis": r.axis.name(),
                 "sampler": r.sampler.name(),
                 "spp": r.spp,
                 "depth": r.depth,
@@ -486,19 +502,19 @@ impl Study {
                 self.slopes.iter().find(|(x, _)| x == s).map(|(_, v)| format!(", slope {v:.2}")).unwrap_or_default();
             add(
                 format!("{} over spp{slope}", s.name()),
-                self.runs.iter().filter(|r| r.axis == "spp" && r.sampler == *s).collect(),
+                self.runs.iter().filter(|r| r.axis == Axis::Spp && r.sampler == *s).collect(),
             );
             add(
                 format!("grid, {}", s.name()),
-                self.runs.iter().filter(|r| r.axis == "grid" && r.sampler == *s).collect(),
+                self.runs.iter().filter(|r| r.axis == Axis::Grid && r.sampler == *s).collect(),
             );
         }
-        let depth: Vec<&Run> = self.runs.iter().filter(|r| r.axis == "depth").collect();
+        let depth: Vec<&Run> = self.runs.iter().filter(|r| r.axis == Axis::Depth).collect();
         // A log axis cannot show an error of 0: say where the recursion is already exact.
         let exact = depth.iter().filter(|r| r.metrics.rmse == 0.0).map(|r| r.depth).min();
         let note = exact.map(|d| format!(", 0 from d {d}")).unwrap_or_default();
         add(format!("depth at {} spp{note}", self.base_spp), depth);
-        add(format!("bvh at {} spp", self.base_spp), self.runs.iter().filter(|r| r.axis == "bvh").collect());
+        add(format!("bvh at {} spp", self.base_spp), self.runs.iter().filter(|r| r.axis == Axis::Bvh).collect());
         LogLogPlot {
             title: format!("{}: error against time ({}x{})", short_name(&self.scene), self.width, self.height),
             x_label: "BVH build + render time (s), median".into(),
@@ -525,7 +541,7 @@ impl Study {
         }
         out.push_str(". ");
         for (s, slope) in &self.slopes {
-            let runs: Vec<&Run> = self.runs.iter().filter(|r| r.axis == "spp" && r.sampler == *s).collect();
+            let runs: Vec<&Run> = self.runs.iter().filter(|r| r.axis == Axis::Spp && r.sampler == *s).collect();
             if let (Some(a), Some(b)) = (runs.first(), runs.last()) {
                 out.push_str(&format!(
                     "{}: RMSE {:.3e} at {} spp ({:.3} s) to {:.3e} at {} spp ({:.3} s), fitted slope {:.2} in log RMSE against log spp. ",
@@ -541,12 +557,12 @@ impl Study {
             }
         }
         // The sampler with the lowest error at the largest sample count, at about the same time.
-        let top = self.runs.iter().filter(|r| r.axis == "spp").map(|r| r.spp).max();
+        let top = self.runs.iter().filter(|r| r.axis == Axis::Spp).map(|r| r.spp).max();
         if let Some(top) = top {
             let best = self
                 .runs
                 .iter()
-                .filter(|r| r.axis == "spp" && r.spp == top)
+                .filter(|r| r.axis == Axis::Spp && r.spp == top)
                 .min_by(|a, b| a.metrics.rmse.total_cmp(&b.metrics.rmse));
             if let Some(b) = best {
                 out.push_str(&format!(
@@ -556,7 +572,7 @@ impl Study {
                 ));
             }
         }
-        let depth: Vec<&Run> = self.runs.iter().filter(|r| r.axis == "depth").collect();
+        let depth: Vec<&Run> = self.runs.iter().filter(|r| r.axis == Axis::Depth).collect();
         if !depth.is_empty() {
             let parts: Vec<String> = depth
                 .iter()
@@ -564,7 +580,7 @@ impl Study {
                 .collect();
             out.push_str(&format!("Truncating the recursion: {}. ", parts.join(", ")));
         }
-        let bvh: Vec<&Run> = self.runs.iter().filter(|r| r.axis == "bvh").collect();
+        let bvh: Vec<&Run> = self.runs.iter().filter(|r| r.axis == Axis::Bvh).collect();
         if !bvh.is_empty() {
             let parts: Vec<String> = bvh
                 .iter()

@@ -14,8 +14,10 @@ use glam::DVec3;
 use rayon::prelude::*;
 use whitted_shading::{Rgb, SurfacePoint, Unoccluded, local_illumination};
 
-use crate::camera::{Camera, Projection};
-use crate::scene::{AnalyticSphere, Scene};
+use whitted::camera::{Camera, Projection};
+use whitted::scene::{AnalyticSphere, Scene};
+
+use crate::Error;
 
 /// Sub-pixel grid per side away from the silhouette.
 pub const INTERIOR_GRID: u32 = 16;
@@ -34,14 +36,17 @@ pub fn description() -> String {
 ///
 /// # Errors
 /// When the scene declares no analytic sphere or does not have exactly one material.
-pub fn image(scene: &Scene, camera: &Camera, width: u32, height: u32) -> Result<Vec<Rgb>, String> {
-    let sphere = scene.analytic_sphere.ok_or("the scene declares no analytic sphere (extras.whitted_analytic)")?;
+pub fn image(scene: &Scene, camera: &Camera, width: u32, height: u32) -> Result<Vec<Rgb>, Error> {
+    let not_analytic = |problem: String| Error::NotAnalytic { scene: scene.name.clone(), problem };
+    let sphere = scene
+        .analytic_sphere
+        .ok_or_else(|| not_analytic("the scene declares no analytic sphere (extras.whitted_analytic)".into()))?;
     // The loader adds a default material after the file's own.
     let [material, _default] = scene.materials.as_slice() else {
-        return Err(format!(
+        return Err(not_analytic(format!(
             "the analytic sphere needs exactly one material, the scene has {}",
             scene.materials.len() - 1
-        ));
+        )));
     };
     let reflectance = material.material.reflectance;
     let aspect = width as f32 / height as f32;

@@ -1,0 +1,58 @@
+//! The integrator on the example scenes: what mirror bounces change, and what a scene
+//! without mirrors leaves out.
+
+use std::path::PathBuf;
+
+use whitted::film::FilmSpec;
+use whitted::integrator::{Settings, render};
+use whitted::job::{SceneSource, fill_in_defaults, load};
+use whitted_geometry::{Accel, BvhQuality};
+
+fn scene_path(name: &str) -> PathBuf {
+    PathBuf::from(env!("WHITTED_ROOT")).join("scenes").join(format!("{name}.gltf"))
+}
+
+#[test]
+fn mirror_bounces_change_only_the_mirror_pixels() {
+    let mut scene = load(&SceneSource::File(scene_path("cornell"))).unwrap();
+    let (w, h) = (160, 120);
+    fill_in_defaults(&mut scene, w as f32 / h as f32);
+    let camera = scene.cameras[0].clone();
+    let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
+    let film = FilmSpec::new(w, h);
+    let local = render(&scene, &accel, &camera, &film, &Settings::with_depth(0), &|_, _| {});
+    let recursive = render(&scene, &accel, &camera, &film, &Settings::with_depth(5), &|_, _| {});
+    let (mut mirror_pixels, mut changed_mirror_pixels) = (0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let ray = camera.ray((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32, w as f32 / h as f32);
+            let sees_mirror =
+                accel.closest_hit(&ray).is_some_and(|hit| scene.materials[hit.material as usize].material.is_mirror());
+            let (a, b) = (local.film.get(x, y).color, recursive.film.get(x, y).color);
+            if sees_mirror {
+                mirror_pixels += 1;
+                changed_mirror_pixels += usize::from(a != b);
+            } else {
+                assert_eq!(a, b, "pixel ({x}, {y}) does not see the mirror but changed with depth");
+            }
+        }
+    }
+    assert!(mirror_pixels > 500, "the mirror sphere covers only {mirror_pixels} pixels");
+    // The rest of the mirror reflects the box's open front, where the background is black.
+    assert!(
+        changed_mirror_pixels * 10 > mirror_pixels * 8,
+        "{changed_mirror_pixels} of {mirror_pixels} mirror pixels changed"
+    );
+    assert!(recursive.counters.reflection_rays > 0 && local.counters.reflection_rays == 0);
+}
+
+/// Leaving out: a scene without mirrors traces no reflection rays at any depth.
+#[test]
+fn no_reflection_rays_without_mirrors() {
+    let mut scene = load(&SceneSource::File(scene_path("shininess"))).unwrap();
+    fill_in_defaults(&mut scene, 2.0);
+    let camera = scene.cameras[0].clone();
+    let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Fast);
+    let r = render(&scene, &accel, &camera, &FilmSpec::new(64, 32), &Settings::with_depth(8), &|_, _| {});
+    assert_eq!((r.max_depth, r.counters.reflection_rays), (0, 0));
+}
