@@ -1,0 +1,162 @@
+//! Materials: glTF's metallic-roughness mapped to Phong (docs/materials.md) with the
+//! `whitted_phong` overrides, base-color textures decoded to linear RGB with their
+//! sampler's wrap modes, and KHR_texture_transform.
+
+use whitted_shading::{Material, Model, Reflectance, Rgb};
+
+use super::Loader;
+use super::extras::apply_phong_extras;
+use crate::error::LoadError;
+use crate::scene::texture::srgb_to_linear;
+use crate::scene::{SceneMaterial, Texture, TextureBinding, Wrap};
+
+/// The largest texture whitted decodes, per side.
+const MAX_TEXTURE_SIDE: u32 = 16384;
+
+impl Loader<'_> {
+    /// The materials, and for each the UV set its texture reads (None: no UVs needed).
+    pub(super) fn materials(&self) -> Result<(Vec<SceneMaterial>, Vec<Option<u32>>), LoadError> {
+        let mut out = Vec::new();
+        let mut uv_sets = Vec::new();
+        for m in self.doc.materials() {
+            let what = format!(
+                "material {}{}",
+                m.index().unwrap_or(0),
+                m.name().map(|n| format!(" '{n}'")).unwrap_or_default()
+            );
+            let pbr = m.pbr_metallic_roughness();
+            let [r, g, b, _] = pbr.base_color_factor();
+            let mut material = material_from_pbr(Rgb::new(r, g, b), pbr.metallic_factor(), pbr.roughness_factor());
+            material.name = m.name().unwrap_or("unnamed").to_string();
+            if let Some(extras) = self.extras(m.extras(), &what)?
+                && let Some(phong) = extras.get("whitted_phong")
+            {
+                apply_phong_extras(&mut material, phong)
+                    .map_err(|e| self.invalid(format!("{what} extras.whitted_phong"), e))?;
+            }
+            let binding = pbr.base_color_texture().map(|info| {
+                let transform = info.texture_transform();
+                let tex_coord = transform.as_ref().and_then(|t| t.tex_coord()).unwrap_or(info.tex_coord());
+                TextureBinding {
+                    texture: info.texture().index(),
+                    tex_coord,
+                    transform: transform.map(|t| texture_transform_matrix(t.offset(), t.rotation(), t.scale())),
+                }
+            });
+            uv_sets.push(binding.as_ref().map(|b| b.tex_coord));
+            out.push(SceneMaterial { material, base_color_texture: binding });
+        }
+        uv_sets.push(None); // the default material
+        Ok((out, uv_sets))
+    }
+
+    /// Decodes the textures that materials use; the bindings' indices are rewritten to
+    /// index the returned list.
+    pub(super) fn textures(&self, materials: &[SceneMaterial]) -> Result<Vec<Texture>, LoadError> {
+        let used: std::collections::BTreeSet<usize> =
+            materials.iter().filter_map(|m| m.base_color_texture.as_ref()).map(|b| b.texture).collect();
+        let mut decoded = Vec::new();
+        for texture in self.doc.textures() {
+            if !used.contains(&texture.index()) {
+                decoded.push(None);
+                continue;
+            }
+            decoded.push(Some(self.texture(&texture)?));
+        }
+        // Keep the glTF indexing: unused textures become a 1x1 white placeholder.
+        Ok(decoded
+            .into_iter()
+            .map(|t| {
+                t.unwrap_or(Texture {
+                    width: 1,
+                    height: 1,
+                    texels: vec![Rgb::WHITE],
+                    wrap_s: Wrap::Repeat,
+                    wrap_t: Wrap::Repeat,
+                })
+            })
+            .collect())
+    }
+
+    pub(super) fn texture(&self, texture: &gltf::Texture) -> Result<Texture, LoadError> {
+        let image = texture.source();
+        let what = format!("image {}{}", image.index(), image.name().map(|n| format!(" '{n}'")).unwrap_or_default());
+        let bytes = match image.source() {
+            gltf::image::Source::View { view, .. } => self.view_bytes(&view, &what)?.to_vec(),
+            gltf::image::Source::Uri { uri, .. } => self.read_uri(uri, &what)?,
+        };
+        let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
+            .with_guessed_format()
+            .map_err(|e| self.invalid(&what, format!("cannot read: {e}")))?;
+        let mut limits = image::Limits::default();
+        limits.max_image_width = Some(MAX_TEXTURE_SIDE);
+        limits.max_image_height = Some(MAX_TEXTURE_SIDE);
+        reader.limits(limits);
+        let decoded = reader.decode().map_err(|e| self.invalid(&what, format!("cannot decode: {e}")))?.to_rgb8();
+        let lut: Vec<f32> = (0..256).map(|v| srgb_to_linear(v as f32 / 255.0)).collect();
+        let texels =
+            decoded.pixels().map(|p| Rgb::new(lut[p[0] as usize], lut[p[1] as usize], lut[p[2] as usize])).collect();
+        let wrap = |mode| match mode {
+            gltf::texture::WrappingMode::Repeat => Wrap::Repeat,
+            gltf::texture::WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
+            gltf::texture::WrappingMode::ClampToEdge => Wrap::ClampToEdge,
+        };
+        let sampler = texture.sampler();
+        Ok(Texture {
+            width: decoded.width() as usize,
+            height: decoded.height() as usize,
+            texels,
+            wrap_s: wrap(sampler.wrap_s()),
+            wrap_t: wrap(sampler.wrap_t()),
+        })
+    }
+}
+
+/// Phong parameters from glTF's metallic-roughness (docs/materials.md):
+/// `kd = base (1 - metallic)`, `ks = mix(0.04, base, metallic)`,
+/// `n = 2 / roughness^4 - 2` clamped to [1, 10000], `kr = base metallic (1 - roughness)^2`,
+/// `ka = kd`.
+pub fn material_from_pbr(base: Rgb, metallic: f32, roughness: f32) -> Material {
+    let metallic = metallic.clamp(0.0, 1.0);
+    let roughness = roughness.clamp(0.0, 1.0);
+    let kd = base * (1.0 - metallic);
+    let ks = Rgb::grey(0.04) * (1.0 - metallic) + base * metallic;
+    let alpha2 = (roughness * roughness).powi(2).max(1e-12);
+    let shininess = (2.0 / alpha2 - 2.0).clamp(1.0, 10000.0);
+    let kr = base * (metallic * (1.0 - roughness).powi(2));
+    Material { name: String::new(), reflectance: Reflectance { ka: kd, kd, ks, shininess, model: Model::Phong }, kr }
+}
+
+/// KHR_texture_transform: `T(offset) R(rotation) S(scale)` as a 2x3 matrix.
+fn texture_transform_matrix(offset: [f32; 2], rotation: f32, scale: [f32; 2]) -> [[f32; 3]; 2] {
+    let (s, c) = rotation.sin_cos();
+    [[c * scale[0], s * scale[1], offset[0]], [-s * scale[0], c * scale[1], offset[1]]]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pbr_mapping_end_points() {
+        let base = Rgb::new(0.8, 0.4, 0.2);
+        let dielectric = material_from_pbr(base, 0.0, 1.0);
+        assert_eq!(dielectric.reflectance.kd, base);
+        assert_eq!(dielectric.reflectance.ks, Rgb::grey(0.04));
+        assert_eq!(dielectric.reflectance.shininess, 1.0);
+        assert_eq!(dielectric.kr, Rgb::BLACK);
+        let mirror = material_from_pbr(base, 1.0, 0.0);
+        assert_eq!(mirror.reflectance.kd, Rgb::BLACK);
+        assert_eq!(mirror.reflectance.ks, base);
+        assert_eq!(mirror.reflectance.shininess, 10000.0);
+        assert_eq!(mirror.kr, base);
+        // roughness 0.5: alpha = 0.25, n = 2/0.0625 - 2 = 30.
+        assert_eq!(material_from_pbr(base, 0.0, 0.5).reflectance.shininess, 30.0);
+    }
+
+    #[test]
+    fn texture_transform_identity_and_offset() {
+        let m = texture_transform_matrix([0.5, 0.25], 0.0, [2.0, 1.0]);
+        assert_eq!(m, [[2.0, 0.0, 0.5], [0.0, 1.0, 0.25]]);
+    }
+}

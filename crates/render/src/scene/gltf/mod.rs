@@ -1,0 +1,254 @@
+//! The glTF 2.0 loader: `.gltf` (external or data-URI buffers) and `.glb`.
+//!
+//! The `gltf` crate parses and validates the JSON; everything that touches bytes is done
+//! here, with checks, because `gltf::import` follows `../` and absolute URIs out of the
+//! scene's folder, reads special files without bound and panics on some malformed files
+//! (see shared NOTES-dependencies.md, section 3):
+//! - URIs: `data:` or relative paths that stay inside the scene's folder, nothing else;
+//! - accessors: every byte range, stride and count checked with checked arithmetic;
+//! - the node graph: walked iteratively, each node at most once, depth capped;
+//! - values: positions, transforms and light parameters must be finite.
+//!
+//! Materials map glTF's metallic-roughness to Phong (docs/materials.md), and the
+//! explicit `extras` of BRIEF.md (`whitted_phong`, `whitted_light`, `whitted`) override
+//! the mapping.
+//!
+//! This file holds the entry points and the order of the work; each part lives in its
+//! own file: [`buffers`] (URIs, path confinement, byte ranges, accessors), [`nodes`] (the
+//! node walk and primitives), [`materials`] (the Phong mapping and textures),
+//! [`cameras`], [`lights`] and [`extras`] (the `extras` schema).
+
+mod buffers;
+mod cameras;
+mod extras;
+mod lights;
+mod materials;
+mod nodes;
+#[cfg(test)]
+mod test_files;
+
+use std::path::{Path, PathBuf};
+
+use glam::DMat4;
+use whitted_shading::Material;
+
+pub use materials::material_from_pbr;
+
+use super::{Scene, SceneMaterial};
+use crate::error::LoadError;
+
+/// Extensions whose absence from whitted would change the picture, and which whitted reads.
+const SUPPORTED_REQUIRED: &[&str] = &["KHR_lights_punctual", "KHR_texture_transform"];
+
+/// Loads a `.gltf` or `.glb` file.
+///
+/// # Errors
+/// A [`LoadError`] naming the file and the problem; never panics on bad input.
+pub fn load(path: &Path) -> Result<Scene, LoadError> {
+    let name = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|error| LoadError::Io { path: name.clone(), error })?;
+    let base = path.parent().map(|p| if p.as_os_str().is_empty() { Path::new(".") } else { p });
+    load_slice(&bytes, &name, base)
+}
+
+/// Loads glTF from memory. External URIs resolve against `base_dir`; without one, only
+/// `data:` URIs and the GLB binary chunk are allowed.
+///
+/// # Errors
+/// A [`LoadError`] naming `name` and the problem.
+pub fn load_slice(bytes: &[u8], name: &str, base_dir: Option<&Path>) -> Result<Scene, LoadError> {
+    // The gltf crate has panicked on crafted files before; never let that escape.
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| Loader::run(bytes, name, base_dir)));
+    result.unwrap_or_else(|_| {
+        Err(LoadError::Invalid {
+            path: name.into(),
+            what: "file".into(),
+            problem: "malformed glTF (the parser failed)".into(),
+        })
+    })
+}
+
+struct Loader<'a> {
+    doc: &'a gltf::Document,
+    name: &'a str,
+    buffers: Vec<Vec<u8>>,
+    base_dir: Option<PathBuf>,
+}
+
+impl<'a> Loader<'a> {
+    fn run(bytes: &[u8], name: &str, base_dir: Option<&Path>) -> Result<Scene, LoadError> {
+        let parse_error = |e: gltf::Error| LoadError::Parse { path: name.into(), message: short_message(e) };
+        let unvalidated = gltf::Gltf::from_slice_without_validation(bytes).map_err(parse_error)?;
+        // An unsupported required extension explains everything that follows (Draco files
+        // fail validation in every accessor), so it is said first.
+        let unsupported: Vec<&str> =
+            unvalidated.document.extensions_required().filter(|ext| !SUPPORTED_REQUIRED.contains(ext)).collect();
+        if !unsupported.is_empty() {
+            return Err(LoadError::Unsupported {
+                path: name.into(),
+                what: format!("required extension {}", unsupported.join(", ")),
+            });
+        }
+        let gltf = gltf::Gltf {
+            document: gltf::Document::from_json(unvalidated.document.into_json()).map_err(parse_error)?,
+            blob: unvalidated.blob,
+        };
+        let base_dir = match base_dir {
+            Some(dir) => {
+                Some(dir.canonicalize().map_err(|error| LoadError::Io { path: dir.display().to_string(), error })?)
+            }
+            None => None,
+        };
+        let mut loader = Loader { doc: &gltf.document, name, buffers: Vec::new(), base_dir };
+        loader.buffers = loader.load_buffers(gltf.blob.as_deref())?;
+        loader.scene()
+    }
+
+    fn invalid(&self, what: impl Into<String>, problem: impl Into<String>) -> LoadError {
+        LoadError::Invalid { path: self.name.into(), what: what.into(), problem: problem.into() }
+    }
+
+    fn scene(&self) -> Result<Scene, LoadError> {
+        let gscene = self
+            .doc
+            .default_scene()
+            .or_else(|| self.doc.scenes().next())
+            .ok_or_else(|| self.invalid("file", "has no scene"))?;
+        let mut scene = Scene { name: self.name.to_string(), ..Scene::default() };
+        self.scene_extras(&gscene, &mut scene)?;
+
+        let (materials, uv_sets) = self.materials()?;
+        scene.materials = materials;
+        let default_material = scene.materials.len() as u32;
+        scene.materials.push(SceneMaterial { material: Material::default(), base_color_texture: None });
+        scene.textures = self.textures(&scene.materials)?;
+
+        let nodes::Placed { meshes, cameras, lights } =
+            self.walk(&gscene, &uv_sets, default_material, &mut scene.notes)?;
+
+        // Render space is world space moved so that the scene's center is the origin: f32
+        // then keeps its full precision for a scene placed far away (at 1e5 m, f32 steps
+        // by 8 mm; near the origin by less than a micrometer).
+        scene.render_origin = nodes::world_center(&meshes);
+        if let Some(sphere) = scene.analytic_sphere.as_mut() {
+            // Given in world space, like the file's nodes.
+            sphere.center -= scene.render_origin;
+        }
+        let render_from_world = DMat4::from_translation(-scene.render_origin);
+        let to_render = |world: &DMat4| (render_from_world * *world).as_mat4();
+        for (mesh, world) in meshes {
+            scene.meshes.push(mesh.transformed(&to_render(&world)));
+        }
+        for (camera, world, what) in cameras {
+            scene.cameras.push(self.camera(&camera, &to_render(&world), &what)?);
+        }
+        for (light, world, what) in lights {
+            let (l, name) = self.light(&light, &to_render(&world), &what)?;
+            scene.lights.push(l);
+            scene.light_names.push(name);
+        }
+        scene.notes.extend(self.not_rendered());
+        Ok(scene)
+    }
+
+    /// What the file has that whitted's model does not render, as notes.
+    fn not_rendered(&self) -> Option<String> {
+        let count = |f: &dyn Fn(&gltf::Material) -> bool| self.doc.materials().filter(|m| f(m)).count();
+        let mut parts = Vec::new();
+        let mut say = |n: usize, what: &str| {
+            if n > 0 {
+                parts.push(format!("{what} ({n})"));
+            }
+        };
+        say(count(&|m| m.emissive_factor() != [0.0; 3] || m.emissive_texture().is_some()), "emission");
+        say(count(&|m| m.normal_texture().is_some()), "normal textures");
+        say(count(&|m| m.occlusion_texture().is_some()), "occlusion textures");
+        say(
+            count(&|m| m.pbr_metallic_roughness().metallic_roughness_texture().is_some()),
+            "metallic-roughness textures",
+        );
+        say(count(&|m| m.alpha_mode() != gltf::material::AlphaMode::Opaque), "transparency, drawn opaque");
+        say(self.doc.skins().count(), "skins, drawn in bind pose");
+        say(self.doc.animations().count(), "animations, drawn at rest");
+        say(
+            self.doc.meshes().flat_map(|m| m.primitives()).filter(|p| p.morph_targets().next().is_some()).count(),
+            "morph targets",
+        );
+        (!parts.is_empty()).then(|| format!("not rendered: {}", parts.join(", ")))
+    }
+}
+
+/// The parser's message, with a long list of validation errors cut to the first three.
+fn short_message(e: gltf::Error) -> String {
+    match e {
+        gltf::Error::Validation(errors) => {
+            let mut parts: Vec<String> = errors.iter().take(3).map(|(path, err)| format!("{path}: {err}")).collect();
+            if errors.len() > 3 {
+                parts.push(format!("and {} more", errors.len() - 3));
+            }
+            parts.join("; ")
+        }
+        other => other.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::test_files::{TRIANGLE, gltf_with, triangle_file};
+    use super::*;
+
+    #[test]
+    fn malformed_files_give_errors_that_name_the_part() {
+        let cases = [
+            // A cycle in the node graph.
+            (triangle_file(r#"[{"mesh": 0, "children": [1]}, {"children": [0]}]"#, ""), "reached twice"),
+            // An index out of range.
+            (
+                gltf_with(
+                    &TRIANGLE,
+                    &[0, 1, 7],
+                    r#""scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+                    "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+                    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},
+                                  {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}],
+                    "bufferViews": [{"buffer": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 6}]"#,
+                ),
+                "vertex index 7 is out of range",
+            ),
+            // An accessor that runs past its view.
+            (
+                gltf_with(
+                    &TRIANGLE,
+                    &[],
+                    r#""scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+                    "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+                    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}],
+                    "bufferViews": [{"buffer": 0, "byteLength": 36}]"#,
+                ),
+                "accessor 0 (POSITION",
+            ),
+            // A node transform that is not finite (scale 1e39 overflows f32).
+            (triangle_file(r#"[{"mesh": 0, "scale": [1e39, 1, 1]}]"#, ""), "not finite"),
+            // An extension whitted cannot render.
+            (
+                triangle_file(
+                    r#"[{"mesh": 0}]"#,
+                    r#", "extensionsUsed": ["KHR_draco_mesh_compression"], "extensionsRequired": ["KHR_draco_mesh_compression"]"#,
+                ),
+                "KHR_draco_mesh_compression",
+            ),
+            // A negative light.
+            (
+                triangle_file(
+                    r#"[{"mesh": 0, "extensions": {"KHR_lights_punctual": {"light": 0}}}]"#,
+                    r#", "extensionsUsed": ["KHR_lights_punctual"], "extensions": {"KHR_lights_punctual": {"lights": [{"type": "point", "intensity": -5}]}}"#,
+                ),
+                "intensity -5",
+            ),
+        ];
+        for (file, needle) in cases {
+            let err = load_slice(&file, "bad.gltf", None).map(|_| ()).unwrap_err().to_string();
+            assert!(err.starts_with("bad.gltf: ") && err.contains(needle), "expected {needle:?} in: {err}");
+        }
+    }
+}

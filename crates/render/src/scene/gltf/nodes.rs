@@ -1,0 +1,206 @@
+//! The node graph: walked iteratively from the scene's roots, each node at most once and
+//! no deeper than [`MAX_DEPTH`], transforms composed in f64; each mesh primitive becomes
+//! one object-space mesh instance, cameras and lights keep their node's transform.
+
+use glam::{DMat4, DVec3, Mat4, Vec3};
+use whitted_geometry::Mesh;
+
+use super::Loader;
+use crate::error::LoadError;
+
+/// The deepest node hierarchy whitted walks.
+const MAX_DEPTH: usize = 1024;
+
+/// What the node walk found, each with its world-from-object transform; cameras and lights
+/// also carry their node's name for messages.
+pub(super) struct Placed<'a> {
+    pub meshes: Vec<(Mesh, DMat4)>,
+    pub cameras: Vec<(gltf::Camera<'a>, DMat4, String)>,
+    pub lights: Vec<(gltf::khr_lights_punctual::Light<'a>, DMat4, String)>,
+}
+
+impl<'a> Loader<'a> {
+    /// Walks the node graph of `gscene`; `uv_sets[material]` is the TEXCOORD set each
+    /// material reads, `default_material` the index primitives without one get.
+    pub(super) fn walk(
+        &self,
+        gscene: &gltf::Scene<'a>,
+        uv_sets: &[Option<u32>],
+        default_material: u32,
+        notes: &mut Vec<String>,
+    ) -> Result<Placed<'a>, LoadError> {
+        let mut reached = vec![false; self.doc.nodes().len()];
+        let mut meshes: Vec<(Mesh, DMat4)> = Vec::new();
+        let mut cameras: Vec<(gltf::Camera, DMat4, String)> = Vec::new();
+        let mut lights: Vec<(gltf::khr_lights_punctual::Light, DMat4, String)> = Vec::new();
+        // Children are pushed in reverse so that nodes come off the stack in document
+        // order (depth first): `--camera I` counts cameras in that order.
+        let mut stack: Vec<(gltf::Node, DMat4, usize)> = gscene.nodes().map(|n| (n, DMat4::IDENTITY, 0)).collect();
+        stack.reverse();
+        while let Some((node, parent, depth)) = stack.pop() {
+            let what = format!("node {}{}", node.index(), node.name().map(|n| format!(" '{n}'")).unwrap_or_default());
+            if std::mem::replace(&mut reached[node.index()], true) {
+                return Err(self.invalid(what, "is reached twice (a cycle, or a node with two parents)"));
+            }
+            if depth > MAX_DEPTH {
+                return Err(self.invalid(what, format!("is nested deeper than {MAX_DEPTH} levels")));
+            }
+            let local = Mat4::from_cols_array_2d(&node.transform().matrix()).as_dmat4();
+            let world = parent * local;
+            if !world.is_finite() || !world.as_mat4().is_finite() {
+                return Err(self.invalid(what, "has a transform that is not finite"));
+            }
+            if let Some(mesh) = node.mesh() {
+                for (p, primitive) in mesh.primitives().enumerate() {
+                    let what = format!(
+                        "mesh {}{} primitive {p}",
+                        mesh.index(),
+                        mesh.name().map(|n| format!(" '{n}'")).unwrap_or_default()
+                    );
+                    let material = primitive.material().index().map_or(default_material, |i| i as u32);
+                    let uv_set = uv_sets[material as usize];
+                    let m = self.primitive(&primitive, uv_set, &what, notes)?.with_ids(material, node.index() as u32);
+                    meshes.push((m, world));
+                }
+            }
+            if let Some(camera) = node.camera() {
+                cameras.push((camera, world, what.clone()));
+            }
+            if let Some(light) = node.light() {
+                lights.push((light, world, what));
+            }
+            let first_child = stack.len();
+            stack.extend(node.children().map(|c| (c, world, depth + 1)));
+            stack[first_child..].reverse();
+        }
+
+        Ok(Placed { meshes, cameras, lights })
+    }
+
+    /// One primitive as an object-space mesh; what had to be fixed goes to `notes`.
+    fn primitive(
+        &self,
+        primitive: &gltf::Primitive,
+        uv_set: Option<u32>,
+        what: &str,
+        notes: &mut Vec<String>,
+    ) -> Result<Mesh, LoadError> {
+        use gltf::mesh::Mode;
+        let positions = primitive
+            .get(&gltf::Semantic::Positions)
+            .ok_or_else(|| self.invalid(what, "has no POSITION attribute"))
+            .and_then(|a| self.vec3s(&a, &format!("POSITION of {what}")))?;
+        let n = positions.len() as u32;
+        let indices = match primitive.indices() {
+            Some(a) => self.indices(&a, &format!("indices of {what}"))?,
+            None => (0..n).collect(),
+        };
+        let triangles: Vec<[u32; 3]> = match primitive.mode() {
+            Mode::Triangles => {
+                if indices.len() % 3 != 0 {
+                    return Err(self.invalid(what, format!("has {} indices, not a multiple of 3", indices.len())));
+                }
+                indices.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
+            }
+            // Strips alternate winding; fans share the first vertex.
+            Mode::TriangleStrip => (2..indices.len())
+                .map(|i| {
+                    if i % 2 == 0 {
+                        [indices[i - 2], indices[i - 1], indices[i]]
+                    } else {
+                        [indices[i - 1], indices[i - 2], indices[i]]
+                    }
+                })
+                .collect(),
+            Mode::TriangleFan => (2..indices.len()).map(|i| [indices[0], indices[i - 1], indices[i]]).collect(),
+            other => {
+                return Err(LoadError::Unsupported {
+                    path: self.name.into(),
+                    what: format!("{what}: primitive mode {other:?} (only triangles are rendered)"),
+                });
+            }
+        };
+        let mut mesh = Mesh::new(positions, triangles).map_err(|e| self.invalid(what, e.to_string()))?;
+        if let Some(a) = primitive.get(&gltf::Semantic::Normals) {
+            // Normals are normalized; zero and non-finite ones become zero here and the
+            // face normal is used where they would be interpolated.
+            let values = self.components(&a, 3, &format!("NORMAL of {what}"))?;
+            let normals: Vec<Vec3> = values
+                .chunks_exact(3)
+                .map(|c| Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32).normalize_or_zero())
+                .collect();
+            let unusable = normals.iter().filter(|n| **n == Vec3::ZERO).count();
+            if unusable > 0 {
+                notes.push(format!(
+                    "accessor {} (NORMAL of {what}): {unusable} of {} normals are zero or not finite; the face normal is used there",
+                    a.index(),
+                    normals.len()
+                ));
+            }
+            mesh = mesh.with_normals(normals).map_err(|e| self.invalid(what, e.to_string()))?;
+        }
+        if let Some(set) = uv_set
+            && let Some(a) = primitive.get(&gltf::Semantic::TexCoords(set))
+        {
+            let uvs = self.vec2s(&a, &format!("TEXCOORD_{set} of {what}"))?;
+            mesh = mesh.with_uvs(uvs).map_err(|e| self.invalid(what, e.to_string()))?;
+        }
+        Ok(mesh)
+    }
+}
+
+/// The center of the bounds of every vertex in world space (f64), or the origin for a
+/// scene without meshes.
+pub(super) fn world_center(meshes: &[(Mesh, DMat4)]) -> DVec3 {
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for (mesh, world) in meshes {
+        for p in &mesh.positions {
+            let q = world.transform_point3(p.as_dvec3());
+            lo = lo.min(q);
+            hi = hi.max(q);
+        }
+    }
+    if lo.is_finite() && hi.is_finite() { (lo + hi) * 0.5 } else { DVec3::ZERO }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::load_slice;
+    use super::super::test_files::{gltf_with, triangle_file, world};
+    use glam::{DVec3, Vec3};
+
+    #[test]
+    fn node_transforms_compose_parent_first() {
+        // The parent translates by (10, 0, 0) and scales by 2; the child translates by
+        // (0, 1, 0) in the parent's frame: a vertex (1, 0, 0) lands at (12, 2, 0).
+        let file = triangle_file(
+            r#"[{"translation": [10, 0, 0], "scale": [2, 2, 2], "children": [1]}, {"translation": [0, 1, 0], "mesh": 0}]"#,
+            "",
+        );
+        let scene = load_slice(&file, "t.gltf", None).unwrap();
+        assert_eq!(scene.meshes.len(), 1);
+        assert_eq!(world(&scene, scene.meshes[0].positions[1]), Vec3::new(12.0, 2.0, 0.0));
+        // Render space is centered on the scene's bounds, (10..12, 2..4, 0).
+        assert_eq!(scene.render_origin, DVec3::new(11.0, 3.0, 0.0));
+        assert_eq!(scene.meshes[0].instance, 1);
+    }
+
+    #[test]
+    fn strips_and_fans_become_triangles() {
+        let quad = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0];
+        for (mode, expected) in [(5, vec![[0, 1, 2], [2, 1, 3]]), (6, vec![[0, 1, 2], [0, 2, 3]])] {
+            let file = gltf_with(
+                &quad,
+                &[],
+                &format!(
+                    r#""scenes": [{{"nodes": [0]}}], "nodes": [{{"mesh": 0}}],
+                    "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}, "mode": {mode}}}]}}],
+                    "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}}],
+                    "bufferViews": [{{"buffer": 0, "byteLength": 48}}]"#
+                ),
+            );
+            assert_eq!(load_slice(&file, "t.gltf", None).unwrap().meshes[0].indices, expected, "mode {mode}");
+        }
+    }
+}
