@@ -1,117 +1,398 @@
 //! The `extras` whitted reads (docs/materials.md): `whitted_phong` on materials,
 //! `whitted_light` on KHR lights, `whitted` and `whitted_analytic` on scenes.
+//!
+//! Every field is optional; a color is `[r, g, b]` or one number for grey, finite and
+//! >= 0:
+//!
+//! ```json
+//! "extras": {"whitted_phong": {"kd": [0.8, 0.1, 0.1], "ks": 0.5, "shininess": 40, "model": "blinn"}}
+//! ```
+//!
+//! The schema is serde structs, but serde's messages never reach the user: each member is
+//! read as a [`Field`], which keeps JSON that is not a valid value so that the message can
+//! quote it, and fields are checked in a fixed order so that the first bad one is named.
+//!
+//! Invariant: unknown keys are ignored; `extras`, or a section, that is not an object
+//! carries nothing (but a `whitted_analytic` that is there must name a sphere); a number
+//! that f64 cannot hold is refused anywhere in `extras`.
 
+use glam::DVec3;
+use serde::Deserialize;
+use serde::de::{DeserializeOwned, Deserializer, Error as _};
 use serde_json::Value;
-use whitted_shading::{Material, Model, Rgb};
+use whitted_shading::{Light, Material, Model, Rgb};
 
 use super::Loader;
 use crate::error::LoadError;
-use crate::scene::Scene;
+use crate::scene::{AnalyticSphere, Scene};
 
 impl Loader<'_> {
+    /// The `extras` of a glTF object as `T`; none, or not an object, read as `T::default()`.
+    fn extras<T: DeserializeOwned + Default>(&self, extras: &gltf::json::Extras, what: &str) -> Result<T, LoadError> {
+        let Some(raw) = extras else { return Ok(T::default()) };
+        // Parsed whole first, so that a number out of f64's range is refused even where
+        // whitted reads nothing.
+        let json: Value = serde_json::from_str(raw.get())
+            .map_err(|e| self.invalid(what, format!("extras are not valid JSON: {e}")))?;
+        // Only a non-object fails here: every member of `T` is a `Field`, which always reads.
+        Ok(Object::<T>::deserialize(json).map_or_else(|_| T::default(), |Object(extras)| extras))
+    }
+
+    /// Applies a material's `extras.whitted_phong` to `material` (named `what`).
+    pub(super) fn apply_phong_extras(
+        &self,
+        extras: &gltf::json::Extras,
+        what: &str,
+        material: &mut Material,
+    ) -> Result<(), LoadError> {
+        let extras: MaterialExtras = self.extras(extras, what)?;
+        extras
+            .whitted_phong
+            .or_empty()
+            .apply(material)
+            .map_err(|e| self.invalid(format!("{what} extras.whitted_phong"), e))
+    }
+
+    /// Applies a light's `extras.whitted_light` multipliers of `base` (color times
+    /// intensity) to `light` (named `what`).
+    pub(super) fn apply_light_extras(
+        &self,
+        extras: &gltf::json::Extras,
+        what: &str,
+        light: &mut Light,
+        base: Rgb,
+    ) -> Result<(), LoadError> {
+        let extras: LightExtras = self.extras(extras, what)?;
+        extras
+            .whitted_light
+            .or_empty()
+            .apply(light, base)
+            .map_err(|e| self.invalid(format!("{what} extras.whitted_light"), e))
+    }
+
+    /// Reads the scene's `extras.whitted_analytic` (world space, like the nodes) and
+    /// `extras.whitted` into `scene`.
     pub(super) fn scene_extras(&self, gscene: &gltf::Scene, scene: &mut Scene) -> Result<(), LoadError> {
-        let Some(extras) = self.extras(gscene.extras(), "scene")? else { return Ok(()) };
-        if let Some(a) = extras.get("whitted_analytic") {
-            let what = "scene extras.whitted_analytic";
-            let sphere = a.get("sphere").ok_or_else(|| self.invalid(what, "it names no sphere"))?;
-            let center = sphere
-                .get("center")
-                .and_then(Value::as_array)
-                .filter(|c| c.len() == 3)
-                .and_then(|c| c.iter().map(Value::as_f64).collect::<Option<Vec<f64>>>())
-                .filter(|c| c.iter().all(|v| v.is_finite()))
-                .ok_or_else(|| self.invalid(what, "sphere.center must be three finite numbers"))?;
-            let radius = sphere
-                .get("radius")
-                .and_then(Value::as_f64)
-                .filter(|r| r.is_finite() && *r > 0.0)
-                .ok_or_else(|| self.invalid(what, "sphere.radius must be a positive number"))?;
-            scene.analytic_sphere = Some(crate::scene::AnalyticSphere {
-                center: glam::DVec3::new(center[0], center[1], center[2]),
-                radius,
-            });
+        let extras: SceneExtras = self.extras(gscene.extras(), "scene")?;
+        if !matches!(extras.whitted_analytic, Field::Absent) {
+            let invalid = |problem| self.invalid("scene extras.whitted_analytic", problem);
+            let SphereExtras { center, radius } = match extras.whitted_analytic.or_empty().sphere {
+                Field::Absent => return Err(invalid("it names no sphere")),
+                // A sphere that is not an object has no center.
+                Field::Invalid(_) => SphereExtras::default(),
+                Field::Valid(Object(sphere)) => sphere,
+            };
+            let Field::Valid(Center(center)) = center else {
+                return Err(invalid("sphere.center must be three finite numbers"));
+            };
+            let Field::Valid(Radius(radius)) = radius else {
+                return Err(invalid("sphere.radius must be a positive number"));
+            };
+            scene.analytic_sphere = Some(AnalyticSphere { center, radius });
         }
-        let Some(w) = extras.get("whitted") else { return Ok(()) };
-        let what = "scene extras.whitted";
-        if let Some(a) = color_field(w, "ambient").map_err(|e| self.invalid(what, e))? {
-            scene.ambient = a;
+        let settings = extras.whitted.or_empty();
+        let invalid = |problem| self.invalid("scene extras.whitted", problem);
+        if let Some(ambient) = color(settings.ambient, "ambient").map_err(invalid)? {
+            scene.ambient = ambient;
         }
-        if let Some(b) = color_field(w, "background").map_err(|e| self.invalid(what, e))? {
-            scene.background = b;
+        if let Some(background) = color(settings.background, "background").map_err(invalid)? {
+            scene.background = background;
         }
-        let dim = |key: &str| -> Result<Option<u32>, LoadError> {
-            match w.get(key) {
-                None => Ok(None),
-                Some(v) => match v.as_u64() {
-                    Some(n) if (1..=65536).contains(&n) => Ok(Some(n as u32)),
-                    _ => Err(self.invalid(what, format!("{key} must be a whole number from 1 to 65536, not {v}"))),
-                },
-            }
-        };
-        scene.resolution = (dim("width")?, dim("height")?);
+        let width = dimension(settings.width, "width").map_err(invalid)?;
+        let height = dimension(settings.height, "height").map_err(invalid)?;
+        scene.resolution = (width, height);
         Ok(())
     }
+}
 
-    pub(super) fn extras(&self, extras: &gltf::json::Extras, what: &str) -> Result<Option<Value>, LoadError> {
-        match extras {
-            None => Ok(None),
-            Some(raw) => serde_json::from_str(raw.get())
-                .map(Some)
-                .map_err(|e| self.invalid(what, format!("extras are not valid JSON: {e}"))),
+/// A member of an extras object as read.
+#[derive(Debug)]
+enum Field<T> {
+    /// The key is not there.
+    Absent,
+    Valid(T),
+    /// The key holds JSON that is not a valid `T`, kept for the message.
+    Invalid(Value),
+}
+
+impl<T> Default for Field<T> {
+    fn default() -> Self {
+        Field::Absent
+    }
+}
+
+impl<'de, T: DeserializeOwned> Deserialize<'de> for Field<T> {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let json = Value::deserialize(deserializer)?;
+        Ok(match T::deserialize(&json) {
+            Ok(value) => Field::Valid(value),
+            Err(_) => Field::Invalid(json),
+        })
+    }
+}
+
+impl<T> Field<T> {
+    /// The value, if there; for invalid JSON `message(json)`.
+    fn check(self, message: impl FnOnce(&Value) -> String) -> Result<Option<T>, String> {
+        match self {
+            Field::Absent => Ok(None),
+            Field::Valid(value) => Ok(Some(value)),
+            Field::Invalid(json) => Err(message(&json)),
         }
     }
 }
 
-/// `extras.whitted_phong` overrides; `ka` follows the final `kd` unless given.
-pub(super) fn apply_phong_extras(material: &mut Material, phong: &Value) -> Result<(), String> {
-    let r = &mut material.reflectance;
-    let ka = color_field(phong, "ka")?;
-    if let Some(kd) = color_field(phong, "kd")? {
-        r.kd = kd;
-        r.ka = kd;
-    }
-    if let Some(ka) = ka {
-        r.ka = ka;
-    }
-    if let Some(ks) = color_field(phong, "ks")? {
-        r.ks = ks;
-    }
-    if let Some(kr) = color_field(phong, "kr")? {
-        material.kr = kr;
-    }
-    if let Some(n) = phong.get("shininess") {
-        match n.as_f64() {
-            Some(n) if n >= 0.0 && n.is_finite() => r.shininess = n as f32,
-            _ => return Err(format!("shininess must be a number >= 0, not {n}")),
+impl<T: Default> Field<Object<T>> {
+    /// A section's fields; a section that is absent or not an object has none.
+    fn or_empty(self) -> T {
+        match self {
+            Field::Valid(Object(section)) => section,
+            Field::Absent | Field::Invalid(_) => T::default(),
         }
     }
-    if let Some(model) = phong.get("model") {
-        r.model = match model.as_str() {
-            Some("phong") => Model::Phong,
-            Some("blinn") | Some("blinn-phong") => Model::Blinn,
-            _ => return Err(format!("model must be \"phong\" or \"blinn\", not {model}")),
+}
+
+/// A JSON object read as `T` (serde alone would also read a struct from an array).
+#[derive(Debug)]
+struct Object<T>(T);
+
+impl<'de, T: DeserializeOwned> Deserialize<'de> for Object<T> {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let json = Value::deserialize(deserializer)?;
+        if !json.is_object() {
+            return Err(D::Error::custom("not an object"));
+        }
+        T::deserialize(json).map(Object).map_err(D::Error::custom)
+    }
+}
+
+/// A color: one number for grey or `[r, g, b]`, each finite as f32 and >= 0.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(try_from = "ColorJson")]
+struct Color(Rgb);
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum ColorJson {
+    Grey(f64),
+    Rgb([f64; 3]),
+}
+
+impl TryFrom<ColorJson> for Color {
+    type Error = &'static str;
+
+    fn try_from(json: ColorJson) -> Result<Self, Self::Error> {
+        let color = match json {
+            ColorJson::Grey(v) => Rgb::grey(v as f32),
+            ColorJson::Rgb([r, g, b]) => Rgb::new(r as f32, g as f32, b as f32),
         };
+        let non_negative = color.r >= 0.0 && color.g >= 0.0 && color.b >= 0.0;
+        if color.is_finite() && non_negative { Ok(Color(color)) } else { Err("not a finite color >= 0") }
     }
-    Ok(())
 }
 
-/// A color field: `[r, g, b]` or one number for grey; finite and not negative.
-pub(super) fn color_field(object: &Value, key: &str) -> Result<Option<Rgb>, String> {
-    let Some(v) = object.get(key) else { return Ok(None) };
-    let bad = || format!("{key} must be a number or [r, g, b] of numbers >= 0, not {v}");
-    let color = match v {
-        Value::Number(n) => Rgb::grey(n.as_f64().ok_or_else(bad)? as f32),
-        Value::Array(a) if a.len() == 3 => {
-            let c: Option<Vec<f32>> = a.iter().map(|x| x.as_f64().map(|x| x as f32)).collect();
-            let c = c.ok_or_else(bad)?;
-            Rgb::new(c[0], c[1], c[2])
-        }
-        _ => return Err(bad()),
-    };
-    if !color.is_finite() || color.r < 0.0 || color.g < 0.0 || color.b < 0.0 {
-        return Err(bad());
+/// A color member named `key`, with the message docs/materials.md's schema implies.
+fn color(field: Field<Color>, key: &str) -> Result<Option<Rgb>, String> {
+    let color = field.check(|json| format!("{key} must be a number or [r, g, b] of numbers >= 0, not {json}"))?;
+    Ok(color.map(|Color(rgb)| rgb))
+}
+
+/// The Phong exponent: finite and >= 0 as f64 (a larger one than f32 holds becomes
+/// infinite).
+#[derive(Debug, Deserialize)]
+#[serde(try_from = "f64")]
+struct Shininess(f32);
+
+impl TryFrom<f64> for Shininess {
+    type Error = &'static str;
+
+    fn try_from(n: f64) -> Result<Self, Self::Error> {
+        if n >= 0.0 && n.is_finite() { Ok(Shininess(n as f32)) } else { Err("not a number >= 0") }
     }
-    Ok(Some(color))
+}
+
+/// `"phong"`, or `"blinn"` (also spelled `"blinn-phong"`).
+#[derive(Debug, Deserialize)]
+#[serde(try_from = "String")]
+struct ModelName(Model);
+
+impl TryFrom<String> for ModelName {
+    type Error = &'static str;
+
+    fn try_from(name: String) -> Result<Self, Self::Error> {
+        match name.as_str() {
+            "phong" => Ok(ModelName(Model::Phong)),
+            "blinn" | "blinn-phong" => Ok(ModelName(Model::Blinn)),
+            _ => Err("not a shading model"),
+        }
+    }
+}
+
+/// An image side in pixels: a whole number from 1 to 65536.
+#[derive(Debug, Deserialize)]
+#[serde(try_from = "u64")]
+struct Dimension(u32);
+
+impl TryFrom<u64> for Dimension {
+    type Error = &'static str;
+
+    fn try_from(n: u64) -> Result<Self, Self::Error> {
+        if (1..=65536).contains(&n) { Ok(Dimension(n as u32)) } else { Err("out of range") }
+    }
+}
+
+fn dimension(field: Field<Dimension>, key: &str) -> Result<Option<u32>, String> {
+    let side = field.check(|json| format!("{key} must be a whole number from 1 to 65536, not {json}"))?;
+    Ok(side.map(|Dimension(n)| n))
+}
+
+/// A sphere's center: three finite numbers.
+#[derive(Debug, Deserialize)]
+#[serde(try_from = "[f64; 3]")]
+struct Center(DVec3);
+
+impl TryFrom<[f64; 3]> for Center {
+    type Error = &'static str;
+
+    fn try_from(c: [f64; 3]) -> Result<Self, Self::Error> {
+        let c = DVec3::from_array(c);
+        if c.is_finite() { Ok(Center(c)) } else { Err("not finite") }
+    }
+}
+
+/// A sphere's radius: finite and > 0.
+#[derive(Debug, Deserialize)]
+#[serde(try_from = "f64")]
+struct Radius(f64);
+
+impl TryFrom<f64> for Radius {
+    type Error = &'static str;
+
+    fn try_from(r: f64) -> Result<Self, Self::Error> {
+        if r.is_finite() && r > 0.0 { Ok(Radius(r)) } else { Err("not positive") }
+    }
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(default)]
+struct MaterialExtras {
+    whitted_phong: Field<Object<PhongExtras>>,
+}
+
+/// `whitted_phong`: Phong parameters that replace the metallic-roughness mapping's.
+#[derive(Debug, Default, Deserialize)]
+#[serde(default)]
+struct PhongExtras {
+    ka: Field<Color>,
+    kd: Field<Color>,
+    ks: Field<Color>,
+    kr: Field<Color>,
+    shininess: Field<Shininess>,
+    model: Field<ModelName>,
+}
+
+impl PhongExtras {
+    /// Overrides `material`'s fields; `ka` follows the final `kd` unless given.
+    ///
+    /// # Errors
+    /// The first bad field in the order ka, kd, ks, kr, shininess, model.
+    fn apply(self, material: &mut Material) -> Result<(), String> {
+        let ka = color(self.ka, "ka")?;
+        let kd = color(self.kd, "kd")?;
+        let ks = color(self.ks, "ks")?;
+        let kr = color(self.kr, "kr")?;
+        let shininess = self.shininess.check(|json| format!("shininess must be a number >= 0, not {json}"))?;
+        let model = self.model.check(|json| format!("model must be \"phong\" or \"blinn\", not {json}"))?;
+        let r = &mut material.reflectance;
+        if let Some(kd) = kd {
+            r.kd = kd;
+            r.ka = kd;
+        }
+        if let Some(ka) = ka {
+            r.ka = ka;
+        }
+        if let Some(ks) = ks {
+            r.ks = ks;
+        }
+        if let Some(kr) = kr {
+            material.kr = kr;
+        }
+        if let Some(Shininess(n)) = shininess {
+            r.shininess = n;
+        }
+        if let Some(ModelName(model)) = model {
+            r.model = model;
+        }
+        Ok(())
+    }
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(default)]
+struct LightExtras {
+    whitted_light: Field<Object<LightTerms>>,
+}
+
+/// `whitted_light`: per-term multipliers of the light's color times intensity.
+#[derive(Debug, Default, Deserialize)]
+#[serde(default)]
+struct LightTerms {
+    ambient: Field<Color>,
+    diffuse: Field<Color>,
+    specular: Field<Color>,
+}
+
+impl LightTerms {
+    /// Sets `light`'s terms that are given to `base` times their multiplier.
+    ///
+    /// # Errors
+    /// The first bad field in the order ambient, diffuse, specular.
+    fn apply(self, light: &mut Light, base: Rgb) -> Result<(), String> {
+        let ambient = color(self.ambient, "ambient")?;
+        let diffuse = color(self.diffuse, "diffuse")?;
+        let specular = color(self.specular, "specular")?;
+        if let Some(a) = ambient {
+            light.ambient = base * a;
+        }
+        if let Some(d) = diffuse {
+            light.diffuse = base * d;
+        }
+        if let Some(s) = specular {
+            light.specular = base * s;
+        }
+        Ok(())
+    }
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(default)]
+struct SceneExtras {
+    whitted: Field<Object<SceneSettings>>,
+    whitted_analytic: Field<Object<AnalyticExtras>>,
+}
+
+/// `whitted` on a scene: the ambient light, the background and the preferred image size.
+#[derive(Debug, Default, Deserialize)]
+#[serde(default)]
+struct SceneSettings {
+    ambient: Field<Color>,
+    background: Field<Color>,
+    width: Field<Dimension>,
+    height: Field<Dimension>,
+}
+
+/// `whitted_analytic`: the sphere whose image has a closed form.
+#[derive(Debug, Default, Deserialize)]
+#[serde(default)]
+struct AnalyticExtras {
+    sphere: Field<Object<SphereExtras>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(default)]
+struct SphereExtras {
+    center: Field<Center>,
+    radius: Field<Radius>,
 }
 
 #[cfg(test)]
@@ -229,6 +510,19 @@ mod tests {
         check_material(
             r#"{"whitted_phong": {"model": "Phong"}}"#,
             &format!("{phong} model must be \"phong\" or \"blinn\", not \"Phong\""),
+        );
+        // serde would read a one-key object as an enum and a struct from an array; neither is accepted.
+        check_material(
+            r#"{"whitted_phong": {"model": {"phong": null}}}"#,
+            &format!("{phong} model must be \"phong\" or \"blinn\", not {{\"phong\":null}}"),
+        );
+        check_material(
+            r#"{"whitted_phong": {"model": ["blinn"]}}"#,
+            &format!("{phong} model must be \"phong\" or \"blinn\", not [\"blinn\"]"),
+        );
+        check_material(
+            r#"{"whitted_phong": {"kd": true}}"#,
+            &format!("{phong} kd must be a number or [r, g, b] of numbers >= 0, not true"),
         );
         // A number JSON cannot hold as f64, anywhere in the extras.
         check_material(
@@ -420,17 +714,17 @@ mod tests {
     #[test]
     fn extras_override_and_ka_follows_kd() {
         let mut m = material_from_pbr(Rgb::WHITE, 0.0, 1.0);
-        let extras: Value =
+        let extras: PhongExtras =
             serde_json::from_str(r#"{"kd": [0.1, 0.2, 0.3], "ks": 0.5, "shininess": 50, "kr": 0.9, "model": "blinn"}"#)
                 .unwrap();
-        apply_phong_extras(&mut m, &extras).unwrap();
+        extras.apply(&mut m).unwrap();
         assert_eq!(m.reflectance.kd, Rgb::new(0.1, 0.2, 0.3));
         assert_eq!(m.reflectance.ka, Rgb::new(0.1, 0.2, 0.3));
         assert_eq!(m.reflectance.ks, Rgb::grey(0.5));
         assert_eq!(m.reflectance.shininess, 50.0);
         assert_eq!(m.kr, Rgb::grey(0.9));
         assert_eq!(m.reflectance.model, Model::Blinn);
-        let bad: Value = serde_json::from_str(r#"{"kd": [0.1, -1, 0.3]}"#).unwrap();
-        assert!(apply_phong_extras(&mut m, &bad).unwrap_err().contains("kd"));
+        let bad: PhongExtras = serde_json::from_str(r#"{"kd": [0.1, -1, 0.3]}"#).unwrap();
+        assert!(bad.apply(&mut m).unwrap_err().contains("kd"));
     }
 }

@@ -6,7 +6,6 @@ use gltf::khr_lights_punctual::Kind;
 use whitted_shading::{Emitter, Light, Rgb};
 
 use super::Loader;
-use super::extras::color_field;
 use crate::error::LoadError;
 
 impl Loader<'_> {
@@ -55,21 +54,7 @@ impl Loader<'_> {
             return Err(self.invalid(what, "the light's node transform is degenerate"));
         }
         let mut l = Light::from_emitter(emitter, color * intensity);
-        if let Some(extras) = self.extras(light.extras(), &what)?
-            && let Some(wl) = extras.get("whitted_light")
-        {
-            let scale = |key| color_field(wl, key).map_err(|e| self.invalid(format!("{what} extras.whitted_light"), e));
-            let base = color * intensity;
-            if let Some(a) = scale("ambient")? {
-                l.ambient = base * a;
-            }
-            if let Some(d) = scale("diffuse")? {
-                l.diffuse = base * d;
-            }
-            if let Some(s) = scale("specular")? {
-                l.specular = base * s;
-            }
-        }
+        self.apply_light_extras(light.extras(), &what, &mut l, color * intensity)?;
         Ok((l, name))
     }
 }

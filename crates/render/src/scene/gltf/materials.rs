@@ -5,7 +5,6 @@
 use whitted_shading::{Material, Model, Reflectance, Rgb};
 
 use super::Loader;
-use super::extras::apply_phong_extras;
 use crate::error::LoadError;
 use crate::scene::texture::srgb_to_linear;
 use crate::scene::{SceneMaterial, Texture, TextureBinding, Wrap};
@@ -28,12 +27,7 @@ impl Loader<'_> {
             let [r, g, b, _] = pbr.base_color_factor();
             let mut material = material_from_pbr(Rgb::new(r, g, b), pbr.metallic_factor(), pbr.roughness_factor());
             material.name = m.name().unwrap_or("unnamed").to_string();
-            if let Some(extras) = self.extras(m.extras(), &what)?
-                && let Some(phong) = extras.get("whitted_phong")
-            {
-                apply_phong_extras(&mut material, phong)
-                    .map_err(|e| self.invalid(format!("{what} extras.whitted_phong"), e))?;
-            }
+            self.apply_phong_extras(m.extras(), &what, &mut material)?;
             let binding = pbr.base_color_texture().map(|info| {
                 let transform = info.texture_transform();
                 let tex_coord = transform.as_ref().and_then(|t| t.tex_coord()).unwrap_or(info.tex_coord());
