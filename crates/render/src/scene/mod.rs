@@ -5,7 +5,7 @@
 pub mod gltf;
 mod texture;
 
-use glam::{DVec3, Vec2, Vec3};
+use glam::{Affine2, DVec3, Vec2, Vec3};
 use whitted_geometry::Mesh;
 use whitted_shading::{Light, Material, Reflectance, Rgb};
 
@@ -20,8 +20,9 @@ pub struct TextureBinding {
     pub texture: usize,
     /// Which TEXCOORD_n set the material reads.
     pub tex_coord: u32,
-    /// KHR_texture_transform as a 2x3 affine map `uv' = m * (u, v, 1)`.
-    pub transform: Option<[[f32; 3]; 2]>,
+    /// KHR_texture_transform: the texture coordinate is `transform.transform_point2(uv)`
+    /// for the mesh's `uv`.
+    pub transform: Option<Affine2>,
 }
 
 /// A material and the texture that modulates its ka and kd.
@@ -36,10 +37,7 @@ impl SceneMaterial {
     pub fn reflectance_at(&self, textures: &[Texture], uv: Option<Vec2>) -> Reflectance {
         let mut r = self.material.reflectance;
         if let (Some(binding), Some(uv)) = (&self.base_color_texture, uv) {
-            let uv = match binding.transform {
-                Some([a, b]) => Vec2::new(a[0] * uv.x + a[1] * uv.y + a[2], b[0] * uv.x + b[1] * uv.y + b[2]),
-                None => uv,
-            };
+            let uv = binding.transform.map_or(uv, |t| t.transform_point2(uv));
             let color = textures[binding.texture].sample(uv);
             r.ka *= color;
             r.kd *= color;

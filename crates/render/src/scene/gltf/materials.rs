@@ -2,6 +2,7 @@
 //! `whitted_phong` overrides, base-color textures decoded to linear RGB with their
 //! sampler's wrap modes, and KHR_texture_transform.
 
+use glam::{Affine2, Mat2, Vec2};
 use whitted_shading::{Material, Model, Reflectance, Rgb};
 
 use super::Loader;
@@ -34,7 +35,7 @@ impl Loader<'_> {
                 TextureBinding {
                     texture: info.texture().index(),
                     tex_coord,
-                    transform: transform.map(|t| texture_transform_matrix(t.offset(), t.rotation(), t.scale())),
+                    transform: transform.map(|t| texture_transform(t.offset(), t.rotation(), t.scale())),
                 }
             });
             uv_sets.push(binding.as_ref().map(|b| b.tex_coord));
@@ -121,10 +122,16 @@ pub fn material_from_pbr(base: Rgb, metallic: f32, roughness: f32) -> Material {
     Material { name: String::new(), reflectance: Reflectance { ka: kd, kd, ks, shininess, model: Model::Phong }, kr }
 }
 
-/// KHR_texture_transform: `T(offset) R(rotation) S(scale)` as a 2x3 matrix.
-fn texture_transform_matrix(offset: [f32; 2], rotation: f32, scale: [f32; 2]) -> [[f32; 3]; 2] {
-    let (s, c) = rotation.sin_cos();
-    [[c * scale[0], s * scale[1], offset[0]], [-s * scale[0], c * scale[1], offset[1]]]
+/// KHR_texture_transform: `T(offset) R(rotation) S(scale)`, `rotation` in radians.
+///
+/// The extension's rotation turns the other way than glam's angle: its matrix is
+/// `Mat2::from_angle(-rotation)`, written out here so that every entry is one product
+/// (and so the same bits for the same input).
+fn texture_transform(offset: [f32; 2], rotation: f32, scale: [f32; 2]) -> Affine2 {
+    let (sin, cos) = rotation.sin_cos();
+    let [sx, sy] = scale;
+    let matrix = Mat2::from_cols(Vec2::new(cos * sx, -sin * sx), Vec2::new(sin * sy, cos * sy));
+    Affine2::from_mat2_translation(matrix, Vec2::from_array(offset))
 }
 
 #[cfg(test)]
@@ -149,8 +156,42 @@ mod tests {
     }
 
     #[test]
-    fn texture_transform_identity_and_offset() {
-        let m = texture_transform_matrix([0.5, 0.25], 0.0, [2.0, 1.0]);
-        assert_eq!(m, [[2.0, 0.0, 0.5], [0.0, 1.0, 0.25]]);
+    fn texture_transform_scales_then_offsets() {
+        let t = texture_transform([0.5, 0.25], 0.0, [2.0, 1.0]);
+        assert_eq!(t, Affine2::from_cols_array(&[2.0, 0.0, 0.0, 1.0, 0.5, 0.25]));
+        assert_eq!(t.transform_point2(Vec2::new(1.0, 1.0)), Vec2::new(2.5, 1.25));
+    }
+
+    /// A quarter turn takes the u axis to -v (glam's angle would take it to +v).
+    #[test]
+    fn texture_transform_turns_against_glams_angle() {
+        for rotation in [std::f32::consts::FRAC_PI_2, 0.3, -2.0, 100.0] {
+            let t = texture_transform([0.1, -3.0], rotation, [2.0, 0.5]);
+            let glam = Affine2::from_scale_angle_translation(Vec2::new(2.0, 0.5), -rotation, Vec2::new(0.1, -3.0));
+            assert!(t.abs_diff_eq(glam, 1e-6), "rotation {rotation}");
+        }
+        let quarter = texture_transform([0.0; 2], std::f32::consts::FRAC_PI_2, [1.0; 2]);
+        assert!(quarter.transform_point2(Vec2::X).abs_diff_eq(Vec2::NEG_Y, 1e-7));
+    }
+
+    /// The texture coordinates are those of the 2x3 row form `uv' = (a . (u, v, 1),
+    /// b . (u, v, 1))` bit for bit: glam's Mat2 * Vec2 is the same products and sums.
+    #[test]
+    fn texture_transform_matches_the_row_form_bit_for_bit() {
+        let values = [0.0, -0.0, 1.0, -1.0, 0.3, 2.5, -7.25, 1e-3, 123.456, 1e20, f32::MIN_POSITIVE];
+        for (i, &rotation) in values.iter().enumerate() {
+            let offset = [values[(i + 1) % values.len()], values[(i + 5) % values.len()]];
+            let scale = [values[(i + 2) % values.len()], values[(i + 7) % values.len()]];
+            let t = texture_transform(offset, rotation, scale);
+            let (s, c) = rotation.sin_cos();
+            let (a, b) = ([c * scale[0], s * scale[1], offset[0]], [-s * scale[0], c * scale[1], offset[1]]);
+            for &u in &values {
+                for &v in &values {
+                    let row_form = Vec2::new(a[0] * u + a[1] * v + a[2], b[0] * u + b[1] * v + b[2]);
+                    let uv = t.transform_point2(Vec2::new(u, v));
+                    assert_eq!(uv.to_array().map(f32::to_bits), row_form.to_array().map(f32::to_bits), "{u} {v}");
+                }
+            }
+        }
     }
 }
