@@ -8,6 +8,7 @@ use crate::camera::{Camera, Projection};
 use crate::error::LoadError;
 
 impl Loader<'_> {
+    /// The camera of node `what` placed by `world` (render from camera).
     pub(super) fn camera(&self, camera: &gltf::Camera, world: &Mat4, what: &str) -> Result<Camera, LoadError> {
         let name = camera.name().unwrap_or("camera").to_string();
         let (projection, aspect) = match camera.projection() {

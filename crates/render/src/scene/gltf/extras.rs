@@ -106,19 +106,14 @@ impl Loader<'_> {
 }
 
 /// A member of an extras object as read.
-#[derive(Debug)]
+#[derive(Debug, Default)]
 enum Field<T> {
     /// The key is not there.
+    #[default]
     Absent,
     Valid(T),
     /// The key holds JSON that is not a valid `T`, kept for the message.
     Invalid(Value),
-}
-
-impl<T> Default for Field<T> {
-    fn default() -> Self {
-        Field::Absent
-    }
 }
 
 impl<'de, T: DeserializeOwned> Deserialize<'de> for Field<T> {

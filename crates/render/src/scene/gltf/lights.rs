@@ -9,6 +9,7 @@ use super::Loader;
 use crate::error::LoadError;
 
 impl Loader<'_> {
+    /// The light of node `what` placed by `world` (render from light), and its name.
     pub(super) fn light(
         &self,
         light: &gltf::khr_lights_punctual::Light,

@@ -73,7 +73,8 @@ impl Loader<'_> {
             .collect())
     }
 
-    pub(super) fn texture(&self, texture: &gltf::Texture) -> Result<Texture, LoadError> {
+    /// Decodes one texture's image to linear RGB and reads its sampler's wrap modes.
+    fn texture(&self, texture: &gltf::Texture) -> Result<Texture, LoadError> {
         let image = texture.source();
         let what = format!("image {}{}", image.index(), image.name().map(|n| format!(" '{n}'")).unwrap_or_default());
         let bytes = match image.source() {
