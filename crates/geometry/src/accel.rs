@@ -1,6 +1,7 @@
 //! The acceleration structure: every world-space triangle of the scene in one BVH built
 //! by obvhs, with closest-hit and occlusion queries that intersect through the
-//! watertight test of [`crate::triangle`].
+//! watertight test of [`crate::triangle`]. All queries run through one traversal, so a
+//! closest hit and an occlusion test of the same ray reject the same self-hits.
 //!
 //! obvhs's traversal hands the callback an index into its own leaf order; the triangles
 //! are copied into that order once after the build so the callback indexes them directly.
@@ -96,6 +97,22 @@ pub struct Hit {
     pub shading_normal: Vec3,
     /// Interpolated texture coordinate, when the mesh has them.
     pub uv: Option<Vec2>,
+}
+
+/// What [`Accel::traverse`] looks for.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Query {
+    /// The closest hit.
+    Closest,
+    /// Any hit: the walk stops at the first.
+    Any,
+}
+
+/// A triangle found by [`Accel::traverse`], by its index in the leaf order.
+struct LeafHit {
+    leaf: usize,
+    t: f32,
+    barycentrics: [f32; 3],
 }
 
 enum Tree {
@@ -237,82 +254,62 @@ impl Accel {
     /// [`closest_hit`](Self::closest_hit), adding to `too_close` the hits rejected as
     /// self-hits (for rays that leave a surface).
     pub fn closest_hit_counted(&self, ray: &Ray, too_close: &mut u32) -> Option<Hit> {
-        if !ray.is_valid() {
-            return None;
-        }
-        let wray = WatertightRay::leaving(ray.origin, ray.direction, ray.surface_normal);
-        let bvh_ray = bvh_ray(ray, ray.t_max);
-        let mut best: Option<(usize, [f32; 3])> = None;
-        let mut rh = RayHit::none();
-        let mut intersect = |r: &BvhRay, id: usize| {
-            let [a, b, c] = self.leaf_triangles[id];
-            match wray.intersect_counted(a, b, c, 0.0, r.tmax, too_close) {
-                Some(h) => {
-                    best = Some((id, h.barycentrics));
-                    h.t
-                }
-                None => f32::INFINITY,
-            }
-        };
-        let found = match &self.tree {
-            Tree::Empty => false,
-            Tree::Bvh2(bvh) => bvh.ray_traverse(bvh_ray, &mut rh, &mut intersect),
-            Tree::CwBvh(bvh) => bvh.ray_traverse(bvh_ray, &mut rh, &mut intersect),
-        };
-        if !found {
-            return None;
-        }
-        // The callback runs again only with a smaller tmax, so the last recorded hit is
-        // the closest; check it is the one obvhs kept.
-        let (id, barycentrics) = best?;
-        debug_assert_eq!(id, rh.primitive_id as usize);
-        Some(self.make_hit(id, rh.t, barycentrics))
+        let found = self.traverse(ray, ray.t_max, Query::Closest, too_close)?;
+        Some(self.make_hit(found.leaf, found.t, found.barycentrics))
     }
 
     /// The first blocker found along `ray` for `t` in `(0, t_max)`, as `(mesh,
     /// triangle)`, or `None` when the way is clear. Stops at the first hit (not the
-    /// closest). Adds to `too_close` the hits rejected as self-hits.
+    /// closest). Adds to `too_close` the hits rejected as self-hits. `ray.t_max` is
+    /// not read: `t_max` bounds the search.
     pub fn occluder(&self, ray: &Ray, t_max: f32, too_close: &mut u32) -> Option<(u32, u32)> {
+        self.traverse(ray, t_max, Query::Any, too_close).map(|found| self.leaf_refs[found.leaf])
+    }
+
+    /// True when anything blocks `ray` for `t` in `(0, t_max)`: [`occluder`](Self::occluder)
+    /// without its counts.
+    pub fn is_occluded(&self, ray: &Ray, t_max: f32) -> bool {
+        self.occluder(ray, t_max, &mut 0).is_some()
+    }
+
+    /// The one traversal behind every query: obvhs's tree walk with the watertight test
+    /// of a ray leaving `ray.surface_normal`'s surface (so self-hits are rejected only
+    /// along it, in every query), for `t` in `(0, t_max)`.
+    ///
+    /// `found.t` is the `t` obvhs kept (infinite for [`Query::Any`]); the leaf and
+    /// barycentrics are those of the last triangle the test accepted, which for a closest
+    /// hit is the kept one: the callback runs again only with a smaller `tmax`.
+    fn traverse(&self, ray: &Ray, t_max: f32, query: Query, too_close: &mut u32) -> Option<LeafHit> {
         if !ray.is_valid() {
             return None;
         }
         let wray = WatertightRay::leaving(ray.origin, ray.direction, ray.surface_normal);
         let bvh_ray = bvh_ray(ray, t_max);
-        let mut blocker = None;
-        let intersect = |r: &BvhRay, id: usize| {
+        let mut last: Option<(usize, [f32; 3])> = None;
+        let mut intersect = |r: &BvhRay, id: usize| {
             let [a, b, c] = self.leaf_triangles[id];
             match wray.intersect_counted(a, b, c, 0.0, r.tmax, too_close) {
                 Some(h) => {
-                    blocker = Some(self.leaf_refs[id]);
+                    last = Some((id, h.barycentrics));
                     h.t
                 }
                 None => f32::INFINITY,
             }
         };
-        let clear = match &self.tree {
-            Tree::Empty => true,
-            Tree::Bvh2(bvh) => bvh.ray_traverse_miss(bvh_ray, intersect),
-            Tree::CwBvh(bvh) => bvh.ray_traverse_miss(bvh_ray, intersect),
+        let mut rh = RayHit::none();
+        let found = match (&self.tree, query) {
+            (Tree::Empty, _) => false,
+            (Tree::Bvh2(bvh), Query::Closest) => bvh.ray_traverse(bvh_ray, &mut rh, &mut intersect),
+            (Tree::CwBvh(bvh), Query::Closest) => bvh.ray_traverse(bvh_ray, &mut rh, &mut intersect),
+            (Tree::Bvh2(bvh), Query::Any) => !bvh.ray_traverse_miss(bvh_ray, &mut intersect),
+            (Tree::CwBvh(bvh), Query::Any) => !bvh.ray_traverse_miss(bvh_ray, &mut intersect),
         };
-        if clear { None } else { blocker }
-    }
-
-    /// True when anything blocks `ray` for `t` in `(0, t_max)`. Stops at the first hit.
-    pub fn is_occluded(&self, ray: &Ray, t_max: f32) -> bool {
-        if !ray.is_valid() {
-            return false;
+        if !found {
+            return None;
         }
-        let wray = WatertightRay::new(ray.origin, ray.direction);
-        let bvh_ray = bvh_ray(ray, t_max);
-        let intersect = |r: &BvhRay, id: usize| {
-            let [a, b, c] = self.leaf_triangles[id];
-            wray.intersect(a, b, c, 0.0, r.tmax).map_or(f32::INFINITY, |h| h.t)
-        };
-        match &self.tree {
-            Tree::Empty => false,
-            Tree::Bvh2(bvh) => !bvh.ray_traverse_miss(bvh_ray, intersect),
-            Tree::CwBvh(bvh) => !bvh.ray_traverse_miss(bvh_ray, intersect),
-        }
+        let (leaf, barycentrics) = last?;
+        debug_assert!(query == Query::Any || leaf == rh.primitive_id as usize);
+        Some(LeafHit { leaf, t: rh.t, barycentrics })
     }
 
     /// The point shadow rays should start from, and its error bound: the hit point lifted
@@ -515,6 +512,24 @@ mod tests {
         assert_eq!(mesh, 0);
         assert!(accel.meshes()[0].triangle(tri as usize).iter().all(|v| v.z == 0.5));
         assert_eq!(accel.occluder(&ray, 4.4, &mut 0), None);
+    }
+
+    /// A ray leaving a floor right next to its corner with a wall meets the wall within
+    /// the error bound of its origin. The wall lies across the surface the ray leaves,
+    /// so the hit is real, and every query says so (the occlusion test once ignored
+    /// `surface_normal` and let such rays through corners).
+    #[test]
+    fn every_query_keeps_hits_across_the_surface_a_ray_leaves() {
+        let floor = Mesh::new(vec![Vec3::ZERO, Vec3::Z, Vec3::new(1.0, 0.0, 1.0), Vec3::X], vec![[0, 1, 2], [0, 2, 3]]);
+        let wall = Mesh::new(vec![Vec3::ZERO, Vec3::Y, Vec3::new(0.0, 1.0, 1.0), Vec3::Z], vec![[0, 1, 2], [0, 2, 3]]);
+        let accel = Accel::build(vec![floor.unwrap(), wall.unwrap()], BvhQuality::Fast);
+        let ray = Ray::leaving(Vec3::new(1e-8, 1e-8, 0.5), Vec3::new(-1.0, 1.0, 0.0), Vec3::Y);
+        let unknown_surface = Ray { surface_normal: Vec3::ZERO, ..ray };
+        assert!(!accel.is_occluded(&unknown_surface, f32::INFINITY), "the hit is within the error bound");
+        let hit = accel.closest_hit(&ray).expect("the wall is hit");
+        assert_eq!(hit.mesh, 1);
+        assert_eq!(accel.occluder(&ray, f32::INFINITY, &mut 0).map(|(mesh, _)| mesh), Some(1));
+        assert!(accel.is_occluded(&ray, f32::INFINITY));
     }
 
     #[test]
