@@ -1,7 +1,8 @@
 //! Geometry for the whitted ray tracer: world-space triangle meshes, a BVH over them
 //! (built and traversed with [obvhs]), closest-hit and occlusion queries with a
-//! watertight ray/triangle test, and ray origins offset by a floating-point error bound
-//! so that secondary rays never re-hit their own surface at any scene scale.
+//! watertight ray/triangle test, and secondary rays spawned from origins offset by a
+//! floating-point error bound so that they never re-hit their own surface at any scene
+//! scale.
 //!
 //! This crate knows nothing of light, materials or files.
 //!
@@ -27,10 +28,12 @@ mod accel;
 mod mesh;
 mod offset;
 mod ray;
+mod spawn;
 mod triangle;
 
 pub use accel::{Accel, BuildStats, BvhKind, BvhQuality, Hit};
 pub use mesh::{Mesh, MeshError};
 pub use offset::{gamma, next_float_down, next_float_up, offset_ray_origin};
 pub use ray::Ray;
+pub use spawn::{SHADOW_EPSILON, SpawnPoint};
 pub use triangle::{TriangleHit, WatertightRay};
