@@ -234,6 +234,33 @@ fn mirror_box_at_depth_1000_terminates() {
     }
 }
 
+/// Mirror paths run in constant stack at any depth: a closed box of perfect mirrors
+/// (kr = 1, no cutoff) at depth 100000 follows every path to the depth limit, where a
+/// recursive integrator overflows the stack (it did at depth 3000). 16 paths of 100000
+/// bounces: 1.6 million reflection rays, and as many shadow rays toward the light inside.
+#[test]
+fn perfect_mirror_box_at_depth_100000_does_not_overflow_the_stack() {
+    let scene = code_scene(
+        vec![cuboid(Vec3::splat(-1.0), Vec3::splat(1.0), true, 0)],
+        vec![material(0.05, 0.2, 50.0, 1.0)],
+        vec![Light::point(Vec3::new(0.3, 0.5, 0.2), Rgb::grey(1.0))],
+        looking(Vec3::new(0.0, 0.0, 0.8), Vec3::new(0.2, -0.1, -1.0)),
+        0.0,
+    );
+    let (w, h, depth) = (4, 4, 100_000u32);
+    let mut settings = Settings::new(w, h, depth);
+    settings.min_throughput = 0.0;
+    let (film, c) = render_scene(scene, settings);
+    assert_finite(&film, "perfect mirror box");
+    let paths = (w * h) as u64;
+    assert_eq!((c.depth_limited, c.throughput_cut, c.non_finite_samples), (paths, 0, 0), "{c:?}");
+    assert_eq!(c.reflection_rays, paths * depth as u64, "{c:?}");
+    // Nothing absorbs, so each path drops its whole throughput of 1 at the limit.
+    assert_eq!(c.dropped_throughput, paths as f64);
+    // Every bounce adds light and kr = 1 loses none: the pixels are bright.
+    assert!(film.pixels.iter().all(|p| p.color.r > 1.0), "{:?}", film.pixels[0].color);
+}
+
 /// Issue 3, recursion: two facing mirrors (scenes/mirrors.gltf) at depth 1000.
 #[test]
 fn facing_mirrors_at_depth_1000_stay_finite() {

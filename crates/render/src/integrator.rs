@@ -9,9 +9,10 @@ use std::time::{Duration, Instant};
 
 use glam::Vec3;
 use rayon::prelude::*;
-use whitted_geometry::{Accel, Hit, Ray, offset_ray_origin};
+use whitted_geometry::{Accel, Hit, Ray, SpawnPoint};
 use whitted_shading::{
-    LightSample, LocalTerms, Model, Rgb, SurfacePoint, Visibility, light_contribution, local_illumination, phong,
+    LightSample, LocalTerms, Model, Reflectance, Rgb, SurfacePoint, Visibility, light_contribution, local_illumination,
+    phong,
 };
 
 use crate::camera::Camera;
@@ -21,8 +22,6 @@ use crate::scene::Scene;
 
 /// The default of [`Settings::min_throughput`].
 pub const MIN_THROUGHPUT: f32 = 1e-3;
-/// Shadow rays toward point and spot lights end this fraction short of the light.
-const SHADOW_EPSILON: f32 = 1e-4;
 /// Square tiles of this many pixels per side are the unit of parallel work.
 pub const TILE: u32 = 32;
 /// The most bounce layers a film records one by one; deeper bounces share one more.
@@ -187,6 +186,7 @@ pub fn render(
                 bounces: Vec::with_capacity(n * tracer.n_bounce_slots),
                 lights: Vec::with_capacity(n * n_lights),
                 bounds: (x0, y0, x1, y1),
+                path: Vec::new(),
             };
             for y in y0..y1 {
                 for x in x0..x1 {
@@ -232,13 +232,15 @@ pub fn bounce_names(wanted: u32, max_depth: u32) -> Vec<String> {
 }
 
 /// A finished tile: its pixels row by row (with their bounce and light layers), its
-/// counters, and its bounds `(x0, y0, x1, y1)`.
+/// counters, and its bounds `(x0, y0, x1, y1)`; and the scratch space of its paths.
 struct TileResult {
     counters: Counters,
     pixels: Vec<PixelValue>,
     bounces: Vec<Rgb>,
     lights: Vec<LocalTerms>,
     bounds: (u32, u32, u32, u32),
+    /// Scratch space for [`Tracer::mirror_chain`], reused by the tile's samples.
+    path: Vec<Bounce>,
 }
 
 /// What one sample records for the analysis layers, beside its radiance.
@@ -266,11 +268,9 @@ struct Tracer<'a> {
 /// Shadow rays from one shaded point, over the BVH's occlusion query.
 struct ShadowRays<'a> {
     accel: &'a Accel,
-    /// Where shadow rays start (see [`Accel::shadow_point`]) and its error bound.
-    point: Vec3,
-    point_error: Vec3,
-    /// Geometric normal on the viewer's side.
-    geometric_normal: Vec3,
+    /// Where shadow rays start (see [`Accel::shadow_point`]), its error bound and the
+    /// geometric normal on the viewer's side.
+    from: SpawnPoint,
     lights: &'a [whitted_shading::Light],
     hit: &'a Hit,
     rays: u64,
@@ -284,20 +284,21 @@ struct ShadowRays<'a> {
 impl Visibility for ShadowRays<'_> {
     fn is_unoccluded(&mut self, light_idx: usize, sample: &LightSample) -> bool {
         let light = &self.lights[light_idx];
+        let geometric_normal = self.from.geometric_normal;
         // The shading normal may see a light that the facet itself faces away from. The
         // shadow ray then starts on the viewer's side of the facet, so that the surface
         // it must pass blocks it (a light behind a thin wall: no leak), while near a
         // smooth sphere's terminator it passes beside the facets (no stepped bands). The
         // line through the facet itself is settled first, without a ray, since near a
         // vertex the lifted point sits within rounding of the facet.
-        let behind = self.geometric_normal.dot(sample.to_light) <= 0.0;
+        let behind = geometric_normal.dot(sample.to_light) <= 0.0;
         if behind {
             self.below_surface += 1;
             let toward = match light.position() {
-                Some(position) => position - self.point,
+                Some(position) => position - self.from.point,
                 None => sample.to_light,
             };
-            if self.accel.crosses_own_triangle(self.hit, self.point, toward) {
+            if self.accel.crosses_own_triangle(self.hit, self.from.point, toward) {
                 return false;
             }
         }
@@ -305,13 +306,12 @@ impl Visibility for ShadowRays<'_> {
         // Behind the facet, the ray starts on the viewer's side of it so that it meets
         // the rest of the surface it has to pass (a coplanar neighbour, the wall's other
         // triangle) instead of starting beyond it.
-        let side = if behind { self.geometric_normal } else { sample.to_light };
-        let origin = offset_ray_origin(self.point, self.point_error, self.geometric_normal, side);
-        let (ray, t_max) = match light.position() {
-            Some(position) => (Ray::leaving(origin, position - origin, self.geometric_normal), 1.0 - SHADOW_EPSILON),
-            None => (Ray::leaving(origin, sample.to_light, self.geometric_normal), f32::INFINITY),
+        let side = if behind { geometric_normal } else { sample.to_light };
+        let ray = match light.position() {
+            Some(position) => self.from.spawn_ray_to(side, position),
+            None => self.from.spawn_ray_from_side(side, sample.to_light),
         };
-        match self.accel.occluder(&ray, t_max, &mut self.too_close) {
+        match self.accel.occluder(&ray, ray.t_max, &mut self.too_close) {
             None => {
                 self.visible += 1;
                 true
@@ -342,6 +342,38 @@ struct FirstHit {
     lit: f32,
 }
 
+/// A hit as the ray that found it sees it: normals on the viewer's side, and the
+/// material's terms there.
+struct Shaded {
+    hit: Hit,
+    to_viewer: Vec3,
+    geometric_normal: Vec3,
+    /// The shading normal, or the geometric one where the shading normal faces away.
+    normal: Vec3,
+    /// 1.0 when the file's normals face the viewer as stored, -1.0 when the surface is
+    /// seen from behind (for [`Accel::shadow_point`]).
+    sign: f32,
+    reflectance: Reflectance,
+    kr: Rgb,
+}
+
+/// A mirror bounce a path follows: the local light at its hit and what the hit passes on
+/// of the light the next ray brings (kr times the roulette weight).
+#[derive(Clone, Copy)]
+struct Bounce {
+    local: Rgb,
+    factor: Rgb,
+}
+
+/// Where a path goes after a mirror hit.
+struct Next {
+    ray: Ray,
+    /// See [`Bounce::factor`].
+    factor: Rgb,
+    /// The path's throughput on `ray`.
+    throughput: Rgb,
+}
+
 impl Tracer<'_> {
     /// Renders pixel `(x, y)` and appends it, with its bounce and light layers, to `tile`.
     fn pixel(&self, x: u32, y: u32, tile: &mut TileResult) {
@@ -369,7 +401,7 @@ impl Tracer<'_> {
                 lights: &mut *light_sample,
             };
             let dropped_before = counters.dropped_throughput;
-            let radiance = self.trace(&ray, 0, Rgb::WHITE, (x, y, i), counters, &mut record);
+            let radiance = self.trace(&ray, (x, y, i), counters, &mut record, &mut tile.path);
             value.dropped += (counters.dropped_throughput - dropped_before) as f32;
             if !radiance.is_finite() {
                 // The sample counts as black in every layer.
@@ -434,27 +466,92 @@ impl Tracer<'_> {
         tile.pixels.push(value);
     }
 
-    /// Radiance along `ray`. `throughput` is the product of the mirror reflectivities on
-    /// the way here.
-    /// `sample` is `(x, y, sample index)`, the key of the path's roulette decisions.
+    /// Radiance along the camera ray `ray`: the first hit, which records the analysis
+    /// layers, then its mirror chain ([`Self::mirror_chain`]).
+    /// `sample` is `(x, y, sample index)`, the key of the path's roulette decisions;
+    /// `path` is scratch space for the chain.
     fn trace(
         &self,
         ray: &Ray,
-        depth: u32,
-        throughput: Rgb,
         sample: (u32, u32, u32),
         counters: &mut Counters,
         record: &mut SampleRecord,
+        path: &mut Vec<Bounce>,
     ) -> Rgb {
-        let mut too_close = 0;
-        let hit =
-            if depth == 0 { self.accel.closest_hit(ray) } else { self.accel.closest_hit_counted(ray, &mut too_close) };
-        counters.self_hits_avoided += too_close as u64;
-        let Some(hit) = hit else {
-            self.record_bounce(record, depth, throughput * self.scene.background);
+        // A camera ray leaves no surface: its search has no self-hit to count.
+        let Some(hit) = self.accel.closest_hit(ray) else {
             return self.scene.background;
         };
         let scene = self.scene;
+        let s = self.shaded(hit, ray);
+        let mut first = FirstHit {
+            depth: (s.hit.point - self.camera.position).dot(self.camera.forward),
+            normal: s.normal,
+            albedo: s.reflectance.kd,
+            position: (s.hit.point.as_dvec3() + scene.render_origin).as_vec3(),
+            material: s.hit.material,
+            instance: s.hit.instance,
+            ..FirstHit::default()
+        };
+        let (terms, visible) = self.local_terms(&s, record.lights, counters);
+        first.terms = terms;
+        first.lit = if scene.lights.is_empty() { 0.0 } else { visible as f32 / scene.lights.len() as f32 };
+        let local = terms.total();
+        let radiance = match self.next_bounce(&s, 0, Rgb::WHITE, sample, counters) {
+            None => local,
+            Some(next) => {
+                first.reflection =
+                    next.factor * self.mirror_chain(next.ray, next.throughput, sample, counters, record, path);
+                local + first.reflection
+            }
+        };
+        record.first = Some(first);
+        radiance
+    }
+
+    /// Radiance along the mirror ray `ray` that leaves the first hit with `throughput`:
+    /// a loop over bounces, so any depth runs in constant stack.
+    ///
+    /// The recursion this replaces summed a path from its far end, `radiance = local +
+    /// (kr * weight) * radiance_of_next_ray`; a forward sum `L += throughput * local`
+    /// would round differently and change pixels. So the walk records each followed
+    /// bounce's `(local, kr * weight)` in `path` (a heap buffer the tile reuses: 24
+    /// bytes a bounce) and then folds it from the far end, in the same operations.
+    fn mirror_chain(
+        &self,
+        mut ray: Ray,
+        mut throughput: Rgb,
+        sample: (u32, u32, u32),
+        counters: &mut Counters,
+        record: &mut SampleRecord,
+        path: &mut Vec<Bounce>,
+    ) -> Rgb {
+        path.clear();
+        let mut depth = 1;
+        let far_end = loop {
+            let mut too_close = 0;
+            let hit = self.accel.closest_hit_counted(&ray, &mut too_close);
+            counters.self_hits_avoided += too_close as u64;
+            let Some(hit) = hit else {
+                self.record_bounce(record, depth, throughput * self.scene.background);
+                break self.scene.background;
+            };
+            let s = self.shaded(hit, &ray);
+            let (terms, _) = self.local_terms(&s, &mut [], counters);
+            let local = terms.total();
+            self.record_bounce(record, depth, throughput * local);
+            let Some(next) = self.next_bounce(&s, depth, throughput, sample, counters) else {
+                break local;
+            };
+            path.push(Bounce { local, factor: next.factor });
+            (ray, throughput) = (next.ray, next.throughput);
+            depth += 1;
+        };
+        path.iter().rev().fold(far_end, |radiance, b| b.local + b.factor * radiance)
+    }
+
+    /// `hit` as seen along `ray`, with its material.
+    fn shaded(&self, hit: Hit, ray: &Ray) -> Shaded {
         let to_viewer = -ray.direction.normalize();
         // The file's normals say which side is out, even where the winding disagrees: the
         // geometric normal is turned to the shading normal's side. Surfaces are two-sided:
@@ -472,34 +569,27 @@ impl Tracer<'_> {
         if normal.dot(to_viewer) <= 0.0 {
             normal = geometric_normal;
         }
-        let material = &scene.materials[hit.material as usize];
-        let mut reflectance = material.reflectance_at(&scene.textures, hit.uv);
+        let material = &self.scene.materials[hit.material as usize];
+        let mut reflectance = material.reflectance_at(&self.scene.textures, hit.uv);
         if let Some(model) = self.settings.model {
             reflectance.model = model;
         }
-        if depth == 0 {
-            record.first = Some(FirstHit {
-                depth: (hit.point - self.camera.position).dot(self.camera.forward),
-                normal,
-                albedo: reflectance.kd,
-                position: (hit.point.as_dvec3() + scene.render_origin).as_vec3(),
-                material: hit.material,
-                instance: hit.instance,
-                terms: LocalTerms::default(),
-                reflection: Rgb::BLACK,
-                lit: 0.0,
-            });
-        }
+        Shaded { hit, to_viewer, geometric_normal, normal, sign, reflectance, kr: material.material.kr }
+    }
 
-        let surface = SurfacePoint { position: hit.point, normal, to_viewer };
-        let (point, point_error) = self.accel.shadow_point(&hit, sign);
+    /// The local terms at `s` with their shadow rays, and how many lights were found
+    /// unblocked. When `lights` is not empty (the first hit's light layers), each light's
+    /// share goes into it.
+    fn local_terms(&self, s: &Shaded, lights: &mut [LocalTerms], counters: &mut Counters) -> (LocalTerms, u32) {
+        let scene = self.scene;
+        let reflectance = &s.reflectance;
+        let surface = SurfacePoint { position: s.hit.point, normal: s.normal, to_viewer: s.to_viewer };
+        let (point, error) = self.accel.shadow_point(&s.hit, s.sign);
         let mut shadows = ShadowRays {
             accel: self.accel,
-            point,
-            point_error,
-            geometric_normal,
+            from: SpawnPoint { point, error, geometric_normal: s.geometric_normal },
             lights: &scene.lights,
-            hit: &hit,
+            hit: &s.hit,
             rays: 0,
             visible: 0,
             below_surface: 0,
@@ -508,78 +598,78 @@ impl Tracer<'_> {
         };
         let terms = if reflectance.is_black() {
             LocalTerms { ambient: scene.ambient * reflectance.ka, ..LocalTerms::default() }
-        } else if depth == 0 && !record.lights.is_empty() {
+        } else if !lights.is_empty() {
             // The sum of `local_illumination`, in its order, keeping each light's share.
             let mut terms = LocalTerms { ambient: scene.ambient * reflectance.ka, ..LocalTerms::default() };
             for (i, light) in scene.lights.iter().enumerate() {
-                let t = light_contribution(&surface, &reflectance, i, light, &mut shadows);
-                record.lights[i] = t;
+                let t = light_contribution(&surface, reflectance, i, light, &mut shadows);
+                lights[i] = t;
                 terms += t;
             }
             counters.clamped_terms += terms.n_clamped as u64;
             terms
         } else {
-            let terms = local_illumination(&surface, &reflectance, &scene.lights, scene.ambient, &mut shadows);
+            let terms = local_illumination(&surface, reflectance, &scene.lights, scene.ambient, &mut shadows);
             counters.clamped_terms += terms.n_clamped as u64;
             terms
         };
-        let local = terms.total();
-        self.record_bounce(record, depth, throughput * local);
-        if depth == 0
-            && let Some(f) = record.first.as_mut()
-        {
-            f.terms = terms;
-            f.lit = if scene.lights.is_empty() { 0.0 } else { shadows.visible as f32 / scene.lights.len() as f32 };
-        }
         counters.shadow_rays += shadows.rays;
         counters.below_surface += shadows.below_surface;
         counters.self_hits_avoided += shadows.too_close as u64;
         counters.own_surface_shadows += shadows.own_surface;
-        let mut radiance = local;
+        (terms, shadows.visible)
+    }
 
-        let kr = material.material.kr;
-        if !kr.is_black() {
-            let next = throughput * kr;
-            if depth >= self.max_depth {
-                if self.max_depth > 0 {
-                    counters.depth_limited += 1;
-                    counters.dropped_throughput += next.max_component() as f64;
-                }
-            } else if next.max_component() < self.settings.min_throughput {
-                counters.throughput_cut += 1;
-                counters.dropped_throughput += next.max_component() as f64;
-            } else {
-                // Mirror about the shading normal; if that sends the ray into the surface,
-                // mirror about the geometric normal instead.
-                let mut dir = phong::reflect(to_viewer, normal);
-                if dir.dot(geometric_normal) <= 0.0 {
-                    dir = phong::reflect(to_viewer, geometric_normal);
-                }
-                let origin = offset_ray_origin(hit.point, hit.point_error, geometric_normal, dir);
-                let ray = Ray::leaving(origin, dir, geometric_normal);
-                let weight = match self.settings.roulette_from {
-                    Some(from) if depth >= from => {
-                        let q = next.max_component().clamp(0.05, 0.8);
-                        let (x, y, i) = sample;
-                        if path_random(x, y, i, depth, self.settings.seed) >= q {
-                            counters.roulette_stopped += 1;
-                            return radiance;
-                        }
-                        1.0 / q
-                    }
-                    _ => 1.0,
-                };
-                counters.reflection_rays += 1;
-                let reflected = kr * weight * self.trace(&ray, depth + 1, next * weight, sample, counters, record);
-                radiance += reflected;
-                if depth == 0
-                    && let Some(f) = record.first.as_mut()
-                {
-                    f.reflection = reflected;
-                }
-            }
+    /// The mirror ray from `s`, hit at bounce `depth` by a path with `throughput`, or
+    /// `None` where the path ends there: no mirror, the depth limit, the throughput
+    /// cutoff or the roulette (each counted).
+    fn next_bounce(
+        &self,
+        s: &Shaded,
+        depth: u32,
+        throughput: Rgb,
+        (x, y, i): (u32, u32, u32),
+        counters: &mut Counters,
+    ) -> Option<Next> {
+        if s.kr.is_black() {
+            return None;
         }
-        radiance
+        let next = throughput * s.kr;
+        if depth >= self.max_depth {
+            if self.max_depth > 0 {
+                counters.depth_limited += 1;
+                counters.dropped_throughput += next.max_component() as f64;
+            }
+            return None;
+        }
+        if next.max_component() < self.settings.min_throughput {
+            counters.throughput_cut += 1;
+            counters.dropped_throughput += next.max_component() as f64;
+            return None;
+        }
+        let weight = match self.settings.roulette_from {
+            Some(from) if depth >= from => {
+                let q = next.max_component().clamp(0.05, 0.8);
+                if path_random(x, y, i, depth, self.settings.seed) >= q {
+                    counters.roulette_stopped += 1;
+                    return None;
+                }
+                1.0 / q
+            }
+            _ => 1.0,
+        };
+        // Mirror about the shading normal; if that sends the ray into the surface,
+        // mirror about the geometric normal instead.
+        let mut direction = phong::reflect(s.to_viewer, s.normal);
+        if direction.dot(s.geometric_normal) <= 0.0 {
+            direction = phong::reflect(s.to_viewer, s.geometric_normal);
+        }
+        counters.reflection_rays += 1;
+        Some(Next {
+            ray: s.hit.spawn_point(s.geometric_normal).spawn_ray(direction),
+            factor: s.kr * weight,
+            throughput: next * weight,
+        })
     }
 
     /// Adds what bounce `depth` brought to the sample's bounce layers (the first hit is
