@@ -9,11 +9,13 @@
 //! - primary rays/s: `Accel::closest_hit` for one ray through each pixel centre of the
 //!   scene's first camera (a framing camera when it has none), on one thread and with
 //!   rayon over image rows on `--threads` threads;
-//! - shadow rays/s: `Accel::is_occluded` from each primary hit toward the first point or
-//!   spot light (else along the first light, which is directional when the scene has no
-//!   lights and whitted adds its default), started like the integrator does: at
-//!   `Accel::shadow_point`, offset with `offset_ray_origin`, and only where the light is on
-//!   the lit side of the shading normal, as the renderer would ask;
+//! - shadow rays/s: `Accel::is_occluded` (the integrator's `Accel::occluder` without its
+//!   counts: the same traversal) from each primary hit toward the first point or spot
+//!   light (else along the first light, which is directional when the scene has no
+//!   lights and whitted adds its default), the rays the integrator traces: normals turned
+//!   as it turns them, from `Accel::shadow_point` through the same `SpawnPoint` code,
+//!   only where the light is on the lit side of the shading normal, and for a light
+//!   behind the facet from the viewer's side, unless the line crosses the facet itself;
 //! - primary + shadow: the two passes together, the ray casting of a one-sample render
 //!   of a scene without mirrors; with the build added, on `--threads` threads, that
 //!   whole render (whitted renders one sample on every core by default).
@@ -38,12 +40,8 @@ use std::time::Instant;
 
 use clap::Parser;
 use rayon::prelude::*;
-use whitted_geometry::{Accel, BvhKind, BvhQuality, Hit, Ray, offset_ray_origin};
+use whitted_geometry::{Accel, BvhKind, BvhQuality, Hit, Ray, SpawnPoint};
 use whitted_shading::Emitter;
-
-/// Shadow rays toward point and spot lights end this fraction short of the light (as in
-/// the integrator).
-const SHADOW_EPSILON: f32 = 1e-4;
 
 #[derive(Parser)]
 struct Args {
@@ -134,15 +132,15 @@ fn main() -> anyhow::Result<()> {
                 });
                 s.primary_nt = start.elapsed().as_secs_f64();
 
-                let shadow_rays: Vec<Option<(Ray, f32)>> =
+                let shadow_rays: Vec<Option<Ray>> =
                     hits.iter().zip(&rays).map(|(hit, ray)| shadow_ray(&accel, &light, ray, hit.as_ref()?)).collect();
-                let traced: Vec<(Ray, f32)> = shadow_rays.iter().flatten().copied().collect();
+                let traced: Vec<Ray> = shadow_rays.iter().flatten().copied().collect();
                 let start = Instant::now();
-                let occluded: Vec<bool> = traced.iter().map(|(r, t_max)| accel.is_occluded(r, *t_max)).collect();
+                let occluded: Vec<bool> = traced.iter().map(|r| accel.is_occluded(r, r.t_max)).collect();
                 s.shadow_1t = start.elapsed().as_secs_f64();
                 let start = Instant::now();
                 let occluded_nt: Vec<bool> =
-                    pool.install(|| traced.par_iter().map(|(r, t_max)| accel.is_occluded(r, *t_max)).collect());
+                    pool.install(|| traced.par_iter().map(|r| accel.is_occluded(r, r.t_max)).collect());
                 s.shadow_nt = start.elapsed().as_secs_f64();
                 assert!(occluded == occluded_nt, "one thread and {} threads disagree", args.threads);
 
@@ -237,12 +235,17 @@ fn main() -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The shadow ray the integrator would trace from `hit` toward `light`, with its `t_max`,
-/// or `None` where the light is behind the shaded surface.
-fn shadow_ray(accel: &Accel, light: &whitted_shading::Light, ray: &Ray, hit: &Hit) -> Option<(Ray, f32)> {
+/// The shadow ray the integrator would trace from `hit` toward `light` (its `t_max` is
+/// the query's), or `None` where it traces none: the light is behind the shaded
+/// surface, or behind the facet across the facet itself (settled without a ray).
+/// The normals are turned as the integrator turns them; the ray is spawned by the same
+/// code, [`SpawnPoint`].
+fn shadow_ray(accel: &Accel, light: &whitted_shading::Light, ray: &Ray, hit: &Hit) -> Option<Ray> {
     let to_viewer = -ray.direction.normalize();
-    let sign = if hit.geometric_normal.dot(to_viewer) < 0.0 { -1.0 } else { 1.0 };
-    let geometric_normal = hit.geometric_normal * sign;
+    let geometric_normal =
+        if hit.geometric_normal.dot(hit.shading_normal) < 0.0 { -hit.geometric_normal } else { hit.geometric_normal };
+    let sign = if geometric_normal.dot(to_viewer) < 0.0 { -1.0 } else { 1.0 };
+    let geometric_normal = geometric_normal * sign;
     let mut normal = hit.shading_normal * sign;
     if normal.dot(to_viewer) <= 0.0 {
         normal = geometric_normal;
@@ -251,11 +254,19 @@ fn shadow_ray(accel: &Accel, light: &whitted_shading::Light, ray: &Ray, hit: &Hi
     if normal.dot(sample.to_light) <= 0.0 {
         return None;
     }
-    let (point, point_error) = accel.shadow_point(hit, sign);
-    let origin = offset_ray_origin(point, point_error, geometric_normal, sample.to_light);
+    let (point, error) = accel.shadow_point(hit, sign);
+    let from = SpawnPoint { point, error, geometric_normal };
+    let behind = geometric_normal.dot(sample.to_light) <= 0.0;
+    if behind {
+        let toward = light.position().map_or(sample.to_light, |position| position - point);
+        if accel.crosses_own_triangle(hit, point, toward) {
+            return None;
+        }
+    }
+    let side = if behind { geometric_normal } else { sample.to_light };
     Some(match light.position() {
-        Some(position) => (Ray::new(origin, position - origin), 1.0 - SHADOW_EPSILON),
-        None => (Ray::new(origin, sample.to_light), f32::INFINITY),
+        Some(position) => from.spawn_ray_to(side, position),
+        None => from.spawn_ray_from_side(side, sample.to_light),
     })
 }
 
