@@ -627,3 +627,25 @@ fn camera_at_grazing_angle_sees_an_even_plane() {
     assert!(plane.iter().all(|&v| v == 0.5), "uneven plane under a grazing camera");
     assert_eq!(c.own_surface_shadows, 0);
 }
+
+/// A point light exactly on a wall lights the floor in front of it everywhere: shadow
+/// rays end `SHADOW_EPSILON` short of the light, so the wall it sits on, met at `t`
+/// within rounding of 1, does not block them. Without that margin 2110 pixels of the
+/// floor here (about one in five) came out black.
+#[test]
+fn light_on_a_wall_lights_the_floor_in_front_of_it() {
+    let floor = quad(Vec3::new(-5.0, 0.0, -5.0), Vec3::new(0.0, 0.0, 10.0), Vec3::new(10.0, 0.0, 0.0), 0);
+    let wall = quad(Vec3::new(0.0, 0.0, -5.0), Vec3::new(0.0, 5.0, 0.0), Vec3::new(0.0, 0.0, 10.0), 0);
+    let scene = code_scene(
+        vec![floor, wall],
+        vec![material(0.7, 0.3, 20.0, 0.0)],
+        vec![Light::point(Vec3::new(0.0, 0.5, 0.0), Rgb::grey(10.0))],
+        looking(Vec3::new(3.0, 2.0, 0.5), Vec3::new(1.0, 0.0, 0.0)),
+        0.0,
+    );
+    let (film, _) = render_scene(scene, Settings::new(128, 128, 0));
+    let floor_pixels: Vec<_> = film.pixels.iter().filter(|p| p.alpha > 0.0 && p.normal.y > 0.9).collect();
+    let dark = floor_pixels.iter().filter(|p| p.color == Rgb::BLACK).count();
+    assert!(floor_pixels.len() > 10_000, "{} floor pixels", floor_pixels.len());
+    assert_eq!(dark, 0, "{dark} of {} floor pixels unlit", floor_pixels.len());
+}
