@@ -233,6 +233,33 @@ fn mirror_box_at_depth_1000_terminates() {
     }
 }
 
+/// Mirror paths run in constant stack at any depth: a closed box of perfect mirrors
+/// (kr = 1, no cutoff) at depth 100000 follows every path to the depth limit, where a
+/// recursive integrator overflows the stack (it did at depth 3000). 16 paths of 100000
+/// bounces: 1.6 million reflection rays, and as many shadow rays toward the light inside.
+#[test]
+fn perfect_mirror_box_at_depth_100000_does_not_overflow_the_stack() {
+    let scene = code_scene(
+        vec![cuboid(Vec3::splat(-1.0), Vec3::splat(1.0), true, 0)],
+        vec![material(0.05, 0.2, 50.0, 1.0)],
+        vec![Light::point(Vec3::new(0.3, 0.5, 0.2), Rgb::grey(1.0))],
+        looking(Vec3::new(0.0, 0.0, 0.8), Vec3::new(0.2, -0.1, -1.0)),
+        0.0,
+    );
+    let (w, h, depth) = (4, 4, 100_000u32);
+    let mut settings = Settings::new(w, h, depth);
+    settings.min_throughput = 0.0;
+    let (film, c) = render_scene(scene, settings);
+    assert_finite(&film, "perfect mirror box");
+    let paths = (w * h) as u64;
+    assert_eq!((c.depth_limited, c.throughput_cut, c.non_finite_samples), (paths, 0, 0), "{c:?}");
+    assert_eq!(c.reflection_rays, paths * depth as u64, "{c:?}");
+    // Nothing absorbs, so each path drops its whole throughput of 1 at the limit.
+    assert_eq!(c.dropped_throughput, paths as f64);
+    // Every bounce adds light and kr = 1 loses none: the pixels are bright.
+    assert!(film.pixels.iter().all(|p| p.color.r > 1.0), "{:?}", film.pixels[0].color);
+}
+
 /// Issue 3, recursion: two facing mirrors (scenes/mirrors.gltf) at depth 1000.
 #[test]
 fn facing_mirrors_at_depth_1000_stay_finite() {
@@ -598,4 +625,26 @@ fn camera_at_grazing_angle_sees_an_even_plane() {
     assert!(plane.len() > 500, "the camera must see the plane");
     assert!(plane.iter().all(|&v| v == 0.5), "uneven plane under a grazing camera");
     assert_eq!(c.own_surface_shadows, 0);
+}
+
+/// A point light exactly on a wall lights the floor in front of it everywhere: shadow
+/// rays end `SHADOW_EPSILON` short of the light, so the wall it sits on, met at `t`
+/// within rounding of 1, does not block them. Without that margin 2110 pixels of the
+/// floor here (about one in five) came out black.
+#[test]
+fn light_on_a_wall_lights_the_floor_in_front_of_it() {
+    let floor = quad(Vec3::new(-5.0, 0.0, -5.0), Vec3::new(0.0, 0.0, 10.0), Vec3::new(10.0, 0.0, 0.0), 0);
+    let wall = quad(Vec3::new(0.0, 0.0, -5.0), Vec3::new(0.0, 5.0, 0.0), Vec3::new(0.0, 0.0, 10.0), 0);
+    let scene = code_scene(
+        vec![floor, wall],
+        vec![material(0.7, 0.3, 20.0, 0.0)],
+        vec![Light::point(Vec3::new(0.0, 0.5, 0.0), Rgb::grey(10.0))],
+        looking(Vec3::new(3.0, 2.0, 0.5), Vec3::new(1.0, 0.0, 0.0)),
+        0.0,
+    );
+    let (film, _) = render_scene(scene, Settings::new(128, 128, 0));
+    let floor_pixels: Vec<_> = film.pixels.iter().filter(|p| p.alpha > 0.0 && p.normal.y > 0.9).collect();
+    let dark = floor_pixels.iter().filter(|p| p.color == Rgb::BLACK).count();
+    assert!(floor_pixels.len() > 10_000, "{} floor pixels", floor_pixels.len());
+    assert_eq!(dark, 0, "{dark} of {} floor pixels unlit", floor_pixels.len());
 }
