@@ -310,7 +310,7 @@ fn exrheader_reads_whitted_exr() {
     }
 }
 
-/// Issue 3: a 1e38 cd light (near f32's largest value) 0.25 m below the ceiling makes
+/// A 1e38 cd light (near f32's largest value) 0.25 m below the ceiling makes
 /// light terms that must be clamped to stay finite; the audit says so on stderr, stores
 /// it in the EXR header, and --strict refuses to write anything.
 #[test]
@@ -340,7 +340,7 @@ fn audit_is_reported_and_strict_fails_without_writing() {
     assert!(!exr.exists(), "--strict wrote an output");
 }
 
-/// Issue 4 (part): `whitted diff` gives RMSE 0 on identical files, fails with
+/// `whitted diff` gives RMSE 0 on identical files, fails with
 /// --fail-above, writes a heat map, and agrees with OpenImageIO's idiff on RMS error and
 /// PSNR over all channels (checked where idiff, Debian package openimageio-tools, is
 /// installed).
@@ -396,7 +396,7 @@ fn diff_measures_like_idiff() {
     assert!((psnr - idiff_psnr).abs() <= 1e-3, "PSNR {psnr} against idiff {idiff_psnr}");
 }
 
-/// Issue 4 (part): the additive layers sum to the beauty within float rounding, and the
+/// The additive layers sum to the beauty within float rounding, and the
 /// local layer is the depth-0 render.
 #[test]
 fn additive_layers_sum_to_beauty() {
@@ -449,7 +449,7 @@ fn additive_layers_sum_to_beauty() {
     assert!(masked > 100, "only {masked} pixels are marked as cut at depth 2");
 }
 
-/// Issue 4: the bounce layers split `reflection` by bounce (bounce1..bounce16, then
+/// The bounce layers split `reflection` by bounce (bounce1..bounce16, then
 /// bounce_rest), and the light layers split the first hit's terms by light; recording
 /// them changes no other value.
 #[test]
@@ -512,7 +512,7 @@ fn bounce_and_light_layers_split_their_sums() {
     }
 }
 
-/// Issue 4: `whitted compare` writes each depth's EXR, the difference EXR and the
+/// `whitted compare` writes each depth's EXR, the difference EXR and the
 /// side-by-side PNG, and prints the table `whitted diff` prints on the same two files.
 #[test]
 fn compare_matches_diff_on_its_own_files() {
@@ -561,7 +561,7 @@ fn compare_matches_diff_on_its_own_files() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("at least two"));
 }
 
-/// Issue 5: `whitted study` writes its table, plot and summary; errors fall as spp grows,
+/// `whitted study` writes its table, plot and summary; errors fall as spp grows,
 /// the fitted slope is reported, a rerun gives the same errors, and on the analytic
 /// sphere the reference is the closed form.
 #[test]
@@ -622,7 +622,7 @@ fn study_writes_its_files_and_repeats_its_errors() {
     assert!(e[0] > e[1] && e[1] > e[2], "{e:?}");
 }
 
-/// Issue 4 (part): `--aov` selects the layers, `all` writes every one, `--half` writes
+/// `--aov` selects the layers, `all` writes every one, `--half` writes
 /// float16 except depth, positions and ids, and an unknown layer is a clear error.
 #[test]
 fn aov_selects_layers_and_half_halves_them() {

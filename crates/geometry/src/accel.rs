@@ -467,7 +467,7 @@ mod tests {
         assert_eq!(accel.stats().n_degenerate, 1);
     }
 
-    /// Issue 3: many exact copies of the same triangle (in any vertex order) build as
+    /// Many exact copies of the same triangle (in any vertex order) build as
     /// one, so the build stays fast; the copy's hit is the original's.
     #[test]
     fn duplicated_triangles_build_fast_as_one() {
@@ -480,7 +480,7 @@ mod tests {
         assert_eq!(hit.triangle, 0);
     }
 
-    /// Issue 3: the same cube at every scale from 1e-6 to 1e6 is hit at the same scaled
+    /// The same cube at every scale from 1e-6 to 1e6 is hit at the same scaled
     /// t by the default tree.
     #[test]
     fn hits_at_every_scale() {
@@ -492,7 +492,7 @@ mod tests {
         }
     }
 
-    /// Issue 3: shadow rays carry the unnormalized vector to the light, which is tiny
+    /// Shadow rays carry the unnormalized vector to the light, which is tiny
     /// in a tiny scene; their hits must not depend on its length.
     #[test]
     fn short_directions_hit_like_unit_ones() {
@@ -558,7 +558,7 @@ mod tests {
         assert_eq!(through, 0);
     }
 
-    /// Issue 3, watertightness: rays aimed exactly at every vertex and every edge
+    /// Watertightness: rays aimed exactly at every vertex and every edge
     /// midpoint of a closed UV sphere, from outside through its center, all hit it
     /// (none slips through where triangles meet).
     #[test]

@@ -25,6 +25,7 @@ pub mod job;
 pub mod output;
 pub mod sampler;
 pub mod scene;
+pub mod srgb;
 
 pub use error::{Error, LoadError, OutputError};
 

@@ -53,7 +53,7 @@ impl Sampler {
         }
         let (u, v) = match self {
             Sampler::Random => unreachable!("handled above"),
-            Sampler::Cmj => return pixel_sample(x, y, index, count, seed),
+            Sampler::Cmj => return correlated_multi_jitter(x, y, index, count, seed),
             Sampler::Stratified => {
                 let m = (count as f32).sqrt().ceil() as u32;
                 let n = count.div_ceil(m);
@@ -171,8 +171,9 @@ pub fn path_random(x: u32, y: u32, index: u32, bounce: u32, seed: u64) -> f32 {
     (h >> 40) as f32 / (1u64 << 24) as f32
 }
 
-/// The position in `[0, 1)^2` inside pixel `(x, y)` of sample `index` of `count`.
-pub fn pixel_sample(x: u32, y: u32, index: u32, count: u32, seed: u64) -> (f32, f32) {
+/// Kensler's correlated multi-jittered sample (2013), on an exact `m x n`
+/// grid: the position in `[0, 1)^2` inside pixel `(x, y)` of sample `index` of `count`.
+fn correlated_multi_jitter(x: u32, y: u32, index: u32, count: u32, seed: u64) -> (f32, f32) {
     if count <= 1 {
         return (0.5, 0.5);
     }
@@ -198,7 +199,7 @@ mod tests {
 
     #[test]
     fn one_sample_is_the_center() {
-        assert_eq!(pixel_sample(3, 4, 0, 1, 7), (0.5, 0.5));
+        assert_eq!(correlated_multi_jitter(3, 4, 0, 1, 7), (0.5, 0.5));
         for s in [Sampler::Stratified, Sampler::Cmj, Sampler::Sobol] {
             assert_eq!(s.sample(3, 4, 0, 1, 7), (0.5, 0.5));
         }
@@ -269,7 +270,7 @@ mod tests {
     /// and rows of the 1D projections.
     #[test]
     fn sixteen_samples_are_stratified() {
-        let samples: Vec<(f32, f32)> = (0..16).map(|i| pixel_sample(10, 20, i, 16, 1)).collect();
+        let samples: Vec<(f32, f32)> = (0..16).map(|i| correlated_multi_jitter(10, 20, i, 16, 1)).collect();
         let mut cells: Vec<u32> = samples.iter().map(|(u, v)| (u * 4.0) as u32 + 4 * (v * 4.0) as u32).collect();
         cells.sort();
         assert_eq!(cells, (0..16).collect::<Vec<_>>());
@@ -290,7 +291,7 @@ mod tests {
             let mut rows = vec![0u32; n as usize];
             let mut cols = vec![0u32; count as usize];
             for i in 0..count {
-                let (u, v) = pixel_sample(4, 2, i, count, 11);
+                let (u, v) = correlated_multi_jitter(4, 2, i, count, 11);
                 rows[(v * n as f32) as usize] += 1;
                 cols[(u * count as f32) as usize] += 1;
             }
@@ -311,8 +312,8 @@ mod tests {
 
     #[test]
     fn samples_depend_on_seed_and_pixel_only() {
-        assert_eq!(pixel_sample(5, 6, 2, 8, 9), pixel_sample(5, 6, 2, 8, 9));
-        assert_ne!(pixel_sample(5, 6, 2, 8, 9), pixel_sample(5, 6, 2, 8, 10));
-        assert_ne!(pixel_sample(5, 6, 2, 8, 9), pixel_sample(6, 6, 2, 8, 9));
+        assert_eq!(correlated_multi_jitter(5, 6, 2, 8, 9), correlated_multi_jitter(5, 6, 2, 8, 9));
+        assert_ne!(correlated_multi_jitter(5, 6, 2, 8, 9), correlated_multi_jitter(5, 6, 2, 8, 10));
+        assert_ne!(correlated_multi_jitter(5, 6, 2, 8, 9), correlated_multi_jitter(6, 6, 2, 8, 9));
     }
 }

@@ -10,7 +10,7 @@
 //! the renderer's value differs from the closed form by the tessellation error only.
 //! Tolerance: `|got - closed form| <= 1e-4 * max(closed form, 1)` per channel, that is
 //! 1e-4 relative for HDR values above 1 and 1e-4 absolute below (a quarter of one 8-bit
-//! display step at mid grey). Measured on 2026-12-13: max absolute error 4.5e-5; the
+//! display step at mid grey). Measured: max absolute error 4.5e-5; the
 //! relative error is below 1e-4 except on dim pixels (values 0.02-0.05) seen at grazing
 //! angles near the terminator, where it reaches 8.3e-4: there a facet's sagitta of 1e-5
 //! shifts the interpolated normal by about 3e-5 rad, which no finer test mesh of

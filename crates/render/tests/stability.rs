@@ -1,4 +1,4 @@
-//! Numerical stability on stiff and extreme cases (issue 3). Each test asserts an
+//! Numerical stability on stiff and extreme cases. Each test asserts an
 //! invariant that a fixed epsilon, a NaN or a lost light would break; docs/stability.md
 //! lists them with the measured figures.
 
@@ -68,11 +68,11 @@ fn difference(reference: &Film, other: &Film) -> (f64, f64) {
     (differing as f64 / n, total_abs / n / mean_ref)
 }
 
-/// Issue 3, scale and position: the Cornell box scaled by 1e-6 .. 1e6 (intensities by
+/// Scale and position: the Cornell box scaled by 1e-6 .. 1e6 (intensities by
 /// s^2) and moved 1e5 away renders the same image: no acne, no leaks, no lost shadows.
 /// Tolerance: at most 0.5% of pixels differ by more than 1% of the peak (silhouette
 /// pixels whose center falls on the other side of an edge after rounding), and the mean
-/// absolute difference is below 0.2% of the mean. Measured 2026-12-13: at most 0.08% of
+/// absolute difference is below 0.2% of the mean. Measured: at most 0.08% of
 /// pixels and 0.04% mean. Before the fixes this test guards, scale 1e-6 lost every
 /// shadow (4% of pixels, 3% mean: a t-error bound that assumed unit directions) and the
 /// 1e5 offset changed 2.6% of pixels (f32 vertices snap to 8 mm there; render space is
@@ -194,7 +194,7 @@ fn looking(eye: Vec3, target: Vec3) -> Camera {
     Camera::look_at("c".into(), eye, target, Vec3::Y, Projection::Perspective { yfov: 1.0 }).unwrap()
 }
 
-/// Issue 3, recursion: a closed box of mirrors at depth 1000 terminates; with kr = 0.5
+/// Recursion: a closed box of mirrors at depth 1000 terminates; with kr = 0.5
 /// the throughput cutoff (1e-3) stops every path after 9 bounces (the 10th would carry
 /// 0.5^10 < 1e-3), so depth 1000 costs what depth 9 costs; with kr = 1 (nothing
 /// absorbs) the depth limit stops it. The bounces not followed are counted with their
@@ -217,7 +217,7 @@ fn mirror_box_at_depth_1000_terminates() {
         // of its origin; that hit must count (the wall is across the surface the ray
         // leaves), or the path escapes through the corner. Before that rule 5 of these
         // 768 paths escaped at kr = 1 (and 320x240 paths made only 763 of 1000 bounces);
-        // measured 2026-12-13 with it: none here; 320x240 paths made 992.5 of 1000 bounces.
+        // measured with it: none here; 320x240 paths made 992.5 of 1000 bounces.
         let stopped = c.throughput_cut + c.depth_limited;
         assert_eq!(stopped, primary, "kr {kr}: {} of {primary} paths escaped: {c:?}", primary - stopped);
         assert_eq!(c.reflection_rays, primary * max_bounces_per_path, "kr {kr}: {c:?}");
@@ -247,9 +247,9 @@ fn perfect_mirror_box_at_depth_100000_does_not_overflow_the_stack() {
         0.0,
     );
     let (w, h, depth) = (4, 4, 100_000u32);
-    let mut settings = Settings::new(w, h, depth);
+    let mut settings = Settings::with_depth(depth);
     settings.min_throughput = 0.0;
-    let (film, c) = render_scene(scene, settings);
+    let (film, c) = render_scene(scene, (w, h), settings);
     assert_finite(&film, "perfect mirror box");
     let paths = (w * h) as u64;
     assert_eq!((c.depth_limited, c.throughput_cut, c.non_finite_samples), (paths, 0, 0), "{c:?}");
@@ -260,7 +260,7 @@ fn perfect_mirror_box_at_depth_100000_does_not_overflow_the_stack() {
     assert!(film.pixels.iter().all(|p| p.color.r > 1.0), "{:?}", film.pixels[0].color);
 }
 
-/// Issue 3, recursion: two facing mirrors (scenes/mirrors.gltf) at depth 1000.
+/// Recursion: two facing mirrors (scenes/mirrors.gltf) at depth 1000.
 #[test]
 fn facing_mirrors_at_depth_1000_stay_finite() {
     let (film, c) = render_json(&scene_json("mirrors"), 64, 48, 1000);
@@ -268,7 +268,7 @@ fn facing_mirrors_at_depth_1000_stay_finite() {
     assert!(c.throughput_cut > 0 && c.non_finite_samples == 0, "{c:?}");
 }
 
-/// Issue 3, grazing: a directional light 1e-4 rad above a large plane lights it evenly,
+/// Grazing: a directional light 1e-4 rad above a large plane lights it evenly,
 /// at exactly E kd sin(1e-4): no acne where shadow rays skim the plane's own triangles.
 #[test]
 fn grazing_light_lights_a_plane_evenly() {
@@ -298,7 +298,7 @@ fn grazing_light_lights_a_plane_evenly() {
     assert_eq!(c.own_surface_shadows, 0);
 }
 
-/// Issue 3, grazing: light never leaks through a surface to the viewer's side. A thin
+/// Grazing: light never leaks through a surface to the viewer's side. A thin
 /// wall whose smooth normals lean toward a light behind it stays dark in front; on a
 /// coarse sphere, points whose shading normal faces away get no light.
 #[test]
@@ -376,7 +376,7 @@ fn smooth_normals_do_not_leak_light_through_surfaces() {
     assert!(away > 300, "only {away} pixels face away from the light");
 }
 
-/// Issue 3, grazing: coarse spheres with smooth normals show no black terminator bands
+/// Grazing: coarse spheres with smooth normals show no black terminator bands
 /// beyond what the smooth model predicts: every pixel whose shading normal sees the
 /// light (N_s.L > 0.02) gets light, also on facets that themselves face away from it.
 #[test]
@@ -414,7 +414,7 @@ fn coarse_smooth_sphere_has_no_terminator_bands() {
     }
 }
 
-/// Issue 3, distance: a light inside a closed box lights nothing outside it; a light
+/// Distance: a light inside a closed box lights nothing outside it; a light
 /// exactly on a plane, and 1e-6 above it, give finite images.
 #[test]
 fn lights_inside_meshes_and_on_surfaces() {
@@ -445,7 +445,7 @@ fn lights_inside_meshes_and_on_surfaces() {
     }
 }
 
-/// Issue 3, geometry: zero-area, collinear, repeated-index and sliver (1e-7 wide)
+/// Geometry: zero-area, collinear, repeated-index and sliver (1e-7 wide)
 /// triangles, with zero, non-unit and NaN normals, render finite; the degenerate ones
 /// are counted and left out.
 #[test]
@@ -484,7 +484,7 @@ fn degenerate_triangles_and_bad_normals_render_finite() {
     assert!(film.pixels.iter().any(|p| p.alpha > 0.0));
 }
 
-/// Issue 3, precision: the f32 shading against the same formula evaluated in f64 at the
+/// Precision: the f32 shading against the same formula evaluated in f64 at the
 /// same points, per case; the maximum relative error is the figure in
 /// docs/stability.md. Both evaluations start from the same f32 inputs. Bound asserted:
 /// 1e-5 relative (f32 has 6e-8 unit roundoff), except for n = 1e6, where pow amplifies
@@ -548,7 +548,7 @@ fn f32_shading_matches_an_f64_reference() {
     }
 }
 
-/// Issue 3, recursion: between mirrors that absorb nothing (kr = 1) only the depth limit
+/// Recursion: between mirrors that absorb nothing (kr = 1) only the depth limit
 /// ends a path, unless Russian roulette is asked for (`--roulette D`). Roulette keeps the
 /// expected image: at depth 12, where every bounce is still well sampled, its image mean
 /// matches the exact render within 1% (measured: 0.15%); at depth 1000 a path makes
@@ -594,7 +594,7 @@ fn roulette_keeps_the_mean_and_ends_perfect_mirror_paths() {
     assert!(per_path < 12.0 && c.roulette_stopped > 0, "{c:?}");
 }
 
-/// Issue 3, grazing: a camera 1e-4 rad above a large lit plane, looking along it. The
+/// Grazing: a camera 1e-4 rad above a large lit plane, looking along it. The
 /// plane's pixels all shade to the same diffuse value (the light is straight above, so
 /// N.L = 1 everywhere), with no acne and no non-finite value, out to the horizon.
 #[test]
@@ -642,7 +642,7 @@ fn light_on_a_wall_lights_the_floor_in_front_of_it() {
         looking(Vec3::new(3.0, 2.0, 0.5), Vec3::new(1.0, 0.0, 0.0)),
         0.0,
     );
-    let (film, _) = render_scene(scene, Settings::new(128, 128, 0));
+    let (film, _) = render_scene(scene, (128, 128), Settings::with_depth(0));
     let floor_pixels: Vec<_> = film.pixels.iter().filter(|p| p.alpha > 0.0 && p.normal.y > 0.9).collect();
     let dark = floor_pixels.iter().filter(|p| p.color == Rgb::BLACK).count();
     assert!(floor_pixels.len() > 10_000, "{} floor pixels", floor_pixels.len());

@@ -158,7 +158,7 @@ mod tests {
         assert_eq!(distance_falloff(3.0, Some(2.0)), None);
     }
 
-    /// Issue 3: a surface exactly at `range` gets nothing, just inside a little; a light
+    /// A surface exactly at `range` gets nothing, just inside a little; a light
     /// 1e-20 m away counts as 1e-15 m away, so 1/d^2 stays finite.
     #[test]
     fn falloff_at_range_and_singular_distance() {
@@ -169,7 +169,7 @@ mod tests {
         assert_eq!(distance_falloff(1e-6, None), Some(1.0 / (1e-6f32 * 1e-6)));
     }
 
-    /// Issue 3: inner == outer (KHR clamps the difference to 0.001) is a hard but finite
+    /// Inner == outer (KHR clamps the difference to 0.001) is a hard but finite
     /// edge, reaching full strength 0.001 in cosine inside the cone; a cone of angle 0
     /// therefore lights nothing, as KHR's reference formula gives.
     #[test]

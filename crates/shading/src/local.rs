@@ -198,7 +198,7 @@ mod tests {
         assert_eq!(blocker.asked, 0);
     }
 
-    /// Issue 3: intensities from 1e-30 to 1e30, at distances from 1e-20 to 1e20, give
+    /// Intensities from 1e-30 to 1e30, at distances from 1e-20 to 1e20, give
     /// finite terms that never exceed MAX_TERM, and the clamp is counted.
     #[test]
     fn extreme_intensities_and_distances_stay_finite() {

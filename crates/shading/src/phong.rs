@@ -115,7 +115,7 @@ mod tests {
         assert_eq!(blinn_specular(Vec3::Z, behind, v, 1.0), 0.0);
     }
 
-    /// Issue 3: pow never yields NaN or more than 1, at any exponent.
+    /// Pow never yields NaN or more than 1, at any exponent.
     #[test]
     fn lobe_is_defined_for_every_cosine_and_exponent() {
         let exponents = [0.0, 1e-3, 1.0, 1e3, 1e6, f32::INFINITY];

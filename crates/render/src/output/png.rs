@@ -9,6 +9,7 @@
 use image::{ImageBuffer, Rgb as PngRgb};
 
 use super::Display;
+use crate::srgb::linear_to_srgb;
 use crate::film::Film;
 
 /// The tone map applied before sRGB encoding.
@@ -28,11 +29,6 @@ impl ToneMap {
             ToneMap::Reinhard => x / (1.0 + x),
         }
     }
-}
-
-/// The sRGB encoding curve (IEC 61966-2-1) on [0, 1].
-pub fn linear_to_srgb(v: f32) -> f32 {
-    if v <= 0.0031308 { 12.92 * v } else { 1.055 * v.powf(1.0 / 2.4) - 0.055 }
 }
 
 /// The 8-bit display value of a linear value.

@@ -62,11 +62,6 @@ impl Texture {
     }
 }
 
-/// The sRGB decoding curve (IEC 61966-2-1), for 8-bit base-color textures.
-pub fn srgb_to_linear(v: f32) -> f32 {
-    if v <= 0.04045 { v / 12.92 } else { ((v + 0.055) / 1.055).powf(2.4) }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -93,12 +88,5 @@ mod tests {
         assert_eq!(Wrap::MirroredRepeat.apply(-1, 4), 0);
         // Repeat blends the last texel with the first across the seam.
         assert_eq!(checker(Wrap::Repeat).sample(Vec2::new(1.0, 0.5)), Rgb::grey(0.5));
-    }
-
-    #[test]
-    fn srgb_curve_end_points() {
-        assert_eq!(srgb_to_linear(0.0), 0.0);
-        assert!((srgb_to_linear(1.0) - 1.0).abs() < 1e-6);
-        assert!((srgb_to_linear(0.5) - 0.21404).abs() < 1e-4);
     }
 }

@@ -7,7 +7,7 @@ use whitted_shading::{Material, Model, Reflectance, Rgb};
 
 use super::Loader;
 use crate::error::LoadError;
-use crate::scene::texture::srgb_to_linear;
+use crate::srgb::srgb_to_linear;
 use crate::scene::{SceneMaterial, Texture, TextureBinding, Wrap};
 
 /// The largest texture whitted decodes, per side.
