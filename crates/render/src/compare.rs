@@ -241,7 +241,7 @@ pub fn color_scale(worst: &[f32]) -> f64 {
 /// difference), and a footer line.
 fn contact_sheet(panels: &[(String, Canvas)], scale: f64, legend_label: &str, footer: &[String]) -> Canvas {
     const MARGIN: u32 = 16;
-    const TEXT: u32 = 2;
+    const TEXT: u32 = 20;
     const LEGEND_H: u32 = 24;
     let white = [255, 255, 255];
     let ink = [20, 20, 20];

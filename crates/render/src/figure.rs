@@ -1,14 +1,14 @@
-//! Figures drawn straight into RGB8 pixels and saved as PNG: the side-by-side image of
-//! `whitted compare` and the error-against-time plot of `whitted study`.
+//! Figures: the side-by-side image of `whitted compare` and the error-against-time plot of
+//! `whitted study`, drawn with `plotters` and saved as PNG through `image`.
 //!
-//! Everything a figure needs is here, so figures look the same on every machine and the
-//! crate gains no font files or plotting dependency: a 5x9 bitmap font of printable ASCII
-//! ([`Canvas::draw_text`]), anti-aliased lines and discs, [`heat_color`] with its
-//! [`legend_bar`], and a [`LogLogPlot`]. PNG encoding goes through `image`. The plot can
-//! also be written as SVG ([`LogLogPlot::to_svg`]) from the same layout as its pixels.
+//! Text is set in DejaVu Sans from the `dejavu` crate, registered with plotters on first
+//! use, so figures look the same on every machine with no system font. A [`Canvas`] is an
+//! RGB8 image that plotters draws on in memory; pixel panels (renders, [`heat_map`]) are
+//! copied onto it unchanged with [`Canvas::blit`]. A [`LogLogPlot`] is drawn by one function
+//! generic over the plotters backend, so its PNG ([`LogLogPlot::draw`]) and its SVG
+//! ([`LogLogPlot::to_svg`]) share one layout.
 //!
-//! Coordinates are pixels, x to the right and y down; pixel `(i, j)` is centered on the
-//! point `(i, j)`, so a 1-px line between integer points covers whole pixels. Drawing
+//! Coordinates are pixels, x to the right and y down from the top-left corner. Drawing
 //! outside the canvas is clipped, never an error.
 //!
 //! ```
@@ -29,156 +29,76 @@
 //! ```
 
 use std::io::Cursor;
+use std::sync::Once;
 
-/// Columns of a glyph, in font pixels.
-pub const GLYPH_WIDTH: u32 = 5;
-/// Rows of a glyph, in font pixels: [`CAP_HEIGHT`] above the baseline, then 2 for descenders.
-pub const GLYPH_HEIGHT: u32 = 9;
-/// Rows from the top of a glyph to its baseline: the height of capitals and digits.
-pub const CAP_HEIGHT: u32 = 7;
-/// Horizontal distance from one character to the next, in font pixels: the glyph and one
-/// blank column, so adjacent glyphs never touch.
-pub const ADVANCE: u32 = 6;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-/// The font, one entry per character from `' '` (32) to `'~'` (126). Each glyph is
-/// [`GLYPH_HEIGHT`] rows from the top; in a row, bit 4 is the leftmost column, bit 0 the
-/// rightmost. Lower case sits on rows 2..=6 with descenders on rows 7 and 8; zero is slashed
-/// so it cannot be read as `O`.
-const GLYPHS: [[u8; GLYPH_HEIGHT as usize]; 95] = [
-    [0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000], // ' '
-    [0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b00000, 0b00100, 0b00000, 0b00000], // '!'
-    [0b01010, 0b01010, 0b01010, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000], // '"'
-    [0b01010, 0b01010, 0b11111, 0b01010, 0b11111, 0b01010, 0b01010, 0b00000, 0b00000], // '#'
-    [0b00100, 0b01111, 0b10100, 0b01110, 0b00101, 0b11110, 0b00100, 0b00000, 0b00000], // '$'
-    [0b11000, 0b11001, 0b00010, 0b00100, 0b01000, 0b10011, 0b00011, 0b00000, 0b00000], // '%'
-    [0b01100, 0b10010, 0b10100, 0b01000, 0b10101, 0b10010, 0b01101, 0b00000, 0b00000], // '&'
-    [0b00100, 0b00100, 0b01000, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000], // '\''
-    [0b00010, 0b00100, 0b01000, 0b01000, 0b01000, 0b00100, 0b00010, 0b00000, 0b00000], // '('
-    [0b01000, 0b00100, 0b00010, 0b00010, 0b00010, 0b00100, 0b01000, 0b00000, 0b00000], // ')'
-    [0b00000, 0b00100, 0b10101, 0b01110, 0b10101, 0b00100, 0b00000, 0b00000, 0b00000], // '*'
-    [0b00000, 0b00100, 0b00100, 0b11111, 0b00100, 0b00100, 0b00000, 0b00000, 0b00000], // '+'
-    [0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b01100, 0b01100, 0b00100, 0b01000], // ','
-    [0b00000, 0b00000, 0b00000, 0b01110, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000], // '-'
-    [0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b01100, 0b01100, 0b00000, 0b00000], // '.'
-    [0b00001, 0b00001, 0b00010, 0b00100, 0b01000, 0b10000, 0b10000, 0b00000, 0b00000], // '/'
-    [0b01110, 0b10001, 0b10011, 0b10101, 0b11001, 0b10001, 0b01110, 0b00000, 0b00000], // '0'
-    [0b00100, 0b01100, 0b00100, 0b00100, 0b00100, 0b00100, 0b01110, 0b00000, 0b00000], // '1'
-    [0b01110, 0b10001, 0b00001, 0b00010, 0b00100, 0b01000, 0b11111, 0b00000, 0b00000], // '2'
-    [0b11111, 0b00010, 0b00100, 0b00010, 0b00001, 0b10001, 0b01110, 0b00000, 0b00000], // '3'
-    [0b00010, 0b00110, 0b01010, 0b10010, 0b11111, 0b00010, 0b00010, 0b00000, 0b00000], // '4'
-    [0b11111, 0b10000, 0b11110, 0b00001, 0b00001, 0b10001, 0b01110, 0b00000, 0b00000], // '5'
-    [0b00110, 0b01000, 0b10000, 0b11110, 0b10001, 0b10001, 0b01110, 0b00000, 0b00000], // '6'
-    [0b11111, 0b00001, 0b00010, 0b00100, 0b01000, 0b01000, 0b01000, 0b00000, 0b00000], // '7'
-    [0b01110, 0b10001, 0b10001, 0b01110, 0b10001, 0b10001, 0b01110, 0b00000, 0b00000], // '8'
-    [0b01110, 0b10001, 0b10001, 0b01111, 0b00001, 0b00010, 0b01100, 0b00000, 0b00000], // '9'
-    [0b00000, 0b01100, 0b01100, 0b00000, 0b01100, 0b01100, 0b00000, 0b00000, 0b00000], // ':'
-    [0b00000, 0b01100, 0b01100, 0b00000, 0b01100, 0b01100, 0b00100, 0b01000, 0b00000], // ';'
-    [0b00010, 0b00100, 0b01000, 0b10000, 0b01000, 0b00100, 0b00010, 0b00000, 0b00000], // '<'
-    [0b00000, 0b00000, 0b11111, 0b00000, 0b11111, 0b00000, 0b00000, 0b00000, 0b00000], // '='
-    [0b01000, 0b00100, 0b00010, 0b00001, 0b00010, 0b00100, 0b01000, 0b00000, 0b00000], // '>'
-    [0b01110, 0b10001, 0b00001, 0b00010, 0b00100, 0b00000, 0b00100, 0b00000, 0b00000], // '?'
-    [0b01110, 0b10001, 0b10111, 0b10101, 0b10111, 0b10000, 0b01111, 0b00000, 0b00000], // '@'
-    [0b01110, 0b10001, 0b10001, 0b11111, 0b10001, 0b10001, 0b10001, 0b00000, 0b00000], // 'A'
-    [0b11110, 0b10001, 0b10001, 0b11110, 0b10001, 0b10001, 0b11110, 0b00000, 0b00000], // 'B'
-    [0b01110, 0b10001, 0b10000, 0b10000, 0b10000, 0b10001, 0b01110, 0b00000, 0b00000], // 'C'
-    [0b11100, 0b10010, 0b10001, 0b10001, 0b10001, 0b10010, 0b11100, 0b00000, 0b00000], // 'D'
-    [0b11111, 0b10000, 0b10000, 0b11110, 0b10000, 0b10000, 0b11111, 0b00000, 0b00000], // 'E'
-    [0b11111, 0b10000, 0b10000, 0b11110, 0b10000, 0b10000, 0b10000, 0b00000, 0b00000], // 'F'
-    [0b01110, 0b10001, 0b10000, 0b10111, 0b10001, 0b10001, 0b01111, 0b00000, 0b00000], // 'G'
-    [0b10001, 0b10001, 0b10001, 0b11111, 0b10001, 0b10001, 0b10001, 0b00000, 0b00000], // 'H'
-    [0b01110, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b01110, 0b00000, 0b00000], // 'I'
-    [0b00111, 0b00010, 0b00010, 0b00010, 0b00010, 0b10010, 0b01100, 0b00000, 0b00000], // 'J'
-    [0b10001, 0b10010, 0b10100, 0b11000, 0b10100, 0b10010, 0b10001, 0b00000, 0b00000], // 'K'
-    [0b10000, 0b10000, 0b10000, 0b10000, 0b10000, 0b10000, 0b11111, 0b00000, 0b00000], // 'L'
-    [0b10001, 0b11011, 0b10101, 0b10101, 0b10001, 0b10001, 0b10001, 0b00000, 0b00000], // 'M'
-    [0b10001, 0b10001, 0b11001, 0b10101, 0b10011, 0b10001, 0b10001, 0b00000, 0b00000], // 'N'
-    [0b01110, 0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b01110, 0b00000, 0b00000], // 'O'
-    [0b11110, 0b10001, 0b10001, 0b11110, 0b10000, 0b10000, 0b10000, 0b00000, 0b00000], // 'P'
-    [0b01110, 0b10001, 0b10001, 0b10001, 0b10101, 0b10010, 0b01101, 0b00000, 0b00000], // 'Q'
-    [0b11110, 0b10001, 0b10001, 0b11110, 0b10100, 0b10010, 0b10001, 0b00000, 0b00000], // 'R'
-    [0b01111, 0b10000, 0b10000, 0b01110, 0b00001, 0b00001, 0b11110, 0b00000, 0b00000], // 'S'
-    [0b11111, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b00000, 0b00000], // 'T'
-    [0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b01110, 0b00000, 0b00000], // 'U'
-    [0b10001, 0b10001, 0b10001, 0b01010, 0b01010, 0b00100, 0b00100, 0b00000, 0b00000], // 'V'
-    [0b10001, 0b10001, 0b10001, 0b10101, 0b10101, 0b10101, 0b01010, 0b00000, 0b00000], // 'W'
-    [0b10001, 0b10001, 0b01010, 0b00100, 0b01010, 0b10001, 0b10001, 0b00000, 0b00000], // 'X'
-    [0b10001, 0b10001, 0b01010, 0b00100, 0b00100, 0b00100, 0b00100, 0b00000, 0b00000], // 'Y'
-    [0b11111, 0b00001, 0b00010, 0b00100, 0b01000, 0b10000, 0b11111, 0b00000, 0b00000], // 'Z'
-    [0b01110, 0b01000, 0b01000, 0b01000, 0b01000, 0b01000, 0b01110, 0b00000, 0b00000], // '['
-    [0b10000, 0b10000, 0b01000, 0b00100, 0b00010, 0b00001, 0b00001, 0b00000, 0b00000], // '\\'
-    [0b01110, 0b00010, 0b00010, 0b00010, 0b00010, 0b00010, 0b01110, 0b00000, 0b00000], // ']'
-    [0b00100, 0b01010, 0b10001, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000], // '^'
-    [0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b11111, 0b00000], // '_'
-    [0b01000, 0b00100, 0b00010, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000], // '`'
-    [0b00000, 0b00000, 0b01110, 0b00001, 0b01111, 0b10001, 0b01111, 0b00000, 0b00000], // 'a'
-    [0b10000, 0b10000, 0b11110, 0b10001, 0b10001, 0b10001, 0b11110, 0b00000, 0b00000], // 'b'
-    [0b00000, 0b00000, 0b01110, 0b10000, 0b10000, 0b10001, 0b01110, 0b00000, 0b00000], // 'c'
-    [0b00001, 0b00001, 0b01111, 0b10001, 0b10001, 0b10001, 0b01111, 0b00000, 0b00000], // 'd'
-    [0b00000, 0b00000, 0b01110, 0b10001, 0b11111, 0b10000, 0b01110, 0b00000, 0b00000], // 'e'
-    [0b00110, 0b01001, 0b01000, 0b11100, 0b01000, 0b01000, 0b01000, 0b00000, 0b00000], // 'f'
-    [0b00000, 0b00000, 0b01111, 0b10001, 0b10001, 0b10001, 0b01111, 0b00001, 0b01110], // 'g'
-    [0b10000, 0b10000, 0b10110, 0b11001, 0b10001, 0b10001, 0b10001, 0b00000, 0b00000], // 'h'
-    [0b00100, 0b00000, 0b01100, 0b00100, 0b00100, 0b00100, 0b01110, 0b00000, 0b00000], // 'i'
-    [0b00010, 0b00000, 0b00110, 0b00010, 0b00010, 0b00010, 0b00010, 0b10010, 0b01100], // 'j'
-    [0b10000, 0b10000, 0b10010, 0b10100, 0b11000, 0b10100, 0b10010, 0b00000, 0b00000], // 'k'
-    [0b01100, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b01110, 0b00000, 0b00000], // 'l'
-    [0b00000, 0b00000, 0b11010, 0b10101, 0b10101, 0b10101, 0b10101, 0b00000, 0b00000], // 'm'
-    [0b00000, 0b00000, 0b10110, 0b11001, 0b10001, 0b10001, 0b10001, 0b00000, 0b00000], // 'n'
-    [0b00000, 0b00000, 0b01110, 0b10001, 0b10001, 0b10001, 0b01110, 0b00000, 0b00000], // 'o'
-    [0b00000, 0b00000, 0b11110, 0b10001, 0b10001, 0b10001, 0b11110, 0b10000, 0b10000], // 'p'
-    [0b00000, 0b00000, 0b01111, 0b10001, 0b10001, 0b10001, 0b01111, 0b00001, 0b00001], // 'q'
-    [0b00000, 0b00000, 0b10110, 0b11001, 0b10000, 0b10000, 0b10000, 0b00000, 0b00000], // 'r'
-    [0b00000, 0b00000, 0b01111, 0b10000, 0b01110, 0b00001, 0b11110, 0b00000, 0b00000], // 's'
-    [0b01000, 0b01000, 0b11100, 0b01000, 0b01000, 0b01001, 0b00110, 0b00000, 0b00000], // 't'
-    [0b00000, 0b00000, 0b10001, 0b10001, 0b10001, 0b10011, 0b01101, 0b00000, 0b00000], // 'u'
-    [0b00000, 0b00000, 0b10001, 0b10001, 0b01010, 0b01010, 0b00100, 0b00000, 0b00000], // 'v'
-    [0b00000, 0b00000, 0b10001, 0b10001, 0b10101, 0b10101, 0b01010, 0b00000, 0b00000], // 'w'
-    [0b00000, 0b00000, 0b10001, 0b01010, 0b00100, 0b01010, 0b10001, 0b00000, 0b00000], // 'x'
-    [0b00000, 0b00000, 0b10001, 0b10001, 0b10001, 0b10001, 0b01111, 0b00001, 0b01110], // 'y'
-    [0b00000, 0b00000, 0b11111, 0b00010, 0b00100, 0b01000, 0b11111, 0b00000, 0b00000], // 'z'
-    [0b00011, 0b00100, 0b00100, 0b01000, 0b00100, 0b00100, 0b00011, 0b00000, 0b00000], // '{'
-    [0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b00000], // '|'
-    [0b11000, 0b00100, 0b00100, 0b00010, 0b00100, 0b00100, 0b11000, 0b00000, 0b00000], // '}'
-    [0b00000, 0b00000, 0b01000, 0b10101, 0b00010, 0b00000, 0b00000, 0b00000, 0b00000], // '~'
-];
+/// The font family of every figure. It is the key the font is registered under and, as
+/// written, the SVG's `font-family` list: DejaVu Sans where the viewer has it, else its sans.
+const FONT: &str = "DejaVu Sans, sans-serif";
 
-/// The glyph of `c`; characters outside printable ASCII are drawn as `?`.
-fn glyph(c: char) -> &'static [u8; GLYPH_HEIGHT as usize] {
-    let code = c as u32;
-    let index = if (32..=126).contains(&code) { code - 32 } else { '?' as u32 - 32 };
-    &GLYPHS[index as usize]
+/// Where the baseline of a line of text goes, as a fraction of the font size below the top
+/// of its box. DejaVu's ASCII glyphs reach 0.653 of the size above the baseline (`|`, `[`)
+/// and 0.203 below (`_`, `g`), so this centers them in a box of one font size.
+const BASELINE: f64 = 0.725;
+
+/// Registers DejaVu Sans under [`FONT`] once per process.
+fn register_font() {
+    static REGISTER: Once = Once::new();
+    REGISTER.call_once(|| {
+        let registered = plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
+        assert!(registered.is_ok(), "the dejavu crate's DejaVu Sans is a valid font");
+    });
 }
 
-/// Width in pixels of `text` drawn at `scale`: [`ADVANCE`] per character, including the
-/// blank column after the last one.
-pub fn text_width(text: &str, scale: u32) -> u32 {
-    text.chars().count() as u32 * ADVANCE * scale
+/// The figure font at `size` px (the height from its ascender to its descender).
+fn font(size: f64) -> FontDesc<'static> {
+    register_font();
+    FontDesc::new(FontFamily::Name(FONT), size, FontStyle::Normal)
 }
 
-/// Height in pixels of a line of text drawn at `scale`, descenders included.
-pub fn text_height(scale: u32) -> u32 {
-    GLYPH_HEIGHT * scale
+fn rgb(c: [u8; 3]) -> RGBColor {
+    RGBColor(c[0], c[1], c[2])
 }
 
-/// Width of the inked part of `text`: [`text_width`] without the trailing blank column,
-/// which is what centering and right-aligning should use.
-fn ink_width(text: &str, scale: u32) -> u32 {
-    text_width(text, scale).saturating_sub((ADVANCE - GLYPH_WIDTH) * scale)
+/// `text` with control characters, which XML can't hold, written as `?`.
+fn printable(text: &str) -> String {
+    text.chars().map(|c| if c.is_control() { '?' } else { c }).collect()
 }
 
-/// An RGB8 image to draw on. Invariant: `pixels.len() == width * height`, row-major from
-/// the top-left.
+/// Width in pixels of `text` set at `size` px: the glyphs' advances.
+pub fn text_width(text: &str, size: u32) -> u32 {
+    font(size as f64).box_size(&printable(text)).map_or(0, |(w, _)| w)
+}
+
+/// Height in pixels of a line of text set at `size` px, ascenders and descenders included.
+pub fn text_height(size: u32) -> u32 {
+    size
+}
+
+/// Panics with what went wrong when drawing in memory failed. Drawing into a buffer or a
+/// string cannot fail but on a font error, and the font is built in.
+fn drawn<E: std::fmt::Debug>(result: Result<(), E>) {
+    if let Err(e) = result {
+        panic!("drawing a figure in memory failed: {e:?}");
+    }
+}
+
+/// An RGB8 image to draw on. Invariant: `data.len() == width * height * 3`, interleaved
+/// R, G, B, row-major from the top-left.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Canvas {
     width: u32,
     height: u32,
-    pixels: Vec<[u8; 3]>,
+    data: Vec<u8>,
 }
 
 impl Canvas {
     /// A `width` x `height` canvas filled with `background`.
     pub fn new(width: u32, height: u32, background: [u8; 3]) -> Self {
-        Self { width, height, pixels: vec![background; width as usize * height as usize] }
+        Self { width, height, data: background.repeat(width as usize * height as usize) }
     }
 
     /// A canvas holding interleaved 8-bit RGB `data`, row-major from the top-left.
@@ -190,19 +110,7 @@ impl Canvas {
         if data.len() != expected {
             return Err(format!("{width}x{height} RGB8 needs {expected} bytes, got {}", data.len()));
         }
-        Ok(Self { width, height, pixels: data.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect() })
-    }
-
-    /// A canvas holding a copy of `image`.
-    pub fn from_image(image: &image::RgbImage) -> Self {
-        Self { width: image.width(), height: image.height(), pixels: image.pixels().map(|p| p.0).collect() }
-    }
-
-    /// A copy of the pixels as an `image` buffer.
-    pub fn to_image(&self) -> image::RgbImage {
-        image::RgbImage::from_fn(self.width, self.height, |x, y| {
-            image::Rgb(self.pixels[y as usize * self.width as usize + x as usize])
-        })
+        Ok(Self { width, height, data: data.to_vec() })
     }
 
     /// The canvas as PNG bytes.
@@ -210,8 +118,10 @@ impl Canvas {
     /// # Errors
     /// When the PNG encoder fails; the message is the `image` crate's.
     pub fn encode_png(&self) -> Result<Vec<u8>, String> {
+        let image = image::RgbImage::from_raw(self.width, self.height, self.data.clone())
+            .ok_or_else(|| "canvas size and pixels disagree".to_string())?;
         let mut bytes = Cursor::new(Vec::new());
-        self.to_image().write_to(&mut bytes, image::ImageFormat::Png).map_err(|e| e.to_string())?;
+        image.write_to(&mut bytes, image::ImageFormat::Png).map_err(|e| e.to_string())?;
         Ok(bytes.into_inner())
     }
 
@@ -223,175 +133,48 @@ impl Canvas {
         self.height
     }
 
-    /// All pixels, row-major from the top-left.
-    pub fn pixels(&self) -> &[[u8; 3]] {
-        &self.pixels
-    }
-
-    /// Where pixel `(x, y)` is stored, or `None` outside the canvas. Takes `i64` so that
-    /// offsets added to any `i32` position cannot overflow.
-    fn index(&self, x: i64, y: i64) -> Option<usize> {
-        let inside = (0..self.width as i64).contains(&x) && (0..self.height as i64).contains(&y);
-        inside.then(|| y as usize * self.width as usize + x as usize)
+    /// The pixels, interleaved R, G, B, row-major from the top-left.
+    pub fn as_rgb8(&self) -> &[u8] {
+        &self.data
     }
 
     /// The color of pixel `(x, y)`, or `None` outside the canvas.
     pub fn get(&self, x: i32, y: i32) -> Option<[u8; 3]> {
-        self.index(x as i64, y as i64).map(|i| self.pixels[i])
+        let inside = (0..self.width as i64).contains(&(x as i64)) && (0..self.height as i64).contains(&(y as i64));
+        let i = 3 * (y as usize * self.width as usize + x as usize);
+        inside.then(|| [self.data[i], self.data[i + 1], self.data[i + 2]])
     }
 
-    /// Paints pixel `(x, y)`; nothing happens outside the canvas.
-    pub fn set(&mut self, x: i32, y: i32, color: [u8; 3]) {
-        if let Some(i) = self.index(x as i64, y as i64) {
-            self.pixels[i] = color;
-        }
+    /// Runs `paint` on a plotters drawing area over the whole canvas.
+    fn paint<E: std::fmt::Debug>(
+        &mut self,
+        paint: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), E>,
+    ) {
+        let size = (self.width, self.height);
+        let root = BitMapBackend::with_buffer(&mut self.data, size).into_drawing_area();
+        drawn(paint(&root));
+        drawn(root.present());
     }
 
-    /// Mixes `color` into pixel `(x, y)` by `coverage` in [0, 1], the fraction of the
-    /// pixel a shape covers (in sRGB values, which is close enough for thin strokes).
-    fn blend(&mut self, x: i64, y: i64, color: [u8; 3], coverage: f32) {
-        if let Some(i) = self.index(x, y) {
-            let old = self.pixels[i];
-            self.pixels[i] =
-                std::array::from_fn(|c| (old[c] as f32 + (color[c] as f32 - old[c] as f32) * coverage).round() as u8);
-        }
+    /// Draws one line of `text` at `size` px with the top-left corner of its box at `(x, y)`:
+    /// the box is [`text_width`] by [`text_height`], and the text stays inside it but for
+    /// glyphs that reach past their advance (`j`, `_`), by at most 2 px left or right.
+    /// Control characters show as `?`.
+    pub fn draw_text(&mut self, x: i32, y: i32, text: &str, size: u32, color: [u8; 3]) {
+        // Plotters' bitmap text puts the baseline half a font size below the point given.
+        let top = y + ((BASELINE - 0.5) * size as f64).round() as i32;
+        let style = font(size as f64).color(&rgb(color)).pos(Pos::new(HPos::Left, VPos::Top));
+        let text = printable(text);
+        self.paint(|root| root.draw(&Text::new(text.as_str(), (x, top), style)));
     }
 
-    /// Fills the `w` x `h` rectangle whose top-left pixel is `(x, y)`, clipped to the canvas.
-    pub fn fill_rect(&mut self, x: i32, y: i32, w: u32, h: u32, color: [u8; 3]) {
-        self.fill_rect_wide(x as i64, y as i64, w as i64, h as i64, color);
+    /// Draws `text` centered on `center_x`, with the top of its box at `y`.
+    pub fn draw_text_centered(&mut self, center_x: i32, y: i32, text: &str, size: u32, color: [u8; 3]) {
+        self.draw_text(center_x - (text_width(text, size) / 2) as i32, y, text, size, color);
     }
 
-    fn fill_rect_wide(&mut self, x: i64, y: i64, w: i64, h: i64, color: [u8; 3]) {
-        let (x0, x1) = (x.max(0), (x + w).min(self.width as i64));
-        let (y0, y1) = (y.max(0), (y + h).min(self.height as i64));
-        if x0 >= x1 {
-            return;
-        }
-        for row in y0..y1 {
-            let start = row as usize * self.width as usize;
-            self.pixels[start + x0 as usize..start + x1 as usize].fill(color);
-        }
-    }
-
-    /// Draws a 1-px frame on the outermost pixels of the `w` x `h` rectangle at `(x, y)`.
-    pub fn stroke_rect(&mut self, x: i32, y: i32, w: u32, h: u32, color: [u8; 3]) {
-        if w == 0 || h == 0 {
-            return;
-        }
-        let (x, y, w, h) = (x as i64, y as i64, w as i64, h as i64);
-        self.fill_rect_wide(x, y, w, 1, color);
-        self.fill_rect_wide(x, y + h - 1, w, 1, color);
-        self.fill_rect_wide(x, y, 1, h, color);
-        self.fill_rect_wide(x + w - 1, y, 1, h, color);
-    }
-
-    /// Draws an anti-aliased line 1 px wide from `(x0, y0)` to `(x1, y1)`.
-    pub fn draw_line(&mut self, x0: f32, y0: f32, x1: f32, y1: f32, color: [u8; 3]) {
-        self.draw_thick_line(x0, y0, x1, y1, 1.0, color);
-    }
-
-    /// Draws an anti-aliased line `width` px wide with round ends from `(x0, y0)` to
-    /// `(x1, y1)`. Non-finite input or a width that is not positive draws nothing.
-    pub fn draw_thick_line(&mut self, x0: f32, y0: f32, x1: f32, y1: f32, width: f32, color: [u8; 3]) {
-        if ![x0, y0, x1, y1, width].iter().all(|v| v.is_finite()) || width <= 0.0 {
-            return;
-        }
-        let (dx, dy) = (x1 - x0, y1 - y0);
-        if dx == 0.0 && dy == 0.0 {
-            return self.draw_disc(x0, y0, width * 0.5, color);
-        }
-        // A pixel is fully covered up to half the width from the segment, then fades out
-        // over one more pixel.
-        let reach = width * 0.5 + 0.5;
-        // Walk the major axis; on the minor axis visit only the window the slanted band
-        // (and the round end) can reach.
-        let steep = dy.abs() > dx.abs();
-        let (a0, b0, da, db, a_size, b_size) =
-            if steep { (y0, x0, dy, dx, self.height, self.width) } else { (x0, y0, dx, dy, self.width, self.height) };
-        let half_window = reach * dx.hypot(dy) / da.abs() + 1.0;
-        let a_lo = (a0.min(a0 + da) - reach).floor().max(0.0);
-        let a_hi = (a0.max(a0 + da) + reach).ceil().min(a_size as f32 - 1.0);
-        if a_lo > a_hi {
-            return;
-        }
-        for a in a_lo as i64..=a_hi as i64 {
-            let b_center = b0 + ((a as f32 - a0) / da).clamp(0.0, 1.0) * db;
-            let b_lo = (b_center - half_window).floor().max(0.0);
-            let b_hi = (b_center + half_window).ceil().min(b_size as f32 - 1.0);
-            if b_lo > b_hi {
-                continue;
-            }
-            for b in b_lo as i64..=b_hi as i64 {
-                let (px, py) = if steep { (b, a) } else { (a, b) };
-                let coverage = (reach - distance_to_segment(px as f32, py as f32, x0, y0, x1, y1)).clamp(0.0, 1.0);
-                if coverage > 0.0 {
-                    self.blend(px, py, color, coverage);
-                }
-            }
-        }
-    }
-
-    /// Draws an anti-aliased filled disc of `radius` px centered on `(cx, cy)`.
-    /// Non-finite input or a negative radius draws nothing.
-    pub fn draw_disc(&mut self, cx: f32, cy: f32, radius: f32, color: [u8; 3]) {
-        if ![cx, cy, radius].iter().all(|v| v.is_finite()) || radius < 0.0 {
-            return;
-        }
-        let reach = radius + 0.5;
-        let x_lo = (cx - reach).floor().max(0.0);
-        let x_hi = (cx + reach).ceil().min(self.width as f32 - 1.0);
-        let y_lo = (cy - reach).floor().max(0.0);
-        let y_hi = (cy + reach).ceil().min(self.height as f32 - 1.0);
-        if x_lo > x_hi || y_lo > y_hi {
-            return;
-        }
-        for y in y_lo as i64..=y_hi as i64 {
-            for x in x_lo as i64..=x_hi as i64 {
-                let coverage = (reach - (x as f32 - cx).hypot(y as f32 - cy)).clamp(0.0, 1.0);
-                if coverage > 0.0 {
-                    self.blend(x, y, color, coverage);
-                }
-            }
-        }
-    }
-
-    /// Draws one line of `text` with its top-left corner at `(x, y)`, each font pixel a
-    /// `scale` x `scale` square. Only pixels inside the box of [`text_width`] by
-    /// [`text_height`] change. Characters outside printable ASCII show as `?`.
-    pub fn draw_text(&mut self, x: i32, y: i32, text: &str, scale: u32, color: [u8; 3]) {
-        let s = scale as i64;
-        for (i, c) in text.chars().enumerate() {
-            let left = x as i64 + i as i64 * ADVANCE as i64 * s;
-            if left >= self.width as i64 {
-                break;
-            }
-            for (row, bits) in glyph(c).iter().enumerate() {
-                for col in 0..GLYPH_WIDTH {
-                    if bits >> (GLYPH_WIDTH - 1 - col) & 1 == 1 {
-                        self.fill_rect_wide(left + col as i64 * s, y as i64 + row as i64 * s, s, s, color);
-                    }
-                }
-            }
-        }
-    }
-
-    /// Draws `text` with its inked part centered on `center_x`, top at `y`.
-    pub fn draw_text_centered(&mut self, center_x: i32, y: i32, text: &str, scale: u32, color: [u8; 3]) {
-        self.draw_text(center_x - (ink_width(text, scale) / 2) as i32, y, text, scale, color);
-    }
-
-    /// Draws `text` over a 1-px outline of `halo`, so it stays readable across gridlines
-    /// and curves.
-    fn draw_text_halo(&mut self, x: i32, y: i32, text: &str, scale: u32, color: [u8; 3], halo: [u8; 3]) {
-        for (dx, dy) in [(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)] {
-            self.draw_text(x + dx, y + dy, text, scale, halo);
-        }
-        self.draw_text(x, y, text, scale, color);
-    }
-
-    /// Copies `source` so that its top-left pixel lands on `(x, y)`; the parts that fall
-    /// outside this canvas are dropped.
+    /// Copies `source` so that its top-left pixel lands on `(x, y)`, byte for byte; the
+    /// parts that fall outside this canvas are dropped.
     pub fn blit(&mut self, x: i32, y: i32, source: &Canvas) {
         let (x, y) = (x as i64, y as i64);
         let x0 = x.max(0);
@@ -399,24 +182,20 @@ impl Canvas {
         if x0 >= x1 {
             return;
         }
+        let n = 3 * (x1 - x0) as usize;
         for src_row in 0..source.height as i64 {
-            let Some(dst) = self.index(x0, y + src_row) else { continue };
-            let src = src_row as usize * source.width as usize + (x0 - x) as usize;
-            let n = (x1 - x0) as usize;
-            self.pixels[dst..dst + n].copy_from_slice(&source.pixels[src..src + n]);
+            let row = y + src_row;
+            if !(0..self.height as i64).contains(&row) {
+                continue;
+            }
+            let dst = 3 * (row as usize * self.width as usize + x0 as usize);
+            let src = 3 * (src_row as usize * source.width as usize + (x0 - x) as usize);
+            self.data[dst..dst + n].copy_from_slice(&source.data[src..src + n]);
         }
     }
 }
 
-/// Distance from `(px, py)` to the segment from `(x0, y0)` to `(x1, y1)`.
-fn distance_to_segment(px: f32, py: f32, x0: f32, y0: f32, x1: f32, y1: f32) -> f32 {
-    let (dx, dy) = (x1 - x0, y1 - y0);
-    let len2 = dx * dx + dy * dy;
-    let t = if len2 > 0.0 { (((px - x0) * dx + (py - y0) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
-    (px - (x0 + t * dx)).hypot(py - (y0 + t * dy))
-}
-
-const WHITE: [u8; 3] = [255, 255, 255];
+const WHITE_RGB: [u8; 3] = [255, 255, 255];
 /// Text, frames and tick marks.
 const INK: [u8; 3] = [40, 40, 40];
 /// Decade gridlines.
@@ -435,6 +214,9 @@ pub fn heat_color(t: f32) -> [u8; 3] {
 
 /// The false-color image of `values` (`width * height`, row by row): [`heat_color`] of
 /// `value / scale`, so 0 is black and `scale` and above white.
+///
+/// # Panics
+/// When `values` does not hold `width * height` values.
 pub fn heat_map(values: &[f32], width: u32, height: u32, scale: f64) -> Canvas {
     let mut data = Vec::with_capacity(values.len() * 3);
     for &v in values {
@@ -444,53 +226,64 @@ pub fn heat_map(values: &[f32], width: u32, height: u32, scale: f64) -> Canvas {
     Canvas::from_rgb8(width, height, &data).expect("one value a pixel")
 }
 
-/// The text scale [`legend_bar`] uses for a bar `h` px tall: 1 below 24 px, 2 below 36 px,
-/// then 3, so labels grow with the bar.
-fn legend_text_scale(h: u32) -> u32 {
-    (h / 12).clamp(1, 3)
+/// The text size [`legend_bar`] uses for a bar `h` px tall, so labels grow with the bar.
+fn legend_text_size(h: u32) -> u32 {
+    (h * 3 / 4).clamp(10, 36)
 }
 
-/// Length of the legend bar's tick marks at text scale `s`.
-fn legend_tick_length(s: u32) -> u32 {
-    3 * s
+/// Length of the legend bar's tick marks for text of `size` px.
+fn legend_tick_length(size: u32) -> u32 {
+    size / 3
 }
 
 /// The pixels [`legend_bar`] covers for a `w` x `h` bar with caption `label`: at least the
 /// bar's width (more when the caption is wider), and the bar, ticks, tick labels and caption
 /// stacked in height.
 pub fn legend_bar_size(w: u32, h: u32, label: &str) -> (u32, u32) {
-    let s = legend_text_scale(h);
-    let caption = if label.is_empty() { 0 } else { 2 * s + text_height(s) };
-    (w.max(ink_width(label, s)), h + legend_tick_length(s) + 2 * s + text_height(s) + caption)
+    let size = legend_text_size(h);
+    let gap = size / 4;
+    let caption = if label.is_empty() { 0 } else { gap + text_height(size) };
+    (w.max(text_width(label, size)), h + legend_tick_length(size) + gap + text_height(size) + caption)
 }
 
 /// Draws a false-color legend at `(x, y)`: a `w` x `h` bar running [`heat_color`] from 0 at
 /// the left to 1 at the right inside a 1-px frame, 5 tick marks under it with the values
 /// 0, 1/4, ..., 1 times `max_value` (see [`format_tick`]), and `label` as a caption under
-/// the tick labels, left-aligned with the bar. The text scale follows `h` (1 for bars
-/// under 24 px); [`legend_bar_size`] says how much room everything takes. Tick labels are
-/// centered on their ticks but kept within the bar's width so the figure edge can't cut them.
+/// the tick labels, left-aligned with the bar. The text size follows `h`;
+/// [`legend_bar_size`] says how much room everything takes. Tick labels are centered on
+/// their ticks but kept within the bar's width so the figure edge can't cut them.
 pub fn legend_bar(canvas: &mut Canvas, x: i32, y: i32, w: u32, h: u32, max_value: f64, label: &str) {
-    let s = legend_text_scale(h);
-    // The ramp inside the frame.
-    canvas.stroke_rect(x, y, w, h, INK);
-    let inner_w = w.saturating_sub(2);
-    for i in 0..inner_w {
-        let t = if inner_w > 1 { i as f32 / (inner_w - 1) as f32 } else { 0.0 };
-        canvas.fill_rect(x + 1 + i as i32, y + 1, 1, h.saturating_sub(2), heat_color(t));
+    if w < 2 || h < 2 {
+        return;
     }
-    // Ticks under the ramp's 0, 1/4, ..., 1 columns, each with its value.
-    let tick_len = legend_tick_length(s);
-    let label_y = y + (h + tick_len + 2 * s) as i32;
+    let size = legend_text_size(h);
+    let (gap, tick_len) = (size as i32 / 4, legend_tick_length(size) as i32);
+    let (w, h) = (w as i32, h as i32);
+    let inner_w = w - 2;
+    let tick_x = |k: i32| x + 1 + (k as f32 / 4.0 * (inner_w - 1).max(0) as f32).round() as i32;
+    canvas.paint(|root| {
+        // The ramp inside the frame, one column per shade; a filled rectangle covers the
+        // pixels from its first corner up to, not including, its second.
+        for i in 0..inner_w {
+            let t = if inner_w > 1 { i as f32 / (inner_w - 1) as f32 } else { 0.0 };
+            let column = x + 1 + i;
+            root.draw(&Rectangle::new([(column, y + 1), (column + 1, y + h - 1)], rgb(heat_color(t)).filled()))?;
+        }
+        root.draw(&Rectangle::new([(x, y), (x + w - 1, y + h - 1)], rgb(INK)))?;
+        for k in 0..=4 {
+            root.draw(&PathElement::new(vec![(tick_x(k), y + h), (tick_x(k), y + h + tick_len - 1)], rgb(INK)))?;
+        }
+        Ok::<(), DrawingAreaErrorKind<_>>(())
+    });
+    // Tick values under the ticks, then the caption.
+    let label_y = y + h + tick_len + gap;
     for k in 0..=4 {
-        let tick_x = x + 1 + (k as f32 / 4.0 * inner_w.saturating_sub(1) as f32).round() as i32;
-        canvas.fill_rect(tick_x, y + h as i32, 1, tick_len, INK);
         let text = format_tick(max_value * k as f64 / 4.0);
-        let ink = ink_width(&text, s) as i32;
-        let left = (tick_x - ink / 2).min(x + w as i32 - ink).max(x);
-        canvas.draw_text(left, label_y, &text, s, INK);
+        let text_w = text_width(&text, size) as i32;
+        let left = (tick_x(k) - text_w / 2).min(x + w - text_w).max(x);
+        canvas.draw_text(left, label_y, &text, size, INK);
     }
-    canvas.draw_text(x, label_y + (text_height(s) + 2 * s) as i32, label, s, INK);
+    canvas.draw_text(x, label_y + text_height(size) as i32 + gap, label, size, INK);
 }
 
 /// A short label for an axis or legend value, at most about 6 characters: plain decimals
@@ -561,38 +354,82 @@ pub struct Series {
 pub struct LogLogPlot {
     pub title: String,
     pub x_label: String,
-    /// Written horizontally above the y axis.
     pub y_label: String,
     pub series: Vec<Series>,
 }
 
-/// Whole decades `10^lo ..= 10^hi` covering some values, `lo < hi`.
+/// One log10 axis: the span `10^lo ..= 10^hi` it shows, `lo < hi`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Decades {
-    lo: i32,
-    hi: i32,
+struct LogAxis {
+    lo: f64,
+    hi: f64,
 }
 
-impl Decades {
-    /// The smallest whole-decade span holding values with these finite `log10`s; values on
-    /// a single decade get one decade either side, so they sit mid-axis; no values give 1..10.
+impl LogAxis {
+    /// At least this many decades are shown, so a single value or a tight cluster still
+    /// gets a labelled axis around it.
+    const MIN_SPAN: f64 = 0.5;
+
+    /// The span around values with these finite `log10`s: theirs, widened to
+    /// [`Self::MIN_SPAN`] about its middle if narrower, then by 6% each side so that no
+    /// point sits on the frame. No values give 1..10.
     fn around(logs: impl Iterator<Item = f64>) -> Self {
         let (min, max) = logs.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
         if min > max {
-            return Self { lo: 0, hi: 1 };
+            return Self { lo: 0.0, hi: 1.0 };
         }
-        // log10 of a positive finite f64 lies within about -324..309, so this fits in i32.
-        let (lo, hi) = (min.floor() as i32, max.ceil() as i32);
-        if lo == hi { Self { lo: lo - 1, hi: hi + 1 } } else { Self { lo, hi } }
+        let (mid, half) = ((min + max) / 2.0, ((max - min) / 2.0).max(Self::MIN_SPAN / 2.0));
+        let pad = 0.06 * 2.0 * half;
+        Self { lo: mid - half - pad, hi: mid + half + pad }
     }
 
-    /// Where `v` falls along the span, 0 at `10^lo` and 1 at `10^hi`.
-    fn fraction(self, log_v: f64) -> f64 {
-        (log_v - self.lo as f64) / (self.hi - self.lo) as f64
+    fn range(self) -> std::ops::Range<f64> {
+        10f64.powf(self.lo)..10f64.powf(self.hi)
+    }
+
+    /// The labelled values and the fainter gridlines between them, for an axis `span_px`
+    /// long whose labels need `min_gap` px each. Labels go on the densest of 1..9, 1-2-5,
+    /// 1-3 and 1 times each decade whose labels keep `min_gap` apart; with decades alone
+    /// too close, on every `step`-th decade (multiples of `step`, so 1 stays labelled).
+    /// Gridlines go on the other multiples 1..9 of each decade when decades are at least
+    /// 40 px wide, else on the other decades.
+    fn ticks(self, span_px: f64, min_gap: f64) -> (Vec<f64>, Vec<f64>) {
+        let per_decade = span_px / (self.hi - self.lo);
+        // Each set with the smallest gap between its labels, in decades.
+        let sets: [(&[u32], f64); 4] = [
+            (&[1, 2, 3, 4, 5, 6, 7, 8, 9], (10f64 / 9.0).log10()),
+            (&[1, 2, 5], 2f64.log10()),
+            (&[1, 3], 3f64.log10()),
+            (&[1], 1.0),
+        ];
+        let labelled: &[u32] = sets.iter().find(|(_, gap)| per_decade * gap >= min_gap).map_or(&[1], |s| s.0);
+        let step = if per_decade > 0.0 { ((min_gap / per_decade).ceil() as i32).max(1) } else { 1 };
+        let inside = |v: f64| (self.lo..=self.hi).contains(&v.log10());
+        let (mut bold, mut light) = (Vec::new(), Vec::new());
+        for e in self.lo.floor() as i32..=self.hi.ceil() as i32 {
+            let decade = 10f64.powi(e);
+            for m in 1..=9u32 {
+                let v = m as f64 * decade;
+                if !inside(v) {
+                    continue;
+                }
+                if labelled.contains(&m) && (m != 1 || e.rem_euclid(step) == 0) {
+                    bold.push(v);
+                } else if m == 1 || per_decade >= 40.0 {
+                    light.push(v);
+                }
+            }
+        }
+        (bold, light)
     }
 }
 
-/// A pixel rectangle, for keeping labels off markers and each other.
+/// A point's `(x, y)` when it can go on log axes (both coordinates positive and finite).
+fn plottable(x: f64, y: f64) -> Option<(f64, f64)> {
+    (x.is_finite() && y.is_finite() && x > 0.0 && y > 0.0).then_some((x, y))
+}
+
+/// A pixel rectangle, for keeping point labels off markers and each other.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Rect {
     x: i32,
@@ -616,573 +453,229 @@ impl Rect {
     }
 }
 
-/// Where a [`LogLogPlot`] goes on its canvas: the framed data area and the mapping from
-/// data to pixels. Kept apart from drawing so tests can check that no point lands on the frame.
-#[derive(Clone, Copy, Debug)]
-struct PlotArea {
-    /// The frame, in pixels.
-    frame: Rect,
-    x_decades: Decades,
-    y_decades: Decades,
-    /// Gap between the frame and the outermost decades, so points there stay clear of it.
-    pad_x: f64,
-    pad_y: f64,
-}
-
-impl PlotArea {
-    fn new(frame: Rect, x_decades: Decades, y_decades: Decades, marker_radius: f64) -> Self {
-        let pad = |size: i32| (size as f64 / 25.0).max(marker_radius + 4.0).min(size as f64 / 4.0);
-        Self { frame, x_decades, y_decades, pad_x: pad(frame.w), pad_y: pad(frame.h) }
-    }
-
-    /// The pixel of `log10 x` on the x axis.
-    fn x_pixel(&self, log_x: f64) -> f64 {
-        let span = self.frame.w as f64 - 1.0 - 2.0 * self.pad_x;
-        self.frame.x as f64 + self.pad_x + self.x_decades.fraction(log_x) * span
-    }
-
-    /// The pixel of `log10 y` on the y axis (up is larger).
-    fn y_pixel(&self, log_y: f64) -> f64 {
-        let span = self.frame.h as f64 - 1.0 - 2.0 * self.pad_y;
-        (self.frame.y + self.frame.h - 1) as f64 - self.pad_y - self.y_decades.fraction(log_y) * span
-    }
-
-    /// Labels every `step`-th decade (on multiples of `step`, so `1` stays labelled) with
-    /// the smallest step whose labels keep `min_gap` px apart.
-    fn label_step(decades: Decades, span_px: f64, min_gap: f64) -> i32 {
-        let n = (decades.hi - decades.lo) as f64;
-        let per_decade = span_px / n;
-        if per_decade <= 0.0 { decades.hi - decades.lo } else { ((min_gap / per_decade).ceil() as i32).max(1) }
-    }
-}
-
-/// A point's `(log10 x, log10 y)`, or `None` when it can't go on log axes (a coordinate that
-/// is zero, negative or not finite).
-fn log_point(x: f64, y: f64) -> Option<(f64, f64)> {
-    (x.is_finite() && y.is_finite() && x > 0.0 && y > 0.0).then(|| (x.log10(), y.log10()))
-}
-
-/// A line of text placed in pixels: the top-left corner of its bitmap box (see
-/// [`Canvas::draw_text`]), its scale and color.
-#[derive(Clone, Debug, PartialEq)]
-struct PlacedText {
-    x: i32,
-    y: i32,
-    text: String,
-    scale: u32,
-    color: [u8; 3],
-}
-
-impl PlacedText {
-    /// `text` with its inked part centered on `center_x`, as [`Canvas::draw_text_centered`] puts it.
-    fn centered(center_x: i32, y: i32, text: &str, scale: u32, color: [u8; 3]) -> Self {
-        Self { x: center_x - (ink_width(text, scale) / 2) as i32, y, text: text.into(), scale, color }
-    }
-}
-
-/// A run of a series' line through consecutive plottable points, at least two of them, in
-/// pixels (centers, as [`Canvas::draw_thick_line`] takes them).
-#[derive(Clone, Debug, PartialEq)]
-struct Curve {
-    color: [u8; 3],
-    points: Vec<(f32, f32)>,
-}
-
-/// A point's marker: a disc of the series color on a slightly larger white one.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Marker {
-    x: f32,
-    y: f32,
-    color: [u8; 3],
-}
-
-/// One legend row: a sample of the series' line from `line_x.0` to `line_x.1` at `line_y`,
-/// its marker on the sample's middle and its name.
-#[derive(Clone, Debug, PartialEq)]
-struct LegendEntry {
-    color: [u8; 3],
-    line_x: (f32, f32),
-    line_y: f32,
-    marker_x: f32,
-    name: PlacedText,
-}
-
-/// The legend box (white, framed) and its rows.
-#[derive(Clone, Debug, PartialEq)]
-struct Legend {
-    rect: Rect,
-    entries: Vec<LegendEntry>,
-}
-
-/// Everything inside and around the frame of a [`LogLogPlot`], in drawing order within each
-/// field; fields are drawn in declaration order.
-#[derive(Clone, Debug, PartialEq)]
-struct PlotBody {
-    /// Gridlines (minor ones before the decade over them) and their tick marks, as filled
-    /// pixel rectangles with their colors.
-    grid: Vec<(Rect, [u8; 3])>,
-    /// The frame, drawn as a 1-px outline on its outermost pixels.
-    frame: Rect,
-    /// Decade labels, axis titles and "no data".
-    texts: Vec<PlacedText>,
-    /// Width of series lines, in pixels.
-    line_width: f32,
-    curves: Vec<Curve>,
-    /// Radius of the colored marker disc, in pixels; the white disc under it is 1 px larger.
-    marker_radius: f32,
-    markers: Vec<Marker>,
-    /// Point labels, in the series color over a white halo.
-    point_labels: Vec<PlacedText>,
-    legend: Option<Legend>,
-}
-
-/// Where every part of a [`LogLogPlot`] goes on a canvas of a given size, computed once for
-/// both [`LogLogPlot::draw`] and [`LogLogPlot::to_svg`] so the raster and the vector figure agree.
-#[derive(Clone, Debug, PartialEq)]
-struct PlotLayout {
-    title: Option<PlacedText>,
-    /// `None` when the canvas is too small for a frame; only the title is drawn then.
-    body: Option<PlotBody>,
-}
-
-impl LogLogPlot {
-    /// Draws the plot on a white `width` x `height` canvas: title, the y title above the
-    /// axis, framed log10 axes over whole decades around the data with decade gridlines,
-    /// ticks and labels (fainter lines at 2..9 when decades are wide enough), each series
-    /// as markers joined in order with its point labels beside them, a legend at the right
-    /// and the x title below. Text is drawn at scale 1 below 1280 x 960, larger on bigger canvases.
-    /// Points that can't go on a log axis are skipped; with none at all the axes span
-    /// 1..10 and say "no data". Never panics, whatever the size or the data.
-    pub fn draw(&self, width: u32, height: u32) -> Canvas {
-        let layout = self.layout(width, height);
-        let mut canvas = Canvas::new(width, height, WHITE);
-        let text = |canvas: &mut Canvas, t: &PlacedText| canvas.draw_text(t.x, t.y, &t.text, t.scale, t.color);
-        if let Some(title) = &layout.title {
-            text(&mut canvas, title);
-        }
-        let Some(body) = &layout.body else { return canvas };
-        for &(r, color) in &body.grid {
-            canvas.fill_rect(r.x, r.y, r.w as u32, r.h as u32, color);
-        }
-        let frame = body.frame;
-        canvas.stroke_rect(frame.x, frame.y, frame.w as u32, frame.h as u32, INK);
-        for t in &body.texts {
-            text(&mut canvas, t);
-        }
-        for curve in &body.curves {
-            for pair in curve.points.windows(2) {
-                let ((x0, y0), (x1, y1)) = (pair[0], pair[1]);
-                canvas.draw_thick_line(x0, y0, x1, y1, body.line_width, curve.color);
-            }
-        }
-        for m in &body.markers {
-            canvas.draw_disc(m.x, m.y, body.marker_radius + 1.0, WHITE);
-            canvas.draw_disc(m.x, m.y, body.marker_radius, m.color);
-        }
-        for t in &body.point_labels {
-            canvas.draw_text_halo(t.x, t.y, &t.text, t.scale, t.color, WHITE);
-        }
-        if let Some(legend) = &body.legend {
-            let r = legend.rect;
-            canvas.fill_rect(r.x, r.y, r.w as u32, r.h as u32, WHITE);
-            canvas.stroke_rect(r.x, r.y, r.w as u32, r.h as u32, INK);
-            for entry in &legend.entries {
-                let ((x0, x1), y) = (entry.line_x, entry.line_y);
-                canvas.draw_thick_line(x0, y, x1, y, body.line_width, entry.color);
-                canvas.draw_disc(entry.marker_x, y, body.marker_radius, entry.color);
-                text(&mut canvas, &entry.name);
-            }
-        }
-        canvas
-    }
-
-    /// The plot of [`draw`](Self::draw) as a standalone SVG 1.1 document `width` x `height`
-    /// px, with the same layout: every position comes from the same computation, so lines,
-    /// markers, gridlines and frames land where `draw` puts them. Text is live
-    /// `font-family="monospace"` text sized so that a character advances about as far as
-    /// the bitmap font's 6-px cell (10 px per text scale, for the usual 0.6 em advance),
-    /// with the bitmap's baseline; `&`, `<`, `>` and quotes are escaped, control characters
-    /// become `?`. Numbers carry at most 2 decimals. Never panics, whatever the size or the data.
-    pub fn to_svg(&self, width: u32, height: u32) -> String {
-        let layout = self.layout(width, height);
-        let mut svg = String::new();
-        svg.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-        svg.push_str(&format!(
-            "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"{width}\" height=\"{height}\" \
-             viewBox=\"0 0 {width} {height}\" font-family=\"monospace\" xml:space=\"preserve\">\n"
-        ));
-        svg.push_str(&svg_rect(Rect { x: 0, y: 0, w: width as i32, h: height as i32 }, WHITE));
-        if let Some(title) = &layout.title {
-            svg.push_str(&svg_text(title, None));
-        }
-        if let Some(body) = &layout.body {
-            for &(r, color) in &body.grid {
-                svg.push_str(&svg_rect(r, color));
-            }
-            svg.push_str(&svg_outline(body.frame, None));
-            for t in &body.texts {
-                svg.push_str(&svg_text(t, None));
-            }
-            for curve in &body.curves {
-                let points: Vec<String> =
-                    curve.points.iter().map(|&(x, y)| format!("{},{}", svg_center(x), svg_center(y))).collect();
-                svg.push_str(&format!(
-                    "<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"{}\" \
-                     stroke-linecap=\"round\" stroke-linejoin=\"round\"/>\n",
-                    points.join(" "),
-                    svg_color(curve.color),
-                    svg_number(body.line_width as f64),
-                ));
-            }
-            for m in &body.markers {
-                svg.push_str(&svg_disc(m.x, m.y, body.marker_radius + 1.0, WHITE));
-                svg.push_str(&svg_disc(m.x, m.y, body.marker_radius, m.color));
-            }
-            for t in &body.point_labels {
-                svg.push_str(&svg_text(t, Some(WHITE)));
-            }
-            if let Some(legend) = &body.legend {
-                svg.push_str(&svg_outline(legend.rect, Some(WHITE)));
-                for entry in &legend.entries {
-                    let ((x0, x1), y) = (entry.line_x, entry.line_y);
-                    svg.push_str(&format!(
-                        "<line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"{}\" stroke-width=\"{}\" \
-                         stroke-linecap=\"round\"/>\n",
-                        svg_center(x0),
-                        svg_center(y),
-                        svg_center(x1),
-                        svg_center(y),
-                        svg_color(entry.color),
-                        svg_number(body.line_width as f64),
-                    ));
-                    svg.push_str(&svg_disc(entry.marker_x, y, body.marker_radius, entry.color));
-                    svg.push_str(&svg_text(&entry.name, None));
-                }
-            }
-        }
-        svg.push_str("</svg>\n");
-        svg
-    }
-
-    /// Places every part of the plot on a `width` x `height` canvas; see [`Self::draw`].
-    fn layout(&self, width: u32, height: u32) -> PlotLayout {
-        let s = (width / 640).min(height / 480).max(1);
-        let (si, th, cap) = (s as i32, text_height(s) as i32, CAP_HEIGHT as i32 * s as i32);
-        let (gap, tick) = (4 * si, 4 * si);
-        let marker_radius = 3.5 * s as f32;
-
-        // Step: decades around the valid points.
-        let valid: Vec<(f64, f64)> =
-            self.series.iter().flat_map(|series| series.points.iter().filter_map(|p| log_point(p.0, p.1))).collect();
-        let x_decades = Decades::around(valid.iter().map(|p| p.0));
-        let y_decades = Decades::around(valid.iter().map(|p| p.1));
-        let decade_label = |e: i32| format_tick(10f64.powi(e));
-
-        // Step: margins from the text they hold; the legend sits right of the frame.
-        let mut top = gap;
-        if !self.title.is_empty() {
-            top += text_height(s + 1) as i32 + gap;
-        }
-        let y_title_y = top;
-        if !self.y_label.is_empty() {
-            top += th + gap;
-        }
-        top += cap / 2 + si;
-        let y_label_w = (y_decades.lo..=y_decades.hi).map(|e| ink_width(&decade_label(e), s)).max().unwrap_or(0);
-        let left = gap + y_label_w as i32 + gap + tick;
-        let (sample_w, legend_pad, entry_h) = (22 * si, 2 * gap, th + gap);
-        let legend_w = match self.series.iter().map(|series| ink_width(&series.name, s)).max() {
-            Some(name_w) => (3 * legend_pad + sample_w + name_w as i32).min(width as i32 / 3),
-            None => 0,
-        };
-        let right = if legend_w > 0 { 3 * gap + legend_w } else { 2 * gap + ink_width("10000", s) as i32 / 2 };
-        let mut bottom = tick + gap + th + gap;
-        if !self.x_label.is_empty() {
-            bottom += th + gap;
-        }
-        let frame = Rect { x: left, y: top, w: width as i32 - left - right, h: height as i32 - top - bottom };
-        let title = (!self.title.is_empty()).then(|| {
-            let center = if frame.w > 0 { frame.x + frame.w / 2 } else { width as i32 / 2 };
-            PlacedText::centered(center, gap, &self.title, s + 1, INK)
-        });
-        if frame.w < 16 || frame.h < 16 {
-            return PlotLayout { title, body: None };
-        }
-        let area = PlotArea::new(frame, x_decades, y_decades, marker_radius as f64);
-        let frame_bottom = frame.y + frame.h - 1;
-
-        // Step: gridlines, minor ones first so decades draw over them.
-        let mut grid = Vec::new();
-        for (decades, vertical) in [(x_decades, true), (y_decades, false)] {
-            let decade_px = if vertical {
-                area.x_pixel(decades.lo as f64 + 1.0) - area.x_pixel(decades.lo as f64)
-            } else {
-                area.y_pixel(decades.lo as f64) - area.y_pixel(decades.lo as f64 + 1.0)
-            };
-            for e in decades.lo..=decades.hi {
-                let minors: &[f64] =
-                    if decade_px >= 40.0 && e < decades.hi { &[2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0] } else { &[] };
-                for (m, color) in minors.iter().map(|&m| (m.log10(), MINOR_GRID)).chain([(0.0, GRID)]) {
-                    let at = e as f64 + m;
-                    let len = if m == 0.0 { tick } else { tick / 2 };
-                    if vertical {
-                        let px = area.x_pixel(at).round() as i32;
-                        grid.push((Rect { x: px, y: frame.y, w: 1, h: frame.h }, color));
-                        grid.push((Rect { x: px, y: frame_bottom + 1, w: 1, h: len }, INK));
-                    } else {
-                        let py = area.y_pixel(at).round() as i32;
-                        grid.push((Rect { x: frame.x, y: py, w: frame.w, h: 1 }, color));
-                        grid.push((Rect { x: frame.x - len, y: py, w: len, h: 1 }, INK));
-                    }
-                }
-            }
-        }
-
-        // Step: decade labels, thinned out when they would crowd.
-        let mut texts = Vec::new();
-        let x_span = area.x_pixel(x_decades.hi as f64) - area.x_pixel(x_decades.lo as f64);
-        let x_label_w = (x_decades.lo..=x_decades.hi).map(|e| ink_width(&decade_label(e), s)).max().unwrap_or(0);
-        let x_step = PlotArea::label_step(x_decades, x_span, (x_label_w as i32 + 3 * gap) as f64);
-        for e in (x_decades.lo..=x_decades.hi).filter(|e| e.rem_euclid(x_step) == 0) {
-            let px = area.x_pixel(e as f64).round() as i32;
-            texts.push(PlacedText::centered(px, frame_bottom + tick + gap, &decade_label(e), s, INK));
-        }
-        let y_span = area.y_pixel(y_decades.lo as f64) - area.y_pixel(y_decades.hi as f64);
-        let y_step = PlotArea::label_step(y_decades, y_span, (th + gap) as f64);
-        for e in (y_decades.lo..=y_decades.hi).filter(|e| e.rem_euclid(y_step) == 0) {
-            let text = decade_label(e);
-            let py = area.y_pixel(e as f64).round() as i32;
-            let x = frame.x - tick - gap - ink_width(&text, s) as i32;
-            texts.push(PlacedText { x, y: py - cap / 2, text, scale: s, color: INK });
-        }
-
-        // Step: axis titles.
-        if !self.y_label.is_empty() {
-            texts.push(PlacedText { x: frame.x, y: y_title_y, text: self.y_label.clone(), scale: s, color: INK });
-        }
-        if !self.x_label.is_empty() {
-            let y = frame_bottom + tick + gap + th + gap;
-            texts.push(PlacedText::centered(frame.x + frame.w / 2, y, &self.x_label, s, INK));
-        }
-        if valid.is_empty() {
-            let y = frame.y + frame.h / 2 - cap / 2;
-            texts.push(PlacedText::centered(frame.x + frame.w / 2, y, "no data", s, INK));
-        }
-
-        // Step: the series, lines under markers, markers under labels; each line breaks
-        // at points that can't be plotted.
-        let pixel = |x: f64, y: f64| log_point(x, y).map(|(lx, ly)| (area.x_pixel(lx) as f32, area.y_pixel(ly) as f32));
-        let mut curves = Vec::new();
-        for series in &self.series {
-            let mut run = Vec::new();
-            for at in series.points.iter().map(|p| pixel(p.0, p.1)).chain([None]) {
-                match at {
-                    Some(at) => run.push(at),
-                    None if run.len() >= 2 => {
-                        curves.push(Curve { color: series.color, points: std::mem::take(&mut run) })
-                    }
-                    None => run.clear(),
-                }
-            }
-        }
-        let markers: Vec<Marker> = self
-            .series
-            .iter()
-            .flat_map(|series| {
-                series.points.iter().filter_map(|p| pixel(p.0, p.1)).map(|(x, y)| Marker { x, y, color: series.color })
-            })
-            .collect();
-        let r = marker_radius.ceil() as i32 + 1;
-        let mut taken: Vec<Rect> =
-            markers.iter().map(|m| Rect { x: m.x as i32 - r, y: m.y as i32 - r, w: 2 * r + 1, h: 2 * r + 1 }).collect();
-        let inside = Rect { x: frame.x + 1, y: frame.y + 1, w: frame.w - 2, h: frame.h - 2 };
-        let mut point_labels = Vec::new();
-        for series in &self.series {
-            for (x, y, text) in &series.points {
-                let Some((px, py)) = pixel(*x, *y) else { continue };
-                if text.is_empty() {
-                    continue;
-                }
-                let offset = (marker_radius + 1.0).ceil() as i32 + 3 * si;
-                let spot = label_spot((px as i32, py as i32), offset, text, s, inside, &taken);
-                taken.push(Rect { x: spot.x - 1, y: spot.y - 1, w: spot.w + 2, h: spot.h + 2 });
-                point_labels.push(PlacedText {
-                    x: spot.x,
-                    y: spot.y,
-                    text: text.clone(),
-                    scale: s,
-                    color: series.color,
-                });
-            }
-        }
-
-        // Step: the legend, one row per series with a sample of its line and marker.
-        let legend = (legend_w > 0).then(|| {
-            let rect = Rect {
-                x: frame.x + frame.w + 2 * gap,
-                y: frame.y,
-                w: legend_w,
-                h: 2 * legend_pad - gap + self.series.len() as i32 * entry_h,
-            };
-            let entries = self
-                .series
-                .iter()
-                .enumerate()
-                .map(|(i, series)| {
-                    let row_y = rect.y + legend_pad + i as i32 * entry_h;
-                    let x0 = (rect.x + legend_pad) as f32;
-                    let name_x = rect.x + 2 * legend_pad + sample_w;
-                    LegendEntry {
-                        color: series.color,
-                        line_x: (x0, x0 + sample_w as f32),
-                        line_y: (row_y + cap / 2) as f32,
-                        marker_x: x0 + sample_w as f32 / 2.0,
-                        name: PlacedText { x: name_x, y: row_y, text: series.name.clone(), scale: s, color: INK },
-                    }
-                })
-                .collect();
-            Legend { rect, entries }
-        });
-
-        let body = PlotBody {
-            grid,
-            frame,
-            texts,
-            line_width: 1.5 * s as f32,
-            curves,
-            marker_radius,
-            markers,
-            point_labels,
-            legend,
-        };
-        PlotLayout { title, body: Some(body) }
-    }
-}
-
-/// Font size of SVG text per unit of text scale, in px. Common monospace faces advance
-/// 0.6 em per character, so 10 px gives the bitmap font's [`ADVANCE`] of 6 px, and their
-/// capitals stand about 0.7 em, near its [`CAP_HEIGHT`] of 7 px.
-const SVG_FONT_SIZE: u32 = 10;
-
-/// `v` with at most 2 decimals and no trailing zeros; `-0` is `0` and a non-finite value,
-/// which no layout should produce, is `0` too so the document stays valid.
-fn svg_number(v: f64) -> String {
-    if !v.is_finite() {
-        return "0".into();
-    }
-    let text = format!("{v:.2}");
-    let text = text.trim_end_matches('0').trim_end_matches('.');
-    if text == "-0" { "0".into() } else { text.into() }
-}
-
-/// The SVG coordinate of the pixel center `v`: pixel `i` covers `i..i + 1` in SVG but is
-/// centered on `i` on the canvas.
-fn svg_center(v: f32) -> String {
-    svg_number(v as f64 + 0.5)
-}
-
-fn svg_color(c: [u8; 3]) -> String {
-    format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
-}
-
-/// `text` safe inside an SVG element or attribute; control characters, which XML 1.0 can't
-/// hold and the bitmap font draws as `?`, become `?`.
-fn escape_xml(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&apos;"),
-            c if c.is_control() => out.push('?'),
-            c => out.push(c),
-        }
-    }
-    out
-}
-
-/// The pixels `r` covers, filled with `color`, as [`Canvas::fill_rect`] fills them.
-fn svg_rect(r: Rect, color: [u8; 3]) -> String {
-    format!("<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"{}\"/>\n", r.x, r.y, r.w, r.h, svg_color(color))
-}
-
-/// A 1-px [`INK`] outline on the outermost pixels of `r`, as [`Canvas::stroke_rect`] draws
-/// it, over `fill` if any.
-fn svg_outline(r: Rect, fill: Option<[u8; 3]>) -> String {
-    let fill = fill.map_or("none".into(), svg_color);
-    format!(
-        "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"{fill}\" stroke=\"{}\" stroke-width=\"1\"/>\n",
-        svg_number(r.x as f64 + 0.5),
-        svg_number(r.y as f64 + 0.5),
-        (r.w - 1).max(0),
-        (r.h - 1).max(0),
-        svg_color(INK),
-    )
-}
-
-/// A disc of `radius` px centered on the pixel center `(x, y)`.
-fn svg_disc(x: f32, y: f32, radius: f32, color: [u8; 3]) -> String {
-    format!(
-        "<circle cx=\"{}\" cy=\"{}\" r=\"{}\" fill=\"{}\"/>\n",
-        svg_center(x),
-        svg_center(y),
-        svg_number(radius as f64),
-        svg_color(color)
-    )
-}
-
-/// `t` as SVG text over the same box as the bitmap's: baseline [`CAP_HEIGHT`] font pixels
-/// below the top, and shifted left by half a font pixel because a monospace glyph sits in
-/// the middle of its advance while a bitmap glyph leaves its blank column on the right.
-/// With `halo`, a 2-px outline of that color is written first, as
-/// [`Canvas::draw_text_halo`] does (SVG 1.1 has no `paint-order`).
-fn svg_text(t: &PlacedText, halo: Option<[u8; 3]>) -> String {
-    let s = t.scale as f64;
-    let position = format!(
-        "x=\"{}\" y=\"{}\" font-size=\"{}\"",
-        svg_number(t.x as f64 - 0.5 * s),
-        svg_number(t.y as f64 + CAP_HEIGHT as f64 * s),
-        SVG_FONT_SIZE * t.scale,
-    );
-    let text = escape_xml(&t.text);
-    let mut out = String::new();
-    if let Some(halo) = halo {
-        let halo = svg_color(halo);
-        out.push_str(&format!(
-            "<text {position} fill=\"{halo}\" stroke=\"{halo}\" stroke-width=\"2\" stroke-linejoin=\"round\">{text}</text>\n"
-        ));
-    }
-    out.push_str(&format!("<text {position} fill=\"{}\">{text}</text>\n", svg_color(t.color)));
-    out
-}
-
-/// Where to write `text` beside the marker at `center`, `offset` px from it: to the right
-/// if that is free, else left, above or below, else wherever overlaps `taken` (markers and
-/// earlier labels) least while staying inside `inside`.
-fn label_spot(center: (i32, i32), offset: i32, text: &str, s: u32, inside: Rect, taken: &[Rect]) -> Rect {
+/// Where to write a `w` x `h` label beside the marker at `center`, `offset` px from it: to
+/// the right if that is free, else left, above or below, then the same a little farther
+/// out, else wherever overlaps `taken` (markers and earlier labels) least while staying
+/// inside `inside`.
+fn label_spot(center: (i32, i32), offset: i32, (w, h): (i32, i32), inside: Rect, taken: &[Rect]) -> Rect {
     let (cx, cy) = center;
-    let (w, h) = (ink_width(text, s) as i32, text_height(s) as i32);
-    let mid = cy - (CAP_HEIGHT * s) as i32 / 2;
-    let candidates = [
-        (cx + offset, mid),
-        (cx - offset - w, mid),
-        (cx + offset / 2, cy - offset - h),
-        (cx + offset / 2, cy + offset),
-        (cx - offset / 2 - w, cy - offset - h),
-        (cx - offset / 2 - w, cy + offset),
-    ];
+    let ring = |d: i32| {
+        [
+            (cx + d, cy - h / 2),
+            (cx - d - w, cy - h / 2),
+            (cx + d / 2, cy - d - h),
+            (cx + d / 2, cy + d),
+            (cx - d / 2 - w, cy - d - h),
+            (cx - d / 2 - w, cy + d),
+        ]
+    };
+    let candidates: Vec<(i32, i32)> = ring(offset).into_iter().chain(ring(2 * offset + h / 2)).collect();
     let cost = |r: Rect| {
         let outside = if inside.contains(r) { 0 } else { 1 << 40 };
         outside + taken.iter().map(|t| t.overlap(r)).sum::<i64>()
     };
-    candidates.iter().map(|&(x, y)| Rect { x, y, w, h }).min_by_key(|&r| cost(r)).unwrap_or(Rect {
-        x: cx + offset,
-        y: mid,
-        w,
-        h,
-    })
+    let first = Rect { x: candidates[0].0, y: candidates[0].1, w, h };
+    candidates.iter().map(|&(x, y)| Rect { x, y, w, h }).min_by_key(|&r| cost(r)).unwrap_or(first)
+}
+
+/// Sizes of a [`LogLogPlot`] on a canvas, all in pixels and all following the text size.
+struct Metrics {
+    text: f64,
+    title: f64,
+    gap: i32,
+    marker_radius: i32,
+    line_width: u32,
+    /// Length of a legend row's sample line.
+    sample_w: i32,
+}
+
+impl Metrics {
+    fn new(width: u32, height: u32) -> Self {
+        let text = (width.min(height * 4 / 3) as f64 / 60.0).clamp(10.0, 40.0);
+        Self {
+            text,
+            title: (text * 1.3).round(),
+            gap: (text / 2.0).round() as i32,
+            marker_radius: (text / 4.0).round().max(2.0) as i32,
+            line_width: (text / 8.0).round().max(1.0) as u32,
+            sample_w: (text * 2.2).round() as i32,
+        }
+    }
+}
+
+impl LogLogPlot {
+    /// Draws the plot on a white `width` x `height` canvas: the title, framed log10 axes over
+    /// whole decades around the data with decade gridlines and labels (fainter lines at 2..9
+    /// when decades are wide enough), the axis titles, each series as markers joined in
+    /// order with its point labels beside them, and a legend at the right. Text grows with
+    /// the canvas. Points that can't go on a log axis are skipped; with none at all the axes
+    /// span 1..10 and say "no data". Never panics, whatever the size or the data.
+    pub fn draw(&self, width: u32, height: u32) -> Canvas {
+        let mut canvas = Canvas::new(width, height, WHITE_RGB);
+        canvas.paint(|root| self.draw_on(root));
+        canvas
+    }
+
+    /// The plot of [`draw`](Self::draw) as a standalone SVG document `width` x `height` px,
+    /// drawn by the same code on plotters' SVG backend, so everything lands where `draw`
+    /// puts it. Text is live text in DejaVu Sans (or the viewer's sans-serif); markup in
+    /// it is escaped and control characters become `?`. Never panics, whatever the size or
+    /// the data.
+    pub fn to_svg(&self, width: u32, height: u32) -> String {
+        let mut svg = String::new();
+        {
+            let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
+            drawn(self.draw_on(&root));
+            drawn(root.present());
+        }
+        svg
+    }
+
+    /// The one layout of [`Self::draw`] and [`Self::to_svg`], on any plotters backend.
+    fn draw_on<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        root.fill(&WHITE)?;
+        let (width, height) = root.dim_in_pixel();
+        let m = Metrics::new(width, height);
+        let (text, ink) = (font(m.text).color(&rgb(INK)), rgb(INK));
+        let title = printable(&self.title);
+        // `root` is the whole canvas, where pixel coordinates are the backend's; `body` is
+        // what the title leaves.
+        let body = root.margin(m.gap / 2, 0, 0, 0);
+        let body = if self.title.is_empty() || height < 4 * m.title as u32 {
+            body
+        } else {
+            body.titled(&title, font(m.title).color(&ink))?
+        };
+
+        // Step: the legend's width, taken from the right of the canvas.
+        let names: Vec<String> = self.series.iter().map(|s| printable(&s.name)).collect();
+        let name_w = names.iter().map(|n| text_width(n, m.text as u32) as i32).max();
+        let legend_w = name_w.map_or(0, |w| (5 * m.gap + m.sample_w + w).min(width as i32 / 3));
+        let (body_w, body_h) = body.dim_in_pixel();
+        if body_w < 120 || body_h < 100 {
+            return Ok(());
+        }
+        let (chart_area, legend_area) = body.split_horizontally(body_w as i32 - legend_w);
+
+        // Step: the axes, over whole decades around the data.
+        let valid: Vec<(f64, f64)> =
+            self.series.iter().flat_map(|s| s.points.iter().filter_map(|p| plottable(p.0, p.1))).collect();
+        let x_axis = LogAxis::around(valid.iter().map(|p| p.0.log10()));
+        let y_axis = LogAxis::around(valid.iter().map(|p| p.1.log10()));
+        // Room for the widest label either axis might get.
+        let label_w = |a: LogAxis| {
+            let (labels, minors) = a.ticks(f64::INFINITY, 0.0);
+            labels.into_iter().chain(minors).map(|v| text_width(&format_tick(v), m.text as u32) as i32).max()
+        };
+        let y_label_w = label_w(y_axis).unwrap_or(0);
+        let x_label_w = label_w(x_axis).unwrap_or(0);
+        let x_area = 3 * m.text as i32 + m.gap;
+        let y_area = y_label_w + 2 * m.text as i32 + m.gap;
+        let (area_w, area_h) = chart_area.dim_in_pixel();
+        let span_w = area_w as f64 - y_area as f64 - 2.0 * m.gap as f64;
+        let span_h = area_h as f64 - x_area as f64 - 2.0 * m.gap as f64;
+        let (x_bold, x_light) = x_axis.ticks(span_w, (x_label_w + 2 * m.gap) as f64);
+        let (y_bold, y_light) = y_axis.ticks(span_h, m.text + m.gap as f64);
+        let mut chart = ChartBuilder::on(&chart_area)
+            .margin(m.gap)
+            .x_label_area_size(x_area)
+            .y_label_area_size(y_area)
+            .build_cartesian_2d(
+                x_axis.range().log_scale().with_key_points(x_bold).with_light_points(x_light),
+                y_axis.range().log_scale().with_key_points(y_bold).with_light_points(y_light),
+            )?;
+        chart
+            .configure_mesh()
+            .bold_line_style(rgb(GRID))
+            .light_line_style(rgb(MINOR_GRID))
+            .axis_style(ink)
+            .label_style(text.clone())
+            .axis_desc_style(text.clone())
+            .x_desc(printable(&self.x_label))
+            .y_desc(printable(&self.y_label))
+            .x_label_formatter(&|v| format_tick(*v))
+            .y_label_formatter(&|v| format_tick(*v))
+            .draw()?;
+        let plotting = chart.plotting_area();
+        let (frame_x, frame_y) = plotting.get_base_pixel();
+        let (frame_w, frame_h) = plotting.dim_in_pixel();
+        // The mesh draws no line on the top and right edges: close the frame.
+        root.draw(&Rectangle::new([(frame_x, frame_y), (frame_x + frame_w as i32, frame_y + frame_h as i32)], ink))?;
+        if valid.is_empty() {
+            let center = (frame_x + frame_w as i32 / 2, frame_y + frame_h as i32 / 2);
+            root.draw(&Text::new("no data", center, text.pos(Pos::new(HPos::Center, VPos::Center))))?;
+        }
+
+        // Step: the series' lines; each line breaks at points that can't be plotted.
+        let line = |c: [u8; 3]| rgb(c).stroke_width(m.line_width);
+        for series in &self.series {
+            let runs = series.points.split(|p| plottable(p.0, p.1).is_none());
+            for run in runs.filter(|run| run.len() >= 2) {
+                chart.draw_series(LineSeries::new(run.iter().map(|p| (p.0, p.1)), line(series.color)))?;
+            }
+        }
+        // Step: point labels beside their markers, off the markers and each other, over a
+        // translucent white box so gridlines and curves don't cut through them.
+        let r = m.marker_radius;
+        let pixel = |x: f64, y: f64| plottable(x, y).map(|p| chart.backend_coord(&p));
+        let reach = r + 2;
+        let mut taken: Vec<Rect> = valid
+            .iter()
+            .map(|&(x, y)| chart.backend_coord(&(x, y)))
+            .map(|(x, y)| Rect { x: x - reach, y: y - reach, w: 2 * reach + 1, h: 2 * reach + 1 })
+            .collect();
+        let inside = Rect { x: frame_x + 1, y: frame_y + 1, w: frame_w as i32 - 2, h: frame_h as i32 - 2 };
+        for series in &self.series {
+            let style = font(m.text).color(&rgb(series.color)).pos(Pos::new(HPos::Left, VPos::Center));
+            for (x, y, label) in &series.points {
+                let Some(center) = pixel(*x, *y) else { continue };
+                if label.is_empty() {
+                    continue;
+                }
+                let label = printable(label);
+                let w = text_width(&label, m.text as u32) as i32;
+                let spot = label_spot(center, reach + m.gap / 2, (w, m.text as i32), inside, &taken);
+                taken.push(Rect { x: spot.x - 1, y: spot.y - 1, w: spot.w + 2, h: spot.h + 2 });
+                let corners = [(spot.x - 1, spot.y), (spot.x + spot.w, spot.y + spot.h)];
+                root.draw(&Rectangle::new(corners, WHITE.mix(0.75).filled()))?;
+                root.draw(&Text::new(label, (spot.x, spot.y + spot.h / 2), style.clone()))?;
+            }
+        }
+
+        // Step: the markers, over everything in the frame.
+        for series in &self.series {
+            let color = rgb(series.color);
+            let points = series.points.iter().filter_map(|p| plottable(p.0, p.1));
+            chart.draw_series(points.map(|at| {
+                EmptyElement::at(at)
+                    + Circle::new((0, 0), r + 1, WHITE.filled())
+                    + Circle::new((0, 0), r, color.filled())
+            }))?;
+        }
+
+        // Step: the legend, one row per series with a sample of its line and marker, top-aligned
+        // with the frame.
+        if legend_w > 0 {
+            let (x0, _) = legend_area.get_base_pixel();
+            let row_h = m.text as i32 + m.gap;
+            let (left, right) = (x0 + m.gap, x0 + legend_w - m.gap);
+            let bottom = frame_y + m.gap + row_h * self.series.len() as i32;
+            root.draw(&Rectangle::new([(left, frame_y), (right, bottom)], WHITE.filled()))?;
+            root.draw(&Rectangle::new([(left, frame_y), (right, bottom)], ink))?;
+            for (i, (series, name)) in self.series.iter().zip(&names).enumerate() {
+                let y = frame_y + m.gap + row_h * i as i32 + m.text as i32 / 2;
+                let (s0, s1) = (left + m.gap, left + m.gap + m.sample_w);
+                root.draw(&PathElement::new(vec![(s0, y), (s1, y)], line(series.color)))?;
+                root.draw(&Circle::new(((s0 + s1) / 2, y), r, rgb(series.color).filled()))?;
+                let style = text.clone().pos(Pos::new(HPos::Left, VPos::Center));
+                root.draw(&Text::new(name.as_str(), (s1 + m.gap, y), style))?;
+            }
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]
@@ -1193,53 +686,38 @@ mod tests {
     const RED: [u8; 3] = [255, 0, 0];
 
     #[test]
-    fn glyphs_cover_printable_ascii_and_differ() {
-        let visible: Vec<char> = (33u8..=126).map(char::from).collect();
-        assert_eq!(glyph(' '), &[0; GLYPH_HEIGHT as usize]);
-        for &c in &visible {
-            let g = glyph(c);
-            assert!(g.iter().any(|&row| row != 0), "{c:?} is blank");
-            assert!(g.iter().all(|&row| row < 1 << GLYPH_WIDTH), "{c:?} is wider than {GLYPH_WIDTH} columns");
-        }
-        for (i, &a) in visible.iter().enumerate() {
-            for &b in &visible[i + 1..] {
-                assert_ne!(glyph(a), glyph(b), "{a:?} and {b:?} look the same");
-            }
-        }
-        assert_eq!(glyph('é'), glyph('?'));
-        assert_eq!(glyph('\n'), glyph('?'));
+    fn text_width_grows_with_text_and_size() {
+        assert_eq!(text_width("", 20), 0);
+        let (one, two) = (text_width("spp 4", 20), text_width("spp 4spp 4", 20));
+        assert!(one > 20 && two > 2 * one - 3 && two < 2 * one + 3, "{one} {two}");
+        assert!(text_width("spp 4", 40) > one * 2 - 4);
+        assert!(text_width("WWW", 20) > text_width("iii", 20));
+        assert_eq!(text_height(18), 18);
     }
 
     #[test]
-    fn text_size_is_advance_per_character() {
-        assert_eq!(text_width("spp 4", 1), 30);
-        assert_eq!(text_width("abc", 3), 3 * 6 * 3);
-        assert_eq!(text_width("", 2), 0);
-        assert_eq!(text_width("é", 2), 12);
-        assert_eq!(text_height(2), 18);
-        assert_eq!(ink_width("ab", 2), 22);
-    }
-
-    #[test]
-    fn draw_text_changes_only_its_box() {
+    fn draw_text_inks_only_its_box() {
         let all: String = (32u8..=126).map(char::from).collect();
-        for scale in 1..=3 {
+        for size in [10, 20, 36] {
             for chunk in all.as_bytes().chunks(16) {
                 let text = std::str::from_utf8(chunk).unwrap();
-                let mut canvas = Canvas::new(340, 40, BLACK);
+                let mut canvas = Canvas::new(700, 60, BLACK);
                 let (x, y) = (5, 7);
-                canvas.draw_text(x, y, text, scale, RED);
-                let (w, h) = (text_width(text, scale) as i32, text_height(scale) as i32);
+                canvas.draw_text(x, y, text, size, RED);
+                let (w, h) = (text_width(text, size) as i32, text_height(size) as i32);
                 let mut n_set = 0;
-                for py in 0..40 {
-                    for px in 0..340 {
+                for py in 0..60 {
+                    for px in 0..700 {
                         if canvas.get(px, py) != Some(BLACK) {
                             n_set += 1;
-                            assert!((x..x + w).contains(&px) && (y..y + h).contains(&py), "{text:?} at ({px}, {py})");
+                            assert!(
+                                (x - 2..x + w + 2).contains(&px) && (y..y + h).contains(&py),
+                                "{text:?} at ({px}, {py})"
+                            );
                         }
                     }
                 }
-                assert!(n_set > 0);
+                assert!(n_set > 0, "{text:?} drew nothing");
             }
         }
     }
@@ -1247,10 +725,12 @@ mod tests {
     #[test]
     fn text_is_clipped_at_every_edge() {
         let mut canvas = Canvas::new(8, 8, BLACK);
-        for (x, y) in [(-20, 0), (5, 5), (0, -10), (i32::MAX - 3, i32::MAX - 3), (i32::MIN, i32::MIN)] {
-            canvas.draw_text(x, y, "Wg|", 2, RED);
+        for (x, y) in [(-20, 0), (2, 0), (0, -10), (i32::MAX - 3, i32::MAX - 3), (i32::MIN / 2, i32::MIN / 2)] {
+            canvas.draw_text(x, y, "Wg|\u{7}", 12, RED);
         }
-        assert_eq!(canvas.get(6, 6), Some(RED), "the W at (5, 5) starts with a 2x2 block");
+        assert!(canvas.as_rgb8().chunks(3).any(|p| p != BLACK), "the W at (2, 0) shows");
+        let mut empty = Canvas::new(0, 0, BLACK);
+        empty.draw_text(0, 0, "x", 10, RED);
     }
 
     #[test]
@@ -1264,6 +744,14 @@ mod tests {
         assert_eq!(heat_color(-1.0), [0, 0, 0]);
         assert_eq!(heat_color(7.0), [255, 255, 255]);
         assert_eq!(heat_color(f32::NAN), [0, 0, 0]);
+    }
+
+    #[test]
+    fn heat_map_is_heat_color_of_each_value() {
+        let map = heat_map(&[0.0, 0.5, 1.0, 4.0, f32::NAN, -1.0], 3, 2, 2.0);
+        let expected: Vec<u8> = [0.0, 0.25, 0.5, 2.0, 0.0, -0.5].iter().flat_map(|&t| heat_color(t)).collect();
+        assert_eq!(map.as_rgb8(), &expected[..]);
+        assert_eq!(heat_map(&[1.0], 1, 1, 0.0).get(0, 0), Some(BLACK));
     }
 
     fn check_tick(v: f64, expected: &str) {
@@ -1301,47 +789,6 @@ mod tests {
         }
     }
 
-    #[test]
-    fn diagonal_line_covers_the_diagonal() {
-        let mut canvas = Canvas::new(10, 10, BLACK);
-        canvas.draw_line(0.0, 0.0, 9.0, 9.0, RED);
-        for i in 0..10 {
-            assert_eq!(canvas.get(i, i), Some(RED), "pixel ({i}, {i})");
-        }
-        assert_eq!(canvas.get(9, 0), Some(BLACK));
-    }
-
-    #[test]
-    fn axis_aligned_lines_on_integers_are_crisp() {
-        let mut canvas = Canvas::new(12, 12, BLACK);
-        canvas.draw_line(2.0, 5.0, 9.0, 5.0, RED);
-        canvas.draw_line(3.0, 1.0, 3.0, 3.0, RED);
-        for y in 0..12 {
-            for x in 0..12 {
-                let on = (y == 5 && (2..=9).contains(&x)) || (x == 3 && (1..=3).contains(&y));
-                assert_eq!(canvas.get(x, y), Some(if on { RED } else { BLACK }), "pixel ({x}, {y})");
-            }
-        }
-    }
-
-    #[test]
-    fn shapes_outside_or_degenerate_do_not_panic() {
-        let mut canvas = Canvas::new(6, 4, BLACK);
-        canvas.draw_thick_line(-1e30, -5.0, 1e30, 50.0, 3.0, RED);
-        canvas.draw_line(f32::NAN, 0.0, 1.0, 1.0, RED);
-        canvas.draw_line(100.0, 100.0, 200.0, 100.0, RED);
-        canvas.draw_thick_line(2.0, 2.0, 2.0, 2.0, 2.0, RED);
-        canvas.draw_disc(-3.0, -3.0, 2.0, RED);
-        canvas.draw_disc(3.0, 2.0, f32::INFINITY, RED);
-        canvas.fill_rect(i32::MAX, i32::MAX, u32::MAX, u32::MAX, RED);
-        canvas.fill_rect(i32::MIN, i32::MIN, u32::MAX, u32::MAX, RED);
-        canvas.stroke_rect(-2, -2, 100, 100, RED);
-        let mut empty = Canvas::new(0, 0, BLACK);
-        empty.draw_line(0.0, 0.0, 5.0, 5.0, RED);
-        empty.draw_text(0, 0, "x", 1, RED);
-        assert_eq!(canvas.get(2, 2), Some(RED), "a zero-length line is a dot");
-    }
-
     /// A `w` x `h` canvas whose pixel `(x, y)` is `[x, y, 7]`, so copies can be traced.
     fn numbered(w: u32, h: u32) -> Canvas {
         let data: Vec<u8> = (0..h).flat_map(|y| (0..w).flat_map(move |x| [x as u8, y as u8, 7])).collect();
@@ -1367,30 +814,43 @@ mod tests {
     fn rgb8_and_png_round_trip() {
         let canvas = numbered(4, 3);
         assert_eq!(canvas.get(3, 2), Some([3, 2, 7]));
+        assert_eq!(canvas.get(4, 0), None);
         assert!(Canvas::from_rgb8(4, 3, &[0; 35]).is_err());
         let png = canvas.encode_png().unwrap();
         let decoded = image::load_from_memory(&png).unwrap().to_rgb8();
-        assert_eq!(Canvas::from_image(&decoded), canvas);
+        assert_eq!(decoded.as_raw(), canvas.as_rgb8());
     }
 
     #[test]
     fn legend_bar_runs_the_ramp_inside_its_size() {
-        let mut canvas = Canvas::new(300, 80, [9, 9, 9]);
-        let (x, y, w, h) = (10, 5, 200, 16);
-        legend_bar(&mut canvas, x, y, w, h, 0.04, "|recursive - local|");
-        assert_eq!(canvas.get(x + 1, y + 8), Some(heat_color(0.0)));
-        assert_eq!(canvas.get(x + w as i32 - 2, y + 8), Some(heat_color(1.0)));
-        assert_eq!(canvas.get(x, y), Some(INK), "frame");
-        let (size_w, size_h) = legend_bar_size(w, h, "|recursive - local|");
-        for py in 0..80 {
-            for px in 0..300 {
-                if canvas.get(px, py) != Some([9, 9, 9]) {
-                    assert!(
-                        (x..x + size_w as i32).contains(&px) && (y..y + size_h as i32).contains(&py),
-                        "({px}, {py})"
-                    );
+        let background = [9, 9, 9];
+        for (w, h) in [(200, 16), (400, 24), (120, 40)] {
+            let label = "|recursive - local|";
+            let mut canvas = Canvas::new(500, 140, background);
+            let (x, y) = (10, 5);
+            legend_bar(&mut canvas, x, y, w, h, 0.04, label);
+            let mid = y + h as i32 / 2;
+            assert_eq!(canvas.get(x + 1, mid), Some(heat_color(0.0)));
+            let brightness = |px| canvas.get(px, mid).map_or(0, |c| c.iter().map(|&v| v as u32).sum::<u32>());
+            assert!((x + 1..x + w as i32 - 2).all(|px| brightness(px) <= brightness(px + 1)), "the ramp rises");
+            assert_eq!(canvas.get(x + w as i32 - 2, mid), Some(heat_color(1.0)));
+            assert_eq!(canvas.get(x, mid), Some(INK), "frame");
+            assert_eq!(canvas.get(x + w as i32 - 1, y), Some(INK), "frame");
+            assert_eq!(canvas.get(x + w as i32, mid), Some(background), "nothing right of the frame");
+            let (size_w, size_h) = legend_bar_size(w, h, label);
+            let mut lowest = 0;
+            for py in 0..140 {
+                for px in 0..500 {
+                    if canvas.get(px, py) != Some(background) {
+                        lowest = lowest.max(py);
+                        assert!(
+                            (x..x + size_w as i32).contains(&px) && (y..y + size_h as i32).contains(&py),
+                            "{w}x{h}: ({px}, {py})"
+                        );
+                    }
                 }
             }
+            assert!(lowest > y + h as i32 + text_height(legend_text_size(h)) as i32, "the caption is drawn");
         }
     }
 
@@ -1406,9 +866,8 @@ mod tests {
         LogLogPlot { title: "t".into(), x_label: "x".into(), y_label: "y".into(), series }
     }
 
-    #[test]
-    fn plot_survives_odd_data_and_sizes() {
-        let cases = [
+    fn odd_cases() -> Vec<Vec<Series>> {
+        vec![
             vec![],
             vec![series(&[])],
             vec![series(&[(0.0, 1.0), (-1.0, 2.0), (f64::NAN, 1.0), (1.0, f64::INFINITY)])],
@@ -1416,9 +875,15 @@ mod tests {
             vec![series(&[(10.0, 0.1), (10.0, 0.1)])],
             vec![series(&[(f64::MIN_POSITIVE, 1e-320), (f64::MAX, 1e300)])],
             vec![series(&[(1.0, 1.0), (f64::NAN, 2.0), (2.0, 3.0)]), series(&[(5.0, 5.0)])],
-        ];
-        for case in cases {
-            for (w, h) in [(640, 480), (1, 1), (0, 0), (40, 30), (2000, 100)] {
+        ]
+    }
+
+    const ODD_SIZES: [(u32, u32); 6] = [(640, 480), (1, 1), (0, 0), (40, 30), (2000, 100), (130, 2000)];
+
+    #[test]
+    fn plot_survives_odd_data_and_sizes() {
+        for case in odd_cases() {
+            for (w, h) in ODD_SIZES {
                 let canvas = plot(case.clone()).draw(w, h);
                 assert_eq!((canvas.width(), canvas.height()), (w, h));
             }
@@ -1428,26 +893,40 @@ mod tests {
     #[test]
     fn plot_draws_its_points() {
         let canvas = plot(vec![series(&[(3.0, 3.0)])]).draw(640, 480);
-        assert!(canvas.pixels().contains(&palette(0)));
+        assert!(canvas.as_rgb8().chunks(3).any(|p| p == palette(0)));
     }
 
     #[test]
     fn points_keep_clear_of_the_frame() {
-        // 0.01 and 10 lie exactly on the outer decades.
-        let frame = Rect { x: 50, y: 40, w: 500, h: 400 };
-        let (xd, yd) = (Decades::around([-2.0, 1.0].into_iter()), Decades::around([-3.0, -1.0].into_iter()));
-        assert_eq!((xd, yd), (Decades { lo: -2, hi: 1 }, Decades { lo: -3, hi: -1 }));
-        let area = PlotArea::new(frame, xd, yd, 3.5);
-        let (left, right) = (area.x_pixel(-2.0), area.x_pixel(1.0));
-        let (low, high) = (area.y_pixel(-3.0), area.y_pixel(-1.0));
-        assert!(left - 50.0 > 4.5 && 549.0 - right > 4.5, "{left} {right}");
-        assert!(439.0 - low > 4.5 && high - 40.0 > 4.5, "{low} {high}");
-        assert_eq!(Decades::around([1.0].into_iter()), Decades { lo: 0, hi: 2 });
-        assert_eq!(Decades::around(std::iter::empty()), Decades { lo: 0, hi: 1 });
+        // Data from 0.01 to 10: 3 decades, widened by 6% of that each side.
+        let axis = LogAxis::around([-2.0, 1.0].into_iter());
+        assert!((axis.lo + 2.18).abs() < 1e-12 && (axis.hi - 1.18).abs() < 1e-12, "{axis:?}");
+        // One value: half a decade around it, then the 6%.
+        let one = LogAxis::around([1.0].into_iter());
+        assert!((one.lo - 0.72).abs() < 1e-12 && (one.hi - 1.28).abs() < 1e-12, "{one:?}");
+        assert_eq!(LogAxis::around(std::iter::empty()), LogAxis { lo: 0.0, hi: 1.0 });
     }
 
-    /// Plots covering every branch of the layout: labels that crowd, one and two text
-    /// scales, thinned decade labels, minor gridlines, no legend, no data, no titles.
+    #[test]
+    fn tick_labels_fit_their_axis() {
+        let wide = LogAxis { lo: -6.0, hi: 6.0 };
+        // 100 px a decade, labels 60 px: decades only, 2..9 as gridlines.
+        let (bold, light) = wide.ticks(1200.0, 60.0);
+        assert_eq!(bold.len(), 13);
+        assert_eq!(light.len(), 12 * 8);
+        // 10 px a decade and labels 30 px apart: every third decade, on multiples of 3.
+        let (bold, light) = wide.ticks(120.0, 30.0);
+        assert_eq!(bold, [1e-6, 1e-3, 1.0, 1e3, 1e6]);
+        assert_eq!(light.len(), 8, "the other decades, no minor lines");
+        // Less than a decade over 600 px: 1-2-5 labels in 0.071..0.35, 1..9 too close.
+        let narrow = LogAxis { lo: 0.071f64.log10(), hi: 0.35f64.log10() };
+        let (bold, light) = narrow.ticks(600.0, 60.0);
+        assert_eq!(bold, [0.1, 0.2]);
+        assert_eq!(light.len(), 3, "0.08, 0.09 and 0.3: {light:?}");
+    }
+
+    /// Plots covering every branch of the layout: labels that crowd, several sizes, thinned
+    /// decade labels, minor gridlines, no legend, no data, no titles.
     fn layout_cases() -> Vec<(LogLogPlot, u32, u32)> {
         let spp = [1, 4, 16, 64];
         let make = |name: &str, color, t0: f64, e0: f64| Series {
@@ -1479,7 +958,7 @@ mod tests {
         let wide = vec![series(&[(1e-6, 2e5), (1e-2, 1.0), (3e5, 1e-7)]), series(&[(0.0, 1.0), (1e3, f64::NAN)])];
         let untitled = LogLogPlot { series: study.series.clone(), ..LogLogPlot::default() };
         vec![
-            (study.clone(), 800, 600),
+            (study.clone(), 1000, 700),
             (study.clone(), 1280, 960),
             (study, 300, 200),
             (crowded.clone(), 640, 480),
@@ -1508,6 +987,7 @@ mod tests {
                     .skip(1)
                     .all(|t| ["amp;", "lt;", "gt;", "quot;", "apos;"].iter().any(|e| t.starts_with(e)))
             );
+            assert!(!text.chars().any(|c| c.is_control() && c != '\n'), "{text:?}");
             let end = rest[start..].find('>').expect("unterminated tag") + start;
             let tag = &rest[start + 1..end];
             assert!(!tag.contains('<'), "<{tag}>");
@@ -1529,17 +1009,17 @@ mod tests {
         assert_eq!(svg.matches("<svg").count(), 1);
     }
 
-    #[test]
-    fn svg_numbers_have_at_most_two_decimals() {
-        for (v, expected) in
-            [(1.23456, "1.23"), (2.0, "2"), (0.5, "0.5"), (100.1, "100.1"), (-0.001, "0"), (-7.25, "-7.25")]
-        {
-            assert_eq!(svg_number(v), expected, "svg_number({v})");
-        }
-        assert_eq!(svg_number(f64::NAN), "0");
-        assert_eq!(svg_center(10.0), "10.5");
-        assert_eq!(svg_color([31, 90, 180]), "#1f5ab4");
-        assert_eq!(escape_xml("a<&>\"'\u{7}é"), "a&lt;&amp;&gt;&quot;&apos;?é");
+    /// The text elements of `svg`, as written (escaped).
+    fn svg_texts(svg: &str) -> Vec<&str> {
+        svg.split("<text")
+            .skip(1)
+            .filter_map(|t| t.split_once('>')?.1.split_once("</text>"))
+            .map(|t| t.0.trim())
+            .collect()
+    }
+
+    fn escape(text: &str) -> String {
+        text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
     }
 
     #[test]
@@ -1548,15 +1028,17 @@ mod tests {
             let svg = plot.to_svg(w, h);
             check_well_formed(&svg);
             assert!(svg.contains(&format!("width=\"{w}\" height=\"{h}\"")));
-            assert!(svg.contains("font-family=\"monospace\""));
+            assert!(svg.contains(&format!("font-family=\"{FONT}\"")));
+            let texts = svg_texts(&svg);
+            let has = |t: &str| texts.contains(&escape(t).as_str());
             for series in &plot.series {
-                assert!(svg.contains(&format!(">{}</text>", escape_xml(&series.name))), "{:?}", series.name);
-                for (_, _, label) in series.points.iter().filter(|p| log_point(p.0, p.1).is_some()) {
-                    assert!(svg.contains(&format!(">{}</text>", escape_xml(label))), "{label:?}");
+                assert!(has(&series.name), "{:?} in {texts:?}", series.name);
+                for (_, _, label) in series.points.iter().filter(|p| plottable(p.0, p.1).is_some()) {
+                    assert!(has(label), "{label:?}");
                 }
             }
             for text in [&plot.title, &plot.x_label, &plot.y_label].into_iter().filter(|t| !t.is_empty()) {
-                assert!(svg.contains(&format!(">{text}</text>")), "{text:?}");
+                assert!(has(text), "{text:?}");
             }
         }
     }
@@ -1564,50 +1046,64 @@ mod tests {
     #[test]
     fn svg_escapes_markup_in_text() {
         let mut plot = plot(vec![series(&[(1.0, 2.0), (3.0, 4.0)])]);
-        plot.series[0].name = "a <&> \"b\"".into();
+        plot.series[0].name = "a <&> \"b\"\u{7}".into();
         plot.series[0].points[1].2 = "x<&>y".into();
         plot.title = "</svg>".into();
         let svg = plot.to_svg(640, 480);
         check_well_formed(&svg);
-        assert!(svg.contains(">a &lt;&amp;&gt; &quot;b&quot;</text>"));
-        assert!(svg.contains(">x&lt;&amp;&gt;y</text>"));
-        assert!(svg.contains(">&lt;/svg&gt;</text>"));
+        let texts = svg_texts(&svg);
+        for expected in ["a &lt;&amp;&gt; &quot;b&quot;?", "x&lt;&amp;&gt;y", "&lt;/svg&gt;"] {
+            assert!(texts.contains(&expected), "{expected} in {texts:?}");
+        }
         assert!(!svg.contains("<&>"));
     }
 
     #[test]
     fn svg_survives_odd_data_and_sizes() {
-        let cases = [
-            vec![],
-            vec![series(&[])],
-            vec![series(&[(0.0, 1.0), (-1.0, 2.0), (f64::NAN, 1.0), (1.0, f64::INFINITY)])],
-            vec![series(&[(10.0, 0.1), (10.0, 0.1)])],
-            vec![series(&[(f64::MIN_POSITIVE, 1e-320), (f64::MAX, 1e300)])],
-            vec![series(&[(1.0, 1.0), (f64::NAN, 2.0), (2.0, 3.0)]), series(&[(5.0, 5.0)])],
-        ];
-        for case in cases {
-            for (w, h) in [(640, 480), (1, 1), (0, 0), (40, 30), (2000, 100)] {
+        for case in odd_cases() {
+            for (w, h) in ODD_SIZES {
                 let svg = plot(case.clone()).to_svg(w, h);
                 check_well_formed(&svg);
                 assert!(!svg.contains("NaN") && !svg.contains("inf"), "{svg}");
             }
         }
         let svg = plot(vec![]).to_svg(640, 480);
-        assert!(svg.contains(">no data</text>"));
+        assert!(svg_texts(&svg).contains(&"no data"));
     }
 
+    /// The SVG and the PNG come from one layout: every marker of the SVG (a circle in a
+    /// series color) is a disc of that color in the PNG (markers are drawn over lines and
+    /// labels).
     #[test]
-    fn svg_marker_sits_on_the_drawn_marker() {
-        let plot = plot(vec![series(&[(3.0, 3.0)])]);
-        let svg = plot.to_svg(640, 480);
-        let marker = svg.lines().find(|l| l.starts_with("<circle") && l.contains("#1f5ab4")).unwrap();
-        let attribute = |name: &str| -> f32 {
-            let value = marker.split(&format!(" {name}=\"")).nth(1).unwrap();
-            value[..value.find('"').unwrap()].parse().unwrap()
-        };
-        // SVG coordinates put pixel centers at +0.5.
-        let (x, y) = ((attribute("cx") - 0.5).round() as i32, (attribute("cy") - 0.5).round() as i32);
-        assert_eq!(plot.draw(640, 480).get(x, y), Some(palette(0)));
+    fn svg_markers_sit_on_the_drawn_markers() {
+        for i in 0..layout_cases().len() {
+            let (plot, w, h) = &layout_cases()[i];
+            let (svg, canvas) = (plot.to_svg(*w, *h), plot.draw(*w, *h));
+            let hex = |c: [u8; 3]| format!("#{:02X}{:02X}{:02X}", c[0], c[1], c[2]);
+            let markers: Vec<(i32, i32, i32, [u8; 3])> = svg
+                .lines()
+                .filter(|l| l.starts_with("<circle"))
+                .filter_map(|circle| {
+                    let attribute = |name: &str| -> &str {
+                        let value = circle.split(&format!(" {name}=\"")).nth(1).unwrap();
+                        &value[..value.find('"').unwrap()]
+                    };
+                    let color = plot.series.iter().map(|s| s.color).find(|&c| hex(c) == attribute("fill"))?;
+                    let at = |name| attribute(name).parse().unwrap();
+                    Some((at("cx"), at("cy"), at("r"), color))
+                })
+                .collect();
+            // Where markers of different series overlap, which is on top is not the point.
+            for &(x, y, r, color) in &markers {
+                let near = |m: &&(i32, i32, i32, [u8; 3])| (m.0 - x).pow(2) + (m.1 - y).pow(2) <= (2 * r + 2).pow(2);
+                if markers.iter().filter(near).all(|m| m.3 == color) {
+                    assert_eq!(canvas.get(x, y), Some(color), "case {i}, marker at ({x}, {y})");
+                }
+            }
+            let n_points: usize =
+                plot.series.iter().map(|s| s.points.iter().filter(|p| plottable(p.0, p.1).is_some()).count()).sum();
+            assert!(markers.len() >= n_points, "case {i}: {} markers for {n_points} points", markers.len());
+        }
     }
 
     #[test]
@@ -1620,29 +1116,29 @@ mod tests {
         assert_eq!(palette(8), palette(0));
     }
 
-    /// Not a check: draws every glyph, legend bars and plots into a PNG for looking at,
-    /// `whitted-figure-sample.png` in the temporary folder:
+    /// Not a check: draws text at several sizes, legend bars and plots into a PNG for
+    /// looking at, `whitted-figure-sample.png` in the temporary folder:
     /// `cargo test -p whitted --lib figure::tests::sample_figure -- --ignored`.
     #[test]
     #[ignore = "writes a sample image to look at; checks nothing"]
     fn sample_figure() {
         let path = std::env::temp_dir().join("whitted-figure-sample.png");
-        let mut canvas = Canvas::new(1300, 1000, WHITE);
+        let mut canvas = Canvas::new(1300, 1100, WHITE_RGB);
         let all: String = (32u8..=126).map(char::from).collect();
         let mut y = 10;
-        for scale in 1..=3u32 {
-            for line in all.as_bytes().chunks(if scale == 3 { 48 } else { 95 }) {
-                canvas.draw_text(10, y, std::str::from_utf8(line).unwrap(), scale, INK);
-                y += (text_height(scale) + 2 * scale) as i32;
+        for size in [10, 14, 20, 28] {
+            for line in all.as_bytes().chunks(if size > 20 { 48 } else { 95 }) {
+                canvas.draw_text(10, y, std::str::from_utf8(line).unwrap(), size, INK);
+                y += (text_height(size) + size / 5) as i32;
             }
         }
-        canvas.draw_text(10, y, "RMSE 1.3e-2 at spp 64; |recursive - local|, max over R,G,B (depth 0)", 2, INK);
+        canvas.draw_text(10, y, "RMSE 1.3e-2 at spp 64; |recursive - local|, max over R,G,B (depth 0)", 20, INK);
         y += 30;
         legend_bar(&mut canvas, 10, y, 300, 16, 0.0131, "|recursive - local|, max over R,G,B");
-        legend_bar(&mut canvas, 400, y, 400, 24, 2.5, "scale 2 legend");
-        y += 90;
+        legend_bar(&mut canvas, 400, y, 400, 24, 2.5, "a 24 px legend");
+        y += 100;
         let (figure, _, _) = &layout_cases()[0];
-        canvas.blit(10, y, &figure.draw(800, (1000 - y - 10) as u32));
+        canvas.blit(10, y, &figure.draw(800, (1100 - y - 10) as u32));
         canvas.blit(830, y, &plot(vec![series(&[(3.0, 3.0)])]).draw(440, 220));
         canvas.blit(830, y + 230, &plot(vec![]).draw(440, 160));
         let wide = vec![series(&[(1e-6, 2e5), (1e-2, 1.0), (3e5, 1e-7)]), series(&[(0.0, 1.0), (1e3, f64::NAN)])];
@@ -1651,16 +1147,17 @@ mod tests {
         eprintln!("wrote {}", path.display());
     }
 
-    /// Not a check: writes the study plot of [`layout_cases`] as SVG and as PNG
-    /// (`whitted-figure-sample.svg` and `.png` in the temporary folder) to compare them:
+    /// Not a check: writes each plot of [`layout_cases`] as SVG and as PNG
+    /// (`whitted-figure-sample-N.svg` and `.png` in the temporary folder) to compare them:
     /// `cargo test -p whitted --lib figure::tests::sample_svg -- --ignored`.
     #[test]
     #[ignore = "writes sample files to look at; checks nothing"]
     fn sample_svg() {
-        let (plot, w, h) = &layout_cases()[0];
-        let base = std::env::temp_dir().join("whitted-figure-sample");
-        std::fs::write(base.with_extension("svg"), plot.to_svg(*w, *h)).unwrap();
-        std::fs::write(base.with_extension("png"), plot.draw(*w, *h).encode_png().unwrap()).unwrap();
-        eprintln!("wrote {}.svg and .png", base.display());
+        for (i, (plot, w, h)) in layout_cases().iter().enumerate() {
+            let base = std::env::temp_dir().join(format!("whitted-figure-sample-{i}"));
+            std::fs::write(base.with_extension("svg"), plot.to_svg(*w, *h)).unwrap();
+            std::fs::write(base.with_extension("png"), plot.draw(*w, *h).encode_png().unwrap()).unwrap();
+            eprintln!("wrote {}.svg and .png", base.display());
+        }
     }
 }
