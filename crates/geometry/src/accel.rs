@@ -404,12 +404,7 @@ mod tests {
 
     /// A closed unit cube centred at the origin, 12 triangles, outward winding.
     fn cube() -> Mesh {
-        let p: Vec<Vec3> = (0..8)
-            .map(|i| Vec3::new((i & 1) as f32 - 0.5, ((i >> 1) & 1) as f32 - 0.5, ((i >> 2) & 1) as f32 - 0.5))
-            .collect();
-        let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
-        let tris = quads.iter().flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]]).collect();
-        Mesh::new(p, tris).unwrap()
+        crate::shapes::cuboid(Vec3::splat(-0.5), Vec3::splat(0.5), false)
     }
 
     fn brute_force(meshes: &[Mesh], ray: &Ray) -> Option<f32> {
@@ -563,25 +558,7 @@ mod tests {
     /// (none slips through where triangles meet).
     #[test]
     fn rays_through_vertices_and_edges_of_a_closed_mesh_hit() {
-        let (segments, rings) = (24u32, 12u32);
-        let mut p = Vec::new();
-        for r in 0..=rings {
-            let theta = std::f32::consts::PI * r as f32 / rings as f32;
-            for s in 0..=segments {
-                let phi = 2.0 * std::f32::consts::PI * s as f32 / segments as f32;
-                p.push(Vec3::new(theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin()));
-            }
-        }
-        let row = segments + 1;
-        let mut tris = Vec::new();
-        for r in 0..rings {
-            for s in 0..segments {
-                let (a, b, c, d) = (r * row + s, r * row + s + 1, (r + 1) * row + s, (r + 1) * row + s + 1);
-                tris.push([a, b, c]);
-                tris.push([b, d, c]);
-            }
-        }
-        let mesh = Mesh::new(p, tris).unwrap().transformed(&Mat4::from_rotation_z(0.1));
+        let mesh = crate::shapes::uv_sphere(Vec3::ZERO, 1.0, 24, 12, false).transformed(&Mat4::from_rotation_z(0.1));
         let mut targets: Vec<Vec3> = mesh.positions.clone();
         for t in 0..mesh.n_triangles() {
             let [a, b, c] = mesh.triangle(t);

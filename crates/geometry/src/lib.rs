@@ -28,6 +28,7 @@ mod accel;
 mod mesh;
 mod offset;
 mod ray;
+pub mod shapes;
 mod spawn;
 mod triangle;
 

@@ -7,19 +7,21 @@ use glam::{Mat3, Mat4, Vec2, Vec3};
 /// A triangle mesh.
 ///
 /// Invariant (checked by [`Mesh::new`] and the `with_*` setters): every index is below
-/// the vertex count and every per-vertex array has one entry per position.
+/// the vertex count and every per-vertex array has one entry per position. The fields
+/// are private to this crate so that nothing else can break it; read them through the
+/// accessors.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Mesh {
-    pub positions: Vec<Vec3>,
+    pub(crate) positions: Vec<Vec3>,
     /// Per-vertex shading normals; `None` means flat shading with the geometric normal.
-    pub normals: Option<Vec<Vec3>>,
+    pub(crate) normals: Option<Vec<Vec3>>,
     /// Per-vertex texture coordinates; `None` when no material reads them.
-    pub uvs: Option<Vec<Vec2>>,
-    pub indices: Vec<[u32; 3]>,
+    pub(crate) uvs: Option<Vec<Vec2>>,
+    pub(crate) indices: Vec<[u32; 3]>,
     /// Index of the material, opaque to this crate.
-    pub material: u32,
+    pub(crate) material: u32,
     /// Index of the scene instance (glTF node) the mesh came from, opaque to this crate.
-    pub instance: u32,
+    pub(crate) instance: u32,
 }
 
 /// Why a mesh could not be built.
@@ -109,6 +111,36 @@ impl Mesh {
     pub fn triangle(&self, tri: usize) -> [Vec3; 3] {
         let [a, b, c] = self.indices[tri];
         [self.positions[a as usize], self.positions[b as usize], self.positions[c as usize]]
+    }
+
+    /// The vertex positions.
+    pub fn positions(&self) -> &[Vec3] {
+        &self.positions
+    }
+
+    /// The per-vertex shading normals, if the mesh has them.
+    pub fn normals(&self) -> Option<&[Vec3]> {
+        self.normals.as_deref()
+    }
+
+    /// The per-vertex texture coordinates, if the mesh has them.
+    pub fn uvs(&self) -> Option<&[Vec2]> {
+        self.uvs.as_deref()
+    }
+
+    /// The triangles, as indices into [`Mesh::positions`].
+    pub fn indices(&self) -> &[[u32; 3]] {
+        &self.indices
+    }
+
+    /// The material index given with [`Mesh::with_ids`].
+    pub fn material(&self) -> u32 {
+        self.material
+    }
+
+    /// The instance index given with [`Mesh::with_ids`].
+    pub fn instance(&self) -> u32 {
+        self.instance
     }
 
     pub fn n_triangles(&self) -> usize {

@@ -33,7 +33,7 @@ pub struct Camera {
 impl Camera {
     /// The camera of a glTF node with transform `world_from_camera` (scale is dropped;
     /// the axes are re-orthonormalized).
-    pub fn from_transform(
+    pub(crate) fn from_transform(
         name: String,
         world_from_camera: &Mat4,
         projection: Projection,

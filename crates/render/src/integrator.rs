@@ -25,7 +25,7 @@ pub const MAX_DEPTH: u32 = 5;
 /// The default of [`Settings::min_throughput`].
 pub const MIN_THROUGHPUT: f32 = 1e-3;
 /// Square tiles of this many pixels per side are the unit of parallel work.
-pub const TILE: u32 = 32;
+pub(crate) const TILE: u32 = 32;
 /// The most bounce layers a film records one by one; deeper bounces share one more.
 pub const MAX_BOUNCE_LAYERS: u32 = 16;
 

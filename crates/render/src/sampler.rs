@@ -163,7 +163,7 @@ fn pattern(x: u32, y: u32, seed: u64) -> u32 {
 
 /// A uniform number in [0, 1) for the decision at `bounce` of sample `index` of pixel
 /// `(x, y)` (Russian roulette): a hash, so it too depends on nothing but its arguments.
-pub fn path_random(x: u32, y: u32, index: u32, bounce: u32, seed: u64) -> f32 {
+pub(crate) fn path_random(x: u32, y: u32, index: u32, bounce: u32, seed: u64) -> f32 {
     let mut h = pattern(x, y, seed) as u64 ^ ((index as u64) << 32 | bounce as u64).wrapping_mul(0xd6e8feb86659fd93);
     h ^= h >> 32;
     h = h.wrapping_mul(0xd6e8feb86659fd93);

@@ -23,42 +23,11 @@ use whitted::camera::{Camera, Projection};
 use whitted::film::FilmSpec;
 use whitted::integrator::{Settings, render};
 use whitted::scene::{Scene, SceneMaterial};
-use whitted_geometry::{Accel, BvhQuality, Mesh};
+use whitted_geometry::{Accel, BvhQuality, shapes};
 use whitted_shading::{Light, Material, Model, Reflectance, Rgb, phong};
 
 const RES: u32 = 96;
 const YMAG: f32 = 1.1;
-
-/// A UV sphere of radius 1 with `segments` around and `rings` from pole to pole, with
-/// exact normals (the positions themselves), wound counter-clockwise seen from outside,
-/// or the other way round when `inverted`.
-fn uv_sphere(segments: u32, rings: u32, inverted: bool) -> Mesh {
-    let mut positions = Vec::new();
-    for r in 0..=rings {
-        let theta = std::f64::consts::PI * r as f64 / rings as f64;
-        for s in 0..=segments {
-            let phi = 2.0 * std::f64::consts::PI * s as f64 / segments as f64;
-            let p = [theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin()];
-            positions.push(Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32));
-        }
-    }
-    let row = segments + 1;
-    let mut tris = Vec::new();
-    for r in 0..rings {
-        for s in 0..segments {
-            let (a, b, c, d) = (r * row + s, r * row + s + 1, (r + 1) * row + s, (r + 1) * row + s + 1);
-            if inverted {
-                tris.push([a, c, b]);
-                tris.push([b, c, d]);
-            } else {
-                tris.push([a, b, c]);
-                tris.push([b, d, c]);
-            }
-        }
-    }
-    let normals = positions.clone();
-    Mesh::new(positions, tris).unwrap().with_normals(normals).unwrap()
-}
 
 fn sphere_scene(reflectance: Reflectance, light_dir: Vec3, illuminance: f32, ambient: f32, inverted: bool) -> Scene {
     let material = Material { name: "analytic".into(), reflectance, kr: Rgb::BLACK };
@@ -72,7 +41,7 @@ fn sphere_scene(reflectance: Reflectance, light_dir: Vec3, illuminance: f32, amb
     .unwrap();
     Scene {
         name: "analytic sphere".into(),
-        meshes: vec![uv_sphere(720, 360, inverted)],
+        meshes: vec![shapes::uv_sphere(Vec3::ZERO, 1.0, 720, 360, inverted)],
         materials: vec![SceneMaterial { material, base_color_texture: None }],
         lights: vec![Light::directional(light_dir, Rgb::grey(illuminance))],
         light_names: vec!["sun".into()],

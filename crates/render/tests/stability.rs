@@ -107,7 +107,7 @@ fn scaling_and_moving_the_scene_changes_nothing() {
 use glam::{Mat4, Vec3};
 use whitted::camera::{Camera, Projection};
 use whitted::scene::{Scene, SceneMaterial};
-use whitted_geometry::Mesh;
+use whitted_geometry::{Mesh, shapes};
 use whitted_shading::{Light, Material, Model, Reflectance, Rgb};
 
 fn material(kd: f32, ks: f32, shininess: f32, kr: f32) -> SceneMaterial {
@@ -116,47 +116,16 @@ fn material(kd: f32, ks: f32, shininess: f32, kr: f32) -> SceneMaterial {
     SceneMaterial { material: Material { name: "m".into(), reflectance, kr: Rgb::grey(kr) }, base_color_texture: None }
 }
 
-/// An axis-aligned box from `lo` to `hi`, 12 triangles, normals out (or in).
 fn cuboid(lo: Vec3, hi: Vec3, inward: bool, material: u32) -> Mesh {
-    let p: Vec<Vec3> = (0..8)
-        .map(|i| Vec3::new([lo.x, hi.x][i & 1], [lo.y, hi.y][(i >> 1) & 1], [lo.z, hi.z][(i >> 2) & 1]))
-        .collect();
-    let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
-    let tris = quads
-        .iter()
-        .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
-        .map(|[a, b, c]| if inward { [a, c, b] } else { [a, b, c] })
-        .collect();
-    Mesh::new(p, tris).unwrap().with_ids(material, 0)
+    shapes::cuboid(lo, hi, inward).with_ids(material, 0)
 }
 
-/// A UV sphere with smooth (exact) normals.
 fn sphere(center: Vec3, radius: f32, segments: u32, rings: u32, material: u32) -> Mesh {
-    let mut normals = Vec::new();
-    for r in 0..=rings {
-        let theta = std::f32::consts::PI * r as f32 / rings as f32;
-        for s in 0..=segments {
-            let phi = 2.0 * std::f32::consts::PI * s as f32 / segments as f32;
-            normals.push(Vec3::new(theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin()));
-        }
-    }
-    let row = segments + 1;
-    let mut tris = Vec::new();
-    for r in 0..rings {
-        for s in 0..segments {
-            let (a, b, c, d) = (r * row + s, r * row + s + 1, (r + 1) * row + s, (r + 1) * row + s + 1);
-            tris.push([a, c, b]);
-            tris.push([b, c, d]);
-        }
-    }
-    let positions = normals.iter().map(|n| center + *n * radius).collect();
-    Mesh::new(positions, tris).unwrap().with_normals(normals).unwrap().with_ids(material, 0)
+    shapes::uv_sphere(center, radius, segments, rings, false).with_ids(material, 0)
 }
 
 fn quad(corner: Vec3, u: Vec3, v: Vec3, material: u32) -> Mesh {
-    Mesh::new(vec![corner, corner + u, corner + u + v, corner + v], vec![[0, 1, 2], [0, 2, 3]])
-        .unwrap()
-        .with_ids(material, 0)
+    shapes::quad(corner, u, v).with_ids(material, 0)
 }
 
 fn code_scene(

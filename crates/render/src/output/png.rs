@@ -9,8 +9,8 @@
 use image::{ImageBuffer, Rgb as PngRgb};
 
 use super::Display;
-use crate::srgb::linear_to_srgb;
 use crate::film::Film;
+use crate::srgb::linear_to_srgb;
 
 /// The tone map applied before sRGB encoding.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -94,7 +94,7 @@ impl Scene {
 
     /// Axis-aligned bounds of all vertices, or `None` for an empty scene.
     pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
-        let mut points = self.meshes.iter().flat_map(|m| m.positions.iter().copied()).filter(|p| p.is_finite());
+        let mut points = self.meshes.iter().flat_map(|m| m.positions().iter().copied()).filter(|p| p.is_finite());
         let first = points.next()?;
         Some(points.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p))))
     }

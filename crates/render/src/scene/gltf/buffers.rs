@@ -266,6 +266,6 @@ mod tests {
         glb.extend(b"BIN\0");
         glb.extend(&bin);
         let scene = load_slice(&glb, "t.glb", None).unwrap();
-        assert_eq!(world(&scene, scene.meshes[0].positions[2]), Vec3::Y);
+        assert_eq!(world(&scene, scene.meshes[0].positions()[2]), Vec3::Y);
     }
 }

@@ -7,8 +7,8 @@ use whitted_shading::{Material, Model, Reflectance, Rgb};
 
 use super::Loader;
 use crate::error::LoadError;
-use crate::srgb::srgb_to_linear;
 use crate::scene::{SceneMaterial, Texture, TextureBinding, Wrap};
+use crate::srgb::srgb_to_linear;
 
 /// The largest texture whitted decodes, per side.
 const MAX_TEXTURE_SIDE: u32 = 16384;

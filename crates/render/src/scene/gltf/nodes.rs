@@ -155,7 +155,7 @@ pub(super) fn world_center(meshes: &[(Mesh, DMat4)]) -> DVec3 {
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
     for (mesh, world) in meshes {
-        for p in &mesh.positions {
+        for p in mesh.positions() {
             let q = world.transform_point3(p.as_dvec3());
             lo = lo.min(q);
             hi = hi.max(q);
@@ -180,10 +180,10 @@ mod tests {
         );
         let scene = load_slice(&file, "t.gltf", None).unwrap();
         assert_eq!(scene.meshes.len(), 1);
-        assert_eq!(world(&scene, scene.meshes[0].positions[1]), Vec3::new(12.0, 2.0, 0.0));
+        assert_eq!(world(&scene, scene.meshes[0].positions()[1]), Vec3::new(12.0, 2.0, 0.0));
         // Render space is centered on the scene's bounds, (10..12, 2..4, 0).
         assert_eq!(scene.render_origin, DVec3::new(11.0, 3.0, 0.0));
-        assert_eq!(scene.meshes[0].instance, 1);
+        assert_eq!(scene.meshes[0].instance(), 1);
     }
 
     #[test]
@@ -200,7 +200,7 @@ mod tests {
                     "bufferViews": [{{"buffer": 0, "byteLength": 48}}]"#
                 ),
             );
-            assert_eq!(load_slice(&file, "t.gltf", None).unwrap().meshes[0].indices, expected, "mode {mode}");
+            assert_eq!(load_slice(&file, "t.gltf", None).unwrap().meshes[0].indices(), expected, "mode {mode}");
         }
     }
 }
