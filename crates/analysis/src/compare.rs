@@ -155,8 +155,9 @@ pub fn run(job: &Job, depths: &[u32], dir: &Path, observer: &dyn Observer) -> Re
         ));
     }
     let sheet = contact_sheet(&panels, scale, "largest |difference| over R, G, B (linear)", &footer);
-    let bytes =
-        sheet.encode_png().map_err(|message| Error::Encode { what: png_path.display().to_string(), message })?;
+    let bytes = sheet
+        .encode_png()
+        .map_err(|e| Error::Encode { what: png_path.display().to_string(), message: e.to_string() })?;
     output::write_atomically(&png_path, &bytes)?;
 
     let mut outputs = exrs;

@@ -6,7 +6,7 @@
 //!   definition, which keeps dark pixels from dominating).
 //! - PSNR: `20 log10(peak / RMSE)` with `peak` the largest absolute value in either image
 //!   over the compared channels, as `idiff` computes it (measured against idiff 2.4.7 on
-//!   whitted's own EXRs; tests/end_to_end.rs checks the agreement when idiff is installed).
+//!   whitted's own EXRs; crates/cli/tests/end_to_end.rs checks the agreement when idiff is installed).
 //! - max abs: the largest `|a - b|`, with its pixel.
 
 use std::path::Path;
@@ -156,7 +156,7 @@ pub fn heat_map_png(a: &Channels, b: &Channels, layer: &str) -> Result<Vec<u8>, 
     let scale = worst.iter().copied().fold(0.0f32, f32::max);
     crate::figure::heat_map(&worst, a.width as u32, a.height as u32, scale as f64)
         .encode_png()
-        .map_err(|message| Error::Encode { what: "the heat map".into(), message })
+        .map_err(|e| Error::Encode { what: "the heat map".into(), message: e.to_string() })
 }
 
 /// The table `whitted diff` prints.

@@ -12,7 +12,7 @@
 //! outside the canvas is clipped, never an error.
 //!
 //! ```
-//! use whitted::figure::{LogLogPlot, Series, palette};
+//! use whitted_analysis::figure::{LogLogPlot, Series, palette};
 //! let plot = LogLogPlot {
 //!     title: "error against time".into(),
 //!     x_label: "time (s)".into(),
@@ -101,27 +101,22 @@ impl Canvas {
         Self { width, height, data: background.repeat(width as usize * height as usize) }
     }
 
-    /// A canvas holding interleaved 8-bit RGB `data`, row-major from the top-left.
-    ///
-    /// # Errors
-    /// When `data` does not hold exactly `width * height * 3` bytes.
-    pub fn from_rgb8(width: u32, height: u32, data: &[u8]) -> Result<Self, String> {
+    /// A canvas holding interleaved 8-bit RGB `data`, row-major from the top-left;
+    /// `None` when `data` does not hold exactly `width * height * 3` bytes.
+    pub fn from_rgb8(width: u32, height: u32, data: &[u8]) -> Option<Self> {
         let expected = width as usize * height as usize * 3;
-        if data.len() != expected {
-            return Err(format!("{width}x{height} RGB8 needs {expected} bytes, got {}", data.len()));
-        }
-        Ok(Self { width, height, data: data.to_vec() })
+        (data.len() == expected).then(|| Self { width, height, data: data.to_vec() })
     }
 
     /// The canvas as PNG bytes.
     ///
     /// # Errors
-    /// When the PNG encoder fails; the message is the `image` crate's.
-    pub fn encode_png(&self) -> Result<Vec<u8>, String> {
+    /// When the PNG encoder fails.
+    pub fn encode_png(&self) -> Result<Vec<u8>, image::ImageError> {
         let image = image::RgbImage::from_raw(self.width, self.height, self.data.clone())
-            .ok_or_else(|| "canvas size and pixels disagree".to_string())?;
+            .expect("a canvas holds width * height pixels");
         let mut bytes = Cursor::new(Vec::new());
-        image.write_to(&mut bytes, image::ImageFormat::Png).map_err(|e| e.to_string())?;
+        image.write_to(&mut bytes, image::ImageFormat::Png)?;
         Ok(bytes.into_inner())
     }
 
@@ -815,7 +810,7 @@ mod tests {
         let canvas = numbered(4, 3);
         assert_eq!(canvas.get(3, 2), Some([3, 2, 7]));
         assert_eq!(canvas.get(4, 0), None);
-        assert!(Canvas::from_rgb8(4, 3, &[0; 35]).is_err());
+        assert!(Canvas::from_rgb8(4, 3, &[0; 35]).is_none());
         let png = canvas.encode_png().unwrap();
         let decoded = image::load_from_memory(&png).unwrap().to_rgb8();
         assert_eq!(decoded.as_raw(), canvas.as_rgb8());

@@ -18,7 +18,7 @@ pub mod analytic;
 pub mod compare;
 pub mod diff;
 mod error;
-pub(crate) mod figure;
+pub mod figure;
 pub mod study;
 
 pub use error::Error;

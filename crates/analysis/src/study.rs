@@ -418,7 +418,7 @@ impl Study {
         let png = plot
             .draw(1000, 700)
             .encode_png()
-            .map_err(|message| Error::Encode { what: dir.join("study.png").display().to_string(), message })?;
+            .map_err(|e| Error::Encode { what: dir.join("study.png").display().to_string(), message: e.to_string() })?;
         output::write_atomically(&dir.join("study.png"), &png)?;
         output::write_atomically(&dir.join("study.md"), self.summary().as_bytes())?;
         Ok(())
@@ -482,6 +482,74 @@ impl Study {
                 "max_abs": r.metrics.max_abs,
                 "reference": r.reference,
             })).collect::<Vec<_>>(),
+        })
+    }
+
+    /// A study read back from its [`Study::json`] (`study.json`), to redraw its plot or
+    /// compare it with another; `None` when the JSON is not one. What the JSON leaves out
+    /// comes back empty: each run's `max_at` is `(0, 0)` and its counters hold the rays
+    /// only.
+    pub fn from_json(v: &serde_json::Value) -> Option<Study> {
+        let u32_of = |v: &serde_json::Value| v.as_u64().and_then(|n| u32::try_from(n).ok());
+        let seconds = |v: &serde_json::Value| v.as_f64().filter(|s| *s >= 0.0).map(Duration::from_secs_f64);
+        let sampler = |name: &str| Sampler::ALL.into_iter().find(|s| s.name() == name);
+        let runs = v["runs"]
+            .as_array()?
+            .iter()
+            .map(|r| {
+                let axis =
+                    [Axis::Spp, Axis::Depth, Axis::Bvh, Axis::Grid].into_iter().find(|a| r["axis"] == a.name())?;
+                let bvh = [BvhQuality::Fast, BvhQuality::Medium, BvhQuality::High]
+                    .into_iter()
+                    .find(|b| r["bvh"] == bvh_name(*b))?;
+                let rays = &r["rays"];
+                Some(Run {
+                    axis,
+                    sampler: sampler(r["sampler"].as_str()?)?,
+                    spp: u32_of(&r["spp"])?,
+                    depth: u32_of(&r["depth"])?,
+                    bvh,
+                    build: seconds(&r["build_s"])?,
+                    render: seconds(&r["render_s"])?,
+                    counters: Counters {
+                        primary_rays: rays["primary"].as_u64()?,
+                        shadow_rays: rays["shadow"].as_u64()?,
+                        reflection_rays: rays["reflection"].as_u64()?,
+                        ..Counters::default()
+                    },
+                    metrics: Metrics {
+                        name: "overall".into(),
+                        rmse: r["rmse"].as_f64()?,
+                        rel_mse: r["rel_mse"].as_f64()?,
+                        psnr: r["psnr_db"].as_f64().unwrap_or(f64::INFINITY),
+                        max_abs: r["max_abs"].as_f64()?,
+                        max_at: (0, 0),
+                    },
+                    reference: r["reference"].as_u64()? as usize,
+                })
+            })
+            .collect::<Option<Vec<Run>>>()?;
+        let slopes = v["slopes"]
+            .as_object()?
+            .iter()
+            .map(|(name, slope)| Some((sampler(name)?, slope.as_f64()?)))
+            .collect::<Option<Vec<_>>>()?;
+        Some(Study {
+            scene: v["scene"].as_str()?.to_string(),
+            width: u32_of(&v["resolution"][0])?,
+            height: u32_of(&v["resolution"][1])?,
+            load: seconds(&v["load_s"])?,
+            base_spp: u32_of(&v["base"]["spp"])?,
+            base_depth: u32_of(&v["base"]["depth"])?,
+            threads: v["threads"].as_u64()? as usize,
+            repeats: u32_of(&v["repeats"])?,
+            references: v["references"]
+                .as_array()?
+                .iter()
+                .map(|r| r.as_str().map(str::to_string))
+                .collect::<Option<_>>()?,
+            runs,
+            slopes,
         })
     }
 
@@ -610,6 +678,65 @@ fn short_name(scene: &str) -> &str {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Redraws docs/study/*/study.svg and .png from their study.json with today's figure
+    /// code (the measured numbers stay as they are). A tool, not a check:
+    /// `cargo test --release -p whitted-analysis -- --ignored redraw_docs_study_plots`.
+    #[test]
+    #[ignore]
+    fn redraw_docs_study_plots() {
+        let docs = std::path::PathBuf::from(env!("WHITTED_ROOT")).join("docs/study");
+        for entry in std::fs::read_dir(&docs).unwrap() {
+            let dir = entry.unwrap().path();
+            let json: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(dir.join("study.json")).unwrap()).unwrap();
+            let plot = Study::from_json(&json).expect("a study.json").plot();
+            std::fs::write(dir.join("study.svg"), plot.to_svg(1000, 700)).unwrap();
+            std::fs::write(dir.join("study.png"), plot.draw(1000, 700).encode_png().unwrap()).unwrap();
+            eprintln!("redrew {}", dir.display());
+        }
+    }
+
+    /// A study's JSON reads back to the same study, but for what it leaves out.
+    #[test]
+    fn json_round_trip() {
+        let run = |axis, sampler, spp, rmse: f64| Run {
+            axis,
+            sampler,
+            spp,
+            depth: 5,
+            bvh: BvhQuality::Medium,
+            build: Duration::from_millis(5),
+            render: Duration::from_millis(250),
+            counters: Counters { primary_rays: 10, shadow_rays: 7, reflection_rays: 3, ..Counters::default() },
+            metrics: Metrics {
+                name: "overall".into(),
+                rmse,
+                rel_mse: 0.5,
+                psnr: f64::INFINITY,
+                max_abs: 2.0,
+                max_at: (0, 0),
+            },
+            reference: 0,
+        };
+        let study = Study {
+            scene: "scenes/x.gltf".into(),
+            width: 64,
+            height: 48,
+            load: Duration::from_millis(1),
+            base_spp: 1,
+            base_depth: 5,
+            threads: 2,
+            repeats: 3,
+            references: vec!["a render".into()],
+            runs: vec![run(Axis::Spp, Sampler::Sobol, 1, 0.25), run(Axis::Bvh, Sampler::Cmj, 4, 0.0)],
+            slopes: vec![(Sampler::Sobol, -0.75)],
+        };
+        let back = Study::from_json(&study.json()).expect("reads back");
+        assert_eq!(back.json(), study.json());
+        assert_eq!(back.runs[1].axis, Axis::Bvh);
+        assert_eq!(Study::from_json(&serde_json::json!({"runs": 3})).map(|s| s.runs.len()), None);
+    }
 
     #[test]
     fn slope_of_a_power_law() {

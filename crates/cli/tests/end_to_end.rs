@@ -657,3 +657,35 @@ fn aov_selects_layers_and_half_halves_them() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(stderr.contains("unknown layer \"glow\"") && !stderr.contains("panicked"), "{stderr}");
 }
+
+/// Deep recursion runs in constant stack: a closed box whose every surface is a perfect
+/// mirror (scenes/mirror_box.gltf with kr = 1 everywhere), with no throughput cutoff,
+/// renders, compares and studies at 100000 bounces. The recursive tracer this guards
+/// against overflowed its stack near 3000.
+#[test]
+fn perfect_mirror_box_at_depth_100000_runs_in_every_command() {
+    let dir = scratch("perfect_mirror_box_at_depth_100000_runs_in_every_command");
+    let mut g: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(scene_path("mirror_box")).unwrap()).unwrap();
+    for m in g["materials"].as_array_mut().unwrap() {
+        m["extras"]["whitted_phong"]["kr"] = serde_json::json!(1.0);
+    }
+    let scene = dir.join("perfect_mirror_box.gltf");
+    std::fs::write(&scene, serde_json::to_string(&g).unwrap()).unwrap();
+    let scene = scene.to_str().unwrap();
+    let small = ["--width", "4", "--height", "3", "--min-throughput", "0", "-q"];
+    let render = whitted(&[&["render", scene, "--max-depth", "100000", "-o", "deep.exr"][..], &small].concat(), &dir);
+    assert_success(&render);
+    // Every path bounces until the limit: 12 pixels x 100000 reflection rays.
+    let line = String::from_utf8_lossy(&render.stdout);
+    assert!(line.contains("12 primary") && line.contains("1200000 reflection"), "{line}");
+    let (_, _, channels) = read_exr(&dir.join("deep.exr"));
+    assert!(channel(&channels, "R").iter().all(|v| v.is_finite() && *v > 0.0));
+    assert_success(&whitted(&[&["compare", scene, "--depths", "0,100000", "-o", "cmp"][..], &small].concat(), &dir));
+    let study = [
+        &["study", scene, "--spp", "1", "--sampler", "sobol", "--bvh", "fast", "--depth", "100000"][..],
+        &["--repeats", "1", "--reference-spp", "1", "-o", "study"],
+    ]
+    .concat();
+    assert_success(&whitted(&[&study[..], &small[..4], &small[6..]].concat(), &dir));
+}

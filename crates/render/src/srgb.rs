@@ -32,6 +32,6 @@ mod tests {
         }
         // 1.055 * 0.5^(1/2.4) - 0.055 = 0.735357
         assert!((linear_to_srgb(0.5) - 0.735357).abs() < 1e-6);
-        assert_eq!(linear_to_srgb(0.001), 0.01292);
+        assert!((linear_to_srgb(0.001) - 0.01292).abs() < 1e-9);
     }
 }
