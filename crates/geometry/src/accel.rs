@@ -416,6 +416,48 @@ mod tests {
             .min_by(f32::total_cmp)
     }
 
+    /// An f64 reference that shares nothing with the triangle test: the ray clipped by
+    /// the face planes of a convex mesh wound to face out. `Some(Some(t))` for the first
+    /// `t > 0` where the ray meets the surface (the entry, or the exit from inside),
+    /// `Some(None)` for a miss, `None` when the ray passes within 1e-6 of the surface's
+    /// edges or faces (at t scaled by the direction) and f32 rounding may go either way.
+    fn convex_reference(mesh: &Mesh, ray: &Ray) -> Option<Option<f64>> {
+        let (o, d) = (ray.origin.as_dvec3(), ray.direction.as_dvec3());
+        let margin = 1e-6;
+        let (mut enter, mut exit) = (f64::NEG_INFINITY, f64::INFINITY);
+        let mut ambiguous = false;
+        for [a, b, c] in (0..mesh.n_triangles()).map(|t| mesh.triangle(t)) {
+            let (a, b, c) = (a.as_dvec3(), b.as_dvec3(), c.as_dvec3());
+            let n = (b - a).cross(c - a).normalize();
+            // Inside the half-space where n . (o + t d - a) <= 0.
+            let (num, denom) = (n.dot(a - o), n.dot(d));
+            if denom.abs() < margin {
+                ambiguous |= num.abs() < margin;
+                if num < 0.0 {
+                    return Some(None);
+                }
+            } else if denom > 0.0 {
+                exit = exit.min(num / denom);
+            } else {
+                enter = enter.max(num / denom);
+            }
+        }
+        let scale = margin / ray.direction.length() as f64;
+        if ambiguous || (exit - enter).abs() < scale || enter.abs() < scale || exit.abs() < scale {
+            return None;
+        }
+        Some((enter < exit && exit > 0.0).then_some(if enter > 0.0 { enter } else { exit }))
+    }
+
+    #[test]
+    fn convex_reference_enters_exits_and_misses() {
+        let ray = |o: Vec3, d: Vec3| convex_reference(&cube(), &Ray::new(o, d));
+        assert_eq!(ray(Vec3::new(0.1, 0.2, 5.0), Vec3::NEG_Z), Some(Some(4.5)));
+        assert_eq!(ray(Vec3::new(0.1, 0.2, 0.0), Vec3::NEG_Z), Some(Some(0.5)));
+        assert_eq!(ray(Vec3::new(0.7, 0.2, 5.0), Vec3::NEG_Z), Some(None));
+        assert_eq!(ray(Vec3::new(0.5, 0.2, 5.0), Vec3::NEG_Z), None);
+    }
+
     #[test]
     fn cube_hit_has_outward_normal_and_exact_point() {
         for kind in [BvhKind::Bvh2, BvhKind::CwBvh] {
@@ -591,6 +633,15 @@ mod tests {
             ];
             let ray = Ray::new(Vec3::new(ox, oy, oz), dir);
             let expected = brute_force(&meshes, &ray);
+            // Brute force runs the same triangle test as the BVH; the f64 clip does not.
+            let reference: Option<Vec<Option<f64>>> = meshes.iter().map(|m| convex_reference(m, &ray)).collect();
+            if let Some(reference) = reference {
+                let closest = reference.into_iter().flatten().min_by(f64::total_cmp);
+                prop_assert_eq!(expected.is_some(), closest.is_some(), "f32 {:?}, f64 {:?}", expected, closest);
+                if let (Some(t), Some(t64)) = (expected, closest) {
+                    prop_assert!((t as f64 - t64).abs() <= 1e-5 * (1.0 + t64), "f32 {}, f64 {}", t, t64);
+                }
+            }
             for kind in [BvhKind::Bvh2, BvhKind::CwBvh] {
                 let accel = Accel::build_with(meshes.clone(), kind, BvhQuality::Medium);
                 let got = accel.closest_hit(&ray).map(|h| h.t);
