@@ -29,6 +29,22 @@ fn whitted(args: &[&str], cwd: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_whitted")).args(args).current_dir(cwd).output().expect("whitted runs")
 }
 
+/// Whether `tool` (from Debian package `package`), which a test checks whitted against,
+/// can run. Under `CI=true` a missing tool fails the test, since .ci/run installs every
+/// one; elsewhere the caller skips its check and this says so on stderr.
+///
+/// # Panics
+/// If the tool cannot be started and the environment variable `CI` is `true`.
+fn tool_available(tool: &str, package: &str) -> bool {
+    if Command::new(tool).arg("--help").output().is_ok() {
+        return true;
+    }
+    let missing = format!("{tool} (Debian package {package}) is not installed");
+    assert!(std::env::var("CI").as_deref() != Ok("true"), "{missing}; under CI=true the tests need it");
+    eprintln!("{missing}: check skipped");
+    false
+}
+
 fn assert_success(out: &Output) {
     assert!(out.status.success(), "whitted failed: {}", String::from_utf8_lossy(&out.stderr));
 }
@@ -285,12 +301,11 @@ fn scene_without_camera_or_light_gets_defaults_and_says_so() {
     assert!(center.iter().any(|&c| c > 20), "the framed scene is dark at the center: {center:?}");
 }
 
-/// OpenEXR's own tool opens whitted's EXR and lists its channels (skipped where
-/// `exrheader`, Debian package openexr, is not installed; .ci/run installs it).
+/// OpenEXR's own tool opens whitted's EXR and lists its channels (see `tool_available`
+/// for where `exrheader` is missing).
 #[test]
 fn exrheader_reads_whitted_exr() {
-    if Command::new("exrheader").arg("--help").output().is_err() {
-        eprintln!("exrheader not installed: skipped");
+    if !tool_available("exrheader", "openexr") {
         return;
     }
     let dir = scratch("exrheader");
@@ -342,8 +357,7 @@ fn audit_is_reported_and_strict_fails_without_writing() {
 
 /// `whitted diff` gives RMSE 0 on identical files, fails with
 /// --fail-above, writes a heat map, and agrees with OpenImageIO's idiff on RMS error and
-/// PSNR over all channels (checked where idiff, Debian package openimageio-tools, is
-/// installed).
+/// PSNR over all channels (see `tool_available` for where `idiff` is missing).
 #[test]
 fn diff_measures_like_idiff() {
     let dir = scratch("diff");
@@ -378,10 +392,10 @@ fn diff_measures_like_idiff() {
         "--fail-above",
     );
 
-    let Ok(idiff) = Command::new("idiff").args([&a, &b]).output() else {
-        eprintln!("idiff not installed: agreement not checked");
+    if !tool_available("idiff", "openimageio-tools") {
         return;
-    };
+    }
+    let idiff = Command::new("idiff").args([&a, &b]).output().expect("idiff runs");
     let text = String::from_utf8_lossy(&idiff.stdout);
     let value = |key: &str| -> f64 {
         let line = text
