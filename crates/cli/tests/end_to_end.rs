@@ -703,3 +703,38 @@ fn perfect_mirror_box_at_depth_100000_runs_in_every_command() {
     .concat();
     assert_success(&whitted(&[&study[..], &small[..4], &small[6..]].concat(), &dir));
 }
+
+/// scenes/mirror_box.gltf, a closed box of kr 0.9 mirrors, at depth 1000: the throughput
+/// cutoff ends every path (none reaches the depth limit), and no path escapes the box: a
+/// copy with a 1e6 red background renders the same image at depth 5 and at 1000.
+#[test]
+fn closed_mirror_box_at_depth_1000_ends_by_throughput_and_no_path_escapes() {
+    let dir = scratch("closed_mirror_box");
+    let text = std::fs::read_to_string(scene_path("mirror_box")).unwrap();
+    let mut g: serde_json::Value = serde_json::from_str(&text).unwrap();
+    g["scenes"][0]["extras"]["whitted"]["background"] = serde_json::json!([1e6, 0.0, 0.0]);
+    let red = dir.join("red_background.gltf");
+    std::fs::write(&red, serde_json::to_string(&g).unwrap()).unwrap();
+    let render = |scene: &Path, depth: &str, out: &str| {
+        let exr = dir.join(out);
+        let args = ["render", scene.to_str().unwrap(), "-o", exr.to_str().unwrap(), "--width", "64", "--height", "48"];
+        assert_success(&whitted(&[&args[..], &["--max-depth", depth, "-q"]].concat(), &dir));
+        exr
+    };
+    for depth in ["5", "1000"] {
+        let black = read_exr(&render(&scene_path("mirror_box"), depth, &format!("black{depth}.exr"))).2;
+        let red = read_exr(&render(&red, depth, &format!("red{depth}.exr"))).2;
+        for c in ["R", "G", "B"] {
+            assert_eq!(channel(&black, c), channel(&red, c), "depth {depth}: a path escaped the box ({c})");
+        }
+    }
+    let meta = exr::meta::MetaData::read_from_file(dir.join("black1000.exr"), false).unwrap();
+    let counter = |key: &str| -> u64 {
+        let header = &meta.headers[0].own_attributes.other;
+        let value = header.iter().find(|(k, _)| k.to_string() == format!("whitted/{key}")).unwrap().1;
+        let exr::meta::attribute::AttributeValue::Text(text) = value else { panic!("whitted/{key}: {value:?}") };
+        text.to_string().parse().unwrap()
+    };
+    assert_eq!(counter("pathsCutAtDepth"), 0);
+    assert!(counter("pathsCutByThroughput") > 0);
+}
