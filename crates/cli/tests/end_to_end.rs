@@ -29,6 +29,22 @@ fn whitted(args: &[&str], cwd: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_whitted")).args(args).current_dir(cwd).output().expect("whitted runs")
 }
 
+/// Whether `tool` (from Debian package `package`), which a test checks whitted against,
+/// can run. Under `CI=true` a missing tool fails the test, since .ci/run installs every
+/// one; elsewhere the caller skips its check and this says so on stderr.
+///
+/// # Panics
+/// If the tool cannot be started and the environment variable `CI` is `true`.
+fn tool_available(tool: &str, package: &str) -> bool {
+    if Command::new(tool).arg("--help").output().is_ok() {
+        return true;
+    }
+    let missing = format!("{tool} (Debian package {package}) is not installed");
+    assert!(std::env::var("CI").as_deref() != Ok("true"), "{missing}; under CI=true the tests need it");
+    eprintln!("{missing}: check skipped");
+    false
+}
+
 fn assert_success(out: &Output) {
     assert!(out.status.success(), "whitted failed: {}", String::from_utf8_lossy(&out.stderr));
 }
@@ -285,12 +301,11 @@ fn scene_without_camera_or_light_gets_defaults_and_says_so() {
     assert!(center.iter().any(|&c| c > 20), "the framed scene is dark at the center: {center:?}");
 }
 
-/// OpenEXR's own tool opens whitted's EXR and lists its channels (skipped where
-/// `exrheader`, Debian package openexr, is not installed; .ci/run installs it).
+/// OpenEXR's own tool opens whitted's EXR and lists its channels (see `tool_available`
+/// for where `exrheader` is missing).
 #[test]
 fn exrheader_reads_whitted_exr() {
-    if Command::new("exrheader").arg("--help").output().is_err() {
-        eprintln!("exrheader not installed: skipped");
+    if !tool_available("exrheader", "openexr") {
         return;
     }
     let dir = scratch("exrheader");
@@ -342,8 +357,7 @@ fn audit_is_reported_and_strict_fails_without_writing() {
 
 /// `whitted diff` gives RMSE 0 on identical files, fails with
 /// --fail-above, writes a heat map, and agrees with OpenImageIO's idiff on RMS error and
-/// PSNR over all channels (checked where idiff, Debian package openimageio-tools, is
-/// installed).
+/// PSNR over all channels (see `tool_available` for where `idiff` is missing).
 #[test]
 fn diff_measures_like_idiff() {
     let dir = scratch("diff");
@@ -378,10 +392,10 @@ fn diff_measures_like_idiff() {
         "--fail-above",
     );
 
-    let Ok(idiff) = Command::new("idiff").args([&a, &b]).output() else {
-        eprintln!("idiff not installed: agreement not checked");
+    if !tool_available("idiff", "openimageio-tools") {
         return;
-    };
+    }
+    let idiff = Command::new("idiff").args([&a, &b]).output().expect("idiff runs");
     let text = String::from_utf8_lossy(&idiff.stdout);
     let value = |key: &str| -> f64 {
         let line = text
@@ -688,4 +702,39 @@ fn perfect_mirror_box_at_depth_100000_runs_in_every_command() {
     ]
     .concat();
     assert_success(&whitted(&[&study[..], &small[..4], &small[6..]].concat(), &dir));
+}
+
+/// scenes/mirror_box.gltf, a closed box of kr 0.9 mirrors, at depth 1000: the throughput
+/// cutoff ends every path (none reaches the depth limit), and no path escapes the box: a
+/// copy with a 1e6 red background renders the same image at depth 5 and at 1000.
+#[test]
+fn closed_mirror_box_at_depth_1000_ends_by_throughput_and_no_path_escapes() {
+    let dir = scratch("closed_mirror_box");
+    let text = std::fs::read_to_string(scene_path("mirror_box")).unwrap();
+    let mut g: serde_json::Value = serde_json::from_str(&text).unwrap();
+    g["scenes"][0]["extras"]["whitted"]["background"] = serde_json::json!([1e6, 0.0, 0.0]);
+    let red = dir.join("red_background.gltf");
+    std::fs::write(&red, serde_json::to_string(&g).unwrap()).unwrap();
+    let render = |scene: &Path, depth: &str, out: &str| {
+        let exr = dir.join(out);
+        let args = ["render", scene.to_str().unwrap(), "-o", exr.to_str().unwrap(), "--width", "64", "--height", "48"];
+        assert_success(&whitted(&[&args[..], &["--max-depth", depth, "-q"]].concat(), &dir));
+        exr
+    };
+    for depth in ["5", "1000"] {
+        let black = read_exr(&render(&scene_path("mirror_box"), depth, &format!("black{depth}.exr"))).2;
+        let red = read_exr(&render(&red, depth, &format!("red{depth}.exr"))).2;
+        for c in ["R", "G", "B"] {
+            assert_eq!(channel(&black, c), channel(&red, c), "depth {depth}: a path escaped the box ({c})");
+        }
+    }
+    let meta = exr::meta::MetaData::read_from_file(dir.join("black1000.exr"), false).unwrap();
+    let counter = |key: &str| -> u64 {
+        let header = &meta.headers[0].own_attributes.other;
+        let value = header.iter().find(|(k, _)| k.to_string() == format!("whitted/{key}")).unwrap().1;
+        let exr::meta::attribute::AttributeValue::Text(text) = value else { panic!("whitted/{key}: {value:?}") };
+        text.to_string().parse().unwrap()
+    };
+    assert_eq!(counter("pathsCutAtDepth"), 0);
+    assert!(counter("pathsCutByThroughput") > 0);
 }
