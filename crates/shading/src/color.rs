@@ -132,4 +132,32 @@ mod tests {
     fn lights_add() {
         assert_eq!(Rgb::new(1.0, 0.0, 0.0) + Rgb::new(0.0, 1.0, 0.0), Rgb::new(1.0, 1.0, 0.0));
     }
+
+    #[test]
+    fn conversions_and_predicates() {
+        let c = Rgb::new(0.25, 2.0, -3.0);
+        assert_eq!(Rgb::from_array([0.25, 2.0, -3.0]), c);
+        assert_eq!(c.to_array(), [0.25, 2.0, -3.0]);
+        assert!(c.is_finite());
+        for bad in [Rgb::new(f32::NAN, 0.0, 0.0), Rgb::new(0.0, f32::INFINITY, 0.0), Rgb::new(0.0, 0.0, -f32::INFINITY)]
+        {
+            assert!(!bad.is_finite(), "{bad:?}");
+        }
+        assert_eq!(Rgb::new(0.5, 3.0, 1.0).max_component(), 3.0);
+        assert_eq!(c.map(|v| v * 2.0), Rgb::new(0.5, 4.0, -6.0));
+        // Rec. 709: 0.2126 * 2 + 0.7152 * 3 + 0.0722 * 5 = 2.9318.
+        assert!((Rgb::new(2.0, 3.0, 5.0).luminance() - 2.9318).abs() < 1e-6);
+    }
+
+    #[test]
+    fn arithmetic_is_component_wise() {
+        let (a, b) = (Rgb::new(1.0, 2.0, 4.0), Rgb::new(0.5, 3.0, 8.0));
+        assert_eq!(a - b, Rgb::new(0.5, -1.0, -4.0));
+        let mut m = a;
+        m *= b;
+        assert_eq!(m, Rgb::new(0.5, 6.0, 32.0));
+        assert_eq!(a * 3.0, Rgb::new(3.0, 6.0, 12.0));
+        assert_eq!(3.0 * a, Rgb::new(3.0, 6.0, 12.0));
+        assert_eq!(a / 4.0, Rgb::new(0.25, 0.5, 1.0));
+    }
 }

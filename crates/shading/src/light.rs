@@ -205,4 +205,32 @@ mod tests {
     fn light_at_the_point_contributes_nothing() {
         assert!(Light::point(Vec3::ONE, Rgb::WHITE).sample(Vec3::ONE).is_none());
     }
+
+    /// A spot light 2 m above the floor pointing down, cone 20 to 30 degrees: straight
+    /// below, 1/4 in full; at 25 degrees off its axis, the cone's smooth edge
+    /// (`spot_falloff`) times 1/d^2; outside the cone, nothing.
+    #[test]
+    fn spot_light_sample_is_falloff_times_cone() {
+        let light =
+            Light::spot(Vec3::new(0.0, 2.0, 0.0), Vec3::NEG_Y, 20f32.to_radians(), 30f32.to_radians(), Rgb::WHITE);
+        let below = light.sample(Vec3::ZERO).unwrap();
+        assert_eq!((below.to_light, below.distance, below.attenuation), (Vec3::Y, 2.0, 0.25));
+        let p = Vec3::new(2.0 * 25f32.to_radians().tan(), 0.0, 0.0);
+        let s = light.sample(p).unwrap();
+        let d = (Vec3::new(0.0, 2.0, 0.0) - p).length();
+        let cone = spot_falloff(25f32.to_radians().cos(), 20f32.to_radians().cos(), 30f32.to_radians().cos());
+        assert!(cone > 0.1 && cone < 0.9, "{cone}");
+        assert!((s.attenuation - cone / (d * d)).abs() < 1e-6, "{} against {}", s.attenuation, cone / (d * d));
+        assert!(light.sample(Vec3::new(2.0 * 35f32.to_radians().tan(), 0.0, 0.0)).is_none());
+        // Above the light, behind its cone.
+        assert!(light.sample(Vec3::new(0.0, 3.0, 0.0)).is_none());
+    }
+
+    #[test]
+    fn positions_of_point_and_spot_lights() {
+        let p = Vec3::new(1.0, 2.0, 3.0);
+        assert_eq!(Light::point(p, Rgb::WHITE).position(), Some(p));
+        assert_eq!(Light::spot(p, Vec3::Y, 0.1, 0.2, Rgb::WHITE).position(), Some(p));
+        assert_eq!(Light::directional(Vec3::Y, Rgb::WHITE).position(), None);
+    }
 }

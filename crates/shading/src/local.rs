@@ -236,4 +236,40 @@ mod tests {
             prop_assert!((sum - both).max_component().abs() <= 1e-6 * sum.max_component().max(1.0));
         }
     }
+
+    #[test]
+    fn total_is_the_sum_of_the_three_terms() {
+        let t = LocalTerms {
+            ambient: Rgb::new(1.0, 2.0, 3.0),
+            diffuse: Rgb::new(0.5, 0.5, 0.5),
+            specular: Rgb::new(0.25, 0.0, 1.0),
+            n_clamped: 0,
+        };
+        assert_eq!(t.total(), Rgb::new(1.75, 2.5, 4.5));
+    }
+
+    /// A point light of 8 cd at 2 m, 60 degrees off the normal: E = 8/4 * cos 60 = 1, so
+    /// the diffuse term is kd exactly as 1/d^2 and N.L multiply; the specular term is
+    /// ks * 2 * lobe (the viewer sits on the mirror direction, so R.V = 1 and the lobe
+    /// is 1).
+    #[test]
+    fn diffuse_and_specular_scale_with_falloff_and_cosine() {
+        let l = Vec3::new(3f32.sqrt() / 2.0, 0.5, 0.0);
+        let light = Light::point(2.0 * l, Rgb::grey(8.0));
+        let v = Vec3::new(-l.x, l.y, 0.0);
+        let surface = SurfacePoint { position: Vec3::ZERO, normal: Vec3::Y, to_viewer: v };
+        let t = light_contribution(&surface, &plastic(), 0, &light, &mut Unoccluded);
+        assert!((t.diffuse - Rgb::new(0.5, 0.4, 0.3) * 1.0).max_component().abs() < 1e-6, "{:?}", t.diffuse);
+        // att * spec = 2 * 1: the specular term is ks * 2.
+        assert!((t.specular.r - 1.0).abs() < 1e-5, "{:?}", t.specular);
+    }
+
+    #[test]
+    fn a_term_of_exactly_max_term_is_not_clamped() {
+        let mut n = 0;
+        assert_eq!(scaled(Rgb::grey(MAX_TERM), 1.0, &mut n), Rgb::grey(MAX_TERM));
+        assert_eq!(n, 0);
+        assert_eq!(scaled(Rgb::grey(MAX_TERM), 2.0, &mut n), Rgb::grey(MAX_TERM));
+        assert_eq!(n, 3);
+    }
 }

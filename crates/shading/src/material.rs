@@ -71,3 +71,27 @@ impl Default for Material {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn black_means_all_three_reflectances_black() {
+        let black = Reflectance { ka: Rgb::BLACK, kd: Rgb::BLACK, ks: Rgb::BLACK, shininess: 1.0, model: Model::Phong };
+        assert!(black.is_black());
+        let some = Rgb::new(0.0, 0.0, 0.1);
+        for r in
+            [Reflectance { ka: some, ..black }, Reflectance { kd: some, ..black }, Reflectance { ks: some, ..black }]
+        {
+            assert!(!r.is_black(), "{r:?}");
+        }
+    }
+
+    #[test]
+    fn a_mirror_is_any_non_black_kr() {
+        let m = Material::default();
+        assert!(!m.is_mirror());
+        assert!(Material { kr: Rgb::new(0.0, 0.1, 0.0), ..m }.is_mirror());
+    }
+}

@@ -172,4 +172,16 @@ mod tests {
         assert!(close(phong_specular(Vec3::Z, l, v, 1000.0), 1.0));
         assert!(close(blinn_specular(Vec3::Z, l, v, 1000.0), 1.0));
     }
+
+    /// `specular` is the chosen model's factor: R.V = cos 30 degrees with n = 2 gives
+    /// 0.75 for Phong; N.H for the same directions gives Blinn's.
+    #[test]
+    fn specular_dispatches_to_the_model() {
+        let n = Vec3::Y;
+        let l = Vec3::Y;
+        let v = Vec3::new(0.5, 3f32.sqrt() / 2.0, 0.0);
+        assert!((specular(Model::Phong, n, l, v, 2.0) - 0.75).abs() < 1e-6);
+        let h = (l + v).normalize();
+        assert!((specular(Model::Blinn, n, l, v, 2.0) - h.y * h.y).abs() < 1e-6);
+    }
 }
