@@ -4,130 +4,326 @@
 //! directional light. At the pixel whose ray runs through (x, y), the sphere's point is
 //! p = (x, y, sqrt(1 - x^2 - y^2)), its normal N = p, the view vector V = +Z, and
 //!
-//!     I = Ia*ka + E*kd*max(N.L, 0) + E*ks*max(R.V, 0)^n      (Phong)
+//!     I = Ia*ka + E*kd*max(N.L, 0) + E*ks*spec
+//!     spec = max(R.V, 0)^n, R = 2(N.L)N - L         (Phong)
+//!     spec = max(N.H, 0)^n, H = normalize(L + V)      (Blinn-Phong)
+//!     spec = 0 where N.L <= 0
+//!
+//! The closed form is [`closed_form`]: the notes' formulas in f64, written here and
+//! sharing nothing with `whitted_shading` (no `phong`, no `local_illumination`), so a
+//! mistake in the renderer's terms cannot hide in its own reference.
 //!
 //! The sphere is a fine triangle mesh (720 x 360 quads) with exact vertex normals, so
-//! the renderer's value differs from the closed form by the tessellation error only.
-//! Tolerance: `|got - closed form| <= 1e-4 * max(closed form, 1)` per channel, that is
-//! 1e-4 relative for HDR values above 1 and 1e-4 absolute below (a quarter of one 8-bit
-//! display step at mid grey). Measured: max absolute error 4.5e-5; the
-//! relative error is below 1e-4 except on dim pixels (values 0.02-0.05) seen at grazing
-//! angles near the terminator, where it reaches 8.3e-4: there a facet's sagitta of 1e-5
-//! shifts the interpolated normal by about 3e-5 rad, which no finer test mesh of
-//! reasonable size removes. Pixels within one pixel of the silhouette (where a ray can
-//! meet a facet but not the sphere) and within 0.5 degrees of the shadow terminator are
-//! left out; both sets are counted and bounded.
+//! the renderer's value differs from the closed form by the tessellation error only: the
+//! interpolated normal is off the true one by up to about 3e-5 rad (a facet's sagitta of
+//! 1e-5 between exact vertex normals). The claim tested, from the previous version of
+//! this file's doc (the only place the crate states it): the render is "analytic to
+//! 1e-4", read as 1e-4 relative. Every bound below is the measured worst case times a
+//! factor of 2 to 5, the measurement in a comment next to it. Per pixel and channel:
+//!
+//! - lit side (N.L >= sin 0.5 deg): `|got - want| <= REL * max(|want|, floor)`, where the
+//!   floor is [`FLOOR`] times the term's scale (E*kd for diffuse, E*ks for specular, the
+//!   total's largest part for the sum). A term that tends to zero has an absolute error
+//!   set by the normal's error times the term's slope, not by its value: the specular
+//!   lobe far from the highlight and the diffuse term near the terminator. The floor is
+//!   where that absolute error starts to dominate.
+//! - terminator band (|N.L| < sin 0.5 deg): the facets' normals can put the terminator
+//!   on the other side of a pixel; the diffuse term, near zero, is bounded absolutely by
+//!   [`TERMINATOR_BOUND`] times E*kd.
+//! - shadow side (N.L <= -sin 0.5 deg) and the ambient term everywhere: products of the
+//!   inputs, to f32 rounding ([`ROUNDING`]); diffuse and specular exactly 0 in shadow.
+//! - background: exactly the background color.
+//!
+//! Only pixels within one pixel of the silhouette (where a ray can meet a facet but not
+//! the sphere) are left out; they are counted and bounded.
 
-use glam::{Vec2, Vec3};
+use glam::{DVec3, Vec3};
 use whitted::camera::{Camera, Projection};
-use whitted::film::FilmSpec;
+use whitted::film::{Film, FilmSpec};
 use whitted::integrator::{Settings, render};
 use whitted::scene::{Scene, SceneMaterial};
 use whitted_geometry::{Accel, BvhQuality, shapes};
-use whitted_shading::{Light, Material, Model, Reflectance, Rgb, phong};
+use whitted_shading::{Light, Material, Model, Reflectance, Rgb};
 
 const RES: u32 = 96;
-const YMAG: f32 = 1.1;
+const YMAG: f64 = 1.1;
+/// The light's illuminance E and the ambient light Ia (grey).
+const E: f64 = 1.5;
+const IA: f64 = 0.3;
 
-fn sphere_scene(reflectance: Reflectance, light_dir: Vec3, illuminance: f32, ambient: f32, inverted: bool) -> Scene {
+/// The claim: relative error at most 1e-4 on the lit side, above the floor. Measured
+/// worst: 8.3e-5 on the diffuse term and the total, 9.5e-5 (Phong n = 20) and 8.2e-5
+/// (Blinn n = 60) on the specular term.
+const REL: f64 = 1e-4;
+/// The floor of the relative error, as a share of the term's scale: half of it. Below,
+/// the relative error of the diffuse term grows as the normal's error over N.L (it is
+/// 7e-4 at 0.05 of the scale, 1.4e-4 at 0.3); the floor turns it into an absolute bound
+/// of `REL * FLOOR` = 5e-5 of the scale, the normal's error of 3.6e-5 rad with margin.
+const FLOOR: f64 = 0.5;
+/// Absolute bound on the terminator band, as a share of the term's scale (E*kd for the
+/// diffuse term). Measured: 3.6e-5.
+const TERMINATOR_BOUND: f64 = 1e-4;
+/// Relative bound where the value is only products of the inputs (the ambient term, the
+/// shadow side): f32 rounding, one unit in the last place (2^-23). Measured: 4.0e-8.
+const ROUNDING: f64 = 1.2e-7;
+
+/// The test's material, in f64 for the closed form.
+#[derive(Clone, Copy)]
+struct Coefficients {
+    ka: [f64; 3],
+    kd: [f64; 3],
+    ks: [f64; 3],
+    n: f64,
+    model: Model,
+}
+
+impl Coefficients {
+    fn reflectance(&self) -> Reflectance {
+        let rgb = |c: [f64; 3]| Rgb::new(c[0] as f32, c[1] as f32, c[2] as f32);
+        Reflectance {
+            ka: rgb(self.ka),
+            kd: rgb(self.kd),
+            ks: rgb(self.ks),
+            shininess: self.n as f32,
+            model: self.model,
+        }
+    }
+}
+
+/// The three terms of the closed form at one point, per channel.
+#[derive(Clone, Copy, Debug)]
+struct Terms {
+    ambient: [f64; 3],
+    diffuse: [f64; 3],
+    specular: [f64; 3],
+}
+
+impl Terms {
+    fn total(&self) -> [f64; 3] {
+        std::array::from_fn(|i| self.ambient[i] + self.diffuse[i] + self.specular[i])
+    }
+}
+
+/// The notes' terms for one directional light (no falloff) of illuminance `e` and the
+/// ambient light `ia`; `n`, `l`, `v` unit vectors away from the surface.
+fn closed_form(k: &Coefficients, n: DVec3, l: DVec3, v: DVec3, e: f64, ia: f64) -> Terms {
+    let n_dot_l = n.dot(l);
+    let spec = if n_dot_l <= 0.0 {
+        0.0
+    } else {
+        let cos = match k.model {
+            Model::Phong => (2.0 * n_dot_l * n - l).dot(v),
+            Model::Blinn => n.dot((l + v).normalize()),
+        };
+        cos.max(0.0).powf(k.n)
+    };
+    Terms {
+        ambient: k.ka.map(|c| ia * c),
+        diffuse: k.kd.map(|c| e * c * n_dot_l.max(0.0)),
+        specular: k.ks.map(|c| e * c * spec),
+    }
+}
+
+/// Where a pixel's center falls.
+enum Region {
+    /// Within one pixel of the silhouette: not compared.
+    Silhouette,
+    Background,
+    /// On the sphere, with the true normal and N.L.
+    Sphere {
+        normal: DVec3,
+        n_dot_l: f64,
+    },
+}
+
+fn region(px: u32, py: u32, to_light: DVec3) -> Region {
+    let pixel_size = 2.0 * YMAG / RES as f64;
+    let x = ((px as f64 + 0.5) / RES as f64 * 2.0 - 1.0) * YMAG;
+    let y = (1.0 - (py as f64 + 0.5) / RES as f64 * 2.0) * YMAG;
+    let rho2 = x * x + y * y;
+    if (rho2.sqrt() - 1.0).abs() < pixel_size {
+        return Region::Silhouette;
+    }
+    if rho2 > 1.0 {
+        return Region::Background;
+    }
+    let normal = DVec3::new(x, y, (1.0 - rho2).sqrt());
+    Region::Sphere { normal, n_dot_l: normal.dot(to_light) }
+}
+
+fn sphere_scene(reflectance: Reflectance, light_dir: Vec3, inverted: bool) -> Scene {
     let material = Material { name: "analytic".into(), reflectance, kr: Rgb::BLACK };
     let camera = Camera::look_at(
         "ortho".into(),
         Vec3::new(0.0, 0.0, 5.0),
         Vec3::ZERO,
         Vec3::Y,
-        Projection::Orthographic { ymag: YMAG },
+        Projection::Orthographic { ymag: YMAG as f32 },
     )
     .unwrap();
     Scene {
         name: "analytic sphere".into(),
         meshes: vec![shapes::uv_sphere(Vec3::ZERO, 1.0, 720, 360, inverted)],
         materials: vec![SceneMaterial { material, base_color_texture: None }],
-        lights: vec![Light::directional(light_dir, Rgb::grey(illuminance))],
+        lights: vec![Light::directional(light_dir, Rgb::grey(E as f32))],
         light_names: vec!["sun".into()],
         cameras: vec![camera],
-        ambient: Rgb::grey(ambient),
+        ambient: Rgb::grey(IA as f32),
         background: Rgb::new(0.1, 0.2, 0.3),
         ..Scene::default()
     }
 }
 
-/// The closed-form value at the pixel, or None for pixels left out (see the file doc).
-fn expected(px: u32, py: u32, r: &Reflectance, l: Vec3, e: f32, ia: f32, background: Rgb) -> Option<Rgb> {
-    let pixel_size = 2.0 * YMAG / RES as f32;
-    let x = ((px as f32 + 0.5) / RES as f32 * 2.0 - 1.0) * YMAG;
-    let y = (1.0 - (py as f32 + 0.5) / RES as f32 * 2.0) * YMAG;
-    let rho = Vec2::new(x, y).length();
-    if (rho - 1.0).abs() < pixel_size {
-        return None;
-    }
-    if rho > 1.0 {
-        return Some(background);
-    }
-    let n = Vec3::new(x, y, (1.0 - rho * rho).sqrt());
-    let v = Vec3::Z;
-    let cos = n.dot(l);
-    if cos.abs() < 0.5f32.to_radians().sin() {
-        return None;
-    }
-    let spec = match r.model {
-        Model::Phong => phong::phong_specular(n, l, v, r.shininess),
-        Model::Blinn => phong::blinn_specular(n, l, v, r.shininess),
-    };
-    Some(r.ka * ia + r.kd * (e * cos.max(0.0)) + r.ks * (e * spec))
+/// The light comes from the upper left front: L = normalize(-1, 1, 1.5).
+fn to_light() -> DVec3 {
+    DVec3::new(-1.0, 1.0, 1.5).normalize()
 }
 
-fn check(model: Model, shininess: f32, inverted: bool) {
-    let reflectance =
-        Reflectance { ka: Rgb::new(0.2, 0.1, 0.05), kd: Rgb::new(0.6, 0.5, 0.4), ks: Rgb::grey(0.4), shininess, model };
-    // The light comes from the upper left front: L = normalize(-1, 1, 1.5).
-    let to_light = Vec3::new(-1.0, 1.0, 1.5).normalize();
-    let (e, ia) = (1.5, 0.3);
-    let mut scene = sphere_scene(reflectance, -to_light, e, ia, inverted);
-    let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
-    let out = render(&scene, &accel, &scene.cameras[0], &FilmSpec::new(RES, RES), &Settings::with_depth(0), &|_, _| {});
+fn coefficients(model: Model, n: f64) -> Coefficients {
+    Coefficients { ka: [0.2, 0.1, 0.05], kd: [0.6, 0.5, 0.4], ks: [0.4; 3], n, model }
+}
 
-    let (mut worst_abs, mut worst_rel, mut compared, mut left_out) = (0.0f32, 0.0f32, 0, 0);
+/// The film of the sphere rendered at depth 0, one sample per pixel (at its center).
+fn render_sphere(k: &Coefficients, inverted: bool) -> Film {
+    let mut scene = sphere_scene(k.reflectance(), -to_light().as_vec3(), inverted);
+    let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
+    let spec = FilmSpec::new(RES, RES);
+    render(&scene, &accel, &scene.cameras[0], &spec, &Settings::with_depth(0), &|_, _| {}).film
+}
+
+/// The worst errors seen by one comparison, for the report and the bounds' comments.
+#[derive(Default)]
+struct Worst {
+    /// `|got - want| / max(|want|, floor)` on the lit side.
+    lit_rel: f64,
+    /// `|got - want| / scale` in the terminator band.
+    terminator_abs: f64,
+    /// `|got - want| / |want|` of the ambient term and on the shadow side.
+    rounding_rel: f64,
+    compared: usize,
+    left_out: usize,
+}
+
+/// The diffuse or specular layer (or the total) against its closed form: `got` and
+/// `want` per channel, `scale` the term's size per channel for the floor and the
+/// terminator bound.
+fn check_value(
+    what: &str,
+    (px, py): (u32, u32),
+    n_dot_l: f64,
+    got: Rgb,
+    want: [f64; 3],
+    scale: [f64; 3],
+    worst: &mut Worst,
+) {
+    let got = [got.r as f64, got.g as f64, got.b as f64];
+    let terminator = (0.5f64).to_radians().sin();
+    for c in 0..3 {
+        let err = (got[c] - want[c]).abs();
+        if n_dot_l >= terminator {
+            let rel = err / want[c].abs().max(FLOOR * scale[c]);
+            worst.lit_rel = worst.lit_rel.max(rel);
+            assert!(rel <= REL, "{what} pixel ({px}, {py}) lit, N.L = {n_dot_l:.4}: got {got:?}, closed form {want:?}");
+        } else if n_dot_l > -terminator {
+            let e = if scale[c] > 0.0 { err / scale[c] } else { err };
+            worst.terminator_abs = worst.terminator_abs.max(e);
+            assert!(
+                e <= TERMINATOR_BOUND,
+                "{what} pixel ({px}, {py}) at the terminator, N.L = {n_dot_l:.2e}: got {got:?}, closed form {want:?}"
+            );
+        } else if want[c] == 0.0 {
+            assert_eq!(got[c], 0.0, "{what} pixel ({px}, {py}) in shadow: got {got:?}");
+        } else {
+            check_rounding(what, px, py, got[c], want[c], worst);
+        }
+    }
+}
+
+/// A value that is a product of the inputs, to f32 rounding.
+fn check_rounding(what: &str, px: u32, py: u32, got: f64, want: f64, worst: &mut Worst) {
+    let rel = (got - want).abs() / want.abs();
+    worst.rounding_rel = worst.rounding_rel.max(rel);
+    assert!(rel <= ROUNDING, "{what} pixel ({px}, {py}): got {got}, closed form {want}");
+}
+
+/// Every pixel of the film's `color` (when `layers` is false) or of its `ambient`,
+/// `diffuse` and `specular` layers against the closed form.
+fn check(k: &Coefficients, film: &Film, layers: bool) -> Worst {
+    let to_light = to_light();
+    let mut worst = Worst::default();
+    let scale_d = k.kd.map(|c| E * c);
+    let scale_s = k.ks.map(|c| E * c);
     for py in 0..RES {
         for px in 0..RES {
-            let got = out.film.get(px, py).color;
-            let Some(want) = expected(px, py, &reflectance, to_light, e, ia, scene.background) else {
-                left_out += 1;
-                continue;
+            let pixel = film.get(px, py);
+            let (normal, n_dot_l) = match region(px, py, to_light) {
+                Region::Silhouette => {
+                    worst.left_out += 1;
+                    continue;
+                }
+                Region::Background => {
+                    assert_eq!(pixel.color, Rgb::new(0.1, 0.2, 0.3), "pixel ({px}, {py}) background");
+                    worst.compared += 1;
+                    continue;
+                }
+                Region::Sphere { normal, n_dot_l } => (normal, n_dot_l),
             };
-            compared += 1;
-            for (g, w) in got.to_array().into_iter().zip(want.to_array()) {
-                let err = (g - w).abs();
-                worst_abs = worst_abs.max(err);
-                worst_rel = worst_rel.max(err / w.abs().max(1e-6));
-                assert!(
-                    err <= 1e-4 * w.max(1.0),
-                    "{model:?} n={shininess} pixel ({px}, {py}): got {got:?}, closed form {want:?}"
-                );
+            worst.compared += 1;
+            let want = closed_form(k, normal, to_light, DVec3::Z, E, IA);
+            if layers {
+                let ambient = [pixel.ambient.r, pixel.ambient.g, pixel.ambient.b];
+                for (got, want) in ambient.into_iter().zip(want.ambient) {
+                    check_rounding("ambient", px, py, got as f64, want, &mut worst);
+                }
+                check_value("diffuse", (px, py), n_dot_l, pixel.diffuse, want.diffuse, scale_d, &mut worst);
+                check_value("specular", (px, py), n_dot_l, pixel.specular, want.specular, scale_s, &mut worst);
+            } else {
+                let scale = std::array::from_fn(|c| want.ambient[c].max(scale_d[c]).max(want.specular[c]));
+                check_value("color", (px, py), n_dot_l, pixel.color, want.total(), scale, &mut worst);
             }
         }
     }
-    // The left-out band is the silhouette ring and the terminator arc: a few percent.
-    assert!(left_out < (RES * RES / 10) as usize, "left out {left_out} of {} pixels", RES * RES);
-    assert!(compared > (RES * RES * 8 / 10) as usize);
+    // The left-out ring around the silhouette: a few percent of the image.
+    assert!(worst.left_out < (RES * RES / 15) as usize, "left out {} of {} pixels", worst.left_out, RES * RES);
     eprintln!(
-        "{model:?} n={shininess}: max abs error {worst_abs:.2e}, max relative {worst_rel:.2e} over {compared} pixels ({left_out} left out)"
+        "{:?} n={} {}: lit relative {:.2e}, terminator {:.2e} of E*k, ambient and shadow relative {:.2e} over {} pixels ({} left out)",
+        k.model,
+        k.n,
+        if layers { "layers" } else { "color" },
+        worst.lit_rel,
+        worst.terminator_abs,
+        worst.rounding_rel,
+        worst.compared,
+        worst.left_out
     );
+    worst
 }
 
 #[test]
 fn phong_sphere_matches_closed_form() {
-    check(Model::Phong, 20.0, false);
+    let k = coefficients(Model::Phong, 20.0);
+    check(&k, &render_sphere(&k, false), false);
 }
 
 #[test]
 fn blinn_sphere_matches_closed_form() {
-    check(Model::Blinn, 60.0, false);
+    let k = coefficients(Model::Blinn, 60.0);
+    check(&k, &render_sphere(&k, false), false);
 }
 
 /// Winding that disagrees with the file's normals changes nothing: the normals decide
 /// which side is out.
 #[test]
 fn inverted_winding_shades_by_the_normals() {
-    check(Model::Phong, 20.0, true);
+    let k = coefficients(Model::Phong, 20.0);
+    check(&k, &render_sphere(&k, true), false);
+}
+
+/// The film's ambient, diffuse and specular layers each match their own term of the
+/// closed form, not only their sum.
+#[test]
+fn layers_match_the_closed_form_term_by_term() {
+    for k in [coefficients(Model::Phong, 20.0), coefficients(Model::Blinn, 60.0)] {
+        check(&k, &render_sphere(&k, false), true);
+    }
 }
