@@ -249,19 +249,17 @@ mod tests {
     }
 
     /// A point light of 8 cd at 2 m, 60 degrees off the normal: E = 8/4 * cos 60 = 1, so
-    /// the diffuse term is kd exactly as 1/d^2 and N.L multiply; the specular term is
-    /// ks * 2 * lobe (the viewer sits on the mirror direction, so R.V = 1 and the lobe
-    /// is 1).
+    /// the diffuse term is kd exactly as 1/d^2 and N.L multiply. Seen from straight
+    /// above, R.V = cos 60 = 0.5 and the lobe with n = 10 is 0.5^10, so the specular
+    /// term is ks * 8/4 * 0.5^10 = 9.765625e-4 (grey ks 0.5).
     #[test]
     fn diffuse_and_specular_scale_with_falloff_and_cosine() {
         let l = Vec3::new(3f32.sqrt() / 2.0, 0.5, 0.0);
         let light = Light::point(2.0 * l, Rgb::grey(8.0));
-        let v = Vec3::new(-l.x, l.y, 0.0);
-        let surface = SurfacePoint { position: Vec3::ZERO, normal: Vec3::Y, to_viewer: v };
+        let surface = SurfacePoint { position: Vec3::ZERO, normal: Vec3::Y, to_viewer: Vec3::Y };
         let t = light_contribution(&surface, &plastic(), 0, &light, &mut Unoccluded);
         assert!((t.diffuse - Rgb::new(0.5, 0.4, 0.3) * 1.0).max_component().abs() < 1e-6, "{:?}", t.diffuse);
-        // att * spec = 2 * 1: the specular term is ks * 2.
-        assert!((t.specular.r - 1.0).abs() < 1e-5, "{:?}", t.specular);
+        assert!((t.specular.r / 9.765625e-4 - 1.0).abs() < 1e-5, "{:?}", t.specular);
     }
 
     #[test]
