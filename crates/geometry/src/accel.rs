@@ -290,11 +290,13 @@ impl Accel {
         let mut intersect = |r: &BvhRay, id: usize| {
             let [a, b, c] = self.leaf_triangles[id];
             match wray.intersect_counted(a, b, c, 0.0, r.tmax, too_close) {
-                Some(h) => {
+                // obvhs keeps a hit only when it is strictly nearer than the one it has; a
+                // tie (a ray through a shared edge or vertex) keeps the first.
+                Some(h) if h.t < r.tmax => {
                     last = Some((id, h.barycentrics));
                     h.t
                 }
-                None => f32::INFINITY,
+                _ => f32::INFINITY,
             }
         };
         let mut rh = RayHit::none();
