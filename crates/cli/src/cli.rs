@@ -418,16 +418,52 @@ mod tests {
         Cli::command().debug_assert();
     }
 
+    /// The default `render --help` shows for `flag`: the `[default: ...]` of the
+    /// option's entry in the long help.
+    fn shown_default(help: &str, flag: &str) -> String {
+        let is_entry = |line: &str| line.trim_start().starts_with('-') && line.len() - line.trim_start().len() <= 6;
+        let entry: Vec<&str> = help
+            .lines()
+            .skip_while(|line| !(is_entry(line) && line.contains(&format!("{flag} "))))
+            .enumerate()
+            .take_while(|(i, line)| *i == 0 || !is_entry(line))
+            .map(|(_, line)| line)
+            .collect();
+        assert!(!entry.is_empty(), "{flag} is not in the help:\n{help}");
+        let text = entry.join("\n");
+        let start = text.find("[default: ").unwrap_or_else(|| panic!("{flag} shows no default:\n{text}")) + 10;
+        text[start..].split(']').next().unwrap().to_string()
+    }
+
     #[test]
     fn defaults_match_the_help() {
-        let d = RenderOptions::defaults();
-        assert_eq!((d.spp, d.view.camera, d.view.threads, d.view.seed), (1, 0, 0, 0));
-        assert_eq!(d.tonemap, ToneMap::Clamp);
-        // The flags' defaults are the library's.
-        let job = d.job(SceneSource::Builtin, Vec::new(), MAX_DEPTH, "");
-        assert_eq!(job.settings, Settings::default());
-        assert_eq!(job.display, Display::default());
-        assert_eq!(job.bvh, BvhQuality::default());
+        use clap::ValueEnum;
+        let mut cli = Cli::command();
+        let help = cli.find_subcommand_mut("render").unwrap().render_long_help().to_string();
+        let name = |v: Option<clap::builder::PossibleValue>| v.unwrap().get_name().to_string();
+        let library = Job::new(SceneSource::Builtin, Vec::new());
+        let (settings, display) = (&library.settings, &library.display);
+        assert_eq!(*settings, Settings::default());
+        assert_eq!((settings.max_depth, settings.min_throughput), (MAX_DEPTH, MIN_THROUGHPUT));
+        for (flag, expected) in [
+            ("--spp", settings.spp.to_string()),
+            ("--sampler", settings.sampler.name().to_string()),
+            ("--max-depth", MAX_DEPTH.to_string()),
+            ("--min-throughput", MIN_THROUGHPUT.to_string()),
+            ("--seed", settings.seed.to_string()),
+            ("--exposure", display.exposure.to_string()),
+            ("--tonemap", name(display.tone_map.to_possible_value())),
+            ("--bvh", name(library.bvh.to_possible_value())),
+            ("--camera", library.camera.to_string()),
+            ("--threads", library.threads.to_string()),
+        ] {
+            assert_eq!(shown_default(&help, flag), expected, "{flag}");
+        }
+        // What the flags parse to without arguments is the library's too.
+        let job = RenderOptions::defaults().job(SceneSource::Builtin, Vec::new(), MAX_DEPTH, "");
+        assert_eq!(job.settings, library.settings);
+        assert_eq!(job.display, library.display);
+        assert_eq!((job.bvh, job.camera, job.threads), (library.bvh, library.camera, library.threads));
     }
 
     #[test]

@@ -85,7 +85,9 @@ impl Mesh {
 
     /// The mesh moved to world space by `world_from_object`.
     ///
-    /// Normals go through the inverse transpose and are renormalized. A transform that
+    /// Normals go through the inverse transpose and are renormalized unless they already
+    /// have unit length within rounding (so the identity leaves the mesh bit for bit as
+    /// it was). A transform that
     /// mirrors (negative determinant) would turn the triangles inside out, so their
     /// winding is reversed to keep the geometric normal on the side of the shading normal.
     pub fn transformed(mut self, world_from_object: &Mat4) -> Self {
@@ -96,7 +98,11 @@ impl Mesh {
         if let Some(normals) = &mut self.normals {
             let normal_from_object = linear.inverse().transpose();
             for n in normals.iter_mut() {
-                *n = (normal_from_object * *n).normalize_or_zero();
+                let m = normal_from_object * *n;
+                // Renormalizing a unit vector can move it by an ulp: keep those as they
+                // are, so that the identity changes nothing (NaN lengths renormalize).
+                let is_unit = (m.length_squared() - 1.0).abs() <= 2.0 * f32::EPSILON;
+                *n = if is_unit { m } else { m.normalize_or_zero() };
             }
         }
         if linear.determinant() < 0.0 {
@@ -177,5 +183,32 @@ mod tests {
         // The face normal stays +z, as before mirroring (mirroring x keeps z).
         let [a, b, c] = world.triangle(0);
         assert!((b - a).cross(c - a).z > 0.0);
+    }
+
+    /// The identity moves nothing: positions, normals, UVs, winding and ids come back
+    /// bit for bit (normals of unit length are not changed by renormalizing).
+    #[test]
+    fn identity_transform_leaves_the_mesh_unchanged() {
+        let positions = vec![Vec3::new(-1.5, 0.1, 3e-7), Vec3::new(1e6, -2.0, 0.3), Vec3::new(0.0, 1.0 / 3.0, -7.0)];
+        let normals = vec![Vec3::Z, Vec3::new(0.6, 0.8, 0.0), Vec3::new(1.0, 2.0, -3.0).normalize()];
+        let uvs = vec![Vec2::ZERO, Vec2::X, Vec2::new(0.25, 0.75)];
+        let mesh = Mesh::new(positions, vec![[0, 1, 2]])
+            .unwrap()
+            .with_normals(normals)
+            .unwrap()
+            .with_uvs(uvs)
+            .unwrap()
+            .with_ids(4, 2);
+        let world = mesh.clone().transformed(&Mat4::IDENTITY);
+        let bits = |m: &Mesh| -> Vec<u32> {
+            let vectors = m.positions.iter().chain(m.normals.as_deref().unwrap());
+            vectors
+                .flat_map(|v| v.to_array())
+                .chain(m.uvs.as_deref().unwrap().iter().flat_map(|uv| uv.to_array()))
+                .map(f32::to_bits)
+                .collect()
+        };
+        assert_eq!(bits(&world), bits(&mesh));
+        assert_eq!((world.indices(), world.material(), world.instance()), (mesh.indices(), 4, 2));
     }
 }

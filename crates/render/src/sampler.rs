@@ -240,20 +240,33 @@ mod tests {
         assert_eq!(first, [0.0, 0.5, 0.75, 0.25]);
     }
 
+    /// Over many pixels every sampler's positions are uniform: mean 1/2 and variance
+    /// 1/12 on each axis, and every cell of a 4 x 4 grid over the pixel is reached (a
+    /// sampler stuck at one point has the mean but neither of the others).
     #[test]
     fn every_sampler_is_uniform_over_the_pixel() {
         for s in Sampler::ALL {
-            let n = 20_000;
-            let (mut su, mut sv) = (0.0f64, 0.0f64);
+            let n = 20_000 / 16 * 16;
+            let mut samples = Vec::with_capacity(n as usize);
             for p in 0..n / 16 {
                 for i in 0..16 {
                     let (u, v) = s.sample(p, p / 7, i, 16, 5);
                     assert!((0.0..1.0).contains(&u) && (0.0..1.0).contains(&v), "{s:?}");
-                    (su, sv) = (su + u as f64, sv + v as f64);
+                    samples.push((u as f64, v as f64));
                 }
             }
-            let count = (n / 16 * 16) as f64;
-            assert!((su / count - 0.5).abs() < 0.01 && (sv / count - 0.5).abs() < 0.01, "{s:?}");
+            let count = n as f64;
+            let mean = |f: &dyn Fn(&(f64, f64)) -> f64| samples.iter().map(f).sum::<f64>() / count;
+            let (mu, mv) = (mean(&|s| s.0), mean(&|s| s.1));
+            let (vu, vv) = (mean(&|s| (s.0 - mu).powi(2)), mean(&|s| (s.1 - mv).powi(2)));
+            assert!((mu - 0.5).abs() < 0.01 && (mv - 0.5).abs() < 0.01, "{s:?}: mean ({mu}, {mv})");
+            // The variance's standard error here is 5e-4.
+            let third = 1.0 / 12.0;
+            assert!((vu - third).abs() < 3e-3 && (vv - third).abs() < 3e-3, "{s:?}: variance ({vu}, {vv})");
+            let mut cells: Vec<u32> = samples.iter().map(|(u, v)| (u * 4.0) as u32 + 4 * (v * 4.0) as u32).collect();
+            cells.sort();
+            cells.dedup();
+            assert_eq!(cells.len(), 16, "{s:?}: only {} of 16 cells reached", cells.len());
         }
     }
 
@@ -310,10 +323,16 @@ mod tests {
         assert_eq!(path_random(1, 2, 3, 4, 5), path_random(1, 2, 3, 4, 5));
     }
 
+    /// The same pixel, index, count and seed give the same position; changing any one
+    /// of the pixel, the index or the seed moves it.
     #[test]
     fn samples_depend_on_seed_and_pixel_only() {
-        assert_eq!(correlated_multi_jitter(5, 6, 2, 8, 9), correlated_multi_jitter(5, 6, 2, 8, 9));
-        assert_ne!(correlated_multi_jitter(5, 6, 2, 8, 9), correlated_multi_jitter(5, 6, 2, 8, 10));
-        assert_ne!(correlated_multi_jitter(5, 6, 2, 8, 9), correlated_multi_jitter(6, 6, 2, 8, 9));
+        for s in Sampler::ALL {
+            let at = |x, index, seed| s.sample(x, 6, index, 8, seed);
+            assert_eq!(at(5, 2, 9), at(5, 2, 9), "{s:?}");
+            assert_ne!(at(5, 2, 9), at(5, 2, 10), "{s:?}: the seed does not move the sample");
+            assert_ne!(at(5, 2, 9), at(6, 2, 9), "{s:?}: the pixel does not move the sample");
+            assert_ne!(at(5, 2, 9), at(5, 3, 9), "{s:?}: the index does not move the sample");
+        }
     }
 }

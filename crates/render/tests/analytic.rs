@@ -131,3 +131,66 @@ fn blinn_sphere_matches_closed_form() {
 fn inverted_winding_shades_by_the_normals() {
     check(Model::Phong, 20.0, true);
 }
+
+/// A kr = 0.5 mirror facing a diffuse wall: each pixel is the mirror's own local term
+/// plus half the wall's radiance where the reflected ray meets it. The orthographic
+/// camera looks down -Z at the mirror z = 0; the reflected rays run along +Z to the wall
+/// z = 6. A point light of intensity I at (0, 0, 3), halfway, sees the mirror point
+/// (x, y, 0) and the wall point (x, y, 6) at the same distance d = sqrt(x^2 + y^2 + 9)
+/// and the same N.L = 3/d, so each local term is Ia*ka + I*kd*3/d^3.
+#[test]
+fn half_mirror_shows_half_the_wall() {
+    let (intensity, ia, kr) = (9.0f32, 0.1f32, 0.5f32);
+    let diffuse = |k: f32| Reflectance {
+        ka: Rgb::grey(k),
+        kd: Rgb::grey(k),
+        ks: Rgb::BLACK,
+        shininess: 1.0,
+        model: Model::Phong,
+    };
+    let (mirror, wall) = (0.2f32, 0.6f32);
+    let material = |name: &str, k: f32, kr: f32| SceneMaterial {
+        material: Material { name: name.into(), reflectance: diffuse(k), kr: Rgb::grey(kr) },
+        base_color_texture: None,
+    };
+    let camera = Camera::look_at(
+        "ortho".into(),
+        Vec3::new(0.0, 0.0, 3.0),
+        Vec3::ZERO,
+        Vec3::Y,
+        Projection::Orthographic { ymag: 1.0 },
+    )
+    .unwrap();
+    let square = |z: f32, material: u32| {
+        shapes::quad(Vec3::new(-2.0, -2.0, z), Vec3::new(4.0, 0.0, 0.0), Vec3::new(0.0, 4.0, 0.0)).with_ids(material, 0)
+    };
+    let scene = Scene {
+        name: "half mirror".into(),
+        meshes: vec![square(0.0, 0), square(6.0, 1)],
+        materials: vec![material("mirror", mirror, kr), material("wall", wall, 0.0)],
+        lights: vec![Light::point(Vec3::new(0.0, 0.0, 3.0), Rgb::grey(intensity))],
+        light_names: vec!["bulb".into()],
+        cameras: vec![camera],
+        ambient: Rgb::grey(ia),
+        ..Scene::default()
+    };
+    let accel = Accel::build(scene.meshes.clone(), BvhQuality::Medium);
+    let (w, h) = (32, 32);
+    let out = render(&scene, &accel, &scene.cameras[0], &FilmSpec::new(w, h), &Settings::default(), &|_, _| {});
+    let mut worst = 0.0f64;
+    for py in 0..h {
+        for px in 0..w {
+            let ray = scene.cameras[0].ray((px as f32 + 0.5) / w as f32, (py as f32 + 0.5) / h as f32, 1.0);
+            let (x, y) = (ray.origin.x as f64, ray.origin.y as f64);
+            let d2 = x * x + y * y + 9.0;
+            let local = |k: f32| ia as f64 * k as f64 + intensity as f64 * k as f64 * 3.0 / (d2 * d2.sqrt());
+            let want = local(mirror) + kr as f64 * local(wall);
+            let got = out.film.get(px, py).color;
+            let err = (got.r as f64 - want).abs() / want;
+            worst = worst.max(err);
+            assert!(err <= 1e-5, "pixel ({px}, {py}): got {got:?}, closed form {want}");
+        }
+    }
+    eprintln!("half mirror: max relative error {worst:.2e} over {} pixels", w * h);
+    assert_eq!(out.counters.reflection_rays, (w * h) as u64);
+}

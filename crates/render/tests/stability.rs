@@ -48,40 +48,66 @@ fn transformed(gltf: &Value, s: f64, offset: [f64; 3]) -> Value {
     g
 }
 
-/// How two renders of the same view differ: the share of pixels whose color differs by
-/// more than 1% of the reference's brightest pixel, and the mean absolute difference
-/// relative to the reference's mean.
-fn difference(reference: &Film, other: &Film) -> (f64, f64) {
-    let peak = reference.pixels.iter().map(|p| p.color.max_component()).fold(0.0f32, f32::max).min(10.0) as f64;
-    let mean_ref =
-        reference.pixels.iter().map(|p| p.color.luminance() as f64).sum::<f64>() / reference.pixels.len() as f64;
-    let mut differing = 0;
-    let mut total_abs = 0.0;
-    for (a, b) in reference.pixels.iter().zip(&other.pixels) {
-        let d = (a.color - b.color).to_array().iter().map(|c| c.abs() as f64).fold(0.0, f64::max);
-        if d > 0.01 * peak {
-            differing += 1;
+/// Per-pixel relative error of `other` against `reference`: the largest channel
+/// difference over the reference pixel's largest channel, floored at `FLOOR` so that
+/// near-black pixels are not judged on rounding alone.
+fn relative_errors(reference: &Film, other: &Film) -> Vec<f64> {
+    reference
+        .pixels
+        .iter()
+        .zip(&other.pixels)
+        .map(|(a, b)| {
+            let d = (a.color - b.color).to_array().iter().map(|c| c.abs() as f64).fold(0.0, f64::max);
+            d / (a.color.max_component() as f64).max(FLOOR)
+        })
+        .collect()
+}
+
+/// The radiance below which [`relative_errors`] measures absolute error.
+const FLOOR: f64 = 1e-2;
+
+/// The Cornell box with the blue sphere's highlight removed (ks = 0): what the
+/// comparison of [`scaling_and_moving_the_scene_changes_nothing`] must see.
+fn without_blue_highlight(gltf: &Value) -> Value {
+    let mut g = gltf.clone();
+    for m in g["materials"].as_array_mut().unwrap() {
+        if m["name"] == "blue_phong" {
+            m["extras"]["whitted_phong"]["ks"] = json!(0.0);
         }
-        total_abs += (a.color.luminance() - b.color.luminance()).abs() as f64;
     }
-    let n = reference.pixels.len() as f64;
-    (differing as f64 / n, total_abs / n / mean_ref)
+    g
 }
 
 /// Scale and position: the Cornell box scaled by 1e-6 .. 1e6 (intensities by
-/// s^2) and moved 1e5 away renders the same image: no acne, no leaks, no lost shadows.
-/// Tolerance: at most 0.5% of pixels differ by more than 1% of the peak (silhouette
-/// pixels whose center falls on the other side of an edge after rounding), and the mean
-/// absolute difference is below 0.2% of the mean. Measured: at most 0.08% of
-/// pixels and 0.04% mean. Before the fixes this test guards, scale 1e-6 lost every
-/// shadow (4% of pixels, 3% mean: a t-error bound that assumed unit directions) and the
-/// 1e5 offset changed 2.6% of pixels (f32 vertices snap to 8 mm there; render space is
-/// now centered on the scene).
+/// s^2) and moved 1e5 away renders the same image: no acne, no leaks, no lost shadows,
+/// no lost highlights. Compared per pixel with the unit-scale render: relative error
+/// (floored at radiance `FLOOR`) at most `TOLERANCE`, except on the few silhouette
+/// pixels whose center falls on the other side of an edge after rounding; those are
+/// counted, at most `FLIPPED` per variant. Measured: every other pixel within 1.4e-5,
+/// and 7, 14, 18, 12, 0 and 14 flipped pixels for the variants below (each off by more
+/// than 0.1). Removing the blue sphere's highlight (ks 0.5 -> 0) puts 58 pixels above
+/// the tolerance at unit scale, which the test checks it sees. Before the fixes this
+/// test guards, scale 1e-6 lost every shadow (a t-error bound that assumed unit
+/// directions) and the 1e5 offset changed 2.6% of pixels (f32 vertices snap to 8 mm
+/// there; render space is now centered on the scene).
 #[test]
 fn scaling_and_moving_the_scene_changes_nothing() {
+    const TOLERANCE: f64 = 1e-4;
+    const FLIPPED: usize = 24;
     let (w, h) = (160, 120);
     let cornell = scene_json("cornell");
     let (reference, _) = render_json(&cornell, w, h, 5);
+    // Returns the flipped count and the largest error among the other pixels.
+    let judge = |film: &Film| {
+        let errors = relative_errors(&reference, film);
+        let flipped = errors.iter().filter(|&&e| e > TOLERANCE).count();
+        let worst = errors.iter().copied().filter(|&e| e <= TOLERANCE).fold(0.0, f64::max);
+        (flipped, worst)
+    };
+    let (lost, _) = render_json(&without_blue_highlight(&cornell), w, h, 5);
+    let (lost_flipped, _) = judge(&lost);
+    eprintln!("without the blue highlight: {lost_flipped} pixels above {TOLERANCE:e}");
+    assert!(lost_flipped > 2 * FLIPPED, "the comparison misses a lost highlight: {lost_flipped} pixels");
     for (s, offset) in [
         (1e-6, [0.0; 3]),
         (1e-3, [0.0; 3]),
@@ -91,14 +117,10 @@ fn scaling_and_moving_the_scene_changes_nothing() {
         (1e-3, [10.0, 0.0, 0.0]),
     ] {
         let (film, counters) = render_json(&transformed(&cornell, s, offset), w, h, 5);
-        let (share, mean) = difference(&reference, &film);
-        eprintln!(
-            "scale {s:e}, offset {offset:?}: {:.3}% of pixels differ, mean difference {:.4}%",
-            share * 100.0,
-            mean * 100.0
-        );
+        let (flipped, worst) = judge(&film);
+        eprintln!("scale {s:e}, offset {offset:?}: {flipped} pixels flipped, the others within {worst:.1e}");
         assert_eq!(counters.non_finite_samples, 0);
-        assert!(share <= 0.005 && mean <= 0.002, "scale {s}, offset {offset:?}: {share} of pixels differ, mean {mean}");
+        assert!(flipped <= FLIPPED, "scale {s}, offset {offset:?}: {flipped} pixels differ by more than {TOLERANCE}");
     }
 }
 
@@ -262,7 +284,7 @@ fn grazing_light_lights_a_plane_evenly() {
     let worst = film.pixels.iter().map(|p| (p.color.r - expected).abs() / expected).fold(0.0f32, f32::max);
     eprintln!("grazing light: max relative deviation {worst:.2e} over {} pixels", film.pixels.len());
     for p in &film.pixels {
-        assert!((p.color.r - expected).abs() <= 1e-3 * expected, "pixel {} against {expected}", p.color.r);
+        assert_eq!(p.color.r, expected, "a pixel of the plane is off");
     }
     assert_eq!(c.own_surface_shadows, 0);
 }
@@ -456,8 +478,9 @@ fn degenerate_triangles_and_bad_normals_render_finite() {
 /// Precision: the f32 shading against the same formula evaluated in f64 at the
 /// same points, per case; the maximum relative error is the figure in
 /// docs/stability.md. Both evaluations start from the same f32 inputs. Bound asserted:
-/// 1e-5 relative (f32 has 6e-8 unit roundoff), except for n = 1e6, where pow amplifies
-/// the cosine's rounding a million-fold (6e-8 x 1e6 = 6%), hence 0.5 there.
+/// 5e-6 relative (f32 has 6e-8 unit roundoff; measured 1.4e-6 to 2.3e-6), except for
+/// n = 1e6, where pow amplifies the cosine's rounding a million-fold (6e-8 x 1e6 = 6%;
+/// measured 6.06e-2), hence 0.1 there.
 #[test]
 fn f32_shading_matches_an_f64_reference() {
     use whitted_shading::{SurfacePoint, Unoccluded, local_illumination};
@@ -512,7 +535,7 @@ fn f32_shading_matches_an_f64_reference() {
             }
         }
         eprintln!("precision, {name}: max relative error of f32 against f64 {worst:.2e}");
-        let bound = if shininess > 1e5 { 0.5 } else { 1e-5 };
+        let bound = if shininess > 1e5 { 0.1 } else { 5e-6 };
         assert!(worst <= bound, "{name}: {worst}");
     }
 }
@@ -520,7 +543,7 @@ fn f32_shading_matches_an_f64_reference() {
 /// Recursion: between mirrors that absorb nothing (kr = 1) only the depth limit
 /// ends a path, unless Russian roulette is asked for (`--roulette D`). Roulette keeps the
 /// expected image: at depth 12, where every bounce is still well sampled, its image mean
-/// matches the exact render within 1% (measured: 0.15%); at depth 1000 a path makes
+/// matches the exact render within 0.5% (measured: 0.29%); at depth 1000 a path makes
 /// about 9 bounces instead of 1000. (At depth 40 the same 64 samples per pixel came out
 /// 5% low: the last bounces are carried by the few paths that survive 35 roulette
 /// steps, a heavy tail that so few samples miss.)
@@ -549,7 +572,7 @@ fn roulette_keeps_the_mean_and_ends_perfect_mirror_paths() {
         rr_c.reflection_rays as f64 / rr_c.primary_rays as f64,
         exact_c.reflection_rays as f64 / exact_c.primary_rays as f64
     );
-    assert!((m_rr - m_exact).abs() <= 0.01 * m_exact, "roulette mean {m_rr} against exact {m_exact}");
+    assert!((m_rr - m_exact).abs() <= 0.005 * m_exact, "roulette mean {m_rr} against exact {m_exact}");
     assert_finite(&rr, "roulette");
     // The same seed gives the same image.
     assert_eq!(render_scene(scene(), (w, h), settings.clone()).0, rr);

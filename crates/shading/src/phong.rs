@@ -159,7 +159,11 @@ mod tests {
             let e = energy(n);
             let exact = 2.0 * std::f64::consts::PI / (n as f64 + 1.0);
             eprintln!("lobe energy n = {n}: relative error {:.2e}", (e - exact).abs() / exact);
-            assert!((e - exact).abs() <= 1e-3 * exact, "n = {n}: {e} against {exact}");
+            // The f32 cosine's rounding, raised to the n-th power, grows the error with n:
+            // measured 2.6e-12 (n = 0), 2.7e-9 (n = 1e-3), 1.3e-8 (n = 100), 1.9e-7
+            // (n = 1e3), 2.7e-6 (n = 1e4).
+            let bound = 1e-8 * (1.0 + 0.1 * n as f64);
+            assert!((e - exact).abs() <= bound * exact, "n = {n}: {e} against {exact}");
             assert!(e < last);
             last = e;
         }
