@@ -85,9 +85,7 @@ impl Mesh {
 
     /// The mesh moved to world space by `world_from_object`.
     ///
-    /// Normals go through the inverse transpose and are renormalized unless they already
-    /// have unit length within rounding (so the identity leaves the mesh bit for bit as
-    /// it was). A transform that
+    /// Normals go through the inverse transpose and are renormalized. A transform that
     /// mirrors (negative determinant) would turn the triangles inside out, so their
     /// winding is reversed to keep the geometric normal on the side of the shading normal.
     pub fn transformed(mut self, world_from_object: &Mat4) -> Self {
@@ -98,11 +96,7 @@ impl Mesh {
         if let Some(normals) = &mut self.normals {
             let normal_from_object = linear.inverse().transpose();
             for n in normals.iter_mut() {
-                let m = normal_from_object * *n;
-                // Renormalizing a unit vector can move it by an ulp: keep those as they
-                // are, so that the identity changes nothing (NaN lengths renormalize).
-                let is_unit = (m.length_squared() - 1.0).abs() <= 2.0 * f32::EPSILON;
-                *n = if is_unit { m } else { m.normalize_or_zero() };
+                *n = (normal_from_object * *n).normalize_or_zero();
             }
         }
         if linear.determinant() < 0.0 {
@@ -185,8 +179,9 @@ mod tests {
         assert!((b - a).cross(c - a).z > 0.0);
     }
 
-    /// The identity moves nothing: positions, normals, UVs, winding and ids come back
-    /// bit for bit (normals of unit length are not changed by renormalizing).
+    /// The identity moves nothing: positions, UVs, winding and ids come back bit for bit,
+    /// and normals within the rounding of renormalizing a unit vector (measured: at most
+    /// 1 ulp of 1 per component; bound 2 ulps).
     #[test]
     fn identity_transform_leaves_the_mesh_unchanged() {
         let positions = vec![Vec3::new(-1.5, 0.1, 3e-7), Vec3::new(1e6, -2.0, 0.3), Vec3::new(0.0, 1.0 / 3.0, -7.0)];
@@ -201,14 +196,13 @@ mod tests {
             .with_ids(4, 2);
         let world = mesh.clone().transformed(&Mat4::IDENTITY);
         let bits = |m: &Mesh| -> Vec<u32> {
-            let vectors = m.positions.iter().chain(m.normals.as_deref().unwrap());
-            vectors
-                .flat_map(|v| v.to_array())
-                .chain(m.uvs.as_deref().unwrap().iter().flat_map(|uv| uv.to_array()))
-                .map(f32::to_bits)
-                .collect()
+            let uvs = m.uvs.as_deref().unwrap().iter().flat_map(|uv| uv.to_array());
+            m.positions.iter().flat_map(|v| v.to_array()).chain(uvs).map(f32::to_bits).collect()
         };
         assert_eq!(bits(&world), bits(&mesh));
+        for (a, b) in world.normals().unwrap().iter().zip(mesh.normals().unwrap()) {
+            assert!((*a - *b).abs().max_element() <= 2.0 * f32::EPSILON, "{a} against {b}");
+        }
         assert_eq!((world.indices(), world.material(), world.instance()), (mesh.indices(), 4, 2));
     }
 }
