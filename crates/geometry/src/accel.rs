@@ -652,4 +652,108 @@ mod tests {
             }
         }
     }
+
+    /// The line from a point along a direction crosses the hit's own triangle only
+    /// forward, only inside all three edges (edges included), whatever the direction's
+    /// length; a line parallel to the plane never does.
+    #[test]
+    fn crosses_own_triangle_inside_all_three_edges_and_forward_only() {
+        let mesh = Mesh::new(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![[0, 1, 2]]).unwrap();
+        let accel = Accel::build(vec![mesh], BvhQuality::Medium);
+        let hit = accel.closest_hit(&Ray::new(Vec3::new(0.25, 0.25, 1.0), Vec3::NEG_Z)).unwrap();
+        let crosses = |x: f32, y: f32, z: f32, d: Vec3| accel.crosses_own_triangle(&hit, Vec3::new(x, y, z), d);
+        assert!(crosses(0.25, 0.25, 1.0, Vec3::NEG_Z));
+        assert!(crosses(0.25, 0.25, 1.0, Vec3::new(0.0, 0.0, -5.0)));
+        assert!(crosses(0.25, 0.25, -1.0, Vec3::Z), "from below, upward");
+        assert!(!crosses(0.25, 0.25, 1.0, Vec3::Z), "away from the plane");
+        assert!(crosses(0.25, 0.25, 0.0, Vec3::NEG_Z), "from the plane itself (t = 0)");
+        assert!(crosses(0.5, 0.0, 1.0, Vec3::NEG_Z), "on the edge ab");
+        // Beside each edge in turn: y < 0 (ab), x + y > 1 (bc), x < 0 (ca).
+        for (x, y) in [(0.5, -0.1), (0.6, 0.6), (-0.1, 0.5)] {
+            assert!(!crosses(x, y, 1.0, Vec3::NEG_Z), "({x}, {y}) is outside");
+        }
+        assert!(!crosses(0.25, 0.25, 1.0, Vec3::X), "parallel to the plane");
+        assert!(!crosses(0.25, 0.25, 1.0, Vec3::new(f32::NAN, 0.0, -1.0)));
+    }
+
+    /// Hanika's lifted point, from an independent f64 evaluation: each vertex's tangent
+    /// plane that the hit point lies below pushes it out along that vertex normal,
+    /// weighted by the barycentrics; seen from behind (`side` -1) the normals flip. The
+    /// error bound grows by gamma(4) of the point and the lift. Flat normals and meshes
+    /// without normals leave the point as it is.
+    #[test]
+    fn shadow_point_lifts_by_hanikas_formula() {
+        let positions = vec![Vec3::ZERO, Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.0, 2.0, 0.0)];
+        let centroid = Vec3::new(2.0 / 3.0, 2.0 / 3.0, 0.0);
+        let bulging: Vec<Vec3> =
+            positions.iter().map(|p| (*p - centroid + Vec3::new(0.0, 0.0, 2.0)).normalize()).collect();
+        // Seen from behind, the stored normals point away from the viewer: flipped by
+        // `side`, they bulge toward it again.
+        for (side, normals) in [(1.0f32, bulging.clone()), (-1.0, bulging.iter().map(|n| -*n).collect())] {
+            let mesh = Mesh::new(positions.clone(), vec![[0, 1, 2]]).unwrap().with_normals(normals.clone()).unwrap();
+            let accel = Accel::build(vec![mesh], BvhQuality::Medium);
+            let hit = accel.closest_hit(&Ray::new(Vec3::new(0.5, 0.3, 1.0), Vec3::NEG_Z)).unwrap();
+            let mut lift = glam::DVec3::ZERO;
+            for k in 0..3 {
+                let n = (normals[k] * side).as_dvec3();
+                let below = (hit.point.as_dvec3() - positions[k].as_dvec3()).dot(n).min(0.0);
+                lift -= hit.barycentrics[k] as f64 * below * n;
+            }
+            let (point, error) = accel.shadow_point(&hit, side);
+            assert!(lift.length() > 0.05, "side {side}: the test's lift {lift} is too small to see");
+            assert!((point.as_dvec3() - (hit.point.as_dvec3() + lift)).length() < 1e-6, "side {side}: {point}");
+            let grown = error - hit.point_error;
+            let expected = gamma(4) * (point.abs() + (point - hit.point).abs());
+            assert!(
+                (grown - expected).abs().max_element() <= 1e-6 * expected.max_element(),
+                "{grown} against {expected}"
+            );
+            // The other side sees a concave surface there: nothing to lift.
+            assert_eq!(accel.shadow_point(&hit, -side), (hit.point, hit.point_error));
+        }
+        let flat = Mesh::new(positions.clone(), vec![[0, 1, 2]]).unwrap().with_normals(vec![Vec3::Z; 3]).unwrap();
+        let accel = Accel::build(vec![flat], BvhQuality::Medium);
+        let hit = accel.closest_hit(&Ray::new(Vec3::new(0.5, 0.3, 1.0), Vec3::NEG_Z)).unwrap();
+        assert_eq!(accel.shadow_point(&hit, 1.0), (hit.point, hit.point_error));
+    }
+
+    /// Leaf boxes are padded by 8 ulps of the largest coordinate plus the smallest
+    /// normal f32: enough to hold the triangle through obvhs's rounding, and no more.
+    #[test]
+    fn leaf_boxes_pad_by_eight_ulps_and_the_smallest_normal() {
+        let large =
+            PaddedTriangle([Vec3::new(1000.0, 0.0, 0.0), Vec3::new(1001.0, 1.0, 0.0), Vec3::new(1000.0, 1.0, 1.0)]);
+        let pad = 1001.0 * 8.0 * f32::EPSILON;
+        let b = large.aabb();
+        assert!(b.min.x <= 1000.0 - pad * 0.99 && b.min.x >= 1000.0 - pad * 1.01, "{}", b.min.x);
+        assert!(b.max.z >= 1.0 + pad * 0.99 && b.max.z <= 1.0 + pad * 1.01, "{}", b.max.z);
+        // Near zero the smallest normal f32 is the pad.
+        let tiny = PaddedTriangle([Vec3::ZERO, Vec3::new(1e-37, 0.0, 0.0), Vec3::new(0.0, 1e-37, 0.0)]);
+        let b = tiny.aabb();
+        assert!(b.min.x <= -f32::MIN_POSITIVE * 0.99 && b.max.z >= f32::MIN_POSITIVE * 0.99, "{:?}", (b.min, b.max));
+    }
+
+    #[test]
+    fn triangle_key_ignores_vertex_order_and_the_sign_of_zero() {
+        let (a, b, c) = (Vec3::new(0.0, 1.0, 2.0), Vec3::new(3.0, 4.0, 5.0), Vec3::new(6.0, 7.0, 8.0));
+        assert_eq!(triangle_key([a, b, c]), triangle_key([c, a, b]));
+        assert_eq!(triangle_key([a, b, c]), triangle_key([b, a, c]));
+        let negative_zero = Vec3::new(-0.0, 1.0, 2.0);
+        assert_eq!(triangle_key([negative_zero, b, c]), triangle_key([a, b, c]));
+        assert_ne!(triangle_key([a, b, c]), triangle_key([a, b, c + Vec3::X]));
+    }
+
+    #[test]
+    fn degenerate_means_no_area_or_a_non_finite_vertex() {
+        let (a, b, c) = (Vec3::ZERO, Vec3::X, Vec3::Y);
+        assert!(!is_degenerate([a, b, c]));
+        assert!(!is_degenerate([a, b * 1e-10, c * 1e-10]), "tiny but not zero");
+        assert!(is_degenerate([a, b, b * 2.0]), "collinear");
+        for k in 0..3 {
+            let mut v = [a, b, c];
+            v[k].y = f32::NAN;
+            assert!(is_degenerate(v), "NaN in vertex {k}");
+        }
+        assert!(is_degenerate([a, b * 1e30, c * 1e30]), "area overflows");
+    }
 }
