@@ -205,4 +205,31 @@ mod tests {
         }
         assert_eq!((world.indices(), world.material(), world.instance()), (mesh.indices(), 4, 2));
     }
+
+    #[test]
+    fn accessors_return_what_was_given_and_lengths_are_checked() {
+        let positions = vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z];
+        let normals = vec![Vec3::Z, Vec3::Z, Vec3::Z, Vec3::X];
+        let uvs = vec![Vec2::ZERO, Vec2::X, Vec2::Y, Vec2::ONE];
+        let indices = vec![[0, 1, 2], [1, 3, 2]];
+        let mesh = Mesh::new(positions.clone(), indices.clone())
+            .unwrap()
+            .with_normals(normals.clone())
+            .unwrap()
+            .with_uvs(uvs.clone())
+            .unwrap()
+            .with_ids(7, 9);
+        assert_eq!(mesh.positions(), &positions[..]);
+        assert_eq!(mesh.normals(), Some(&normals[..]));
+        assert_eq!(mesh.uvs(), Some(&uvs[..]));
+        assert_eq!(mesh.indices(), &indices[..]);
+        assert_eq!((mesh.material(), mesh.instance(), mesh.n_triangles()), (7, 9, 2));
+        let bare = Mesh::new(positions.clone(), indices).unwrap();
+        assert_eq!((bare.normals(), bare.uvs()), (None, None));
+        assert_eq!(
+            bare.clone().with_normals(vec![Vec3::Z; 3]),
+            Err(MeshError::AttributeLength { attribute: "NORMAL", len: 3, n_vertices: 4 })
+        );
+        assert!(bare.with_uvs(vec![Vec2::ZERO; 5]).is_err());
+    }
 }

@@ -76,8 +76,13 @@ mod tests {
 
     #[test]
     fn gamma_matches_definition() {
-        let u = f32::EPSILON * 0.5;
-        assert!((gamma(7) - 7.0 * u / (1.0 - 7.0 * u)).abs() < 1e-12);
+        // n u / (1 - n u) in f64, against gamma in f32: within f32's own rounding (half
+        // an ulp, 6e-8 relative; a mutant that drops the division is 4e-7 off at n = 7).
+        let u = f64::from(f32::EPSILON) * 0.5;
+        for n in [1u32, 4, 7, 100] {
+            let exact = n as f64 * u / (1.0 - n as f64 * u);
+            assert!((f64::from(gamma(n)) / exact - 1.0).abs() < 1.2e-7, "gamma({n}) = {}", gamma(n));
+        }
     }
 
     #[test]
