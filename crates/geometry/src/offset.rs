@@ -101,4 +101,22 @@ mod tests {
         let o = offset_ray_origin(Vec3::ZERO, Vec3::ZERO, Vec3::Y, Vec3::new(1.0, 1e-3, 0.0));
         assert!(o.y > 0.0 && o.x == 0.0 && o.z == 0.0);
     }
+
+    /// One ulp up and down from both zeros, from negative numbers and across the largest
+    /// finite value; infinities toward themselves and NaN stay as they are.
+    #[test]
+    fn next_float_at_zeros_signs_and_ends() {
+        let tiny = f32::from_bits(1);
+        assert_eq!(next_float_up(0.0), tiny);
+        assert_eq!(next_float_up(-0.0), tiny);
+        assert_eq!(next_float_down(0.0), -tiny);
+        assert_eq!(next_float_down(-0.0), -tiny);
+        assert_eq!(next_float_up(-1.0), -(1.0 - f32::EPSILON / 2.0));
+        assert_eq!(next_float_down(-1.0), -(1.0 + f32::EPSILON));
+        assert_eq!(next_float_up(f32::MAX), f32::INFINITY);
+        assert_eq!(next_float_down(f32::INFINITY), f32::MAX);
+        assert_eq!(next_float_up(f32::INFINITY), f32::INFINITY);
+        assert_eq!(next_float_down(-f32::INFINITY), -f32::INFINITY);
+        assert!(next_float_up(f32::NAN).is_nan() && next_float_down(f32::NAN).is_nan());
+    }
 }

@@ -44,3 +44,16 @@ impl Ray {
         self.origin.is_finite() && self.direction.is_finite() && self.direction != Vec3::ZERO
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_ray_is_valid_only_with_a_finite_origin_and_a_finite_non_zero_direction() {
+        assert!(Ray::new(Vec3::ZERO, Vec3::X).is_valid());
+        assert!(!Ray::new(Vec3::new(f32::NAN, 0.0, 0.0), Vec3::X).is_valid());
+        assert!(!Ray::new(Vec3::ZERO, Vec3::new(0.0, f32::INFINITY, 0.0)).is_valid());
+        assert!(!Ray::new(Vec3::ZERO, Vec3::ZERO).is_valid());
+    }
+}

@@ -189,6 +189,19 @@ mod tests {
         assert!((w0 - 0.25).abs() < 1e-6 && (w1 - 0.25).abs() < 1e-6 && (w2 - 0.5).abs() < 1e-6);
     }
 
+    /// The range is in units of the direction given, whatever its length, for a
+    /// triangle whose edge-function determinant is far from 1 (here 200).
+    #[test]
+    fn range_is_in_units_of_the_direction_on_any_triangle() {
+        let (a, b, c) = (Vec3::new(-10.0, -10.0, 0.0), Vec3::new(10.0, -10.0, 0.0), Vec3::new(-10.0, 10.0, 0.0));
+        // From z = 8 along (0, 0, -4): the plane is at t = 2.
+        let ray = WatertightRay::new(Vec3::new(-5.0, -5.0, 8.0), Vec3::new(0.0, 0.0, -4.0));
+        assert!((ray.intersect(a, b, c, 0.0, 2.1).unwrap().t - 2.0).abs() < 1e-6);
+        assert!(ray.intersect(a, b, c, 0.0, 1.9).is_none());
+        assert!(ray.intersect(a, b, c, 1.9, 10.0).is_some());
+        assert!(ray.intersect(a, b, c, 2.1, 10.0).is_none());
+    }
+
     #[test]
     fn both_faces_hit_and_range_respected() {
         let (a, b, c) = tri();
