@@ -749,6 +749,9 @@ mod tests {
         assert!(!is_degenerate([a, b, c]));
         assert!(!is_degenerate([a, b * 1e-10, c * 1e-10]), "tiny but not zero");
         assert!(is_degenerate([a, b, b * 2.0]), "collinear");
+        let o = Vec3::new(1.0, 2.0, 3.0);
+        assert!(is_degenerate([o, o + Vec3::X, o + 2.0 * Vec3::X]), "collinear away from the origin");
+        assert!(!is_degenerate([o, o + Vec3::X, o + Vec3::Y]));
         for k in 0..3 {
             let mut v = [a, b, c];
             v[k].y = f32::NAN;
