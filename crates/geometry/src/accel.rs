@@ -759,4 +759,71 @@ mod tests {
         }
         assert!(is_degenerate([a, b * 1e30, c * 1e30]), "area overflows");
     }
+
+    /// A hit's interpolated attributes, against the barycentric combination computed
+    /// here in f64: the point, its error bound (pbrt-v4's gamma(7) times the sum of the
+    /// weighted vertices' magnitudes), the smooth shading normal and the texture
+    /// coordinates; zero normals fall back to the geometric one.
+    #[test]
+    fn hits_interpolate_point_normal_and_uv_by_barycentrics() {
+        let p = [Vec3::new(1.0, 2.0, 3.0), Vec3::new(4.0, 2.5, 3.5), Vec3::new(1.5, 5.0, 2.0)];
+        let n = [Vec3::new(0.0, 0.0, 1.0), Vec3::new(0.6, 0.0, 0.8), Vec3::new(0.0, 0.8, 0.6)];
+        let uv = [Vec2::new(0.0, 0.0), Vec2::new(2.0, 0.5), Vec2::new(0.25, 3.0)];
+        let w = [0.2f64, 0.3, 0.5];
+        let mix3 = |v: [Vec3; 3]| w.iter().zip(v).map(|(w, v)| *w * v.as_dvec3()).sum::<glam::DVec3>();
+        let target = mix3(p).as_vec3();
+        let geometric = (p[1] - p[0]).cross(p[2] - p[0]).normalize();
+        let ray = Ray::new(
+            target + 2.0 * geometric + Vec3::new(0.1, -0.2, 0.0),
+            -2.0 * geometric - Vec3::new(0.1, -0.2, 0.0),
+        );
+        let mesh = Mesh::new(p.to_vec(), vec![[0, 1, 2]])
+            .unwrap()
+            .with_normals(n.to_vec())
+            .unwrap()
+            .with_uvs(uv.to_vec())
+            .unwrap();
+        let hit = Accel::build(vec![mesh], BvhQuality::Medium).closest_hit(&ray).unwrap();
+        for (got, want) in hit.barycentrics.iter().zip(w) {
+            assert!((*got as f64 - want).abs() < 1e-5, "{:?}", hit.barycentrics);
+        }
+        assert!((hit.point - target).length() < 1e-5, "{} against {target}", hit.point);
+        let magnitude: glam::DVec3 = w.iter().zip(p).map(|(w, v)| (*w * v.as_dvec3()).abs()).sum();
+        let error = gamma(7) as f64 * magnitude;
+        assert!(
+            (hit.point_error.as_dvec3() - error).abs().max_element() < 1e-3 * error.max_element(),
+            "{}",
+            hit.point_error
+        );
+        assert!(hit.geometric_normal.abs_diff_eq(geometric, 1e-6));
+        let shading = mix3(n).normalize().as_vec3();
+        assert!(hit.shading_normal.abs_diff_eq(shading, 1e-5), "{} against {shading}", hit.shading_normal);
+        let uv_want: glam::DVec2 = w.iter().zip(uv).map(|(w, t)| *w * t.as_dvec2()).sum();
+        assert!((hit.uv.unwrap().as_dvec2() - uv_want).length() < 1e-5, "{:?}", hit.uv);
+        // Zero normals give way to the geometric one.
+        let flat = Mesh::new(p.to_vec(), vec![[0, 1, 2]]).unwrap().with_normals(vec![Vec3::ZERO; 3]).unwrap();
+        let hit = Accel::build(vec![flat], BvhQuality::Medium).closest_hit(&ray).unwrap();
+        assert_eq!((hit.shading_normal, hit.uv), (hit.geometric_normal, None));
+    }
+
+    /// `crosses_own_triangle` on a tilted triangle away from the origin, with an oblique
+    /// direction that is not unit: the crossing point along the line decides, not its
+    /// projection on an axis.
+    #[test]
+    fn crosses_a_tilted_triangle_only_inside_it() {
+        let (a, b, c) = (Vec3::new(1.0, 2.0, 3.0), Vec3::new(4.0, 2.0, 4.0), Vec3::new(1.0, 4.0, 4.0));
+        let mesh = Mesh::new(vec![a, b, c], vec![[0, 1, 2]]).unwrap();
+        let accel = Accel::build(vec![mesh], BvhQuality::Medium);
+        let normal = (b - a).cross(c - a).normalize();
+        let d = -3.0 * normal + Vec3::new(0.4, -0.3, 0.2);
+        let at = |wb: f32, wc: f32| a + wb * (b - a) + wc * (c - a);
+        let hit = accel.closest_hit(&Ray::new(at(0.3, 0.3) - 2.0 * d, d)).unwrap();
+        let crosses = |wb: f32, wc: f32, k: f32| accel.crosses_own_triangle(&hit, at(wb, wc) - k * d, d);
+        assert!(crosses(0.3, 0.3, 2.0));
+        assert!(crosses(0.1, 0.8, 0.5));
+        assert!(!crosses(0.3, 0.3, -2.0), "the triangle is behind");
+        for (wb, wc) in [(0.5, -0.05), (0.6, 0.5), (-0.05, 0.5)] {
+            assert!(!crosses(wb, wc, 2.0), "({wb}, {wc}) is outside");
+        }
+    }
 }
