@@ -9,8 +9,8 @@
 # tree is never touched), and leaves each package's report in
 # target/mutants/PACKAGE/mutants.out (caught.txt, missed.txt, unviable.txt, timeout.txt).
 # The last line per package is the score that docs/testing.md quotes. It is slow: about
-# 2.5 s a mutant for whitted-shading, more for whitted-geometry (its tests trace rays),
-# on a 2-core machine. Not part of .ci/run.
+# 2.5 s a mutant for whitted-shading (220 in 9 min), 2.7 s for whitted-geometry (537 in
+# 24 min) on a 2-core machine. Not part of .ci/run.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 packages=("$@")
