@@ -39,11 +39,12 @@ impl Terminal {
 
 impl Observer for Terminal {
     fn prepared(&self, prepared: &Prepared) {
-        for note in &prepared.notes {
+        for note in &prepared.scene.notes {
             self.note(&format!("note: {note}"));
         }
-        if !prepared.left_out.is_empty() {
-            self.note(&format!("left out: {}", prepared.left_out.join("; ")));
+        let left_out = prepared.left_out();
+        if !left_out.is_empty() {
+            self.note(&format!("left out: {}", left_out.join("; ")));
         }
     }
 

@@ -77,8 +77,8 @@ impl Job {
 /// What a running job tells its caller as it goes. The library prints nothing; the
 /// binary shows these (notes, a progress bar), and `()` ignores them all.
 pub trait Observer: Sync {
-    /// The scene is loaded and ready: [`Prepared::notes`] and [`Prepared::left_out`]
-    /// say what was filled in and what the render will skip.
+    /// The scene is loaded and ready: the scene's notes and [`Prepared::left_out`] say
+    /// what was filled in and what the render will skip.
     fn prepared(&self, _prepared: &Prepared) {}
     /// A render of `n_tiles` tiles starts.
     fn render_started(&self, _n_tiles: usize) {}
@@ -225,11 +225,13 @@ pub struct Prepared {
     pub film: FilmSpec,
     pub settings: Settings,
     pub load_time: Duration,
-    /// What the loader and [`fill_in_defaults`] say about the scene (the scene's own
-    /// notes).
-    pub notes: Vec<String>,
-    /// What the scene lets the render skip (see [`left_out`]).
-    pub left_out: Vec<String>,
+}
+
+impl Prepared {
+    /// What the scene lets a render with the current settings skip (see [`left_out`]).
+    pub fn left_out(&self) -> Vec<String> {
+        left_out(&self.scene, &self.settings)
+    }
 }
 
 /// Runs a whole job.
@@ -289,10 +291,7 @@ pub fn prepare(job: &Job) -> Result<Prepared, Error> {
         },
         light_layers: writes_exr && job.exr.aovs.contains(&Aov::Lights),
     };
-    let settings = job.settings.clone();
-    let notes = scene.notes.clone();
-    let left_out = left_out(&scene, &settings);
-    Ok(Prepared { scene, camera, film, settings, load_time, notes, left_out })
+    Ok(Prepared { scene, camera, film, settings: job.settings.clone(), load_time })
 }
 
 /// A pool of `threads` workers (0: one per core) for the BVH build and the render.
