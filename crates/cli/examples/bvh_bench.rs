@@ -136,11 +136,10 @@ fn main() -> anyhow::Result<()> {
                     hits.iter().zip(&rays).map(|(hit, ray)| shadow_ray(&accel, &light, ray, hit.as_ref()?)).collect();
                 let traced: Vec<Ray> = shadow_rays.iter().flatten().copied().collect();
                 let start = Instant::now();
-                let occluded: Vec<bool> = traced.iter().map(|r| accel.is_occluded(r, r.t_max)).collect();
+                let occluded: Vec<bool> = traced.iter().map(|r| accel.is_occluded(r)).collect();
                 s.shadow_1t = start.elapsed().as_secs_f64();
                 let start = Instant::now();
-                let occluded_nt: Vec<bool> =
-                    pool.install(|| traced.par_iter().map(|r| accel.is_occluded(r, r.t_max)).collect());
+                let occluded_nt: Vec<bool> = pool.install(|| traced.par_iter().map(|r| accel.is_occluded(r)).collect());
                 s.shadow_nt = start.elapsed().as_secs_f64();
                 assert!(occluded == occluded_nt, "one thread and {} threads disagree", args.threads);
 

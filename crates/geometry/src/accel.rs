@@ -255,37 +255,36 @@ impl Accel {
     /// [`closest_hit`](Self::closest_hit), adding to `too_close` the hits rejected as
     /// self-hits (for rays that leave a surface).
     pub fn closest_hit_counted(&self, ray: &Ray, too_close: &mut u32) -> Option<Hit> {
-        let found = self.traverse(ray, ray.t_max, Query::Closest, too_close)?;
+        let found = self.traverse(ray, Query::Closest, too_close)?;
         Some(self.make_hit(found.leaf, found.t, found.barycentrics))
     }
 
-    /// The first blocker found along `ray` for `t` in `(0, t_max)`, as `(mesh,
+    /// The first blocker found along `ray` for `t` in `(0, ray.t_max)`, as `(mesh,
     /// triangle)`, or `None` when the way is clear. Stops at the first hit (not the
-    /// closest). Adds to `too_close` the hits rejected as self-hits. `ray.t_max` is
-    /// not read: `t_max` bounds the search.
-    pub fn occluder(&self, ray: &Ray, t_max: f32, too_close: &mut u32) -> Option<(u32, u32)> {
-        self.traverse(ray, t_max, Query::Any, too_close).map(|found| self.leaf_refs[found.leaf])
+    /// closest). Adds to `too_close` the hits rejected as self-hits.
+    pub fn occluder(&self, ray: &Ray, too_close: &mut u32) -> Option<(u32, u32)> {
+        self.traverse(ray, Query::Any, too_close).map(|found| self.leaf_refs[found.leaf])
     }
 
-    /// True when anything blocks `ray` for `t` in `(0, t_max)`: [`occluder`](Self::occluder)
-    /// without its counts.
-    pub fn is_occluded(&self, ray: &Ray, t_max: f32) -> bool {
-        self.occluder(ray, t_max, &mut 0).is_some()
+    /// True when anything blocks `ray` for `t` in `(0, ray.t_max)`:
+    /// [`occluder`](Self::occluder) without its counts.
+    pub fn is_occluded(&self, ray: &Ray) -> bool {
+        self.occluder(ray, &mut 0).is_some()
     }
 
     /// The one traversal behind every query: obvhs's tree walk with the watertight test
     /// of a ray leaving `ray.surface_normal`'s surface (so self-hits are rejected only
-    /// along it, in every query), for `t` in `(0, t_max)`.
+    /// along it, in every query), for `t` in `(0, ray.t_max)`.
     ///
     /// `found.t` is the `t` obvhs kept (infinite for [`Query::Any`]); the leaf and
     /// barycentrics are those of the last triangle the test accepted, which for a closest
     /// hit is the kept one: the callback runs again only with a smaller `tmax`.
-    fn traverse(&self, ray: &Ray, t_max: f32, query: Query, too_close: &mut u32) -> Option<LeafHit> {
+    fn traverse(&self, ray: &Ray, query: Query, too_close: &mut u32) -> Option<LeafHit> {
         if !ray.is_valid() {
             return None;
         }
         let wray = WatertightRay::leaving(ray.origin, ray.direction, ray.surface_normal);
-        let bvh_ray = bvh_ray(ray, t_max);
+        let bvh_ray = bvh_ray(ray, ray.t_max);
         let mut last: Option<(usize, [f32; 3])> = None;
         let mut intersect = |r: &BvhRay, id: usize| {
             let [a, b, c] = self.leaf_triangles[id];
@@ -491,9 +490,9 @@ mod tests {
     #[test]
     fn occlusion_respects_t_max() {
         let accel = Accel::build(vec![cube()], BvhQuality::Medium);
-        let ray = Ray::new(Vec3::new(0.0, 0.0, 5.0), Vec3::NEG_Z);
-        assert!(accel.is_occluded(&ray, 4.6));
-        assert!(!accel.is_occluded(&ray, 4.4));
+        let ray = |t_max| Ray::segment(Vec3::new(0.0, 0.0, 5.0), Vec3::NEG_Z, t_max);
+        assert!(accel.is_occluded(&ray(4.6)));
+        assert!(!accel.is_occluded(&ray(4.4)));
     }
 
     #[test]
@@ -538,7 +537,7 @@ mod tests {
         for s in [1e-6f32, 1e-3, 1.0, 1e3] {
             let accel = Accel::build(vec![cube().transformed(&Mat4::from_scale(Vec3::splat(s)))], BvhQuality::Medium);
             let ray = Ray::new(Vec3::new(0.1, 0.2, 5.0) * s, Vec3::new(0.0, 0.0, -10.0) * s);
-            assert!(accel.is_occluded(&ray, 0.9999), "scale {s}");
+            assert!(accel.is_occluded(&Ray { t_max: 0.9999, ..ray }), "scale {s}");
             let t = accel.closest_hit(&ray).map(|h| h.t);
             assert!(t.is_some_and(|t| (t - 0.45).abs() < 1e-6), "scale {s}: {t:?}");
         }
@@ -547,11 +546,11 @@ mod tests {
     #[test]
     fn occluder_names_the_blocking_triangle() {
         let accel = Accel::build(vec![cube()], BvhQuality::Medium);
-        let ray = Ray::new(Vec3::new(0.1, 0.2, 5.0), Vec3::NEG_Z);
-        let (mesh, tri) = accel.occluder(&ray, 4.6, &mut 0).unwrap();
+        let ray = |t_max| Ray::segment(Vec3::new(0.1, 0.2, 5.0), Vec3::NEG_Z, t_max);
+        let (mesh, tri) = accel.occluder(&ray(4.6), &mut 0).unwrap();
         assert_eq!(mesh, 0);
         assert!(accel.meshes()[0].triangle(tri as usize).iter().all(|v| v.z == 0.5));
-        assert_eq!(accel.occluder(&ray, 4.4, &mut 0), None);
+        assert_eq!(accel.occluder(&ray(4.4), &mut 0), None);
     }
 
     /// A ray leaving a floor right next to its corner with a wall meets the wall within
@@ -565,18 +564,18 @@ mod tests {
         let accel = Accel::build(vec![floor.unwrap(), wall.unwrap()], BvhQuality::Fast);
         let ray = Ray::leaving(Vec3::new(1e-8, 1e-8, 0.5), Vec3::new(-1.0, 1.0, 0.0), Vec3::Y);
         let unknown_surface = Ray { surface_normal: Vec3::ZERO, ..ray };
-        assert!(!accel.is_occluded(&unknown_surface, f32::INFINITY), "the hit is within the error bound");
+        assert!(!accel.is_occluded(&unknown_surface), "the hit is within the error bound");
         let hit = accel.closest_hit(&ray).expect("the wall is hit");
         assert_eq!(hit.mesh, 1);
-        assert_eq!(accel.occluder(&ray, f32::INFINITY, &mut 0).map(|(mesh, _)| mesh), Some(1));
-        assert!(accel.is_occluded(&ray, f32::INFINITY));
+        assert_eq!(accel.occluder(&ray, &mut 0).map(|(mesh, _)| mesh), Some(1));
+        assert!(accel.is_occluded(&ray));
     }
 
     #[test]
     fn empty_scene_hits_nothing() {
         let accel = Accel::build(vec![], BvhQuality::Fast);
         assert!(accel.closest_hit(&Ray::new(Vec3::ZERO, Vec3::X)).is_none());
-        assert!(!accel.is_occluded(&Ray::new(Vec3::ZERO, Vec3::X), 1.0));
+        assert!(!accel.is_occluded(&Ray::segment(Vec3::ZERO, Vec3::X, 1.0)));
     }
 
     /// Rays on a grid aligned with the cube's edges and diagonals never see through it.
@@ -648,7 +647,7 @@ mod tests {
                 let accel = Accel::build_with(meshes.clone(), kind, BvhQuality::Medium);
                 let got = accel.closest_hit(&ray).map(|h| h.t);
                 prop_assert_eq!(got, expected);
-                prop_assert_eq!(accel.is_occluded(&ray, f32::INFINITY), expected.is_some());
+                prop_assert_eq!(accel.is_occluded(&ray), expected.is_some());
             }
         }
     }

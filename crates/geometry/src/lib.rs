@@ -21,7 +21,7 @@
 //! let ray = Ray::new(Vec3::new(0.0, 0.0, 1.0), Vec3::new(0.0, 0.0, -1.0));
 //! let hit = accel.closest_hit(&ray).expect("the ray hits the triangle");
 //! assert!((hit.t - 1.0).abs() < 1e-6);
-//! assert!(!accel.is_occluded(&Ray::new(Vec3::new(0.0, 0.0, 1.0), Vec3::X), 1.0));
+//! assert!(!accel.is_occluded(&Ray::segment(Vec3::new(0.0, 0.0, 1.0), Vec3::X, 1.0)));
 //! ```
 
 mod accel;

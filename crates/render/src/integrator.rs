@@ -321,7 +321,7 @@ impl Visibility for ShadowRays<'_> {
             Some(position) => self.from.spawn_ray_to(side, position),
             None => self.from.spawn_ray_from_side(side, sample.to_light),
         };
-        match self.accel.occluder(&ray, ray.t_max, &mut self.too_close) {
+        match self.accel.occluder(&ray, &mut self.too_close) {
             None => {
                 self.visible += 1;
                 true
