@@ -687,7 +687,8 @@ fn perfect_mirror_box_at_depth_100000_runs_in_every_command() {
     let scene = dir.join("perfect_mirror_box.gltf");
     std::fs::write(&scene, serde_json::to_string(&g).unwrap()).unwrap();
     let scene = scene.to_str().unwrap();
-    let small = ["--width", "4", "--height", "3", "--min-throughput", "0", "-q"];
+    let view = ["--width", "4", "--height", "3", "-q"];
+    let small = [&view[..], &["--min-throughput", "0"]].concat();
     let render = whitted(&[&["render", scene, "--max-depth", "100000", "-o", "deep.exr"][..], &small].concat(), &dir);
     assert_success(&render);
     // Every path bounces until the limit: 12 pixels x 100000 reflection rays.
@@ -701,7 +702,8 @@ fn perfect_mirror_box_at_depth_100000_runs_in_every_command() {
         &["--repeats", "1", "--reference-spp", "1", "-o", "study"],
     ]
     .concat();
-    assert_success(&whitted(&[&study[..], &small[..4], &small[6..]].concat(), &dir));
+    // study has no --min-throughput: with kr = 1 no path falls below the cutoff anyway.
+    assert_success(&whitted(&[&study[..], &view[..]].concat(), &dir));
 }
 
 /// scenes/mirror_box.gltf, a closed box of kr 0.9 mirrors, at depth 1000: the throughput

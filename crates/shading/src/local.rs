@@ -258,7 +258,8 @@ mod tests {
         let light = Light::point(2.0 * l, Rgb::grey(8.0));
         let surface = SurfacePoint { position: Vec3::ZERO, normal: Vec3::Y, to_viewer: Vec3::Y };
         let t = light_contribution(&surface, &plastic(), 0, &light, &mut Unoccluded);
-        assert!((t.diffuse - Rgb::new(0.5, 0.4, 0.3) * 1.0).max_component().abs() < 1e-6, "{:?}", t.diffuse);
+        let kd = plastic().kd;
+        assert!((t.diffuse - kd).to_array().iter().all(|d| d.abs() < 1e-6), "{:?}", t.diffuse);
         assert!((t.specular.r / 9.765625e-4 - 1.0).abs() < 1e-5, "{:?}", t.specular);
     }
 
