@@ -23,9 +23,9 @@ pub enum Sampler {
     Random,
     Stratified,
     Cmj,
-    /// The default: the lowest error at equal time in docs/error-vs-time.md (6-11% below
-    /// cmj at 2 to 16 spp on the Cornell box, 5% below on average over three edge-heavy
-    /// scenes and three more seeds), at no extra cost.
+    /// The default: as good as cmj on average, better at few samples (docs/error-vs-time.md:
+    /// 3-9% lower error at 2 to 8 spp on the Cornell box and shininess, up to 5% higher at
+    /// 16 to 32; over three scenes and three more seeds 0.4% lower), at no extra cost.
     #[default]
     Sobol,
 }
@@ -46,7 +46,7 @@ impl Sampler {
     pub fn sample(self, x: u32, y: u32, index: u32, count: u32, seed: u64) -> (f32, f32) {
         let p = pattern(x, y, seed);
         if self == Sampler::Random {
-            return (rand_float(index, p.wrapping_mul(0x2c1b3c6d)), rand_float(index, p.wrapping_mul(0x297a2d39)));
+            return (rand_float(index, key(p, 0x2c1b3c6d)), rand_float(index, key(p, 0x297a2d39)));
         }
         if count <= 1 {
             return (0.5, 0.5);
@@ -57,14 +57,14 @@ impl Sampler {
             Sampler::Stratified => {
                 let m = (count as f32).sqrt().ceil() as u32;
                 let n = count.div_ceil(m);
-                let cell = permute(index, m * n, p.wrapping_mul(0x1b873593));
-                let jx = rand_float(index, p.wrapping_mul(0x85ebca6b));
-                let jy = rand_float(index, p.wrapping_mul(0xc2b2ae35));
+                let cell = permute(index, m * n, key(p, 0x1b873593));
+                let jx = rand_float(index, key(p, 0x85ebca6b));
+                let jy = rand_float(index, key(p, 0xc2b2ae35));
                 (((cell % m) as f32 + jx) / m as f32, ((cell / m) as f32 + jy) / n as f32)
             }
             Sampler::Sobol => {
-                let sx = owen_scramble(index.reverse_bits(), p.wrapping_mul(0x27d4eb2f));
-                let sy = owen_scramble(sobol_second(index), p.wrapping_mul(0x165667b1));
+                let sx = owen_scramble(index.reverse_bits(), key(p, 0x27d4eb2f));
+                let sy = owen_scramble(sobol_second(index), key(p, 0x165667b1));
                 (sx as f32 * (1.0 / 4294967296.0), sy as f32 * (1.0 / 4294967296.0))
             }
         };
@@ -149,6 +149,21 @@ fn rand_float(mut i: u32, p: u32) -> f32 {
     (i as f32 * (1.0 / 4294967808.0)).min(1.0 - f32::EPSILON / 2.0)
 }
 
+/// The seed of one use of pattern `p` (one axis's scramble, one axis's jitter): a hash of
+/// `p` and the use's constant. Seeds made as `p * constant` are tied to each other (the
+/// low bits of one fix the low bits of the other), and the two Owen scrambles, which read
+/// mostly their seeds' low bits, then moved together: 16 Sobol samples reached 144 of a
+/// pixel's 256 fine cells over 20,000 pixels.
+fn key(p: u32, purpose: u32) -> u32 {
+    // A 32-bit finalizer (Wellons's lowbias32 constants).
+    let mut h = p ^ purpose;
+    h ^= h >> 16;
+    h = h.wrapping_mul(0x7feb352d);
+    h ^= h >> 15;
+    h = h.wrapping_mul(0x846ca68b);
+    h ^ (h >> 16)
+}
+
 /// A 32-bit mix of the pixel and the seed: the pattern's id.
 fn pattern(x: u32, y: u32, seed: u64) -> u32 {
     let mut h = (x as u64) | ((y as u64) << 32);
@@ -183,12 +198,16 @@ fn correlated_multi_jitter(x: u32, y: u32, index: u32, count: u32, seed: u64) ->
     // last row's, a bias measured at 32 spp (5 x 7 cells) in docs/error-vs-time.md.
     let m = (1..=(count as f32).sqrt() as u32).rev().find(|m| count.is_multiple_of(*m)).unwrap_or(1);
     let n = count / m;
-    let s = permute(index, count, p.wrapping_mul(0x51633e2d));
-    let sx = permute(s % m, m, p.wrapping_mul(0x68bc21eb));
-    let sy = permute(s / m, n, p.wrapping_mul(0x02e5be93));
-    let jx = rand_float(s, p.wrapping_mul(0x967a889b));
-    let jy = rand_float(s, p.wrapping_mul(0x368cc8b7));
-    let u = (sx as f32 + (sy as f32 + jx) / n as f32) / m as f32;
+    let s = permute(index, count, key(p, 0x51633e2d));
+    let sx = permute(s % m, m, key(p, 0x68bc21eb));
+    let sy = permute(s / m, n, key(p, 0x02e5be93));
+    let jx = rand_float(s, key(p, 0x967a889b));
+    let jy = rand_float(s, key(p, 0x368cc8b7));
+    // Column s % m and row s / m of the coarse grid; inside its cell the sample sits in
+    // fine column sy of its row and fine row sx of its column (Kensler's listing 4). The
+    // coarse column must be s % m itself: taking sx there too made the fine row equal to
+    // the coarse column, and 16 samples then reached 64 of a pixel's 256 fine cells.
+    let u = ((s % m) as f32 + (sy as f32 + jx) / n as f32) / m as f32;
     let v = ((s / m) as f32 + (sx as f32 + jy) / m as f32) / n as f32;
     (u.min(1.0 - f32::EPSILON / 2.0), v.min(1.0 - f32::EPSILON / 2.0))
 }
@@ -241,8 +260,10 @@ mod tests {
     }
 
     /// Over many pixels every sampler's positions are uniform: mean 1/2 and variance
-    /// 1/12 on each axis, and every cell of a 4 x 4 grid over the pixel is reached (a
-    /// sampler stuck at one point has the mean but neither of the others).
+    /// 1/12 on each axis, and every cell of a 16 x 16 grid over the pixel is reached, 16
+    /// times finer than the 16 samples' own 4 x 4 strata (a sampler stuck at one point has
+    /// the mean but neither of the others; cmj with its fine rows tied to its coarse
+    /// columns reached 64 of the 256 cells).
     #[test]
     fn every_sampler_is_uniform_over_the_pixel() {
         for s in Sampler::ALL {
@@ -263,10 +284,10 @@ mod tests {
             // The variance's standard error here is 5e-4.
             let third = 1.0 / 12.0;
             assert!((vu - third).abs() < 3e-3 && (vv - third).abs() < 3e-3, "{s:?}: variance ({vu}, {vv})");
-            let mut cells: Vec<u32> = samples.iter().map(|(u, v)| (u * 4.0) as u32 + 4 * (v * 4.0) as u32).collect();
+            let mut cells: Vec<u32> = samples.iter().map(|(u, v)| (u * 16.0) as u32 + 16 * (v * 16.0) as u32).collect();
             cells.sort();
             cells.dedup();
-            assert_eq!(cells.len(), 16, "{s:?}: only {} of 16 cells reached", cells.len());
+            assert_eq!(cells.len(), 256, "{s:?}: only {} of 256 cells reached", cells.len());
         }
     }
 
