@@ -591,6 +591,82 @@ impl Study {
         }
     }
 
+    /// The study's results as Markdown tables: error per sampler and spp with the fitted
+    /// slope and the base sampler's times, the depth sweep, the BVH sweep. study.md ends
+    /// with them and docs/error-vs-time.md quotes them (a test keeps the two equal).
+    pub fn tables(&self) -> String {
+        let mut out = format!("Reference: {}.\n", self.references[0]);
+        let spp_runs: Vec<&Run> = self.runs.iter().filter(|r| r.axis == Axis::Spp).collect();
+        let mut counts: Vec<u32> = spp_runs.iter().map(|r| r.spp).collect();
+        counts.sort_unstable();
+        counts.dedup();
+        if !counts.is_empty() {
+            let head: Vec<String> = counts.iter().map(|c| format!("{c} spp")).collect();
+            out.push_str(&format!("\n| sampler | {} | slope |\n", head.join(" | ")));
+            out.push_str(&format!("|---|{}---:|\n", "---:|".repeat(counts.len())));
+            let cell = |r: Option<&&Run>, f: &dyn Fn(&Run) -> String| r.map_or("".to_string(), |r| f(r));
+            // In the order of the samplers' list, not the order the JSON map keeps them in.
+            let slopes = Sampler::ALL.iter().filter_map(|s| self.slopes.iter().find(|(t, _)| t == s));
+            for (sampler, slope) in slopes {
+                let row: Vec<String> = counts
+                    .iter()
+                    .map(|c| {
+                        cell(spp_runs.iter().find(|r| r.sampler == *sampler && r.spp == *c), &|r| {
+                            format!("{:.2e}", r.metrics.rmse)
+                        })
+                    })
+                    .collect();
+                out.push_str(&format!("| {} | {} | {slope:.2} |\n", sampler.name(), row.join(" | ")));
+            }
+            // The base sampler's times: at equal spp the samplers trace the same rays.
+            let base = self.runs.iter().find(|r| r.axis != Axis::Spp).or(spp_runs.last().copied()).map(|r| r.sampler);
+            if let Some(base) = base {
+                let row: Vec<String> = counts
+                    .iter()
+                    .map(|c| {
+                        cell(spp_runs.iter().find(|r| r.sampler == base && r.spp == *c), &|r| {
+                            format!("{:.2} s", r.seconds())
+                        })
+                    })
+                    .collect();
+                out.push_str(&format!("| time ({}) | {} | |\n", base.name(), row.join(" | ")));
+            }
+        }
+        let depth: Vec<&Run> = self.runs.iter().filter(|r| r.axis == Axis::Depth).collect();
+        if !depth.is_empty() {
+            let row = |f: &dyn Fn(&Run) -> String| depth.iter().map(|r| f(r)).collect::<Vec<_>>().join(" | ");
+            out.push_str(&format!("\nDepth (against {}):\n\n", self.references[depth[0].reference]));
+            out.push_str(&format!("| depth | {} |\n", row(&|r| r.depth.to_string())));
+            out.push_str(&format!("|---|{}\n", "---:|".repeat(depth.len())));
+            out.push_str(&format!("| RMSE | {} |\n", row(&|r| format!("{:.2e}", r.metrics.rmse))));
+            out.push_str(&format!("| time | {} |\n", row(&|r| format!("{:.2} s", r.seconds()))));
+            out.push_str(&format!("| reflection rays | {} |\n", row(&|r| r.counters.reflection_rays.to_string())));
+        }
+        let bvh: Vec<&Run> = self.runs.iter().filter(|r| r.axis == Axis::Bvh).collect();
+        if !bvh.is_empty() {
+            let parts: Vec<String> = bvh
+                .iter()
+                .map(|r| {
+                    format!(
+                        "{} {:.1} ms build + {:.3} s render",
+                        bvh_name(r.bvh),
+                        r.build.as_secs_f64() * 1e3,
+                        r.render.as_secs_f64()
+                    )
+                })
+                .collect();
+            let mut errors: Vec<String> = bvh.iter().map(|r| format!("{:.3e}", r.metrics.rmse)).collect();
+            errors.dedup();
+            let error = if errors.len() == 1 {
+                format!("RMSE {} for all {}", errors[0], bvh.len())
+            } else {
+                format!("RMSE {}", errors.join(", "))
+            };
+            out.push_str(&format!("\nBVH: {}; {error}.\n", parts.join(", ")));
+        }
+        out
+    }
+
     /// The one-paragraph study.md.
     pub fn summary(&self) -> String {
         let mut out = format!("# Study of {}\n\n", self.scene);
@@ -664,8 +740,9 @@ impl Study {
             out.push_str(&format!("BVH quality changes the time, not the image: {}. ", parts.join(", ")));
         }
         out.push_str(
-            "\n\nFiles: study.csv and study.json (one row per run), study.svg and study.png (the plot), reference.exr (the reference of the spp, sampler and BVH axes).\n",
+            "\n\nFiles: study.csv and study.json (one row per run), study.svg and study.png (the plot), reference.exr (the reference of the spp, sampler and BVH axes).\n\n",
         );
+        out.push_str(&self.tables());
         out
     }
 }
@@ -679,8 +756,8 @@ fn short_name(scene: &str) -> &str {
 mod tests {
     use super::*;
 
-    /// Redraws docs/study/*/study.svg and .png from their study.json with today's figure
-    /// code (the measured numbers stay as they are). A tool, not a check:
+    /// Redraws docs/study/*/study.svg and .png, and rewrites study.md, from their
+    /// study.json with today's code (the measured numbers stay as they are). A tool, not a check:
     /// `cargo test --release -p whitted-analysis -- --ignored redraw_docs_study_plots`.
     #[test]
     #[ignore]
@@ -690,9 +767,11 @@ mod tests {
             let dir = entry.unwrap().path();
             let json: serde_json::Value =
                 serde_json::from_str(&std::fs::read_to_string(dir.join("study.json")).unwrap()).unwrap();
-            let plot = Study::from_json(&json).expect("a study.json").plot();
+            let study = Study::from_json(&json).expect("a study.json");
+            let plot = study.plot();
             std::fs::write(dir.join("study.svg"), plot.to_svg(1000, 700)).unwrap();
             std::fs::write(dir.join("study.png"), plot.draw(1000, 700).encode_png().unwrap()).unwrap();
+            std::fs::write(dir.join("study.md"), study.summary()).unwrap();
             eprintln!("redrew {}", dir.display());
         }
     }
