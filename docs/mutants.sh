@@ -4,6 +4,9 @@
 # tests pin down. Usage:
 #
 #   docs/mutants.sh [PACKAGE ...]      (default: whitted-geometry whitted-shading)
+#   docs/mutants.sh integrator         the integrator's core: the functions of
+#                                      crates/render/src/integrator.rs that shade and follow
+#                                      a path, against the whitted package's tests
 #
 # It installs cargo-mutants if missing, works in a scratch clone of HEAD (the working
 # tree is never touched), and leaves each package's report in
@@ -23,6 +26,11 @@ trap 'git -C "$root" worktree remove --force "$scratch/tree"; rm -rf "$scratch"'
 for p in "${packages[@]}"; do
   out="$root/target/mutants/$p"
   mkdir -p "$out"
-  (cd "$scratch/tree" && cargo mutants -p "$p" --test-package "$p" --in-place --timeout 120 \
+  args=(-p "$p" --test-package "$p")
+  if [ "$p" = integrator ]; then
+    args=(-p whitted --test-package whitted --file crates/render/src/integrator.rs
+      --re 'Tracer.*::(trace|mirror_chain|shaded|local_terms|next_bounce)\b|ShadowRays')
+  fi
+  (cd "$scratch/tree" && cargo mutants "${args[@]}" --in-place --timeout 120 \
       --no-shuffle --output "$out") | tail -1 || true
 done

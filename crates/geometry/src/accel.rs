@@ -518,6 +518,18 @@ mod tests {
         assert_eq!(hit.triangle, 0);
     }
 
+    /// Copies are counted and left out at any number: the test above fails on a build
+    /// without deduplication only after minutes (obvhs's build on 200k identical boxes),
+    /// this one at once. The copies are the same vertices in another order or winding;
+    /// a triangle sharing two of them is not a copy.
+    #[test]
+    fn copies_of_a_triangle_are_counted_as_duplicates() {
+        let p = vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::new(1.0, 1.0, 0.0)];
+        let tris = vec![[0, 1, 2], [1, 2, 0], [2, 1, 0], [1, 3, 2]];
+        let accel = Accel::build(vec![Mesh::new(p, tris).unwrap()], BvhQuality::Medium);
+        assert_eq!((accel.stats().n_triangles, accel.stats().n_duplicates), (2, 2));
+    }
+
     /// The same cube at every scale from 1e-6 to 1e6 is hit at the same scaled
     /// t by the default tree.
     #[test]
