@@ -15,6 +15,7 @@
 //! ```
 
 pub mod analytic;
+pub mod bench;
 pub mod compare;
 pub mod diff;
 mod error;

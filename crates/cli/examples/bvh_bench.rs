@@ -40,7 +40,8 @@ use std::time::Instant;
 
 use clap::Parser;
 use rayon::prelude::*;
-use whitted_geometry::{Accel, BvhKind, BvhQuality, Hit, Ray, SpawnPoint};
+use whitted_analysis::bench::shadow_ray;
+use whitted_geometry::{Accel, BvhKind, BvhQuality, Hit, Ray};
 use whitted_shading::Emitter;
 
 #[derive(Parser)]
@@ -232,41 +233,6 @@ fn main() -> anyhow::Result<()> {
         );
     }
     Ok(())
-}
-
-/// The shadow ray the integrator would trace from `hit` toward `light` (its `t_max` is
-/// the query's), or `None` where it traces none: the light is behind the shaded
-/// surface, or behind the facet across the facet itself (settled without a ray).
-/// The normals are turned as the integrator turns them; the ray is spawned by the same
-/// code, [`SpawnPoint`].
-fn shadow_ray(accel: &Accel, light: &whitted_shading::Light, ray: &Ray, hit: &Hit) -> Option<Ray> {
-    let to_viewer = -ray.direction.normalize();
-    let geometric_normal =
-        if hit.geometric_normal.dot(hit.shading_normal) < 0.0 { -hit.geometric_normal } else { hit.geometric_normal };
-    let sign = if geometric_normal.dot(to_viewer) < 0.0 { -1.0 } else { 1.0 };
-    let geometric_normal = geometric_normal * sign;
-    let mut normal = hit.shading_normal * sign;
-    if normal.dot(to_viewer) <= 0.0 {
-        normal = geometric_normal;
-    }
-    let sample = light.sample(hit.point)?;
-    if normal.dot(sample.to_light) <= 0.0 {
-        return None;
-    }
-    let (point, error) = accel.shadow_point(hit, sign);
-    let from = SpawnPoint { point, error, geometric_normal };
-    let behind = geometric_normal.dot(sample.to_light) <= 0.0;
-    if behind {
-        let toward = light.position().map_or(sample.to_light, |position| position - point);
-        if accel.crosses_own_triangle(hit, point, toward) {
-            return None;
-        }
-    }
-    let side = if behind { geometric_normal } else { sample.to_light };
-    Some(match light.position() {
-        Some(position) => from.spawn_ray_to(side, position),
-        None => from.spawn_ray_from_side(side, sample.to_light),
-    })
 }
 
 /// `median (min–max)`.

@@ -46,6 +46,35 @@ enum Command {
     /// Compare two EXR files: RMSE, relative MSE, PSNR and max error, per channel and
     /// overall (the metrics of OpenImageIO's idiff; B is the reference).
     Diff(DiffArgs),
+    /// Measure what scenes cost: load, BVH build (triangles per second, bytes per
+    /// triangle), primary and shadow rays per second, the frame's render time at each
+    /// thread count and the EXR write, medians of several runs (docs/performance.md).
+    Bench(BenchArgs),
+}
+
+#[derive(Args, Debug, Clone)]
+struct BenchArgs {
+    /// Scenes: .gltf or .glb files.
+    scenes: Vec<PathBuf>,
+    /// Also generated terrains of about these many triangles each (e.g. 1e3,1e5,1e7),
+    /// written as .glb files into DIR/generated/ and measured like the files.
+    #[arg(long, value_name = "LIST", value_delimiter = ',')]
+    generated: Vec<f64>,
+    #[arg(long, default_value_t = 1920)]
+    width: u32,
+    #[arg(long, default_value_t = 1080)]
+    height: u32,
+    /// Runs per scene; each figure is their median.
+    #[arg(long, default_value_t = 5)]
+    runs: usize,
+    /// Thread counts to measure the passes at.
+    #[arg(long, value_name = "LIST", value_delimiter = ',', default_values_t = [1, 2])]
+    threads: Vec<usize>,
+    #[arg(long, value_enum, default_value_t = BvhQuality::Medium)]
+    bvh: BvhQuality,
+    /// Folder for bench.json, bench.md and the generated scenes.
+    #[arg(short = 'o', long = "output", value_name = "DIR", default_value = "bench")]
+    dir: PathBuf,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -356,7 +385,58 @@ pub fn run() -> anyhow::Result<()> {
         }
         Some(Command::Study(a)) => study(a, &command_line),
         Some(Command::Diff(d)) => diff(&d),
+        Some(Command::Bench(b)) => bench(&b),
     }
+}
+
+fn bench(a: &BenchArgs) -> anyhow::Result<()> {
+    use whitted_analysis::bench;
+    anyhow::ensure!(a.runs > 0 && !a.threads.contains(&0), "--runs and --threads must be at least 1");
+    anyhow::ensure!(!a.scenes.is_empty() || !a.generated.is_empty(), "name a scene or --generated counts");
+    std::fs::create_dir_all(&a.dir).with_context(|| format!("{}: cannot make the folder", a.dir.display()))?;
+    let mut files = a.scenes.clone();
+    for &n in &a.generated {
+        anyhow::ensure!((2.0..=2e9).contains(&n), "--generated {n}: a count from 2 to 2e9 triangles");
+        let side = whitted::scene::generate::terrain_side(n as u64) as u64;
+        let path = a.dir.join("generated").join(format!("terrain-{}.glb", 2 * side * side));
+        if !path.exists() {
+            std::fs::create_dir_all(path.parent().expect("a folder"))?;
+            whitted::output::write_atomically(&path, &whitted::scene::generate::terrain_glb(n as u64))?;
+        }
+        files.push(path);
+    }
+    let plan = bench::Plan { width: a.width, height: a.height, runs: a.runs, threads: a.threads.clone(), bvh: a.bvh };
+    let mut results = Vec::new();
+    for file in &files {
+        eprintln!("bench: {} ({} runs)", file.display(), a.runs);
+        let b = bench::bench_scene(&SceneSource::File(file.clone()), &plan, &a.dir)?;
+        results.push(b);
+        // Written after each scene, so that a long suite stopped midway keeps what it has.
+        let json = serde_json::json!({
+            "whitted": env!("CARGO_PKG_VERSION"),
+            "machine": machine(),
+            "runs": a.runs,
+            "scenes": results.iter().map(|b| b.json()).collect::<Vec<_>>(),
+        });
+        whitted::output::write_atomically(&a.dir.join("bench.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
+        whitted::output::write_atomically(&a.dir.join("bench.md"), bench::table(&results).as_bytes())?;
+    }
+    print!("{}", bench::table(&results));
+    println!("-> {}", a.dir.display());
+    Ok(())
+}
+
+/// The CPU model and core count, for the record.
+fn machine() -> String {
+    let model = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    format!("{model}, {} logical cores", std::thread::available_parallelism().map_or(0, |n| n.get()))
 }
 
 fn render(job: &Job, quiet: bool) -> anyhow::Result<()> {

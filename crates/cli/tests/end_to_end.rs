@@ -740,3 +740,39 @@ fn closed_mirror_box_at_depth_1000_ends_by_throughput_and_no_path_escapes() {
     assert_eq!(counter("pathsCutAtDepth"), 0);
     assert!(counter("pathsCutByThroughput") > 0);
 }
+
+/// `whitted bench` on a generated terrain and a scene file: bench.json has one entry per
+/// scene with the counts the settings imply (one primary ray a pixel, the terrain's
+/// 2 k^2 triangles, a pass per thread count and a time per run), and bench.md its table.
+#[test]
+fn bench_measures_generated_and_file_scenes() {
+    let dir = scratch("bench");
+    let cornell = scene_path("cornell");
+    let out = whitted(
+        &["bench", cornell.to_str().unwrap(), "--generated", "1000", "--width", "48", "--height", "27", "--runs", "2"],
+        &dir,
+    );
+    assert_success(&out);
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("bench/bench.json")).unwrap()).unwrap();
+    let scenes = json["scenes"].as_array().unwrap();
+    assert_eq!(scenes.len(), 2);
+    // 1000 triangles asked: 22 x 22 quads.
+    assert_eq!(scenes[1]["triangles"], 968);
+    assert!(dir.join("bench/generated/terrain-968.glb").exists());
+    for s in scenes {
+        assert_eq!(s["resolution"], serde_json::json!([48, 27]));
+        assert_eq!(s["build_s"].as_array().unwrap().len(), 2);
+        for pass in ["primary", "shadow", "frame"] {
+            let passes = s[pass].as_array().unwrap();
+            assert_eq!(passes.iter().map(|p| p["threads"].as_u64().unwrap()).collect::<Vec<_>>(), [1, 2], "{pass}");
+            assert!(passes.iter().all(|p| p["seconds"].as_array().unwrap().len() == 2), "{pass}");
+        }
+        assert_eq!(s["primary"][0]["rays"], 48 * 27);
+        assert_eq!(s["frame_rays"]["primary"], 48 * 27);
+        assert!(s["bytes_per_triangle"].as_f64().unwrap() > 36.0, "at least the leaf triangles' 36 bytes");
+        assert!(s["exr_bytes"].as_u64().unwrap() > 0);
+    }
+    let table = std::fs::read_to_string(dir.join("bench/bench.md")).unwrap();
+    assert_eq!(table.lines().count(), 4, "{table}");
+}

@@ -70,6 +70,24 @@ pub struct BuildStats {
     pub quality: BvhQuality,
 }
 
+/// What an [`Accel`] holds in memory, in bytes (the vectors' lengths, not their
+/// capacities).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MemoryStats {
+    /// The tree: obvhs's nodes, its primitive order and the vectors it keeps beside them.
+    pub tree: usize,
+    /// The triangles copied into leaf order, and which mesh triangle each one is.
+    pub leaf_triangles: usize,
+    /// The meshes: positions, normals, texture coordinates, indices.
+    pub meshes: usize,
+}
+
+impl MemoryStats {
+    pub fn total(&self) -> usize {
+        self.tree + self.leaf_triangles + self.meshes
+    }
+}
+
 /// A ray's closest intersection with the scene, in world space.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hit {
@@ -245,6 +263,41 @@ impl Accel {
 
     pub fn meshes(&self) -> &[Mesh] {
         &self.meshes
+    }
+
+    /// The bytes this structure holds, by part.
+    pub fn memory(&self) -> MemoryStats {
+        use std::mem::size_of_val;
+        let tree = match &self.tree {
+            Tree::Empty => 0,
+            Tree::Bvh2(b) => {
+                size_of_val(&b.nodes[..])
+                    + size_of_val(&b.primitive_indices[..])
+                    + size_of_val(&b.primitive_indices_freelist[..])
+                    + size_of_val(&b.primitives_to_nodes[..])
+                    + size_of_val(&b.parents[..])
+            }
+            Tree::CwBvh(b) => {
+                size_of_val(&b.nodes[..])
+                    + size_of_val(&b.primitive_indices[..])
+                    + b.exact_node_aabbs.as_ref().map_or(0, |a| size_of_val(&a[..]))
+            }
+        };
+        let meshes = self
+            .meshes
+            .iter()
+            .map(|m| {
+                size_of_val(m.positions())
+                    + m.normals().map_or(0, size_of_val)
+                    + m.uvs().map_or(0, size_of_val)
+                    + size_of_val(m.indices())
+            })
+            .sum();
+        MemoryStats {
+            tree,
+            leaf_triangles: size_of_val(&self.leaf_triangles[..]) + size_of_val(&self.leaf_refs[..]),
+            meshes,
+        }
     }
 
     /// The closest hit along `ray` with `t` in `(0, ray.t_max)`, or `None`.

@@ -32,7 +32,7 @@ pub mod shapes;
 mod spawn;
 mod triangle;
 
-pub use accel::{Accel, BuildStats, BvhKind, BvhQuality, Hit};
+pub use accel::{Accel, BuildStats, BvhKind, BvhQuality, Hit, MemoryStats};
 pub use mesh::{Mesh, MeshError};
 pub use offset::{gamma, next_float_down, next_float_up, offset_ray_origin};
 pub use ray::Ray;

@@ -2,6 +2,7 @@
 //! lights, cameras and the scene-wide ambient light and background. Loaded from glTF by
 //! [`gltf`](self::gltf); every value in it has been checked (finite, in range).
 
+pub mod generate;
 pub mod gltf;
 mod texture;
 
