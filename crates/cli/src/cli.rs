@@ -11,7 +11,7 @@ use whitted::integrator::{MAX_DEPTH, MIN_THROUGHPUT, Settings};
 use whitted::job::{self, Job, SceneSource};
 use whitted::output::{
     Display,
-    exr::{Aov, ExrOptions},
+    exr::{Aov, ExrCompression, ExrOptions},
     png::ToneMap,
 };
 use whitted::sampler::Sampler;
@@ -123,6 +123,11 @@ struct RenderArgs {
     /// Write EXR channels as float16 instead of float32 (Z, P and the ids stay float32).
     #[arg(long)]
     half: bool,
+
+    /// How EXR blocks are compressed (all lossless; size and time of each in
+    /// docs/performance.md).
+    #[arg(long, value_enum, value_name = "C", default_value_t = ExrCompression::default())]
+    exr_compression: ExrCompression,
 
     #[command(flatten)]
     options: RenderOptions,
@@ -369,8 +374,11 @@ pub fn run() -> anyhow::Result<()> {
             let outputs =
                 if r.outputs.is_empty() { vec![PathBuf::from(format!("{}.png", stem(&r.scene)))] } else { r.outputs };
             let mut job = r.options.job(SceneSource::File(r.scene), outputs, r.max_depth, &command_line);
-            job.exr =
-                ExrOptions { aovs: if r.aov.is_empty() { Aov::default_set() } else { r.aov.concat() }, half: r.half };
+            job.exr = ExrOptions {
+                aovs: if r.aov.is_empty() { Aov::default_set() } else { r.aov.concat() },
+                half: r.half,
+                compression: r.exr_compression,
+            };
             render(&job, r.options.view.quiet)
         }
         Some(Command::Compare(c)) => {

@@ -776,3 +776,46 @@ fn bench_measures_generated_and_file_scenes() {
     let table = std::fs::read_to_string(dir.join("bench/bench.md")).unwrap();
     assert_eq!(table.lines().count(), 4, "{table}");
 }
+
+/// Every `--exr-compression` is lossless: float32 and float16 files hold, channel by
+/// channel, exactly the values of the uncompressed file, as the exr crate reads them,
+/// and OpenEXR's own reader (through `exrheader` and OpenImageIO's `idiff`) reads each
+/// and finds it equal to the PIZ file, which the exr crate writes. 97 x 61 pixels: an
+/// odd width, and a last ZIP block of 13 scanlines.
+#[test]
+fn exr_compressions_are_lossless_and_read_by_openexr() {
+    let dir = scratch("exr-compression");
+    let scene = scene_path("cornell");
+    let openexr = tool_available("exrheader", "openexr") && tool_available("idiff", "openimageio-tools");
+    for half in [false, true] {
+        let path = |c: &str| dir.join(format!("{c}{}.exr", if half { "-half" } else { "" }));
+        for c in ["none", "rle", "zips", "zip", "piz"] {
+            let mut args = vec!["render", scene.to_str().unwrap(), "--width", "97", "--height", "61", "--spp", "2"];
+            args.extend(["--aov", "all", "--exr-compression", c, "-q"]);
+            if half {
+                args.push("--half");
+            }
+            let out = path(c);
+            args.extend(["-o", out.to_str().unwrap()]);
+            assert_success(&whitted(&args, &dir));
+        }
+        let (w, h, reference) = read_exr(&path("none"));
+        assert_eq!((w, h), (97, 61));
+        for c in ["rle", "zips", "zip", "piz"] {
+            let (_, _, channels) = read_exr(&path(c));
+            assert_eq!(channels.len(), reference.len(), "{c}");
+            for ((name, values), (ref_name, ref_values)) in channels.iter().zip(&reference) {
+                assert_eq!(name, ref_name, "{c}");
+                let same = values.iter().zip(ref_values).all(|(a, b)| a.to_bits() == b.to_bits());
+                assert!(same, "{c}, half {half}: channel {name} differs from the uncompressed file");
+            }
+            if openexr && c != "piz" {
+                let header = Command::new("exrheader").arg(path(c)).output().unwrap();
+                assert!(header.status.success(), "exrheader on {c}: {}", String::from_utf8_lossy(&header.stderr));
+                let idiff = Command::new("idiff").arg("-a").args([path("piz"), path(c)]).output().unwrap();
+                let text = String::from_utf8_lossy(&idiff.stdout);
+                assert!(idiff.status.success() && text.contains("PASS"), "idiff piz against {c}: {text}");
+            }
+        }
+    }
+}

@@ -27,7 +27,7 @@
 
 use exr::prelude::*;
 
-use super::Provenance;
+use super::{Provenance, exr_write};
 use crate::film::{Film, PixelValue};
 use whitted_shading::{LocalTerms, Rgb};
 
@@ -190,17 +190,49 @@ impl Aov {
     }
 }
 
+/// How an EXR's pixel blocks are compressed: the lossless methods of OpenEXR
+/// (`--exr-compression`). Size and time of each, measured: docs/performance.md.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum ExrCompression {
+    /// Uncompressed.
+    None,
+    /// Run-length encoding.
+    Rle,
+    /// Deflate over one scanline per block (OpenEXR's ZIPS).
+    Zips,
+    /// Deflate over 16 scanlines per block (OpenEXR's ZIP).
+    #[default]
+    Zip,
+    /// Wavelet and Huffman over 32 scanlines per block.
+    Piz,
+}
+
+impl ExrCompression {
+    fn exr(self) -> Compression {
+        match self {
+            ExrCompression::None => Compression::Uncompressed,
+            ExrCompression::Rle => Compression::RLE,
+            ExrCompression::Zips => Compression::ZIP1,
+            ExrCompression::Zip => Compression::ZIP16,
+            ExrCompression::Piz => Compression::PIZ,
+        }
+    }
+}
+
 /// What goes into an EXR file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExrOptions {
     pub aovs: Vec<Aov>,
     /// Write float16 instead of float32 (except depth, positions and ids).
     pub half: bool,
+    pub compression: ExrCompression,
 }
 
 impl Default for ExrOptions {
+    /// The default layers, float32, the default compression.
     fn default() -> Self {
-        Self { aovs: Aov::default_set(), half: false }
+        Self { aovs: Aov::default_set(), half: false, compression: ExrCompression::default() }
     }
 }
 
@@ -209,6 +241,49 @@ impl Default for ExrOptions {
 /// # Errors
 /// The encoder's error.
 pub fn encode(
+    film: &Film,
+    options: &ExrOptions,
+    provenance: &Provenance,
+) -> std::result::Result<Vec<u8>, exr::error::Error> {
+    let method = match options.compression {
+        ExrCompression::None => exr_write::Method::None,
+        ExrCompression::Rle => exr_write::Method::Rle,
+        ExrCompression::Zips => exr_write::Method::Zips,
+        ExrCompression::Zip => exr_write::Method::Zip,
+        ExrCompression::Piz => return encode_with_exr_crate(film, options, provenance),
+    };
+    let linear = |name: &str| !matches!(name.rsplit('.').next().unwrap_or_default(), "R" | "G" | "B");
+    let beauty: [Channel; 4] = [("R", |p| p.color.r), ("G", |p| p.color.g), ("B", |p| p.color.b), ("A", |p| p.alpha)];
+    let mut channels: Vec<exr_write::Channel> = beauty
+        .into_iter()
+        .map(|(name, f)| exr_write::Channel {
+            name: name.to_string(),
+            half: options.half,
+            linear: linear(name),
+            source: exr_write::Source::Pixels(&film.pixels, f),
+        })
+        .collect();
+    for aov in &options.aovs {
+        let half = options.half && !aov.keeps_f32();
+        match aov {
+            Aov::Bounces | Aov::Lights => channels.extend(aov.columns(film).into_iter().map(|(name, values)| {
+                exr_write::Channel { linear: linear(&name), name, half, source: exr_write::Source::Values(values) }
+            })),
+            fixed => channels.extend(fixed.channels().into_iter().map(|(name, f)| exr_write::Channel {
+                name: name.to_string(),
+                half,
+                linear: linear(name),
+                source: exr_write::Source::Pixels(&film.pixels, f),
+            })),
+        }
+    }
+    let mut attributes = vec![("software".to_string(), latin1(&format!("whitted {}", env!("CARGO_PKG_VERSION"))))];
+    attributes.extend(provenance.entries().iter().map(|(key, value)| (format!("whitted/{key}"), latin1(value))));
+    Ok(exr_write::encode((film.width as usize, film.height as usize), channels, method, &attributes))
+}
+
+/// [`encode`] through the exr crate, for the method this crate's writer lacks (PIZ).
+fn encode_with_exr_crate(
     film: &Film,
     options: &ExrOptions,
     provenance: &Provenance,
@@ -229,7 +304,7 @@ pub fn encode(
     for aov in &options.aovs {
         list.extend(aov.columns(film).into_iter().map(|c| channel(c, options.half && !aov.keeps_f32())));
     }
-    encode_channels((film.width as usize, film.height as usize), list, provenance)
+    encode_channels((film.width as usize, film.height as usize), list, options.compression, provenance)
 }
 
 /// Encodes float32 channels by name (each `width * height` values, row by row) as an
@@ -248,12 +323,13 @@ pub fn encode_columns(
             AnyChannel::new(name.as_str(), FlatSamples::F32(values.into_iter().map(finite).collect()))
         })
         .collect();
-    encode_channels(size, list, provenance)
+    encode_channels(size, list, ExrCompression::default(), provenance)
 }
 
 fn encode_channels(
     size: (usize, usize),
     list: Vec<AnyChannel<FlatSamples>>,
+    compression: ExrCompression,
     provenance: &Provenance,
 ) -> std::result::Result<Vec<u8>, exr::error::Error> {
     // pLinear (a hint for lossy compression): colors are not perceptually linear,
@@ -276,7 +352,7 @@ fn encode_channels(
         attributes.other.insert(text(&format!("whitted/{key}")), AttributeValue::Text(text(value)));
     }
     let encoding =
-        Encoding { compression: Compression::ZIP16, blocks: Blocks::ScanLines, line_order: LineOrder::Increasing };
+        Encoding { compression: compression.exr(), blocks: Blocks::ScanLines, line_order: LineOrder::Increasing };
     let layer = Layer::new(size, attributes, encoding, AnyChannels::sort(channels));
     let mut bytes = std::io::Cursor::new(Vec::new());
     Image::from_layer(layer).write().to_buffered(&mut bytes)?;
@@ -291,6 +367,11 @@ fn finite(v: f32) -> f32 {
 
 /// EXR text is Latin-1: other characters (in a scene's path, say) become '?'.
 fn text(s: &str) -> Text {
-    let latin1: String = s.chars().map(|c| if (c as u32) < 256 { c } else { '?' }).collect();
-    Text::new_or_none(latin1).expect("Latin-1 characters only")
+    Text::new_or_none(latin1(s)).expect("Latin-1 characters only")
+}
+
+/// `s` with every character outside Latin-1 replaced by '?', as Latin-1 bytes would
+/// read back: what [`exr_write`] stores is each character's code as one byte.
+fn latin1(s: &str) -> String {
+    s.chars().map(|c| if (c as u32) < 256 { c } else { '?' }).collect()
 }

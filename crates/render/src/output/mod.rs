@@ -3,6 +3,7 @@
 //! replaced whole or not at all.
 
 pub mod exr;
+mod exr_write;
 pub mod png;
 
 use std::io::Write;

@@ -1,0 +1,277 @@
+//! A single-part scanline OpenEXR writer for whitted's own images: float32 and float16
+//! channels, uncompressed or compressed with RLE, ZIPS or ZIP, the blocks compressed in
+//! parallel. It reads channel values straight from the film, so writing costs no copy
+//! of the layers, and it is several times faster than the general-purpose encoder it
+//! replaced (measured in docs/performance.md).
+//!
+//! The layout follows OpenEXR's "Technical Introduction" and "OpenEXR File Layout":
+//! magic number and version, the header's attributes (name, type, size, value; a null
+//! byte ends the header), the table of chunk offsets, then each chunk: its first
+//! scanline's y, its data size and its data. Inside a chunk the scanlines follow one
+//! another, and in each scanline the channels, in alphabetical order, each as `width`
+//! little-endian values. RLE and ZIP first split the bytes into the even- and
+//! odd-indexed halves and replace each byte by its difference to the one before (plus
+//! 128), then run-length code or deflate (zlib) the result. A chunk whose compressed
+//! form would not be smaller is stored as it is, which readers recognise by its size.
+
+use exr::prelude::f16;
+use rayon::prelude::*;
+
+use crate::film::PixelValue;
+
+/// Where a channel's values come from.
+pub(crate) enum Source<'a> {
+    /// A field of every pixel.
+    Pixels(&'a [PixelValue], fn(&PixelValue) -> f32),
+    /// One value per pixel, row by row.
+    Values(Vec<f32>),
+}
+
+impl Source<'_> {
+    fn get(&self, i: usize) -> f32 {
+        match self {
+            Source::Pixels(pixels, f) => f(&pixels[i]),
+            Source::Values(v) => v[i],
+        }
+    }
+}
+
+pub(crate) struct Channel<'a> {
+    pub name: String,
+    pub half: bool,
+    /// OpenEXR's pLinear hint: values perceptually linear (not colors).
+    pub linear: bool,
+    pub source: Source<'a>,
+}
+
+/// The compression methods this writer implements.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Method {
+    None,
+    Rle,
+    Zips,
+    Zip,
+}
+
+impl Method {
+    /// The header's code and the scanlines per chunk.
+    fn code_and_lines(self) -> (u8, usize) {
+        match self {
+            Method::None => (0, 1),
+            Method::Rle => (1, 1),
+            Method::Zips => (2, 1),
+            Method::Zip => (3, 16),
+        }
+    }
+}
+
+/// The file's bytes. `attributes` are extra string attributes (name, value).
+/// Non-finite values are written as 0 (the film never holds any; this is the last guard).
+pub(crate) fn encode(
+    (width, height): (usize, usize),
+    mut channels: Vec<Channel>,
+    method: Method,
+    attributes: &[(String, String)],
+) -> Vec<u8> {
+    channels.sort_by(|a, b| a.name.as_bytes().cmp(b.name.as_bytes()));
+    let (code, lines) = method.code_and_lines();
+    let mut header = Vec::new();
+    let long_names = channels.iter().any(|c| c.name.len() > 31) || attributes.iter().any(|(n, _)| n.len() > 31);
+    header.extend_from_slice(&20000630i32.to_le_bytes());
+    header.extend_from_slice(&(2u32 | if long_names { 0x400 } else { 0 }).to_le_bytes());
+    let mut chlist = Vec::new();
+    for c in &channels {
+        chlist.extend_from_slice(c.name.as_bytes());
+        chlist.push(0);
+        chlist.extend_from_slice(&(if c.half { 1i32 } else { 2i32 }).to_le_bytes());
+        chlist.extend_from_slice(&[u8::from(c.linear), 0, 0, 0]);
+        chlist.extend_from_slice(&1i32.to_le_bytes());
+        chlist.extend_from_slice(&1i32.to_le_bytes());
+    }
+    chlist.push(0);
+    attribute(&mut header, "channels", "chlist", &chlist);
+    attribute(&mut header, "compression", "compression", &[code]);
+    let window: Vec<u8> = [0i32, 0, width as i32 - 1, height as i32 - 1].iter().flat_map(|v| v.to_le_bytes()).collect();
+    attribute(&mut header, "dataWindow", "box2i", &window);
+    attribute(&mut header, "displayWindow", "box2i", &window);
+    attribute(&mut header, "lineOrder", "lineOrder", &[0]);
+    attribute(&mut header, "pixelAspectRatio", "float", &1f32.to_le_bytes());
+    attribute(&mut header, "screenWindowCenter", "v2f", &[0u8; 8]);
+    attribute(&mut header, "screenWindowWidth", "float", &1f32.to_le_bytes());
+    for (name, value) in attributes {
+        // EXR text is Latin-1: one byte per character (the caller keeps them below 256).
+        let bytes: Vec<u8> = value.chars().map(|c| u8::try_from(c as u32).unwrap_or(b'?')).collect();
+        attribute(&mut header, name, "string", &bytes);
+    }
+    header.push(0);
+
+    let n_chunks = height.div_ceil(lines);
+    let chunks: Vec<Vec<u8>> = (0..n_chunks)
+        .into_par_iter()
+        .map(|chunk| {
+            let (y0, y1) = (chunk * lines, ((chunk + 1) * lines).min(height));
+            let raw = raw_block(&channels, width, y0..y1);
+            let data = match method {
+                Method::None => None,
+                Method::Rle => Some(rle(&predicted(&raw))),
+                Method::Zips | Method::Zip => Some(deflate(&predicted(&raw))),
+            };
+            let data = data.filter(|d| d.len() < raw.len()).unwrap_or(raw);
+            let mut out = Vec::with_capacity(8 + data.len());
+            out.extend_from_slice(&(y0 as i32).to_le_bytes());
+            out.extend_from_slice(&(data.len() as i32).to_le_bytes());
+            out.extend_from_slice(&data);
+            out
+        })
+        .collect();
+    let mut offset = (header.len() + 8 * n_chunks) as u64;
+    let mut file = Vec::with_capacity(offset as usize + chunks.iter().map(Vec::len).sum::<usize>());
+    file.extend_from_slice(&header);
+    for c in &chunks {
+        file.extend_from_slice(&offset.to_le_bytes());
+        offset += c.len() as u64;
+    }
+    for c in &chunks {
+        file.extend_from_slice(c);
+    }
+    file
+}
+
+fn attribute(out: &mut Vec<u8>, name: &str, kind: &str, value: &[u8]) {
+    out.extend_from_slice(name.as_bytes());
+    out.push(0);
+    out.extend_from_slice(kind.as_bytes());
+    out.push(0);
+    out.extend_from_slice(&(value.len() as i32).to_le_bytes());
+    out.extend_from_slice(value);
+}
+
+/// Scanlines `rows` as stored uncompressed: per scanline, per channel, `width` values.
+fn raw_block(channels: &[Channel], width: usize, rows: std::ops::Range<usize>) -> Vec<u8> {
+    let bytes_per_pixel: usize = channels.iter().map(|c| if c.half { 2 } else { 4 }).sum();
+    let mut raw = vec![0u8; bytes_per_pixel * width * rows.len()];
+    let mut at = 0;
+    for y in rows {
+        for c in channels {
+            let first = y * width;
+            if c.half {
+                let out = &mut raw[at..at + 2 * width];
+                for (i, o) in out.chunks_exact_mut(2).enumerate() {
+                    o.copy_from_slice(&f16::from_f32(finite(c.source.get(first + i))).to_le_bytes());
+                }
+                at += 2 * width;
+            } else {
+                let out = &mut raw[at..at + 4 * width];
+                for (i, o) in out.chunks_exact_mut(4).enumerate() {
+                    o.copy_from_slice(&finite(c.source.get(first + i)).to_le_bytes());
+                }
+                at += 4 * width;
+            }
+        }
+    }
+    raw
+}
+
+fn finite(v: f32) -> f32 {
+    if v.is_finite() { v } else { 0.0 }
+}
+
+/// RLE's and ZIP's preparation: the even-indexed bytes, then the odd-indexed ones, each
+/// byte replaced by its difference to the previous one plus 128 (mod 256).
+fn predicted(raw: &[u8]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(raw.len());
+    out.extend(raw.iter().step_by(2));
+    out.extend(raw.iter().skip(1).step_by(2));
+    let mut previous = out.first().copied().unwrap_or(0);
+    for b in out.iter_mut().skip(1) {
+        let value = *b;
+        *b = value.wrapping_sub(previous).wrapping_add(128);
+        previous = value;
+    }
+    out
+}
+
+/// zlib (deflate with its header and checksum), at the fastest level: measured in
+/// docs/performance.md, the higher levels buy a few percent of size for several times
+/// the time.
+fn deflate(data: &[u8]) -> Vec<u8> {
+    use std::io::Write;
+    let mut encoder = flate2::write::ZlibEncoder::new(Vec::with_capacity(data.len() / 2), flate2::Compression::fast());
+    encoder.write_all(data).expect("writing to memory");
+    encoder.finish().expect("writing to memory")
+}
+
+/// OpenEXR's run-length code: a run of 3 to 128 equal bytes as `(length - 1, byte)`,
+/// other bytes as `(-count, bytes...)` with at most 127 of them.
+fn rle(data: &[u8]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(data.len() / 2);
+    let n = data.len();
+    let mut start = 0;
+    while start < n {
+        let mut end = start + 1;
+        while end < n && data[end] == data[start] && end - start < 128 {
+            end += 1;
+        }
+        if end - start >= 3 {
+            out.push((end - start - 1) as u8);
+            out.push(data[start]);
+        } else {
+            // Literal bytes up to the next run of three equal ones.
+            end = start;
+            while end < n
+                && end - start < 127
+                && !(end + 2 < n && data[end] == data[end + 1] && data[end] == data[end + 2])
+            {
+                end += 1;
+            }
+            out.push((-((end - start) as i32)) as u8);
+            out.extend_from_slice(&data[start..end]);
+        }
+        start = end;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// OpenEXR's RLE decoder, from its definition: a non-negative count byte c is
+    /// followed by one byte repeated c + 1 times, a negative one by -c literal bytes.
+    fn unrle(data: &[u8]) -> Vec<u8> {
+        let mut out = Vec::new();
+        let mut i = 0;
+        while i < data.len() {
+            let c = data[i] as i8;
+            if c >= 0 {
+                out.extend(std::iter::repeat_n(data[i + 1], c as usize + 1));
+                i += 2;
+            } else {
+                out.extend_from_slice(&data[i + 1..i + 1 + (-c) as usize]);
+                i += 1 + (-c) as usize;
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn rle_decodes_to_its_input() {
+        let mut cases: Vec<Vec<u8>> = vec![vec![], vec![7], vec![1, 1], vec![2, 2, 2], vec![0; 1000]];
+        cases.push((0..1000u32).map(|i| (i * 7 % 13) as u8).collect());
+        cases.push((0..1000u32).map(|i| if (i / 5) % 3 == 0 { 9 } else { (i % 251) as u8 }).collect());
+        cases.push((0..300u32).flat_map(|i| [i as u8, i as u8, (i + 1) as u8]).collect());
+        for data in cases {
+            let coded = rle(&data);
+            assert_eq!(unrle(&coded), data);
+            let runs = data.windows(3).any(|w| w[0] == w[1] && w[1] == w[2]);
+            assert!(coded.len() <= data.len() + data.len() / 127 + 1 || runs);
+        }
+        assert_eq!(rle(&[0; 1000]).len(), 2 * 1000usize.div_ceil(128));
+    }
+
+    #[test]
+    fn predictor_splits_and_differences() {
+        // Bytes 10 11 12 13 14: halves 10 12 14 | 11 13, differences 10, 130, 130, 125, 130.
+        assert_eq!(predicted(&[10, 11, 12, 13, 14]), [10, 130, 130, 125, 130]);
+    }
+}
