@@ -130,8 +130,7 @@ fn light_layers_sum_to_the_diffuse_and_specular_layers() {
     }
     let accel = Accel::build(scene.meshes.clone(), BvhQuality::Medium);
     let spec = FilmSpec { width: W, height: W, bounce_layers: 0, light_layers: true };
-    let mut settings = Settings::default();
-    settings.spp = 4;
+    let settings = Settings { spp: 4, ..Settings::default() };
     let film = render(&scene, &accel, &scene.cameras[0], &spec, &settings, &|_, _| {}).film;
     let lights: Vec<Vec<_>> = (0..2).map(|l| film.light_plane(l).collect()).collect();
     for (i, p) in film.pixels.iter().enumerate() {
