@@ -273,3 +273,74 @@ pub fn table(benches: &[SceneBench]) -> String {
     }
     out
 }
+
+/// How a tree's answers compare with testing every triangle ([`check_traversal`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Agreement {
+    pub primary_rays: u64,
+    /// Primary rays whose closest `t` (or hit against miss) differs from brute force's.
+    pub primary_mismatches: u64,
+    /// Primary rays with the same `t` on another triangle (a ray through a shared edge).
+    pub primary_ties: u64,
+    pub shadow_rays: u64,
+    /// Shadow rays the tree calls blocked and brute force clear, or the other way.
+    pub shadow_mismatches: u64,
+}
+
+/// Every primary ray of a `width x height` image of the scene's first camera, and every
+/// shadow ray the integrator's rules make from their hits toward every light, asked of
+/// the tree of `kind` and of [`Accel::closest_hit_brute_force`] /
+/// [`Accel::is_occluded_brute_force`]. Costs rays times triangles.
+///
+/// # Errors
+/// The scene's load error.
+pub fn check_traversal(
+    source: &SceneSource,
+    (width, height): (u32, u32),
+    kind: whitted_geometry::BvhKind,
+) -> Result<Agreement, Error> {
+    let mut check_job = Job::new(source.clone(), Vec::new());
+    check_job.width = Some(width);
+    check_job.height = Some(height);
+    let mut prepared = job::prepare(&check_job)?;
+    let accel = Accel::build_with(std::mem::take(&mut prepared.scene.meshes), kind, BvhQuality::Medium);
+    let (w, h) = (width as usize, height as usize);
+    let aspect = w as f32 / h as f32;
+    let camera = &prepared.camera;
+    let lights = &prepared.scene.lights;
+    let per_pixel: Vec<Agreement> = (0..w * h)
+        .into_par_iter()
+        .map(|i| {
+            let ray = camera.ray(((i % w) as f32 + 0.5) / w as f32, ((i / w) as f32 + 0.5) / h as f32, aspect);
+            let (tree, brute) = (accel.closest_hit(&ray), accel.closest_hit_brute_force(&ray));
+            let mut a = Agreement { primary_rays: 1, ..Agreement::default() };
+            match (&tree, &brute) {
+                (Some(x), Some(y)) if x.t.to_bits() == y.t.to_bits() => {
+                    a.primary_ties += u64::from((x.mesh, x.triangle) != (y.mesh, y.triangle));
+                }
+                (None, None) => {}
+                _ => a.primary_mismatches += 1,
+            }
+            // Shadow rays from the tree's hit, where both found the same triangle.
+            if let (Some(x), Some(y)) = (&tree, &brute)
+                && (x.mesh, x.triangle) == (y.mesh, y.triangle)
+            {
+                for light in lights {
+                    if let Some(shadow) = shadow_ray(&accel, light, &ray, x) {
+                        a.shadow_rays += 1;
+                        a.shadow_mismatches +=
+                            u64::from(accel.is_occluded(&shadow) != accel.is_occluded_brute_force(&shadow));
+                    }
+                }
+            }
+            a
+        })
+        .collect();
+    Ok(per_pixel.iter().fold(Agreement::default(), |s, a| Agreement {
+        primary_rays: s.primary_rays + a.primary_rays,
+        primary_mismatches: s.primary_mismatches + a.primary_mismatches,
+        primary_ties: s.primary_ties + a.primary_ties,
+        shadow_rays: s.shadow_rays + a.shadow_rays,
+        shadow_mismatches: s.shadow_mismatches + a.shadow_mismatches,
+    }))
+}

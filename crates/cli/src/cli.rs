@@ -75,6 +75,11 @@ struct BenchArgs {
     /// Folder for bench.json, bench.md and the generated scenes.
     #[arg(short = 'o', long = "output", value_name = "DIR", default_value = "bench")]
     dir: PathBuf,
+    /// Instead of timing: ask every primary and shadow ray of a --width x --height image
+    /// of each tree kind and of a loop over all triangles, and report where they differ
+    /// (costs rays times triangles: keep the image small for large scenes).
+    #[arg(long)]
+    check: bool,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -412,6 +417,28 @@ fn bench(a: &BenchArgs) -> anyhow::Result<()> {
             whitted::output::write_atomically(&path, &whitted::scene::generate::terrain_glb(n as u64))?;
         }
         files.push(path);
+    }
+    if a.check {
+        let mut mismatches = 0;
+        for file in &files {
+            for kind in [whitted_geometry::BvhKind::Bvh2, whitted_geometry::BvhKind::CwBvh] {
+                let g = bench::check_traversal(&SceneSource::File(file.clone()), (a.width, a.height), kind)?;
+                println!(
+                    "{}: {kind:?} against all triangles: {} of {} primary rays differ ({} ties), {} of {} shadow rays differ",
+                    file.display(),
+                    g.primary_mismatches,
+                    g.primary_rays,
+                    g.primary_ties,
+                    g.shadow_mismatches,
+                    g.shadow_rays
+                );
+                if kind == whitted_geometry::BvhKind::default() {
+                    mismatches += g.primary_mismatches + g.shadow_mismatches;
+                }
+            }
+        }
+        anyhow::ensure!(mismatches == 0, "the default tree disagrees with the brute-force loop on {mismatches} rays");
+        return Ok(());
     }
     let plan = bench::Plan { width: a.width, height: a.height, runs: a.runs, threads: a.threads.clone(), bvh: a.bvh };
     let mut results = Vec::new();

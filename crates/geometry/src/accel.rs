@@ -325,6 +325,37 @@ impl Accel {
         self.occluder(ray, &mut 0).is_some()
     }
 
+    /// [`closest_hit`](Self::closest_hit) by testing every triangle, without the tree:
+    /// the reference a traversal must agree with (same `t` to the bit, or the same miss;
+    /// at a tie, a ray through a shared edge, either triangle). O(triangles) per ray.
+    pub fn closest_hit_brute_force(&self, ray: &Ray) -> Option<Hit> {
+        if !ray.is_valid() {
+            return None;
+        }
+        let wray = WatertightRay::leaving(ray.origin, ray.direction, ray.surface_normal);
+        let mut best: Option<LeafHit> = None;
+        for (leaf, &[a, b, c]) in self.leaf_triangles.iter().enumerate() {
+            let t_max = best.as_ref().map_or(ray.t_max, |h| h.t);
+            if let Some(h) = wray.intersect_counted(a, b, c, 0.0, t_max, &mut 0)
+                && h.t < t_max
+            {
+                best = Some(LeafHit { leaf, t: h.t, barycentrics: h.barycentrics });
+            }
+        }
+        best.map(|h| self.make_hit(h.leaf, h.t, h.barycentrics))
+    }
+
+    /// [`is_occluded`](Self::is_occluded) by testing every triangle, without the tree.
+    pub fn is_occluded_brute_force(&self, ray: &Ray) -> bool {
+        if !ray.is_valid() {
+            return false;
+        }
+        let wray = WatertightRay::leaving(ray.origin, ray.direction, ray.surface_normal);
+        self.leaf_triangles
+            .iter()
+            .any(|&[a, b, c]| wray.intersect_counted(a, b, c, 0.0, ray.t_max, &mut 0).is_some_and(|h| h.t < ray.t_max))
+    }
+
     /// The one traversal behind every query: obvhs's tree walk with the watertight test
     /// of a ray leaving `ray.surface_normal`'s surface (so self-hits are rejected only
     /// along it, in every query), for `t` in `(0, ray.t_max)`.
