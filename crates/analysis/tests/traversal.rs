@@ -1,6 +1,7 @@
 //! Every traversal agrees with a loop over all triangles: every primary ray of a small
 //! image of each scene in scenes/ and of a generated terrain, and every shadow ray the
-//! integrator's rules make from their hits, asked of the default tree and of
+//! integrator's rules make from their hits, asked of the default tree (and of the
+//! 4-wide tree, `BvhKind::Wide4`) and of
 //! `Accel::closest_hit_brute_force` / `is_occluded_brute_force` (the same watertight
 //! test on every triangle). A closest hit must have the same `t` to the bit (another
 //! triangle at the same `t`, a ray through a shared edge, is a tie and allowed); a
@@ -28,11 +29,14 @@ fn the_default_tree_agrees_with_brute_force_on_every_ray() {
     assert!(scenes.len() >= 8, "{scenes:?}");
     let mut shadow_rays = 0;
     for scene in &scenes {
-        let a = check_traversal(&SceneSource::File(scene.clone()), (64, 48), BvhKind::default()).unwrap();
-        eprintln!("{}: {a:?}", scene.display());
-        assert_eq!((a.primary_mismatches, a.shadow_mismatches), (0, 0), "{}: {a:?}", scene.display());
-        assert_eq!(a.primary_rays, 64 * 48);
-        shadow_rays += a.shadow_rays;
+        // The default tree, and the 4-wide one that is to replace it.
+        for kind in [BvhKind::default(), BvhKind::Wide4] {
+            let a = check_traversal(&SceneSource::File(scene.clone()), (64, 48), kind).unwrap();
+            eprintln!("{} {kind:?}: {a:?}", scene.display());
+            assert_eq!((a.primary_mismatches, a.shadow_mismatches), (0, 0), "{} {kind:?}: {a:?}", scene.display());
+            assert_eq!(a.primary_rays, 64 * 48);
+            shadow_rays += a.shadow_rays;
+        }
     }
     assert!(shadow_rays > 10_000, "{shadow_rays} shadow rays: too few to say much");
 }

@@ -17,6 +17,7 @@ use obvhs::{
     ray::{Ray as BvhRay, RayHit},
 };
 
+use crate::wide::{BoxRay, Bvh4};
 use crate::{Mesh, Ray, offset::gamma, triangle::WatertightRay};
 
 /// Which obvhs tree to build. See docs/bvh.md for the measurements behind the default.
@@ -30,6 +31,9 @@ pub enum BvhKind {
     /// Compressed 8-wide tree (Ylitie, Karras, Laine 2017). Its quantized child boxes
     /// lose hits in scenes scaled to micrometers (a 1e-6 m cube is missed).
     CwBvh,
+    /// obvhs's binary tree collapsed into a 4-wide one with full-precision boxes, walked
+    /// by whitted's own traversal ([`crate::wide`]).
+    Wide4,
 }
 
 /// Build effort: obvhs's `fast_build`, `medium_build` and `slow_build` presets.
@@ -138,6 +142,7 @@ enum Tree {
     Empty,
     Bvh2(Bvh2),
     CwBvh(CwBvh),
+    Wide4(Bvh4),
 }
 
 /// The scene's triangles and the BVH over them.
@@ -241,6 +246,10 @@ impl Accel {
                     let order = bvh.primitive_indices.clone();
                     (Tree::CwBvh(bvh), order)
                 }
+                BvhKind::Wide4 => {
+                    let bvh = build_bvh2(&triangles, quality.params(), &mut core_time);
+                    (Tree::Wide4(Bvh4::collapse(&bvh)), bvh.primitive_indices)
+                }
             }
         };
         // One entry per leaf reference: with pre-splitting a triangle can appear twice.
@@ -282,6 +291,7 @@ impl Accel {
                     + size_of_val(&b.primitive_indices[..])
                     + b.exact_node_aabbs.as_ref().map_or(0, |a| size_of_val(&a[..]))
             }
+            Tree::Wide4(b) => b.memory(),
         };
         let meshes = self
             .meshes
@@ -369,6 +379,26 @@ impl Accel {
         }
         let wray = WatertightRay::leaving(ray.origin, ray.direction, ray.surface_normal);
         let bvh_ray = bvh_ray(ray, ray.t_max);
+        if let Tree::Wide4(tree) = &self.tree {
+            let box_ray = BoxRay { origin: bvh_ray.origin.into(), inv_direction: bvh_ray.inv_direction.into() };
+            let mut found: Option<LeafHit> = None;
+            tree.traverse(&box_ray, ray.t_max, |first, count, mut t_max| {
+                for leaf in first..first + count {
+                    let [a, b, c] = self.leaf_triangles[leaf];
+                    if let Some(h) = wray.intersect_counted(a, b, c, 0.0, t_max, too_close)
+                        && h.t < t_max
+                    {
+                        t_max = h.t;
+                        found = Some(LeafHit { leaf, t: h.t, barycentrics: h.barycentrics });
+                        if query == Query::Any {
+                            return None;
+                        }
+                    }
+                }
+                Some(t_max)
+            });
+            return found;
+        }
         let mut last: Option<(usize, [f32; 3])> = None;
         let mut intersect = |r: &BvhRay, id: usize| {
             let [a, b, c] = self.leaf_triangles[id];
@@ -389,6 +419,7 @@ impl Accel {
             (Tree::CwBvh(bvh), Query::Closest) => bvh.ray_traverse(bvh_ray, &mut rh, &mut intersect),
             (Tree::Bvh2(bvh), Query::Any) => !bvh.ray_traverse_miss(bvh_ray, &mut intersect),
             (Tree::CwBvh(bvh), Query::Any) => !bvh.ray_traverse_miss(bvh_ray, &mut intersect),
+            (Tree::Wide4(_), _) => unreachable!("walked above"),
         };
         if !found {
             return None;

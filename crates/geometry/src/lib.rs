@@ -31,6 +31,7 @@ mod ray;
 pub mod shapes;
 mod spawn;
 mod triangle;
+mod wide;
 
 pub use accel::{Accel, BuildStats, BvhKind, BvhQuality, Hit, MemoryStats};
 pub use mesh::{Mesh, MeshError};

@@ -1,0 +1,338 @@
+//! A 4-wide BVH for traversal, collapsed from obvhs's binary tree: each node holds the
+//! boxes of up to four children in full f32 precision (no quantization: CWBVH's
+//! quantized boxes lost a 1 µm cube, docs/bvh.md), laid out axis by axis so that one
+//! ray is tested against the four boxes at once, in code the compiler vectorizes.
+//!
+//! The collapse keeps obvhs's leaves and their triangle order, so a leaf is a range of
+//! [`crate::Accel`]'s leaf-ordered triangles. A node's children are found by opening,
+//! from a binary node's two children, the one of largest surface area until there are
+//! four or only leaves are left (Wald, Benthin and Boulos, "Getting Rid of Packets",
+//! 2008, build their 4-wide trees the same way).
+//!
+//! The box test is obvhs's: the slab distances `(box - origin) * inverse direction`,
+//! a hit when the far distance is at least the near one and at least 0, and the near
+//! one is below the current closest hit. The inverse direction is the caller's (finite
+//! and of the direction's sign), so a ray in a box's plane is handled as obvhs handles
+//! it, and the padded triangle boxes keep such rays inside.
+
+use obvhs::bvh2::Bvh2;
+
+/// A child slot's meaning, in `count`: 0 an inner node, `n > 0` a leaf of `n`
+/// triangles from index `child`, [`EMPTY`] no child.
+const EMPTY: u32 = u32::MAX;
+
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+struct Node {
+    lo: [[f32; 4]; 3],
+    hi: [[f32; 4]; 3],
+    child: [u32; 4],
+    count: [u32; 4],
+}
+
+const EMPTY_NODE: Node = Node { lo: [[0.0; 4]; 3], hi: [[0.0; 4]; 3], child: [0; 4], count: [EMPTY; 4] };
+
+pub(crate) struct Bvh4 {
+    nodes: Vec<Node>,
+}
+
+/// A ray as the box test needs it.
+#[derive(Clone, Copy)]
+pub(crate) struct BoxRay {
+    pub origin: [f32; 3],
+    pub inv_direction: [f32; 3],
+}
+
+impl Bvh4 {
+    /// Collapses `bvh` (whose leaves index `bvh.primitive_indices`, the order of the
+    /// caller's leaf triangles).
+    pub(crate) fn collapse(bvh: &Bvh2) -> Self {
+        let mut nodes = Vec::with_capacity(bvh.nodes.len() / 2 + 1);
+        if bvh.nodes.is_empty() {
+            return Self { nodes };
+        }
+        nodes.push(EMPTY_NODE);
+        let root = &bvh.nodes[0];
+        if root.is_leaf() {
+            set_slot(&mut nodes[0], 0, bvh, 0, 0);
+            return Self { nodes };
+        }
+        // (binary node to collapse, wide node to fill), without recursion.
+        let mut todo = vec![(0usize, 0usize)];
+        while let Some((binary, wide)) = todo.pop() {
+            let first = bvh.nodes[binary].first_index as usize;
+            let mut kids = vec![first, first + 1];
+            while kids.len() < 4 {
+                let widest = kids
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, k)| !bvh.nodes[**k].is_leaf())
+                    .max_by(|a, b| area(bvh, *a.1).total_cmp(&area(bvh, *b.1)));
+                let Some((at, &kid)) = widest else { break };
+                let grandchild = bvh.nodes[kid].first_index as usize;
+                kids[at] = grandchild;
+                kids.push(grandchild + 1);
+            }
+            for (slot, &kid) in kids.iter().enumerate() {
+                let inner = if bvh.nodes[kid].is_leaf() {
+                    0
+                } else {
+                    nodes.push(EMPTY_NODE);
+                    todo.push((kid, nodes.len() - 1));
+                    nodes.len() - 1
+                };
+                set_slot(&mut nodes[wide], slot, bvh, kid, inner as u32);
+            }
+        }
+        Self { nodes }
+    }
+
+    pub(crate) fn memory(&self) -> usize {
+        std::mem::size_of_val(&self.nodes[..])
+    }
+
+    /// Walks the tree near to far, calling `leaf(first, count, t_max)` for each leaf
+    /// whose box the ray meets before `t_max`; `leaf` returns the new closest `t`, or
+    /// `None` to stop the walk (an any-hit query has its answer).
+    #[inline]
+    pub(crate) fn traverse(
+        &self,
+        ray: &BoxRay,
+        mut t_max: f32,
+        mut leaf: impl FnMut(usize, usize, f32) -> Option<f32>,
+    ) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        let mut stack = Stack::new();
+        stack.push((0, 0, 0.0));
+        while let Some((child, count, t_near)) = stack.pop() {
+            if t_near >= t_max {
+                continue;
+            }
+            if count > 0 {
+                match leaf(child as usize, count as usize, t_max) {
+                    Some(t) => t_max = t,
+                    None => return,
+                }
+                continue;
+            }
+            let node = &self.nodes[child as usize];
+            let near = slabs(node, ray);
+            // The children met, sorted far to near so that the nearest is popped first.
+            let mut hits: [(u32, u32, f32); 4] = [(0, 0, 0.0); 4];
+            let mut n = 0;
+            for (i, &near) in near.iter().enumerate() {
+                if node.count[i] != EMPTY && near < t_max {
+                    let mut j = n;
+                    while j > 0 && hits[j - 1].2 < near {
+                        hits[j] = hits[j - 1];
+                        j -= 1;
+                    }
+                    hits[j] = (node.child[i], node.count[i], near);
+                    n += 1;
+                }
+            }
+            for h in &hits[..n] {
+                stack.push(*h);
+            }
+        }
+    }
+}
+
+/// The near distance of the ray to each of the node's four boxes, or infinity where it
+/// misses one.
+#[inline(always)]
+fn slabs(node: &Node, ray: &BoxRay) -> [f32; 4] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        // SSE2 is part of x86-64 itself: no feature detection needed.
+        // SAFETY: the loads read the node's 16-byte-aligned [f32; 4] rows.
+        unsafe { slabs_sse(node, ray) }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        slabs_scalar(node, ray)
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn slabs_sse(node: &Node, ray: &BoxRay) -> [f32; 4] {
+    use std::arch::x86_64::*;
+    // SAFETY (whole body): SSE2 is always present on x86-64; the rows are [f32; 4] at
+    // 16-byte-aligned offsets of a 64-byte-aligned node.
+    unsafe {
+        let mut t_near = _mm_setzero_ps();
+        let mut t_far = _mm_set1_ps(f32::INFINITY);
+        for axis in 0..3 {
+            let o = _mm_set1_ps(ray.origin[axis]);
+            let inv = _mm_set1_ps(ray.inv_direction[axis]);
+            let a = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(node.lo[axis].as_ptr()), o), inv);
+            let b = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(node.hi[axis].as_ptr()), o), inv);
+            t_near = _mm_max_ps(t_near, _mm_min_ps(a, b));
+            t_far = _mm_min_ps(t_far, _mm_max_ps(a, b));
+        }
+        let hit = _mm_cmpge_ps(t_far, t_near);
+        let near = _mm_or_ps(_mm_and_ps(hit, t_near), _mm_andnot_ps(hit, _mm_set1_ps(f32::INFINITY)));
+        let mut out = [0.0f32; 4];
+        _mm_storeu_ps(out.as_mut_ptr(), near);
+        out
+    }
+}
+
+#[cfg_attr(target_arch = "x86_64", allow(dead_code))]
+#[inline(always)]
+fn slabs_scalar(node: &Node, ray: &BoxRay) -> [f32; 4] {
+    let mut t_near = [0.0f32; 4];
+    let mut t_far = [f32::INFINITY; 4];
+    for axis in 0..3 {
+        let (o, inv) = (ray.origin[axis], ray.inv_direction[axis]);
+        for i in 0..4 {
+            let a = (node.lo[axis][i] - o) * inv;
+            let b = (node.hi[axis][i] - o) * inv;
+            t_near[i] = t_near[i].max(a.min(b));
+            t_far[i] = t_far[i].min(a.max(b));
+        }
+    }
+    let mut out = [f32::INFINITY; 4];
+    for i in 0..4 {
+        if t_far[i] >= t_near[i] {
+            out[i] = t_near[i];
+        }
+    }
+    out
+}
+
+fn area(bvh: &Bvh2, node: usize) -> f32 {
+    let d = bvh.nodes[node].aabb().diagonal();
+    d.x * d.y + d.y * d.z + d.z * d.x
+}
+
+fn set_slot(node: &mut Node, slot: usize, bvh: &Bvh2, binary: usize, inner: u32) {
+    let b = &bvh.nodes[binary];
+    let aabb = b.aabb();
+    for axis in 0..3 {
+        node.lo[axis][slot] = aabb.min[axis];
+        node.hi[axis][slot] = aabb.max[axis];
+    }
+    if b.is_leaf() {
+        node.child[slot] = b.first_index;
+        node.count[slot] = b.prim_count;
+    } else {
+        node.child[slot] = inner;
+        node.count[slot] = 0;
+    }
+}
+
+/// The walk's stack: a fixed array, spilling to the heap only for trees deeper than
+/// any seen in practice, so that no ray allocates.
+struct Stack {
+    fixed: [(u32, u32, f32); 128],
+    len: usize,
+    spill: Vec<(u32, u32, f32)>,
+}
+
+impl Stack {
+    #[inline(always)]
+    fn new() -> Self {
+        Self { fixed: [(0, 0, 0.0); 128], len: 0, spill: Vec::new() }
+    }
+
+    #[inline(always)]
+    fn push(&mut self, v: (u32, u32, f32)) {
+        if self.len < self.fixed.len() {
+            self.fixed[self.len] = v;
+            self.len += 1;
+        } else {
+            self.spill.push(v);
+        }
+    }
+
+    #[inline(always)]
+    fn pop(&mut self) -> Option<(u32, u32, f32)> {
+        if let Some(v) = self.spill.pop() {
+            return Some(v);
+        }
+        if self.len == 0 {
+            return None;
+        }
+        self.len -= 1;
+        Some(self.fixed[self.len])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shapes;
+
+    /// The SSE box test gives the scalar one's answers, misses and edge cases included
+    /// (rays in a box's plane, origins inside, boxes behind).
+    #[test]
+    fn sse_and_scalar_box_tests_agree() {
+        let mut node = EMPTY_NODE;
+        let boxes = [
+            ([0.0, 0.0, 0.0], [1.0, 1.0, 1.0]),
+            ([2.0, -1.0, 0.5], [3.0, 0.0, 0.5]),
+            ([-5.0; 3], [-4.0; 3]),
+            ([0.5; 3], [0.5; 3]),
+        ];
+        for (i, (lo, hi)) in boxes.iter().enumerate() {
+            for axis in 0..3 {
+                node.lo[axis][i] = lo[axis];
+                node.hi[axis][i] = hi[axis];
+            }
+        }
+        let mut n = 0;
+        for (ox, oz) in
+            [(-2.0f32, -3.0f32), (-0.5, -3.0), (0.0, -3.0), (0.3, 0.5), (0.5, -3.0), (2.5, -3.0), (2.0, 0.5)]
+        {
+            for dy in [-1.0f32, -0.1, -1e-30, 0.0, 0.05, 0.3, 1.0] {
+                let inv = |d: f32| {
+                    let m = 1.0 / d.abs().max(1e-30);
+                    if d < 0.0 { -m } else { m }
+                };
+                let ray = BoxRay { origin: [ox, 0.5, oz], inv_direction: [inv(0.2), inv(dy), inv(1.0)] };
+                let scalar = slabs_scalar(&node, &ray);
+                assert_eq!(slabs(&node, &ray), scalar, "origin x {ox}, direction y {dy}");
+                n += scalar.iter().filter(|t| t.is_finite()).count();
+            }
+        }
+        // 15 of the 196 (ray, box) pairs hit.
+        assert!(n >= 10, "the cases should hit some boxes: {n}");
+    }
+
+    /// Every leaf of the binary tree is in the wide tree once, with its box: the leaf
+    /// counts add up, each leaf's range is its own, and the ranges cover every triangle.
+    #[test]
+    fn collapse_keeps_every_leaf() {
+        use obvhs::{BvhBuildParams, bvh2::builder::build_bvh2_from_tris, triangle::Triangle};
+        let mesh = shapes::uv_sphere(glam::Vec3::ZERO, 1.0, 64, 32, false);
+        let tris: Vec<Triangle> = (0..mesh.n_triangles())
+            .map(|t| mesh.triangle(t))
+            .map(|[a, b, c]| Triangle { v0: a.into(), v1: b.into(), v2: c.into() })
+            .collect();
+        let mut build_time = std::time::Duration::ZERO;
+        let bvh = build_bvh2_from_tris(&tris, BvhBuildParams::medium_build(), &mut build_time);
+        let wide = Bvh4::collapse(&bvh);
+        let mut ranges: Vec<(u32, u32)> = wide
+            .nodes
+            .iter()
+            .flat_map(|node| node.child.into_iter().zip(node.count))
+            .filter(|&(_, c)| c != EMPTY && c > 0)
+            .collect();
+        let mut binary: Vec<(u32, u32)> =
+            bvh.nodes.iter().filter(|n| n.is_leaf()).map(|n| (n.first_index, n.prim_count)).collect();
+        ranges.sort_unstable();
+        binary.sort_unstable();
+        assert_eq!(ranges, binary);
+        assert_eq!(ranges.iter().map(|r| r.1 as usize).sum::<usize>(), tris.len());
+        assert!(
+            wide.nodes.len() * 2 <= bvh.nodes.len(),
+            "{} wide nodes for {} binary ones",
+            wide.nodes.len(),
+            bvh.nodes.len()
+        );
+    }
+}
