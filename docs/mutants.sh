@@ -8,6 +8,7 @@
 #                                      crates/render/src/integrator.rs that shade and follow
 #                                      a path, against the whitted package's tests
 #
+# MUTANTS_ITERATE=1 retests only the mutants the previous run left uncaught.
 # It installs cargo-mutants if missing, works in a scratch clone of HEAD (the working
 # tree is never touched), and leaves each package's report in
 # target/mutants/PACKAGE/mutants.out (caught.txt, missed.txt, unviable.txt, timeout.txt).
@@ -31,6 +32,8 @@ for p in "${packages[@]}"; do
     args=(-p whitted --test-package whitted --file crates/render/src/integrator.rs
       --re 'Tracer.*::(trace|mirror_chain|shaded|local_terms|next_bounce)\b|ShadowRays')
   fi
+  # MUTANTS_ITERATE=1: test again only what the last run in $out did not catch.
+  [ "${MUTANTS_ITERATE:-0}" = 1 ] && args+=(--iterate)
   (cd "$scratch/tree" && cargo mutants "${args[@]}" --in-place --timeout 120 \
       --no-shuffle --output "$out") | tail -1 || true
 done
