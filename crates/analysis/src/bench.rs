@@ -258,7 +258,7 @@ pub fn table(benches: &[SceneBench]) -> String {
         };
         out.push_str(&format!(
             "| {} | {} | {:.3} | {:.3} | {:.2} | {:.0} | {} | {} | {} | {:.3} | {} |\n",
-            b.name,
+            b.name.rsplit('/').next().unwrap_or(&b.name),
             b.triangles,
             median(&b.load),
             build,
