@@ -952,4 +952,36 @@ mod tests {
             assert!(!crosses(wb, wc, 2.0), "({wb}, {wc}) is outside");
         }
     }
+
+    /// The same on a grid of lines through points inside and outside the triangle, near
+    /// its edges too, with the triangle 1.1 km from the origin, mostly along its normal: the answer is whether the
+    /// line's point on the plane has all three barycentrics positive (kept at least 0.01
+    /// from an edge, far above rounding). A face normal made from the vertices' sums
+    /// instead of their differences (cargo-mutants' `b - a` -> `b + a`) fails it.
+    #[test]
+    fn crosses_a_far_triangle_exactly_where_its_barycentrics_say() {
+        // Along the normal (-2, -3, 6) and beside it, 1.1 km out.
+        let shift = Vec3::new(-300.0, -450.0, 900.0) + Vec3::new(300.0, -200.0, 0.0);
+        let (a, b, c) =
+            (Vec3::new(1.0, 2.0, 3.0) + shift, Vec3::new(4.0, 2.0, 4.0) + shift, Vec3::new(1.0, 4.0, 4.0) + shift);
+        let accel = Accel::build(vec![Mesh::new(vec![a, b, c], vec![[0, 1, 2]]).unwrap()], BvhQuality::Medium);
+        let normal = (b - a).cross(c - a).normalize();
+        let d = -2.0 * normal + Vec3::new(0.3, 0.2, -0.1);
+        let at = |wb: f32, wc: f32| a + wb * (b - a) + wc * (c - a);
+        let hit = accel.closest_hit(&Ray::new(at(0.3, 0.3) - 2.0 * d, d)).unwrap();
+        let (mut inside, mut outside) = (0, 0);
+        for i in 0..=28 {
+            for j in 0..=28 {
+                let (wb, wc) = (-0.2 + 0.05 * i as f32 + 0.013, -0.2 + 0.05 * j as f32 + 0.007);
+                let wa = 1.0 - wb - wc;
+                if wa.abs().min(wb.abs()).min(wc.abs()) < 0.01 {
+                    continue;
+                }
+                let want = wa > 0.0 && wb > 0.0 && wc > 0.0;
+                assert_eq!(accel.crosses_own_triangle(&hit, at(wb, wc) - 3.0 * d, d), want, "({wa}, {wb}, {wc})");
+                if want { inside += 1 } else { outside += 1 }
+            }
+        }
+        assert!(inside > 100 && outside > 300, "{inside} inside, {outside} outside");
+    }
 }
