@@ -44,7 +44,8 @@ pub fn next_float_down(v: f32) -> f32 {
 ///
 /// The ulp rounding applies on every axis the normal has a component on, also when the
 /// error bound is zero (a point computed exactly, such as one on the plane y = 0): the
-/// origin then leaves the plane by one ulp instead of sitting on it.
+/// origin then leaves the plane by one ulp instead of sitting on it. A direction exactly
+/// along the surface (`direction · normal == 0`) leaves on the normal's side.
 pub fn offset_ray_origin(point: Vec3, error: Vec3, normal: Vec3, direction: Vec3) -> Vec3 {
     let side = if direction.dot(normal) < 0.0 { -normal } else { normal };
     let offset = normal.abs().dot(error) * side;
@@ -62,6 +63,17 @@ pub fn offset_ray_origin(point: Vec3, error: Vec3, normal: Vec3, direction: Vec3
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Along the surface the origin goes to the normal's side, by the error bound and
+    /// one ulp; a direction a hair below the surface sends it to the other side.
+    #[test]
+    fn a_direction_along_the_surface_leaves_on_the_normals_side() {
+        let (p, e, n) = (Vec3::new(0.5, 2.0, -1.0), Vec3::splat(1e-3), Vec3::Y);
+        let along = offset_ray_origin(p, e, n, Vec3::X);
+        assert_eq!(along, Vec3::new(0.5, next_float_up(2.0 + 1e-3), -1.0));
+        let below = offset_ray_origin(p, e, n, Vec3::new(1.0, -1e-30, 0.0));
+        assert_eq!(below, Vec3::new(0.5, next_float_down(2.0 - 1e-3), -1.0));
+    }
 
     #[test]
     fn next_float_steps_one_ulp() {
