@@ -174,6 +174,40 @@ impl WatertightRay {
 mod tests {
     use super::*;
 
+    /// A ray through a shared edge where the f32 edge function is exactly 0 but the
+    /// exact one is not (b = (1 + 2^-11, 1 + 2^-12), c = -(1 + 2^-12, 1): c.x b.y and
+    /// c.y b.x round to the same f32, their exact difference is -2^-24): the f64 redo
+    /// decides which side the ray is on, so exactly one of the two triangles sharing the
+    /// edge is hit, the one exact arithmetic says (without the redo both were). And a ray
+    /// exactly through an edge (x = 0), where the edge function is 0 in exact arithmetic
+    /// too, hits both triangles, wound either way: edges belong to both sides. Each
+    /// triangle in its three rotations, so the zero edge function is in turn the first,
+    /// second and third.
+    #[test]
+    fn an_edge_function_rounding_to_zero_is_decided_exactly() {
+        let rotations = |[p, q, r]: [Vec3; 3]| [[p, q, r], [q, r, p], [r, p, q]];
+        let ray = WatertightRay::new(Vec3::ZERO, Vec3::Z);
+        let hits = |tri: [Vec3; 3]| -> Vec<Option<f32>> {
+            rotations(tri).map(|[p, q, r]| ray.intersect(p, q, r, 0.0, f32::INFINITY).map(|h| h.t)).to_vec()
+        };
+        let (left, right) = (Vec3::new(-1.0, 1.0, 5.0), Vec3::new(1.0, -1.0, 5.0));
+
+        let b = Vec3::new(1.0 + 2f32.powi(-11), 1.0 + 2f32.powi(-12), 5.0);
+        let c = Vec3::new(-(1.0 + 2f32.powi(-12)), -1.0, 5.0);
+        assert_eq!(c.x * b.y - c.y * b.x, 0.0, "the f32 edge function must round to 0");
+        assert_eq!(c.x as f64 * b.y as f64 - c.y as f64 * b.x as f64, -(2f64.powi(-24)));
+        // Wound the same way, sharing the edge b-c in opposite directions.
+        assert_eq!(hits([left, b, c]), [None; 3], "the origin is 2^-24 outside the left triangle");
+        assert_eq!(hits([right, c, b]), [Some(5.0); 3], "and inside the right one");
+
+        let (b, c) = (Vec3::new(0.0, 1.0, 5.0), Vec3::new(0.0, -1.0, 5.0));
+        assert_eq!(hits([left, b, c]), [Some(5.0); 3], "x = 0 is the left triangle's edge");
+        assert_eq!(hits([right, c, b]), [Some(5.0); 3], "and the right one's");
+        // Wound the other way (the edge functions other than the zero one negative).
+        assert_eq!(hits([left, c, b]), [Some(5.0); 3], "the left triangle from behind");
+        assert_eq!(hits([right, b, c]), [Some(5.0); 3], "the right one from behind");
+    }
+
     fn tri() -> (Vec3, Vec3, Vec3) {
         (Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0))
     }
