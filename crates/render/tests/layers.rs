@@ -142,3 +142,29 @@ fn light_layers_sum_to_the_diffuse_and_specular_layers() {
         assert!(p.specular.max_component() > 0.0, "pixel {i}: no highlight to check");
     }
 }
+
+/// The depth limit binds exactly: with the wall a mirror too, `--max-depth 1` traces one
+/// reflection ray per pixel and stops every path that reaches the wall (counted as cut
+/// at the depth limit); depth 2 traces the wall's bounces too. A black surface (ka = kd
+/// = ks = 0) under ambient light is black: the ambient term is the scene's ambient light
+/// times ka, which is 0.
+#[test]
+fn the_depth_limit_binds_and_black_surfaces_stay_black() {
+    let mut scene = scene();
+    scene.materials[0].material.kr = Rgb::grey(0.5);
+    let accel = Accel::build(scene.meshes.clone(), BvhQuality::Medium);
+    let spec = FilmSpec::new(W, W);
+    let wall_hits = (0..W).filter(|px| (*px as f32 + 0.5) / (W as f32) < 0.5).count() as u64 * W as u64;
+    let run = |depth| render(&scene, &accel, &scene.cameras[0], &spec, &Settings::with_depth(depth), &|_, _| {});
+    let one = run(1);
+    assert_eq!((one.counters.reflection_rays, one.counters.depth_limited), ((W * W) as u64, wall_hits));
+    let two = run(2);
+    assert_eq!(two.counters.reflection_rays, (W * W) as u64 + wall_hits);
+
+    let mut black = self::scene();
+    black.materials[1].material.reflectance =
+        Reflectance { ka: Rgb::BLACK, kd: Rgb::BLACK, ks: Rgb::BLACK, shininess: 1.0, model: Model::Phong };
+    black.materials[1].material.kr = Rgb::BLACK;
+    let film = render(&black, &accel, &black.cameras[0], &spec, &Settings::with_depth(0), &|_, _| {}).film;
+    assert!(film.pixels.iter().all(|p| p.color == Rgb::BLACK && p.ambient == Rgb::BLACK), "{:?}", film.pixels[0]);
+}
