@@ -984,4 +984,54 @@ mod tests {
         }
         assert!(inside > 100 && outside > 300, "{inside} inside, {outside} outside");
     }
+
+    /// The memory report counts each part's bytes: a quad without normals or texture
+    /// coordinates holds 4 positions and 2 index triples (72 bytes) and 2 leaf triangles
+    /// with their references (88 bytes); the tree is whatever obvhs keeps, but not nothing.
+    #[test]
+    fn memory_counts_each_part() {
+        let quad = crate::shapes::quad(Vec3::ZERO, Vec3::X, Vec3::Y);
+        for kind in [BvhKind::Bvh2, BvhKind::CwBvh, BvhKind::Wide4] {
+            let m = Accel::build_with(vec![quad.clone()], kind, BvhQuality::Medium).memory();
+            assert_eq!((m.meshes, m.leaf_triangles), (72, 88), "{kind:?}");
+            assert!(m.tree > 0, "{kind:?}");
+            assert_eq!(m.total(), m.tree + 160, "{kind:?}");
+        }
+        let with_normals = quad.with_normals(vec![Vec3::Z; 4]).unwrap();
+        assert_eq!(Accel::build(vec![with_normals], BvhQuality::Medium).memory().meshes, 72 + 48);
+    }
+
+    /// Every tree, and the brute-force loop, give the same closest hit (t to the bit,
+    /// or the same miss) and the same occlusion answer on rays from all around a sphere
+    /// of 8k triangles, through it and past it, at distances that end some of them short.
+    #[test]
+    fn every_tree_answers_like_brute_force() {
+        let sphere = crate::shapes::uv_sphere(Vec3::new(0.3, -0.2, 0.1), 1.0, 64, 64, false);
+        let trees: Vec<Accel> = [BvhKind::Bvh2, BvhKind::CwBvh, BvhKind::Wide4]
+            .map(|kind| Accel::build_with(vec![sphere.clone()], kind, BvhQuality::Medium))
+            .into_iter()
+            .collect();
+        let (mut hits, mut blocked) = (0, 0);
+        for i in 0..2000u32 {
+            let f = |k: u32| ((i.wrapping_mul(k) % 1000) as f32 / 1000.0) * 2.0 - 1.0;
+            let origin = Vec3::new(f(7919), f(104729), f(1299709)).normalize_or(Vec3::X) * 3.0;
+            let target = Vec3::new(f(31), f(37), f(41)) * 1.4;
+            let mut ray = Ray::new(origin, target - origin);
+            ray.t_max = [f32::INFINITY, 0.5, 2.0, 0.9][i as usize % 4];
+            let reference = trees[0].closest_hit_brute_force(&ray).map(|h| h.t.to_bits());
+            let occluded = trees[0].is_occluded_brute_force(&ray);
+            hits += usize::from(reference.is_some());
+            blocked += usize::from(occluded);
+            for tree in &trees {
+                assert_eq!(
+                    tree.closest_hit(&ray).map(|h| h.t.to_bits()),
+                    reference,
+                    "ray {i}: {:?}",
+                    tree.stats().kind
+                );
+                assert_eq!(tree.is_occluded(&ray), occluded, "ray {i}: {:?}", tree.stats().kind);
+            }
+        }
+        assert!(hits > 500 && hits < 1900 && blocked == hits, "{hits} hits, {blocked} blocked of 2000");
+    }
 }
