@@ -644,17 +644,7 @@ impl Study {
         }
         let bvh: Vec<&Run> = self.runs.iter().filter(|r| r.axis == Axis::Bvh).collect();
         if !bvh.is_empty() {
-            let parts: Vec<String> = bvh
-                .iter()
-                .map(|r| {
-                    format!(
-                        "{} {:.1} ms build + {:.3} s render",
-                        bvh_name(r.bvh),
-                        r.build.as_secs_f64() * 1e3,
-                        r.render.as_secs_f64()
-                    )
-                })
-                .collect();
+            let parts = bvh_timings(&bvh);
             let mut errors: Vec<String> = bvh.iter().map(|r| format!("{:.3e}", r.metrics.rmse)).collect();
             errors.dedup();
             let error = if errors.len() == 1 {
@@ -726,17 +716,7 @@ impl Study {
         }
         let bvh: Vec<&Run> = self.runs.iter().filter(|r| r.axis == Axis::Bvh).collect();
         if !bvh.is_empty() {
-            let parts: Vec<String> = bvh
-                .iter()
-                .map(|r| {
-                    format!(
-                        "{} {:.1} ms build + {:.3} s render",
-                        bvh_name(r.bvh),
-                        r.build.as_secs_f64() * 1e3,
-                        r.render.as_secs_f64()
-                    )
-                })
-                .collect();
+            let parts = bvh_timings(&bvh);
             out.push_str(&format!("BVH quality changes the time, not the image: {}. ", parts.join(", ")));
         }
         out.push_str(
@@ -745,6 +725,20 @@ impl Study {
         out.push_str(&self.tables());
         out
     }
+}
+
+/// "fast 3.4 ms build + 0.124 s render" for each run of the BVH axis.
+fn bvh_timings(runs: &[&Run]) -> Vec<String> {
+    runs.iter()
+        .map(|r| {
+            format!(
+                "{} {:.1} ms build + {:.3} s render",
+                bvh_name(r.bvh),
+                r.build.as_secs_f64() * 1e3,
+                r.render.as_secs_f64()
+            )
+        })
+        .collect()
 }
 
 /// The scene's file name without its folders.
