@@ -23,16 +23,16 @@ use crate::{Mesh, Ray, offset::gamma, triangle::WatertightRay};
 /// Which obvhs tree to build. See docs/bvh.md for the measurements behind the default.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum BvhKind {
-    /// Binary tree. The default: faster than CWBVH for whole renders of real meshes
-    /// (slower on shadow rays, faster to build and on closest hits; docs/bvh.md), and it
-    /// keeps every hit at every scene scale.
-    #[default]
+    /// obvhs's binary tree as it builds it, walked by obvhs.
     Bvh2,
     /// Compressed 8-wide tree (Ylitie, Karras, Laine 2017). Its quantized child boxes
     /// lose hits in scenes scaled to micrometers (a 1e-6 m cube is missed).
     CwBvh,
-    /// obvhs's binary tree collapsed into a 4-wide one with full-precision boxes, walked
-    /// by whitted's own traversal ([`crate::wide`]).
+    /// The default: obvhs's binary tree collapsed into a 4-wide one with
+    /// full-precision boxes and leaves of four-triangle packets, walked by whitted's own
+    /// traversal with SSE box and triangle tests ([`crate::wide`]). 1.7x to 1.9x
+    /// BVH2's rays per second on engine (docs/performance.md), the same answers.
+    #[default]
     Wide4,
 }
 
@@ -248,7 +248,9 @@ impl Accel {
                 }
                 BvhKind::Wide4 => {
                     let bvh = build_bvh2(&triangles, quality.params(), &mut core_time);
-                    (Tree::Wide4(Bvh4::collapse(&bvh)), bvh.primitive_indices)
+                    let ordered: Vec<[Vec3; 3]> =
+                        bvh.primitive_indices.iter().map(|&i| triangles[i as usize].0).collect();
+                    (Tree::Wide4(Bvh4::collapse(&bvh, &ordered)), bvh.primitive_indices)
                 }
             }
         };
@@ -382,14 +384,11 @@ impl Accel {
         if let Tree::Wide4(tree) = &self.tree {
             let box_ray = BoxRay { origin: bvh_ray.origin.into(), inv_direction: bvh_ray.inv_direction.into() };
             let mut found: Option<LeafHit> = None;
-            tree.traverse(&box_ray, ray.t_max, |first, count, mut t_max| {
-                for leaf in first..first + count {
-                    let [a, b, c] = self.leaf_triangles[leaf];
-                    if let Some(h) = wray.intersect_counted(a, b, c, 0.0, t_max, too_close)
-                        && h.t < t_max
-                    {
+            tree.traverse(&box_ray, ray.t_max, |packets, mut t_max| {
+                for packet in packets {
+                    if let Some((lane, h)) = wray.intersect4(packet, 0.0, t_max, too_close) {
                         t_max = h.t;
-                        found = Some(LeafHit { leaf, t: h.t, barycentrics: h.barycentrics });
+                        found = Some(LeafHit { leaf: packet.ids[lane] as usize, t: h.t, barycentrics: h.barycentrics });
                         if query == Query::Any {
                             return None;
                         }

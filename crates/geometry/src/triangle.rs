@@ -170,6 +170,219 @@ impl WatertightRay {
     }
 }
 
+/// Four triangles laid out structure-of-arrays, `v[vertex][axis][lane]`, for
+/// [`WatertightRay::intersect4`]; `ids` names each lane's triangle for the caller
+/// ([`NO_TRIANGLE`] for an unused lane, whose vertices repeat lane 0's).
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(16))]
+pub(crate) struct Tri4 {
+    v: [[[f32; 4]; 3]; 3],
+    pub ids: [u32; 4],
+}
+
+/// The id of an unused lane of a [`Tri4`].
+pub(crate) const NO_TRIANGLE: u32 = u32::MAX;
+
+impl Tri4 {
+    /// Packs up to four `(id, vertices)`.
+    pub(crate) fn pack(triangles: &[(u32, [Vec3; 3])]) -> Self {
+        assert!(!triangles.is_empty() && triangles.len() <= 4);
+        let mut packet = Tri4 { v: [[[0.0; 4]; 3]; 3], ids: [NO_TRIANGLE; 4] };
+        for lane in 0..4 {
+            let (id, vertices) = triangles.get(lane).copied().unwrap_or((NO_TRIANGLE, triangles[0].1));
+            packet.ids[lane] = id;
+            for (k, vertex) in vertices.iter().enumerate() {
+                for axis in 0..3 {
+                    packet.v[k][axis][lane] = vertex[axis];
+                }
+            }
+        }
+        packet
+    }
+
+    /// The vertices of lane `lane`.
+    pub(crate) fn vertices(&self, lane: usize) -> [Vec3; 3] {
+        std::array::from_fn(|k| Vec3::new(self.v[k][0][lane], self.v[k][1][lane], self.v[k][2][lane]))
+    }
+}
+
+impl WatertightRay {
+    /// The nearest hit among the packet's triangles for `t` in `(t_min, t_max)`, as
+    /// `(lane, hit)`: what [`intersect_counted`](Self::intersect_counted) on each lane in
+    /// turn finds, keeping a hit only when it is strictly nearer than the one kept (so a
+    /// tie keeps the lower lane). The four tests run at once in SSE with the scalar
+    /// test's operations in its order, so every value is the scalar one to the bit; a
+    /// packet in which a lane needs the scalar test's rarer branches (an edge function
+    /// exactly zero, or a hit too close to tell from rounding) is handed to it lane by
+    /// lane.
+    #[inline]
+    pub(crate) fn intersect4(
+        &self,
+        packet: &Tri4,
+        t_min: f32,
+        t_max: f32,
+        too_close: &mut u32,
+    ) -> Option<(usize, TriangleHit)> {
+        #[cfg(target_arch = "x86_64")]
+        {
+            // SAFETY: SSE2 is part of x86-64; the loads read 16-byte-aligned rows.
+            match unsafe { self.intersect4_sse(packet, t_min, t_max) } {
+                Sse::Done(found) => found,
+                Sse::Scalar => self.intersect4_scalar(packet, t_min, t_max, too_close),
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            self.intersect4_scalar(packet, t_min, t_max, too_close)
+        }
+    }
+
+    /// [`intersect4`](Self::intersect4) lane by lane through the scalar test.
+    pub(crate) fn intersect4_scalar(
+        &self,
+        packet: &Tri4,
+        t_min: f32,
+        mut t_max: f32,
+        too_close: &mut u32,
+    ) -> Option<(usize, TriangleHit)> {
+        let mut found = None;
+        for lane in 0..4 {
+            if packet.ids[lane] == NO_TRIANGLE {
+                break;
+            }
+            let [a, b, c] = packet.vertices(lane);
+            if let Some(h) = self.intersect_counted(a, b, c, t_min, t_max, too_close)
+                && h.t < t_max
+            {
+                t_max = h.t;
+                found = Some((lane, h));
+            }
+        }
+        found
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn intersect4_sse(&self, packet: &Tri4, t_min: f32, t_max: f32) -> Sse {
+        use std::arch::x86_64::*;
+        // SAFETY (whole body): SSE2 is always present on x86-64; `packet` is 16-byte
+        // aligned and its rows are [f32; 4].
+        unsafe {
+            let (kx, ky, kz) = (self.kx, self.ky, self.kz);
+            let load = |k: usize, axis: usize| _mm_load_ps(packet.v[k][axis].as_ptr());
+            let (ox, oy, oz) =
+                (_mm_set1_ps(self.origin[kx]), _mm_set1_ps(self.origin[ky]), _mm_set1_ps(self.origin[kz]));
+            let (sx, sy, sz) = (_mm_set1_ps(self.sx), _mm_set1_ps(self.sy), _mm_set1_ps(self.sz));
+            // Vertex k relative to the origin, sheared: (x, y, z before scaling).
+            let shear = |k: usize| {
+                let x = _mm_sub_ps(load(k, kx), ox);
+                let y = _mm_sub_ps(load(k, ky), oy);
+                let z = _mm_sub_ps(load(k, kz), oz);
+                (_mm_sub_ps(x, _mm_mul_ps(sx, z)), _mm_sub_ps(y, _mm_mul_ps(sy, z)), z)
+            };
+            let (ax, ay, az0) = shear(0);
+            let (bx, by, bz0) = shear(1);
+            let (cx, cy, cz0) = shear(2);
+            let u = _mm_sub_ps(_mm_mul_ps(cx, by), _mm_mul_ps(cy, bx));
+            let v = _mm_sub_ps(_mm_mul_ps(ax, cy), _mm_mul_ps(ay, cx));
+            let w = _mm_sub_ps(_mm_mul_ps(bx, ay), _mm_mul_ps(by, ax));
+            let zero = _mm_setzero_ps();
+            let used = _mm_castsi128_ps(_mm_cmpeq_epi32(
+                _mm_loadu_si128(packet.ids.as_ptr().cast()),
+                _mm_set1_epi32(NO_TRIANGLE as i32),
+            ));
+            let used = _mm_andnot_ps(used, _mm_castsi128_ps(_mm_set1_epi32(-1)));
+            let on_edge = _mm_or_ps(_mm_or_ps(_mm_cmpeq_ps(u, zero), _mm_cmpeq_ps(v, zero)), _mm_cmpeq_ps(w, zero));
+            if _mm_movemask_ps(_mm_and_ps(on_edge, used)) != 0 {
+                return Sse::Scalar;
+            }
+            let negative = _mm_or_ps(_mm_or_ps(_mm_cmplt_ps(u, zero), _mm_cmplt_ps(v, zero)), _mm_cmplt_ps(w, zero));
+            let positive = _mm_or_ps(_mm_or_ps(_mm_cmpgt_ps(u, zero), _mm_cmpgt_ps(v, zero)), _mm_cmpgt_ps(w, zero));
+            let mut ok = _mm_andnot_ps(_mm_and_ps(negative, positive), used);
+            let det = _mm_add_ps(_mm_add_ps(u, v), w);
+            let sign = _mm_and_ps(det, _mm_set1_ps(-0.0));
+            let det_abs = _mm_xor_ps(det, sign);
+            let infinity = _mm_set1_ps(f32::INFINITY);
+            // det != 0 and finite (a NaN fails both comparisons).
+            ok = _mm_and_ps(ok, _mm_and_ps(_mm_cmpgt_ps(det_abs, zero), _mm_cmplt_ps(det_abs, infinity)));
+            if _mm_movemask_ps(ok) == 0 {
+                return Sse::Done(None);
+            }
+            let az = _mm_mul_ps(sz, az0);
+            let bz = _mm_mul_ps(sz, bz0);
+            let cz = _mm_mul_ps(sz, cz0);
+            let t_scaled = _mm_add_ps(_mm_add_ps(_mm_mul_ps(u, az), _mm_mul_ps(v, bz)), _mm_mul_ps(w, cz));
+            let t_scaled = _mm_xor_ps(t_scaled, sign);
+            let lo = _mm_mul_ps(_mm_set1_ps(t_min * self.length), det_abs);
+            let hi = _mm_mul_ps(_mm_set1_ps(t_max * self.length), det_abs);
+            ok = _mm_and_ps(ok, _mm_and_ps(_mm_cmpgt_ps(t_scaled, lo), _mm_cmplt_ps(t_scaled, hi)));
+            if _mm_movemask_ps(ok) == 0 {
+                return Sse::Done(None);
+            }
+            let inv_det = _mm_div_ps(_mm_set1_ps(1.0), det);
+            let t = _mm_div_ps(t_scaled, det_abs);
+            ok = _mm_and_ps(ok, _mm_cmplt_ps(_mm_andnot_ps(_mm_set1_ps(-0.0), t), infinity));
+            // pbrt-v4's bound on t, as in the scalar test.
+            let abs = |x: __m128| _mm_andnot_ps(_mm_set1_ps(-0.0), x);
+            let max3 = |a: __m128, b: __m128, c: __m128| _mm_max_ps(_mm_max_ps(abs(a), abs(b)), abs(c));
+            let max_zt = max3(az, bz, cz);
+            let max_xt = max3(ax, bx, cx);
+            let max_yt = max3(ay, by, cy);
+            let g = |n: u32| _mm_set1_ps(gamma(n));
+            let delta_z = _mm_mul_ps(g(3), max_zt);
+            let delta_x = _mm_mul_ps(g(5), _mm_add_ps(max_xt, max_zt));
+            let delta_y = _mm_mul_ps(g(5), _mm_add_ps(max_yt, max_zt));
+            let delta_e = _mm_mul_ps(
+                _mm_set1_ps(2.0),
+                _mm_add_ps(
+                    _mm_add_ps(_mm_mul_ps(_mm_mul_ps(g(2), max_xt), max_yt), _mm_mul_ps(delta_y, max_xt)),
+                    _mm_mul_ps(delta_x, max_yt),
+                ),
+            );
+            let max_e = max3(u, v, w);
+            let sum = _mm_add_ps(
+                _mm_add_ps(_mm_mul_ps(_mm_mul_ps(g(3), max_e), max_zt), _mm_mul_ps(delta_e, max_zt)),
+                _mm_mul_ps(delta_z, max_e),
+            );
+            let delta_t = _mm_mul_ps(_mm_mul_ps(_mm_set1_ps(3.0), sum), abs(inv_det));
+            if _mm_movemask_ps(_mm_and_ps(ok, _mm_cmple_ps(t, delta_t))) != 0 {
+                return Sse::Scalar;
+            }
+            let hits = _mm_movemask_ps(ok);
+            if hits == 0 {
+                return Sse::Done(None);
+            }
+            let store = |x: __m128| {
+                let mut out = [0.0f32; 4];
+                _mm_storeu_ps(out.as_mut_ptr(), x);
+                out
+            };
+            let (t, inv_det) = (store(t), store(inv_det));
+            let mut best: Option<(usize, f32)> = None;
+            for lane in 0..4 {
+                if hits & (1 << lane) != 0 {
+                    let t = t[lane] / self.length;
+                    if best.is_none_or(|(_, b)| t < b) && t < t_max {
+                        best = Some((lane, t));
+                    }
+                }
+            }
+            let Some((lane, t)) = best else { return Sse::Done(None) };
+            let (u, v, w) = (store(u)[lane], store(v)[lane], store(w)[lane]);
+            let i = inv_det[lane];
+            Sse::Done(Some((lane, TriangleHit { t, barycentrics: [u * i, v * i, w * i] })))
+        }
+    }
+}
+
+/// What the SSE packet test decided.
+#[cfg(target_arch = "x86_64")]
+enum Sse {
+    Done(Option<(usize, TriangleHit)>),
+    /// A lane needs a branch only the scalar test has.
+    Scalar,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -206,6 +419,55 @@ mod tests {
         // Wound the other way (the edge functions other than the zero one negative).
         assert_eq!(hits([left, c, b]), [Some(5.0); 3], "the left triangle from behind");
         assert_eq!(hits([right, b, c]), [Some(5.0); 3], "the right one from behind");
+    }
+
+    /// The SSE packet test gives the scalar lane-by-lane answer to the bit (lane, t,
+    /// barycentrics) and the same self-hit count, on packets of one to four triangles
+    /// around rays from many directions: hits, misses, ties on shared edges and
+    /// vertices, triangles behind, beyond `t_max`, and ones the ray leaves.
+    #[test]
+    fn packet_test_gives_the_scalar_answers() {
+        let f = |i: u32, k: u32| ((i.wrapping_mul(k) % 2003) as f32 / 2003.0) * 2.0 - 1.0;
+        let mut n_hits = 0;
+        let mut n_shared = 0;
+        for i in 0..4000u32 {
+            // A fan of triangles around a shared vertex at the origin, some skewed, and
+            // one far away: rays aimed at the vertex and the shared edges tie.
+            let p = |k: u32| Vec3::new(f(i, k), f(i, k + 1), f(i, k + 2));
+            let fan = [
+                [Vec3::ZERO, Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0)],
+                [Vec3::ZERO, Vec3::new(0.0, 1.0, 0.0), Vec3::new(-1.0, 0.0, 0.0)],
+                [p(7), p(101), p(211)],
+                [Vec3::new(-1.0, -1.0, 0.5), Vec3::new(1.0, -1.0, 0.5), p(307) + Vec3::Z],
+            ];
+            let n = 1 + (i as usize % 4);
+            let lanes: Vec<(u32, [Vec3; 3])> = fan[..n].iter().enumerate().map(|(k, t)| (k as u32, *t)).collect();
+            let packet = Tri4::pack(&lanes);
+            let target = match i % 5 {
+                0 => Vec3::ZERO,
+                1 => Vec3::new(0.0, f(i, 13).abs(), 0.0),
+                _ => p(401) * 0.7,
+            };
+            let origin = p(503) * 3.0 + Vec3::new(0.0, 0.0, if i % 2 == 0 { 2.0 } else { -2.0 });
+            let direction = (target - origin) * (1.0 + (i % 3) as f32);
+            let ray = if i % 7 == 0 {
+                // Leaving the first triangle's plane.
+                WatertightRay::leaving(Vec3::new(0.2, 0.2, 0.0), direction, Vec3::Z)
+            } else {
+                WatertightRay::new(origin, direction)
+            };
+            let t_max = [f32::INFINITY, 0.4, 1.0][i as usize % 3];
+            let (mut c4, mut c1) = (0, 0);
+            let sse = ray.intersect4(&packet, 0.0, t_max, &mut c4);
+            let scalar = ray.intersect4_scalar(&packet, 0.0, t_max, &mut c1);
+            let bits =
+                |h: Option<(usize, TriangleHit)>| h.map(|(l, h)| (l, h.t.to_bits(), h.barycentrics.map(f32::to_bits)));
+            assert_eq!(bits(sse), bits(scalar), "ray {i}");
+            assert_eq!(c4, c1, "ray {i}: self-hit counts");
+            n_hits += usize::from(scalar.is_some());
+            n_shared += usize::from(i % 5 < 2 && scalar.is_some());
+        }
+        assert!(n_hits > 800 && n_shared > 200, "{n_hits} hits, {n_shared} through shared edges");
     }
 
     fn tri() -> (Vec3, Vec3, Vec3) {

@@ -15,11 +15,18 @@
 //! and of the direction's sign), so a ray in a box's plane is handled as obvhs handles
 //! it, and the padded triangle boxes keep such rays inside.
 
+use glam::Vec3;
 use obvhs::bvh2::Bvh2;
 
+use crate::triangle::Tri4;
+
 /// A child slot's meaning, in `count`: 0 an inner node, `n > 0` a leaf of `n`
-/// triangles from index `child`, [`EMPTY`] no child.
+/// triangle packets from index `child`, [`EMPTY`] no child.
 const EMPTY: u32 = u32::MAX;
+
+/// A binary subtree of at most this many triangles becomes one leaf: one or two
+/// packets tested at once, where the binary tree would have walked down to them.
+const LEAF_TRIANGLES: u32 = 4;
 
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
@@ -34,6 +41,8 @@ const EMPTY_NODE: Node = Node { lo: [[0.0; 4]; 3], hi: [[0.0; 4]; 3], child: [0;
 
 pub(crate) struct Bvh4 {
     nodes: Vec<Node>,
+    /// The leaves' triangles, four to a packet, each leaf's packets in a row.
+    packets: Vec<Tri4>,
 }
 
 /// A ray as the box test needs it.
@@ -43,19 +52,30 @@ pub(crate) struct BoxRay {
     pub inv_direction: [f32; 3],
 }
 
+/// An entry of the walk's stack: a child slot and its near distance.
+#[derive(Clone, Copy)]
+struct Entry {
+    child: u32,
+    count: u32,
+    t: f32,
+}
+
 impl Bvh4 {
-    /// Collapses `bvh` (whose leaves index `bvh.primitive_indices`, the order of the
-    /// caller's leaf triangles).
-    pub(crate) fn collapse(bvh: &Bvh2) -> Self {
+    /// Collapses `bvh`, whose leaves index `bvh.primitive_indices`; `triangles[i]` are
+    /// the vertices of the triangle at position `i` of that order, and the packets name
+    /// their triangles by that position.
+    pub(crate) fn collapse(bvh: &Bvh2, triangles: &[[Vec3; 3]]) -> Self {
         let mut nodes = Vec::with_capacity(bvh.nodes.len() / 2 + 1);
+        let mut packets = Vec::with_capacity(triangles.len() / 3 + 1);
         if bvh.nodes.is_empty() {
-            return Self { nodes };
+            return Self { nodes, packets };
         }
+        let sizes = subtree_sizes(bvh);
+        let is_leaf = |n: usize| sizes[n] <= LEAF_TRIANGLES || bvh.nodes[n].is_leaf();
         nodes.push(EMPTY_NODE);
-        let root = &bvh.nodes[0];
-        if root.is_leaf() {
-            set_slot(&mut nodes[0], 0, bvh, 0, 0);
-            return Self { nodes };
+        if is_leaf(0) {
+            set_leaf(&mut nodes[0], 0, bvh, 0, triangles, &mut packets);
+            return Self { nodes, packets };
         }
         // (binary node to collapse, wide node to fill), without recursion.
         let mut todo = vec![(0usize, 0usize)];
@@ -66,7 +86,7 @@ impl Bvh4 {
                 let widest = kids
                     .iter()
                     .enumerate()
-                    .filter(|(_, k)| !bvh.nodes[**k].is_leaf())
+                    .filter(|(_, k)| !is_leaf(**k))
                     .max_by(|a, b| area(bvh, *a.1).total_cmp(&area(bvh, *b.1)));
                 let Some((at, &kid)) = widest else { break };
                 let grandchild = bvh.nodes[kid].first_index as usize;
@@ -74,69 +94,126 @@ impl Bvh4 {
                 kids.push(grandchild + 1);
             }
             for (slot, &kid) in kids.iter().enumerate() {
-                let inner = if bvh.nodes[kid].is_leaf() {
-                    0
+                if is_leaf(kid) {
+                    set_leaf(&mut nodes[wide], slot, bvh, kid, triangles, &mut packets);
                 } else {
                     nodes.push(EMPTY_NODE);
                     todo.push((kid, nodes.len() - 1));
-                    nodes.len() - 1
-                };
-                set_slot(&mut nodes[wide], slot, bvh, kid, inner as u32);
+                    let inner = nodes.len() - 1;
+                    set_box(&mut nodes[wide], slot, bvh, kid);
+                    nodes[wide].child[slot] = inner as u32;
+                    nodes[wide].count[slot] = 0;
+                }
             }
         }
-        Self { nodes }
+        Self { nodes, packets }
     }
 
     pub(crate) fn memory(&self) -> usize {
-        std::mem::size_of_val(&self.nodes[..])
+        std::mem::size_of_val(&self.nodes[..]) + std::mem::size_of_val(&self.packets[..])
     }
 
-    /// Walks the tree near to far, calling `leaf(first, count, t_max)` for each leaf
-    /// whose box the ray meets before `t_max`; `leaf` returns the new closest `t`, or
-    /// `None` to stop the walk (an any-hit query has its answer).
+    /// Every packet, for tests that visit all triangles.
+    #[cfg(test)]
+    pub(crate) fn packets(&self) -> &[Tri4] {
+        &self.packets
+    }
+
+    /// Walks the tree near to far, calling `leaf(packets, t_max)` for each leaf whose
+    /// box the ray meets before `t_max`; `leaf` returns the new closest `t`, or `None` to
+    /// stop the walk (an any-hit query has its answer).
     #[inline]
-    pub(crate) fn traverse(
-        &self,
-        ray: &BoxRay,
-        mut t_max: f32,
-        mut leaf: impl FnMut(usize, usize, f32) -> Option<f32>,
-    ) {
+    pub(crate) fn traverse(&self, ray: &BoxRay, mut t_max: f32, mut leaf: impl FnMut(&[Tri4], f32) -> Option<f32>) {
         if self.nodes.is_empty() {
             return;
         }
         let mut stack = Stack::new();
-        stack.push((0, 0, 0.0));
-        while let Some((child, count, t_near)) = stack.pop() {
-            if t_near >= t_max {
-                continue;
-            }
-            if count > 0 {
-                match leaf(child as usize, count as usize, t_max) {
+        let mut current = Entry { child: 0, count: 0, t: 0.0 };
+        loop {
+            if current.count == 0 {
+                let node = &self.nodes[current.child as usize];
+                let near = slabs(node, ray);
+                let mut hits = [Entry { child: 0, count: 0, t: 0.0 }; 4];
+                let mut n = 0;
+                for i in 0..4 {
+                    if near[i] < t_max && node.count[i] != EMPTY {
+                        // Insertion by distance, nearest first.
+                        let mut j = n;
+                        while j > 0 && hits[j - 1].t > near[i] {
+                            hits[j] = hits[j - 1];
+                            j -= 1;
+                        }
+                        hits[j] = Entry { child: node.child[i], count: node.count[i], t: near[i] };
+                        n += 1;
+                    }
+                }
+                if n > 0 {
+                    for h in hits[1..n].iter().rev() {
+                        stack.push(*h);
+                    }
+                    current = hits[0];
+                    continue;
+                }
+            } else {
+                let first = current.child as usize;
+                match leaf(&self.packets[first..first + current.count as usize], t_max) {
                     Some(t) => t_max = t,
                     None => return,
                 }
-                continue;
             }
-            let node = &self.nodes[child as usize];
-            let near = slabs(node, ray);
-            // The children met, sorted far to near so that the nearest is popped first.
-            let mut hits: [(u32, u32, f32); 4] = [(0, 0, 0.0); 4];
-            let mut n = 0;
-            for (i, &near) in near.iter().enumerate() {
-                if node.count[i] != EMPTY && near < t_max {
-                    let mut j = n;
-                    while j > 0 && hits[j - 1].2 < near {
-                        hits[j] = hits[j - 1];
-                        j -= 1;
-                    }
-                    hits[j] = (node.child[i], node.count[i], near);
-                    n += 1;
+            loop {
+                let Some(next) = stack.pop() else { return };
+                if next.t < t_max {
+                    current = next;
+                    break;
                 }
             }
-            for h in &hits[..n] {
-                stack.push(*h);
-            }
         }
+    }
+}
+
+/// The number of triangles under each binary node.
+fn subtree_sizes(bvh: &Bvh2) -> Vec<u32> {
+    let mut sizes = vec![0u32; bvh.nodes.len()];
+    // A post-order walk: obvhs's layout does not promise children after parents.
+    let mut stack = vec![(0usize, false)];
+    while let Some((n, expanded)) = stack.pop() {
+        let node = &bvh.nodes[n];
+        if node.is_leaf() {
+            sizes[n] = node.prim_count;
+        } else if expanded {
+            let first = node.first_index as usize;
+            sizes[n] = sizes[first].saturating_add(sizes[first + 1]);
+        } else {
+            stack.push((n, true));
+            stack.push((node.first_index as usize, false));
+            stack.push((node.first_index as usize + 1, false));
+        }
+    }
+    sizes
+}
+
+/// Fills slot `slot` with the leaf of binary subtree `binary`: its triangles, in the
+/// binary tree's order, packed four at a time.
+fn set_leaf(node: &mut Node, slot: usize, bvh: &Bvh2, binary: usize, triangles: &[[Vec3; 3]], packets: &mut Vec<Tri4>) {
+    set_box(node, slot, bvh, binary);
+    let mut ids = Vec::new();
+    let mut stack = vec![binary];
+    while let Some(n) = stack.pop() {
+        let b = &bvh.nodes[n];
+        if b.is_leaf() {
+            ids.extend(b.first_index..b.first_index + b.prim_count);
+        } else {
+            // The first child last, so that it is visited first.
+            stack.push(b.first_index as usize + 1);
+            stack.push(b.first_index as usize);
+        }
+    }
+    node.child[slot] = packets.len() as u32;
+    node.count[slot] = ids.len().div_ceil(4) as u32;
+    for chunk in ids.chunks(4) {
+        let lanes: Vec<(u32, [Vec3; 3])> = chunk.iter().map(|&i| (i, triangles[i as usize])).collect();
+        packets.push(Tri4::pack(&lanes));
     }
 }
 
@@ -209,40 +286,34 @@ fn area(bvh: &Bvh2, node: usize) -> f32 {
     d.x * d.y + d.y * d.z + d.z * d.x
 }
 
-fn set_slot(node: &mut Node, slot: usize, bvh: &Bvh2, binary: usize, inner: u32) {
-    let b = &bvh.nodes[binary];
-    let aabb = b.aabb();
+fn set_box(node: &mut Node, slot: usize, bvh: &Bvh2, binary: usize) {
+    let aabb = bvh.nodes[binary].aabb();
     for axis in 0..3 {
         node.lo[axis][slot] = aabb.min[axis];
         node.hi[axis][slot] = aabb.max[axis];
     }
-    if b.is_leaf() {
-        node.child[slot] = b.first_index;
-        node.count[slot] = b.prim_count;
-    } else {
-        node.child[slot] = inner;
-        node.count[slot] = 0;
-    }
 }
 
 /// The walk's stack: a fixed array, spilling to the heap only for trees deeper than
-/// any seen in practice, so that no ray allocates.
+/// any seen in practice, so that no ray allocates. The array is not initialised (a
+/// render walks millions of times; zeroing 1.5 kB each time would cost more than the
+/// walk of a small scene).
 struct Stack {
-    fixed: [(u32, u32, f32); 128],
+    fixed: [std::mem::MaybeUninit<Entry>; 128],
     len: usize,
-    spill: Vec<(u32, u32, f32)>,
+    spill: Vec<Entry>,
 }
 
 impl Stack {
     #[inline(always)]
     fn new() -> Self {
-        Self { fixed: [(0, 0, 0.0); 128], len: 0, spill: Vec::new() }
+        Self { fixed: [std::mem::MaybeUninit::uninit(); 128], len: 0, spill: Vec::new() }
     }
 
     #[inline(always)]
-    fn push(&mut self, v: (u32, u32, f32)) {
+    fn push(&mut self, v: Entry) {
         if self.len < self.fixed.len() {
-            self.fixed[self.len] = v;
+            self.fixed[self.len].write(v);
             self.len += 1;
         } else {
             self.spill.push(v);
@@ -250,7 +321,7 @@ impl Stack {
     }
 
     #[inline(always)]
-    fn pop(&mut self) -> Option<(u32, u32, f32)> {
+    fn pop(&mut self) -> Option<Entry> {
         if let Some(v) = self.spill.pop() {
             return Some(v);
         }
@@ -258,7 +329,8 @@ impl Stack {
             return None;
         }
         self.len -= 1;
-        Some(self.fixed[self.len])
+        // SAFETY: entries below `len` were written by `push`.
+        Some(unsafe { self.fixed[self.len].assume_init() })
     }
 }
 
@@ -303,10 +375,12 @@ mod tests {
         assert!(n >= 10, "the cases should hit some boxes: {n}");
     }
 
-    /// Every leaf of the binary tree is in the wide tree once, with its box: the leaf
-    /// counts add up, each leaf's range is its own, and the ranges cover every triangle.
+    /// Every triangle is in the wide tree's packets once, with its own vertices, each
+    /// leaf's packets lie inside its box, and the tree has at most half the binary
+    /// tree's nodes.
     #[test]
-    fn collapse_keeps_every_leaf() {
+    fn collapse_keeps_every_triangle_once_inside_its_leaf_box() {
+        use crate::triangle::NO_TRIANGLE;
         use obvhs::{BvhBuildParams, bvh2::builder::build_bvh2_from_tris, triangle::Triangle};
         let mesh = shapes::uv_sphere(glam::Vec3::ZERO, 1.0, 64, 32, false);
         let tris: Vec<Triangle> = (0..mesh.n_triangles())
@@ -315,19 +389,34 @@ mod tests {
             .collect();
         let mut build_time = std::time::Duration::ZERO;
         let bvh = build_bvh2_from_tris(&tris, BvhBuildParams::medium_build(), &mut build_time);
-        let wide = Bvh4::collapse(&bvh);
-        let mut ranges: Vec<(u32, u32)> = wide
-            .nodes
-            .iter()
-            .flat_map(|node| node.child.into_iter().zip(node.count))
-            .filter(|&(_, c)| c != EMPTY && c > 0)
-            .collect();
-        let mut binary: Vec<(u32, u32)> =
-            bvh.nodes.iter().filter(|n| n.is_leaf()).map(|n| (n.first_index, n.prim_count)).collect();
-        ranges.sort_unstable();
-        binary.sort_unstable();
-        assert_eq!(ranges, binary);
-        assert_eq!(ranges.iter().map(|r| r.1 as usize).sum::<usize>(), tris.len());
+        let ordered: Vec<[Vec3; 3]> = bvh.primitive_indices.iter().map(|&i| mesh.triangle(i as usize)).collect();
+        let wide = Bvh4::collapse(&bvh, &ordered);
+        let mut seen = vec![0u32; ordered.len()];
+        for node in &wide.nodes {
+            for slot in 0..4 {
+                let count = node.count[slot];
+                if count == EMPTY || count == 0 {
+                    continue;
+                }
+                let first = node.child[slot] as usize;
+                for packet in &wide.packets[first..first + count as usize] {
+                    for lane in 0..4 {
+                        let id = packet.ids[lane];
+                        if id == NO_TRIANGLE {
+                            continue;
+                        }
+                        seen[id as usize] += 1;
+                        assert_eq!(packet.vertices(lane), ordered[id as usize]);
+                        for v in packet.vertices(lane) {
+                            for axis in 0..3 {
+                                assert!(node.lo[axis][slot] <= v[axis] && v[axis] <= node.hi[axis][slot]);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert!(seen.iter().all(|&n| n == 1), "every triangle once");
         assert!(
             wide.nodes.len() * 2 <= bvh.nodes.len(),
             "{} wide nodes for {} binary ones",
