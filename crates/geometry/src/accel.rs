@@ -149,7 +149,8 @@ enum Tree {
 pub struct Accel {
     meshes: Vec<Mesh>,
     tree: Tree,
-    /// Triangle vertices in the tree's leaf order.
+    /// Triangle vertices in the tree's leaf order; empty for [`BvhKind::Wide4`], whose
+    /// packets hold them.
     leaf_triangles: Vec<[Vec3; 3]>,
     /// `(mesh, triangle)` of each entry of `leaf_triangles`.
     leaf_refs: Vec<(u32, u32)>,
@@ -255,7 +256,8 @@ impl Accel {
             }
         };
         // One entry per leaf reference: with pre-splitting a triangle can appear twice.
-        let leaf_triangles = order.iter().map(|&i| triangles[i as usize].0).collect();
+        let leaf_triangles =
+            if kind == BvhKind::Wide4 { Vec::new() } else { order.iter().map(|&i| triangles[i as usize].0).collect() };
         let leaf_refs = order.iter().map(|&i| refs[i as usize]).collect();
         let stats = BuildStats {
             n_triangles: triangles.len(),
@@ -346,14 +348,15 @@ impl Accel {
         }
         let wray = WatertightRay::leaving(ray.origin, ray.direction, ray.surface_normal);
         let mut best: Option<LeafHit> = None;
-        for (leaf, &[a, b, c]) in self.leaf_triangles.iter().enumerate() {
+        self.for_each_triangle(|leaf, [a, b, c]| {
             let t_max = best.as_ref().map_or(ray.t_max, |h| h.t);
             if let Some(h) = wray.intersect_counted(a, b, c, 0.0, t_max, &mut 0)
                 && h.t < t_max
             {
                 best = Some(LeafHit { leaf, t: h.t, barycentrics: h.barycentrics });
             }
-        }
+            true
+        });
         best.map(|h| self.make_hit(h.leaf, h.t, h.barycentrics))
     }
 
@@ -363,9 +366,31 @@ impl Accel {
             return false;
         }
         let wray = WatertightRay::leaving(ray.origin, ray.direction, ray.surface_normal);
-        self.leaf_triangles
-            .iter()
-            .any(|&[a, b, c]| wray.intersect_counted(a, b, c, 0.0, ray.t_max, &mut 0).is_some_and(|h| h.t < ray.t_max))
+        let mut occluded = false;
+        self.for_each_triangle(|_, [a, b, c]| {
+            occluded = wray.intersect_counted(a, b, c, 0.0, ray.t_max, &mut 0).is_some_and(|h| h.t < ray.t_max);
+            !occluded
+        });
+        occluded
+    }
+
+    /// Calls `f(leaf id, vertices)` for every triangle in the tree until it returns false.
+    fn for_each_triangle(&self, mut f: impl FnMut(usize, [Vec3; 3]) -> bool) {
+        if let Tree::Wide4(tree) = &self.tree {
+            for packet in tree.packets() {
+                for (lane, &id) in packet.ids.iter().enumerate() {
+                    if id != crate::triangle::NO_TRIANGLE && !f(id as usize, packet.vertices(lane)) {
+                        return;
+                    }
+                }
+            }
+        } else {
+            for (leaf, &vertices) in self.leaf_triangles.iter().enumerate() {
+                if !f(leaf, vertices) {
+                    return;
+                }
+            }
+        }
     }
 
     /// The one traversal behind every query: obvhs's tree walk with the watertight test
@@ -986,15 +1011,21 @@ mod tests {
 
     /// The memory report counts each part's bytes: a quad without normals or texture
     /// coordinates holds 4 positions and 2 index triples (72 bytes) and 2 leaf triangles
-    /// with their references (88 bytes); the tree is whatever obvhs keeps, but not nothing.
+    /// with their references (88 bytes; for the 4-wide tree only the references, 16,
+    /// and one packet of 160 bytes beside one node of 128 in the tree); obvhs's trees are
+    /// whatever obvhs keeps, but not nothing.
     #[test]
     fn memory_counts_each_part() {
         let quad = crate::shapes::quad(Vec3::ZERO, Vec3::X, Vec3::Y);
         for kind in [BvhKind::Bvh2, BvhKind::CwBvh, BvhKind::Wide4] {
             let m = Accel::build_with(vec![quad.clone()], kind, BvhQuality::Medium).memory();
-            assert_eq!((m.meshes, m.leaf_triangles), (72, 88), "{kind:?}");
+            let leaf = if kind == BvhKind::Wide4 { 16 } else { 88 };
+            assert_eq!((m.meshes, m.leaf_triangles), (72, leaf), "{kind:?}");
             assert!(m.tree > 0, "{kind:?}");
-            assert_eq!(m.total(), m.tree + 160, "{kind:?}");
+            if kind == BvhKind::Wide4 {
+                assert_eq!(m.tree, 128 + 160);
+            }
+            assert_eq!(m.total(), m.tree + 72 + leaf, "{kind:?}");
         }
         let with_normals = quad.with_normals(vec![Vec3::Z; 4]).unwrap();
         assert_eq!(Accel::build(vec![with_normals], BvhQuality::Medium).memory().meshes, 72 + 48);

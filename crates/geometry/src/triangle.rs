@@ -430,15 +430,23 @@ mod tests {
         let f = |i: u32, k: u32| ((i.wrapping_mul(k) % 2003) as f32 / 2003.0) * 2.0 - 1.0;
         let mut n_hits = 0;
         let mut n_shared = 0;
+        let mut n_ties = 0;
         for i in 0..4000u32 {
             // A fan of triangles around a shared vertex at the origin, some skewed, and
             // one far away: rays aimed at the vertex and the shared edges tie.
             let p = |k: u32| Vec3::new(f(i, k), f(i, k + 1), f(i, k + 2));
+            let first = [Vec3::ZERO, Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0)];
             let fan = [
-                [Vec3::ZERO, Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0)],
+                first,
                 [Vec3::ZERO, Vec3::new(0.0, 1.0, 0.0), Vec3::new(-1.0, 0.0, 0.0)],
                 [p(7), p(101), p(211)],
-                [Vec3::new(-1.0, -1.0, 0.5), Vec3::new(1.0, -1.0, 0.5), p(307) + Vec3::Z],
+                if i % 8 < 4 {
+                    [Vec3::new(-1.0, -1.0, 0.5), Vec3::new(1.0, -1.0, 0.5), p(307) + Vec3::Z]
+                } else {
+                    // The first triangle again, its vertices rotated: the same t, a tie
+                    // that the lower lane wins.
+                    [first[1], first[2], first[0]]
+                },
             ];
             let n = 1 + (i as usize % 4);
             let lanes: Vec<(u32, [Vec3; 3])> = fan[..n].iter().enumerate().map(|(k, t)| (k as u32, *t)).collect();
@@ -466,8 +474,12 @@ mod tests {
             assert_eq!(c4, c1, "ray {i}: self-hit counts");
             n_hits += usize::from(scalar.is_some());
             n_shared += usize::from(i % 5 < 2 && scalar.is_some());
+            n_ties += usize::from(n == 4 && i % 8 >= 4 && scalar.is_some_and(|(lane, _)| lane == 0));
         }
-        assert!(n_hits > 800 && n_shared > 200, "{n_hits} hits, {n_shared} through shared edges");
+        assert!(
+            n_hits > 800 && n_shared > 200 && n_ties > 50,
+            "{n_hits} hits, {n_shared} on shared edges, {n_ties} ties"
+        );
     }
 
     fn tri() -> (Vec3, Vec3, Vec3) {

@@ -113,8 +113,7 @@ impl Bvh4 {
         std::mem::size_of_val(&self.nodes[..]) + std::mem::size_of_val(&self.packets[..])
     }
 
-    /// Every packet, for tests that visit all triangles.
-    #[cfg(test)]
+    /// Every packet: all the tree's triangles.
     pub(crate) fn packets(&self) -> &[Tri4] {
         &self.packets
     }
@@ -135,15 +134,15 @@ impl Bvh4 {
                 let near = slabs(node, ray);
                 let mut hits = [Entry { child: 0, count: 0, t: 0.0 }; 4];
                 let mut n = 0;
-                for i in 0..4 {
-                    if near[i] < t_max && node.count[i] != EMPTY {
+                for (i, &t) in near.iter().enumerate() {
+                    if t < t_max && node.count[i] != EMPTY {
                         // Insertion by distance, nearest first.
                         let mut j = n;
-                        while j > 0 && hits[j - 1].t > near[i] {
+                        while j > 0 && hits[j - 1].t > t {
                             hits[j] = hits[j - 1];
                             j -= 1;
                         }
-                        hits[j] = Entry { child: node.child[i], count: node.count[i], t: near[i] };
+                        hits[j] = Entry { child: node.child[i], count: node.count[i], t };
                         n += 1;
                     }
                 }
