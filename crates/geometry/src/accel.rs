@@ -200,6 +200,61 @@ fn is_degenerate([a, b, c]: [Vec3; 3]) -> bool {
     !(a.is_finite() && b.is_finite() && c.is_finite()) || area2 == 0.0 || !area2.is_finite()
 }
 
+/// The triangles a tree is built over, in mesh order, and what was left out.
+struct Gathered {
+    triangles: Vec<PaddedTriangle>,
+    /// `(mesh, triangle)` of each entry of `triangles`.
+    refs: Vec<(u32, u32)>,
+    n_degenerate: usize,
+    n_duplicates: usize,
+}
+
+/// Every triangle of `meshes` with area and finite vertices, the first copy of each
+/// only (by [`triangle_key`]), in mesh order. In parallel: the keys are sorted with
+/// their positions, so that each run of equal keys keeps its first triangle, as a walk
+/// in order with a set of the keys seen would (the build took 1.06 s of big's 2M
+/// triangles that way, one thread hashing).
+fn gather(meshes: &[Mesh]) -> Gathered {
+    use rayon::prelude::*;
+    let mut starts = Vec::with_capacity(meshes.len() + 1);
+    starts.push(0usize);
+    for mesh in meshes {
+        starts.push(starts.last().unwrap() + mesh.n_triangles());
+    }
+    let total = *starts.last().unwrap();
+    let locate = |g: usize| {
+        let m = starts.partition_point(|&s| s <= g) - 1;
+        (m, g - starts[m])
+    };
+    let candidates: Vec<(u32, u32, [Vec3; 3])> = (0..total)
+        .into_par_iter()
+        .filter_map(|g| {
+            let (m, t) = locate(g);
+            let vertices = meshes[m].triangle(t);
+            (!is_degenerate(vertices)).then_some((m as u32, t as u32, vertices))
+        })
+        .collect();
+    let n_degenerate = total - candidates.len();
+    let mut keys: Vec<([[u32; 3]; 3], u32)> =
+        candidates.par_iter().enumerate().map(|(i, c)| (triangle_key(c.2), i as u32)).collect();
+    keys.par_sort_unstable();
+    let mut duplicate = vec![false; candidates.len()];
+    for pair in keys.windows(2) {
+        if pair[0].0 == pair[1].0 {
+            duplicate[pair[1].1 as usize] = true;
+        }
+    }
+    drop(keys);
+    let n_duplicates = duplicate.iter().filter(|&&d| d).count();
+    let kept = || candidates.par_iter().zip(&duplicate).filter(|(_, d)| !**d).map(|(c, _)| c);
+    Gathered {
+        triangles: kept().map(|c| PaddedTriangle(c.2)).collect(),
+        refs: kept().map(|c| (c.0, c.1)).collect(),
+        n_degenerate,
+        n_duplicates,
+    }
+}
+
 impl Accel {
     /// Builds the default tree kind ([`BvhKind::default`]) over world-space meshes.
     pub fn build(meshes: Vec<Mesh>, quality: BvhQuality) -> Self {
@@ -212,26 +267,7 @@ impl Accel {
     /// used: the generic builder takes the padded boxes.
     pub fn build_with(meshes: Vec<Mesh>, kind: BvhKind, quality: BvhQuality) -> Self {
         let start = Instant::now();
-        let mut triangles = Vec::new();
-        let mut refs = Vec::new();
-        let mut n_degenerate = 0;
-        let mut n_duplicates = 0;
-        let mut seen = std::collections::HashSet::new();
-        for (mesh_idx, mesh) in meshes.iter().enumerate() {
-            for tri in 0..mesh.n_triangles() {
-                let vertices = mesh.triangle(tri);
-                if is_degenerate(vertices) {
-                    n_degenerate += 1;
-                    continue;
-                }
-                if !seen.insert(triangle_key(vertices)) {
-                    n_duplicates += 1;
-                    continue;
-                }
-                triangles.push(PaddedTriangle(vertices));
-                refs.push((mesh_idx as u32, tri as u32));
-            }
-        }
+        let Gathered { triangles, refs, n_degenerate, n_duplicates } = gather(&meshes);
         let mut core_time = Duration::ZERO;
         let (tree, order): (Tree, Vec<u32>) = if triangles.is_empty() {
             (Tree::Empty, Vec::new())
@@ -249,9 +285,14 @@ impl Accel {
                 }
                 BvhKind::Wide4 => {
                     let bvh = build_bvh2(&triangles, quality.params(), &mut core_time);
-                    let ordered: Vec<[Vec3; 3]> =
-                        bvh.primitive_indices.iter().map(|&i| triangles[i as usize].0).collect();
-                    (Tree::Wide4(Bvh4::collapse(&bvh, &ordered)), bvh.primitive_indices)
+                    // Gathered in leaf order first, in parallel: the collapse then reads
+                    // them in order instead of at random.
+                    let ordered: Vec<[Vec3; 3]> = {
+                        use rayon::prelude::*;
+                        bvh.primitive_indices.par_iter().map(|&i| triangles[i as usize].0).collect()
+                    };
+                    let wide = Bvh4::collapse(&bvh, |i| ordered[i]);
+                    (Tree::Wide4(wide), bvh.primitive_indices)
                 }
             }
         };

@@ -61,12 +61,12 @@ struct Entry {
 }
 
 impl Bvh4 {
-    /// Collapses `bvh`, whose leaves index `bvh.primitive_indices`; `triangles[i]` are
+    /// Collapses `bvh`, whose leaves index `bvh.primitive_indices`; `triangle(i)` gives
     /// the vertices of the triangle at position `i` of that order, and the packets name
     /// their triangles by that position.
-    pub(crate) fn collapse(bvh: &Bvh2, triangles: &[[Vec3; 3]]) -> Self {
+    pub(crate) fn collapse(bvh: &Bvh2, triangle: impl Fn(usize) -> [Vec3; 3]) -> Self {
         let mut nodes = Vec::with_capacity(bvh.nodes.len() / 2 + 1);
-        let mut packets = Vec::with_capacity(triangles.len() / 3 + 1);
+        let mut packets = Vec::with_capacity(bvh.primitive_indices.len() / 3 + 1);
         if bvh.nodes.is_empty() {
             return Self { nodes, packets };
         }
@@ -74,16 +74,17 @@ impl Bvh4 {
         let is_leaf = |n: usize| sizes[n] <= LEAF_TRIANGLES || bvh.nodes[n].is_leaf();
         nodes.push(EMPTY_NODE);
         if is_leaf(0) {
-            set_leaf(&mut nodes[0], 0, bvh, 0, triangles, &mut packets);
+            set_leaf(&mut nodes[0], 0, bvh, 0, &triangle, &mut packets);
             return Self { nodes, packets };
         }
         // (binary node to collapse, wide node to fill), without recursion.
         let mut todo = vec![(0usize, 0usize)];
         while let Some((binary, wide)) = todo.pop() {
             let first = bvh.nodes[binary].first_index as usize;
-            let mut kids = vec![first, first + 1];
-            while kids.len() < 4 {
-                let widest = kids
+            let mut kids = [first, first + 1, 0, 0];
+            let mut n_kids = 2;
+            while n_kids < 4 {
+                let widest = kids[..n_kids]
                     .iter()
                     .enumerate()
                     .filter(|(_, k)| !is_leaf(**k))
@@ -91,11 +92,12 @@ impl Bvh4 {
                 let Some((at, &kid)) = widest else { break };
                 let grandchild = bvh.nodes[kid].first_index as usize;
                 kids[at] = grandchild;
-                kids.push(grandchild + 1);
+                kids[n_kids] = grandchild + 1;
+                n_kids += 1;
             }
-            for (slot, &kid) in kids.iter().enumerate() {
+            for (slot, &kid) in kids[..n_kids].iter().enumerate() {
                 if is_leaf(kid) {
-                    set_leaf(&mut nodes[wide], slot, bvh, kid, triangles, &mut packets);
+                    set_leaf(&mut nodes[wide], slot, bvh, kid, &triangle, &mut packets);
                 } else {
                     nodes.push(EMPTY_NODE);
                     todo.push((kid, nodes.len() - 1));
@@ -194,8 +196,26 @@ fn subtree_sizes(bvh: &Bvh2) -> Vec<u32> {
 
 /// Fills slot `slot` with the leaf of binary subtree `binary`: its triangles, in the
 /// binary tree's order, packed four at a time.
-fn set_leaf(node: &mut Node, slot: usize, bvh: &Bvh2, binary: usize, triangles: &[[Vec3; 3]], packets: &mut Vec<Tri4>) {
+fn set_leaf(
+    node: &mut Node,
+    slot: usize,
+    bvh: &Bvh2,
+    binary: usize,
+    triangle: impl Fn(usize) -> [Vec3; 3],
+    packets: &mut Vec<Tri4>,
+) {
     set_box(node, slot, bvh, binary);
+    let b = &bvh.nodes[binary];
+    if b.is_leaf() {
+        // The common case, without the walk's vectors.
+        node.child[slot] = packets.len() as u32;
+        node.count[slot] = b.prim_count.div_ceil(4);
+        let ids = b.first_index..b.first_index + b.prim_count;
+        for first in ids.clone().step_by(4) {
+            packets.push(pack((first..(first + 4).min(ids.end)).map(|i| (i, triangle(i as usize)))));
+        }
+        return;
+    }
     let mut ids = Vec::new();
     let mut stack = vec![binary];
     while let Some(n) = stack.pop() {
@@ -211,9 +231,19 @@ fn set_leaf(node: &mut Node, slot: usize, bvh: &Bvh2, binary: usize, triangles: 
     node.child[slot] = packets.len() as u32;
     node.count[slot] = ids.len().div_ceil(4) as u32;
     for chunk in ids.chunks(4) {
-        let lanes: Vec<(u32, [Vec3; 3])> = chunk.iter().map(|&i| (i, triangles[i as usize])).collect();
-        packets.push(Tri4::pack(&lanes));
+        packets.push(pack(chunk.iter().map(|&i| (i, triangle(i as usize)))));
     }
+}
+
+/// Packs up to four `(id, vertices)` into a packet.
+fn pack(lanes: impl Iterator<Item = (u32, [Vec3; 3])>) -> Tri4 {
+    let mut buffer = [(0, [Vec3::ZERO; 3]); 4];
+    let mut n = 0;
+    for lane in lanes {
+        buffer[n] = lane;
+        n += 1;
+    }
+    Tri4::pack(&buffer[..n])
 }
 
 /// The near distance of the ray to each of the node's four boxes, or infinity where it
@@ -389,7 +419,7 @@ mod tests {
         let mut build_time = std::time::Duration::ZERO;
         let bvh = build_bvh2_from_tris(&tris, BvhBuildParams::medium_build(), &mut build_time);
         let ordered: Vec<[Vec3; 3]> = bvh.primitive_indices.iter().map(|&i| mesh.triangle(i as usize)).collect();
-        let wide = Bvh4::collapse(&bvh, &ordered);
+        let wide = Bvh4::collapse(&bvh, |i| ordered[i]);
         let mut seen = vec![0u32; ordered.len()];
         for node in &wide.nodes {
             for slot in 0..4 {
