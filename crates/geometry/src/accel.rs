@@ -464,6 +464,21 @@ impl Accel {
             });
             return found;
         }
+        self.traverse_obvhs(&wray, &bvh_ray, query, too_close)
+    }
+
+    /// [`traverse`](Self::traverse) through obvhs's own walks. Not inlined into it: the
+    /// compiler would otherwise zero obvhs's traversal stacks (1.5 kB) on every call of
+    /// the 4-wide walk as well (4% of a render).
+    #[inline(never)]
+    fn traverse_obvhs(
+        &self,
+        wray: &WatertightRay,
+        bvh_ray: &BvhRay,
+        query: Query,
+        too_close: &mut u32,
+    ) -> Option<LeafHit> {
+        let bvh_ray = *bvh_ray;
         let mut last: Option<(usize, [f32; 3])> = None;
         let mut intersect = |r: &BvhRay, id: usize| {
             let [a, b, c] = self.leaf_triangles[id];

@@ -336,7 +336,9 @@ struct Stack {
 impl Stack {
     #[inline(always)]
     fn new() -> Self {
-        Self { fixed: [std::mem::MaybeUninit::uninit(); 128], len: 0, spill: Vec::new() }
+        // SAFETY: an array of MaybeUninit needs no initialisation.
+        let fixed = unsafe { std::mem::MaybeUninit::<[std::mem::MaybeUninit<Entry>; 128]>::uninit().assume_init() };
+        Self { fixed, len: 0, spill: Vec::new() }
     }
 
     #[inline(always)]
