@@ -296,7 +296,7 @@ pub fn run(job: &Job, plan: &Plan, dir: &Path, observer: &dyn Observer) -> Resul
             match &first {
                 None => first = Some((r.film, r.counters)),
                 Some((film, _)) => {
-                    if film.pixels.iter().zip(&r.film.pixels).any(|(a, b)| a.color != b.color) {
+                    if film.colors().ne(r.film.colors()) {
                         return Err(Error::Unrepeatable { scene: prepared.scene.name.clone() });
                     }
                 }
@@ -386,7 +386,7 @@ pub fn fit_slope(points: &[(f64, f64)]) -> Option<f64> {
 
 /// The beauty R, G, B of a film, as `whitted diff` reads an EXR.
 pub fn film_channels(film: &Film) -> Channels {
-    rgb_channels(film.width, film.height, film.pixels.iter().map(|p| [p.color.r, p.color.g, p.color.b]))
+    rgb_channels(film.width, film.height, film.colors().map(|c| [c.r, c.g, c.b]))
 }
 
 fn rgb_channels(width: u32, height: u32, pixels: impl Iterator<Item = [f32; 3]>) -> Channels {

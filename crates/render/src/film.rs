@@ -63,12 +63,16 @@ pub struct FilmSpec {
     pub bounce_layers: u32,
     /// Record each light's local terms at the first hit (layers `light0`, `light1`, ...).
     pub light_layers: bool,
+    /// Record the fixed analysis layers of [`PixelValue`] (depth, normals, the local
+    /// terms, ...). Without them the film holds the beauty only (color and alpha, 16
+    /// bytes a pixel instead of 132): enough for PNG output and for studies.
+    pub analysis: bool,
 }
 
 impl FilmSpec {
     /// `width x height` pixels with the fixed layers only.
     pub fn new(width: u32, height: u32) -> Self {
-        Self { width, height, bounce_layers: 0, light_layers: false }
+        Self { width, height, bounce_layers: 0, light_layers: false, analysis: true }
     }
 }
 
@@ -77,7 +81,12 @@ impl FilmSpec {
 pub struct Film {
     pub width: u32,
     pub height: u32,
+    /// Every fixed layer of every pixel, row by row; empty when the render recorded the
+    /// beauty only ([`FilmSpec::analysis`] false), which is then in `beauty`. Read the
+    /// beauty through [`Film::color`] and [`Film::colors`], which serve both.
     pub pixels: Vec<PixelValue>,
+    /// Color and alpha of every pixel, row by row, when `pixels` is empty.
+    pub beauty: Vec<(Rgb, f32)>,
     /// Names of the bounce layers (`bounce1`, `bounce2`, ...; see
     /// [`FilmSpec::bounce_layers`]); empty when not recorded.
     pub bounce_names: Vec<String>,
@@ -92,11 +101,19 @@ pub struct Film {
 }
 
 impl Film {
+    /// A film recording every fixed layer.
     pub fn new(width: u32, height: u32) -> Self {
+        Self::new_recording(width, height, true)
+    }
+
+    /// A film recording the fixed layers when `analysis` holds, else the beauty only.
+    pub fn new_recording(width: u32, height: u32, analysis: bool) -> Self {
+        let n = width as usize * height as usize;
         Self {
             width,
             height,
-            pixels: vec![PixelValue::default(); width as usize * height as usize],
+            pixels: if analysis { vec![PixelValue::default(); n] } else { Vec::new() },
+            beauty: if analysis { Vec::new() } else { vec![(Rgb::BLACK, 0.0); n] },
             bounce_names: Vec::new(),
             bounces: Vec::new(),
             light_names: Vec::new(),
@@ -112,7 +129,8 @@ impl Film {
         if names.len() <= old || names[..old] != self.bounce_names[..] {
             return;
         }
-        let mut bounces = vec![Rgb::BLACK; self.pixels.len() * names.len()];
+        let n_pixels = self.width as usize * self.height as usize;
+        let mut bounces = vec![Rgb::BLACK; n_pixels * names.len()];
         for (p, chunk) in bounces.chunks_mut(names.len()).enumerate() {
             chunk[..old].copy_from_slice(&self.bounces[p * old..(p + 1) * old]);
         }
@@ -136,7 +154,28 @@ impl Film {
         self.pixels[y as usize * self.width as usize + x as usize] = value;
     }
 
+    /// Every layer of pixel `(x, y)`.
+    ///
+    /// # Panics
+    /// When the film holds the beauty only.
     pub fn get(&self, x: u32, y: u32) -> &PixelValue {
         &self.pixels[y as usize * self.width as usize + x as usize]
+    }
+
+    /// True when the film holds the fixed analysis layers, not only the beauty.
+    pub fn has_analysis(&self) -> bool {
+        self.beauty.is_empty()
+    }
+
+    /// The beauty of pixel `(x, y)`, whatever the film records.
+    pub fn color(&self, x: u32, y: u32) -> Rgb {
+        let i = y as usize * self.width as usize + x as usize;
+        if self.has_analysis() { self.pixels[i].color } else { self.beauty[i].0 }
+    }
+
+    /// The beauty of every pixel, row by row, whatever the film records.
+    pub fn colors(&self) -> impl Iterator<Item = Rgb> + '_ {
+        let (a, b) = if self.has_analysis() { (&self.pixels[..], &[][..]) } else { (&[][..], &self.beauty[..]) };
+        a.iter().map(|p| p.color).chain(b.iter().map(|p| p.0))
     }
 }

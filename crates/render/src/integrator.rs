@@ -24,8 +24,9 @@ use crate::scene::Scene;
 pub const MAX_DEPTH: u32 = 5;
 /// The default of [`Settings::min_throughput`].
 pub const MIN_THROUGHPUT: f32 = 1e-3;
-/// Square tiles of this many pixels per side are the unit of parallel work.
-pub(crate) const TILE: u32 = 32;
+/// Bands of this many whole rows are the unit of parallel work (the "tiles" progress
+/// counts). Whole rows, so that each band writes a contiguous part of the film in place.
+pub(crate) const TILE: u32 = 8;
 /// The most bounce layers a film records one by one; deeper bounces share one more.
 pub const MAX_BOUNCE_LAYERS: u32 = 16;
 
@@ -171,54 +172,51 @@ pub fn render(
         n_bounce_slots: bounce_names.len(),
         n_light_slots: n_lights,
     };
-    let tiles_x = width.div_ceil(TILE);
     let n_tiles = n_tiles(width, height);
     let done = std::sync::atomic::AtomicUsize::new(0);
-    let tiles: Vec<TileResult> = (0..n_tiles)
-        .into_par_iter()
-        .map(|t| {
-            let x0 = (t as u32 % tiles_x) * TILE;
-            let y0 = (t as u32 / tiles_x) * TILE;
-            let x1 = (x0 + TILE).min(width);
-            let y1 = (y0 + TILE).min(height);
-            let n = ((x1 - x0) * (y1 - y0)) as usize;
-            let mut tile = TileResult {
-                counters: Counters::default(),
-                pixels: Vec::with_capacity(n),
-                bounces: Vec::with_capacity(n * tracer.n_bounce_slots),
-                lights: Vec::with_capacity(n * n_lights),
-                bounds: (x0, y0, x1, y1),
-                path: Vec::new(),
-            };
-            for y in y0..y1 {
-                for x in x0..x1 {
-                    tracer.pixel(x, y, &mut tile);
-                }
-            }
-            progress(done.fetch_add(1, Ordering::Relaxed) + 1, n_tiles);
-            tile
-        })
-        .collect();
-    let mut film = Film::new(width, height);
-    film.bounces = vec![Rgb::BLACK; film.pixels.len() * bounce_names.len()];
-    film.bounce_names = bounce_names;
-    film.lights = vec![LocalTerms::default(); film.pixels.len() * n_lights];
-    film.light_names = (0..n_lights).map(|i| format!("light{i}")).collect();
-    let mut counters = Counters::default();
-    let (nb, nl) = (film.bounce_names.len(), n_lights);
-    for tile in tiles {
-        counters += tile.counters;
-        let (x0, y0, x1, y1) = tile.bounds;
+    let mut film = Film::new_recording(width, height, spec.analysis);
+    let band = TILE as usize * width as usize;
+    // Each band fills its rows of the film in place; the bounce and light layers, when
+    // recorded, come back with the band and are copied after.
+    let render_band = |b: usize, store: &mut dyn FnMut(usize, PixelValue)| {
+        let y0 = b as u32 * TILE;
+        let y1 = (y0 + TILE).min(height);
+        let n = ((y1 - y0) * width) as usize;
+        let mut tile = TileResult {
+            counters: Counters::default(),
+            bounces: Vec::with_capacity(n * tracer.n_bounce_slots),
+            lights: Vec::with_capacity(n * n_lights),
+            path: Vec::new(),
+        };
         let mut i = 0;
         for y in y0..y1 {
-            for x in x0..x1 {
-                let at = y as usize * width as usize + x as usize;
-                film.pixels[at] = tile.pixels[i];
-                film.bounces[at * nb..(at + 1) * nb].copy_from_slice(&tile.bounces[i * nb..(i + 1) * nb]);
-                film.lights[at * nl..(at + 1) * nl].copy_from_slice(&tile.lights[i * nl..(i + 1) * nl]);
+            for x in 0..width {
+                store(i, tracer.pixel(x, y, &mut tile));
                 i += 1;
             }
         }
+        progress(done.fetch_add(1, Ordering::Relaxed) + 1, n_tiles);
+        tile
+    };
+    let tiles: Vec<TileResult> = if spec.analysis {
+        film.pixels.par_chunks_mut(band).enumerate().map(|(b, rows)| render_band(b, &mut |i, v| rows[i] = v)).collect()
+    } else {
+        film.beauty
+            .par_chunks_mut(band)
+            .enumerate()
+            .map(|(b, rows)| render_band(b, &mut |i, v| rows[i] = (v.color, v.alpha)))
+            .collect()
+    };
+    let n_pixels = width as usize * height as usize;
+    film.bounces = Vec::with_capacity(n_pixels * bounce_names.len());
+    film.bounce_names = bounce_names;
+    film.lights = Vec::with_capacity(n_pixels * n_lights);
+    film.light_names = (0..n_lights).map(|i| format!("light{i}")).collect();
+    let mut counters = Counters::default();
+    for tile in tiles {
+        counters += tile.counters;
+        film.bounces.extend_from_slice(&tile.bounces);
+        film.lights.extend_from_slice(&tile.lights);
     }
     Rendered { film, counters, render_time: start.elapsed(), max_depth }
 }
@@ -226,7 +224,8 @@ pub fn render(
 /// How many tiles a `width x height` render is cut into (the `total` its progress
 /// counts to).
 pub fn n_tiles(width: u32, height: u32) -> usize {
-    (width.div_ceil(TILE) * height.div_ceil(TILE)) as usize
+    let _ = width;
+    height.div_ceil(TILE) as usize
 }
 
 /// The names of the bounce layers recorded for `wanted` layers at bounce limit `max_depth`.
@@ -239,14 +238,12 @@ pub fn bounce_names(wanted: u32, max_depth: u32) -> Vec<String> {
     names
 }
 
-/// A finished tile: its pixels row by row (with their bounce and light layers), its
-/// counters, and its bounds `(x0, y0, x1, y1)`; and the scratch space of its paths.
+/// A finished band of rows: its bounce and light layers, pixel by pixel, and its
+/// counters; and the scratch space of its paths. (Its pixels went into the film.)
 struct TileResult {
     counters: Counters,
-    pixels: Vec<PixelValue>,
     bounces: Vec<Rgb>,
     lights: Vec<LocalTerms>,
-    bounds: (u32, u32, u32, u32),
     /// Scratch space for [`Tracer::mirror_chain`], reused by the tile's samples.
     path: Vec<Bounce>,
 }
@@ -385,8 +382,8 @@ struct Next {
 }
 
 impl Tracer<'_> {
-    /// Renders pixel `(x, y)` and appends it, with its bounce and light layers, to `tile`.
-    fn pixel(&self, x: u32, y: u32, tile: &mut TileResult) {
+    /// Renders pixel `(x, y)`, appending its bounce and light layers to `tile`.
+    fn pixel(&self, x: u32, y: u32, tile: &mut TileResult) -> PixelValue {
         let spp = self.settings.spp.max(1);
         let counters = &mut tile.counters;
         let mut value = PixelValue::default();
@@ -473,7 +470,7 @@ impl Tracer<'_> {
         } else {
             (value.material_id, value.instance_id) = (-1.0, -1.0);
         }
-        tile.pixels.push(value);
+        value
     }
 
     /// Radiance along the camera ray `ray`: the first hit, which records the analysis

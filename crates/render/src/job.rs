@@ -290,6 +290,8 @@ pub fn prepare(job: &Job) -> Result<Prepared, Error> {
             0
         },
         light_layers: writes_exr && job.exr.aovs.contains(&Aov::Lights),
+        // PNG needs the beauty only; the EXR's beauty layer is written with its others.
+        analysis: writes_exr,
     };
     Ok(Prepared { scene, camera, film, settings: job.settings.clone(), load_time })
 }

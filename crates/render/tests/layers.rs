@@ -79,7 +79,7 @@ fn local(k: f32, x: f64, y: f64) -> f64 {
 fn layers_hold_the_values_the_scene_implies() {
     let scene = scene();
     let accel = Accel::build(scene.meshes.clone(), BvhQuality::Medium);
-    let spec = FilmSpec { width: W, height: W, bounce_layers: 4, light_layers: true };
+    let spec = FilmSpec { bounce_layers: 4, light_layers: true, ..FilmSpec::new(W, W) };
     let out = render(&scene, &accel, &scene.cameras[0], &spec, &Settings::default(), &|_, _| {});
     let film = &out.film;
     let mut wall_hits = 0;
@@ -129,7 +129,7 @@ fn light_layers_sum_to_the_diffuse_and_specular_layers() {
         m.material.reflectance.shininess = 8.0;
     }
     let accel = Accel::build(scene.meshes.clone(), BvhQuality::Medium);
-    let spec = FilmSpec { width: W, height: W, bounce_layers: 0, light_layers: true };
+    let spec = FilmSpec { light_layers: true, ..FilmSpec::new(W, W) };
     let settings = Settings { spp: 4, ..Settings::default() };
     let film = render(&scene, &accel, &scene.cameras[0], &spec, &settings, &|_, _| {}).film;
     let lights: Vec<Vec<_>> = (0..2).map(|l| film.light_plane(l).collect()).collect();

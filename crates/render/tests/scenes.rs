@@ -56,3 +56,32 @@ fn no_reflection_rays_without_mirrors() {
     let r = render(&scene, &accel, &camera, &FilmSpec::new(64, 32), &Settings::with_depth(8), &|_, _| {});
     assert_eq!((r.max_depth, r.counters.reflection_rays), (0, 0));
 }
+
+/// A film without the analysis layers holds the beauty (color and alpha) of the full
+/// film, pixel for pixel, with the same counters, and nothing else: 16 bytes a pixel.
+#[test]
+fn a_beauty_only_film_holds_the_same_beauty() {
+    let mut scene = load(&SceneSource::File(scene_path("cornell"))).unwrap();
+    let (w, h) = (96, 72);
+    fill_in_defaults(&mut scene, w as f32 / h as f32);
+    let camera = scene.cameras[0].clone();
+    let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
+    let full = FilmSpec::new(w, h);
+    let beauty = FilmSpec { analysis: false, ..full };
+    let settings = Settings { spp: 2, ..Settings::with_depth(5) };
+    let a = render(&scene, &accel, &camera, &full, &settings, &|_, _| {});
+    let b = render(&scene, &accel, &camera, &beauty, &settings, &|_, _| {});
+    assert!(a.film.has_analysis() && !b.film.has_analysis());
+    assert!(b.film.pixels.is_empty() && b.film.beauty.len() == (w * h) as usize);
+    assert_eq!(std::mem::size_of_val(&b.film.beauty[..]), 16 * (w * h) as usize);
+    for y in 0..h {
+        for x in 0..w {
+            let i = (y * w + x) as usize;
+            assert_eq!(b.film.beauty[i], (a.film.get(x, y).color, a.film.get(x, y).alpha), "pixel ({x}, {y})");
+            assert_eq!(b.film.color(x, y), a.film.color(x, y));
+        }
+    }
+    assert!(a.film.colors().eq(b.film.colors()));
+    assert!(a.film.colors().any(|c| c.r > 0.0), "the image is not black");
+    assert_eq!(a.counters, b.counters);
+}

@@ -239,12 +239,16 @@ impl Default for ExrOptions {
 /// Encodes the film as an EXR file in memory.
 ///
 /// # Errors
-/// The encoder's error.
+/// The encoder's error, or [`exr::error::Error::Invalid`] for a film that recorded the
+/// beauty only ([`crate::film::FilmSpec::analysis`] false): it has no layers to write.
 pub fn encode(
     film: &Film,
     options: &ExrOptions,
     provenance: &Provenance,
 ) -> std::result::Result<Vec<u8>, exr::error::Error> {
+    if !film.has_analysis() {
+        return Err(exr::error::Error::Invalid("the film recorded the beauty only (FilmSpec::analysis false)".into()));
+    }
     let method = match options.compression {
         ExrCompression::None => exr_write::Method::None,
         ExrCompression::Rle => exr_write::Method::Rle,

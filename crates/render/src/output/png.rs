@@ -44,7 +44,7 @@ pub fn display_byte(linear: f32, display: &Display) -> u8 {
 /// The encoder's error.
 pub fn encode(film: &Film, display: &Display) -> Result<Vec<u8>, image::ImageError> {
     let img: ImageBuffer<PngRgb<u8>, Vec<u8>> = ImageBuffer::from_fn(film.width, film.height, |x, y| {
-        let c = film.get(x, y).color;
+        let c = film.color(x, y);
         PngRgb([display_byte(c.r, display), display_byte(c.g, display), display_byte(c.b, display)])
     });
     let mut bytes = std::io::Cursor::new(Vec::new());
