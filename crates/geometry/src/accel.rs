@@ -17,7 +17,7 @@ use obvhs::{
     ray::{Ray as BvhRay, RayHit},
 };
 
-use crate::wide::{BoxRay, Bvh4};
+use crate::wide::{self, BoxRay, Bvh4, Prim};
 use crate::{Mesh, Ray, offset::gamma, triangle::WatertightRay};
 
 /// Which obvhs tree to build. See docs/bvh.md for the measurements behind the default.
@@ -47,6 +47,15 @@ pub enum BvhQuality {
 }
 
 impl BvhQuality {
+    /// SAH bins per axis of whitted's own builder ([`BvhKind::Wide4`]).
+    fn bins(self) -> usize {
+        match self {
+            BvhQuality::Fast => 8,
+            BvhQuality::Medium => 16,
+            BvhQuality::High => 32,
+        }
+    }
+
     fn params(self) -> BvhBuildParams {
         match self {
             BvhQuality::Fast => BvhBuildParams::fast_build(),
@@ -195,6 +204,16 @@ fn triangle_key(vertices: [Vec3; 3]) -> [[u32; 3]; 3] {
     key
 }
 
+/// A 64-bit hash of a triangle key (a multiply-xorshift mix of its nine words).
+fn key_hash(key: &[[u32; 3]; 3]) -> u64 {
+    let mut h: u64 = 0x9e37_79b9_7f4a_7c15;
+    for &word in key.as_flattened() {
+        h = (h ^ u64::from(word)).wrapping_mul(0xff51_afd7_ed55_8ccd);
+        h ^= h >> 32;
+    }
+    h
+}
+
 fn is_degenerate([a, b, c]: [Vec3; 3]) -> bool {
     let area2 = (b - a).cross(c - a).length_squared();
     !(a.is_finite() && b.is_finite() && c.is_finite()) || area2 == 0.0 || !area2.is_finite()
@@ -210,9 +229,9 @@ struct Gathered {
 }
 
 /// Every triangle of `meshes` with area and finite vertices, the first copy of each
-/// only (by [`triangle_key`]), in mesh order. In parallel: the keys are sorted with
-/// their positions, so that each run of equal keys keeps its first triangle, as a walk
-/// in order with a set of the keys seen would (the build took 1.06 s of big's 2M
+/// only (by [`triangle_key`]), in mesh order. In parallel: the keys' hashes are sorted
+/// with their positions, so that among equal keys the first triangle is kept, as a
+/// walk in order with a set of the keys seen would (the build took 1.06 s of big's 2M
 /// triangles that way, one thread hashing).
 fn gather(meshes: &[Mesh]) -> Gathered {
     use rayon::prelude::*;
@@ -235,16 +254,19 @@ fn gather(meshes: &[Mesh]) -> Gathered {
         })
         .collect();
     let n_degenerate = total - candidates.len();
-    let mut keys: Vec<([[u32; 3]; 3], u32)> =
-        candidates.par_iter().enumerate().map(|(i, c)| (triangle_key(c.2), i as u32)).collect();
-    keys.par_sort_unstable();
+    // Sorted by a 64-bit hash of the key (12 bytes to move, not 40), then position;
+    // equal keys have equal hashes, so each run of equal hashes is checked in full.
+    let mut hashes: Vec<(u64, u32)> =
+        candidates.par_iter().enumerate().map(|(i, c)| (key_hash(&triangle_key(c.2)), i as u32)).collect();
+    hashes.par_sort_unstable();
     let mut duplicate = vec![false; candidates.len()];
-    for pair in keys.windows(2) {
-        if pair[0].0 == pair[1].0 {
-            duplicate[pair[1].1 as usize] = true;
+    for run in hashes.chunk_by(|a, b| a.0 == b.0).filter(|run| run.len() > 1) {
+        for (k, &(_, i)) in run.iter().enumerate() {
+            let key = triangle_key(candidates[i as usize].2);
+            duplicate[i as usize] = run[..k].iter().any(|&(_, j)| triangle_key(candidates[j as usize].2) == key);
         }
     }
-    drop(keys);
+    drop(hashes);
     let n_duplicates = duplicate.iter().filter(|&&d| d).count();
     let kept = || candidates.par_iter().zip(&duplicate).filter(|(_, d)| !**d).map(|(c, _)| c);
     Gathered {
@@ -284,22 +306,25 @@ impl Accel {
                     (Tree::CwBvh(bvh), order)
                 }
                 BvhKind::Wide4 => {
-                    let bvh = build_bvh2(&triangles, quality.params(), &mut core_time);
-                    // Gathered in leaf order first, in parallel: the collapse then reads
-                    // them in order instead of at random.
-                    let ordered: Vec<[Vec3; 3]> = {
-                        use rayon::prelude::*;
-                        bvh.primitive_indices.par_iter().map(|&i| triangles[i as usize].0).collect()
-                    };
-                    let wide = Bvh4::collapse(&bvh, |i| ordered[i]);
-                    (Tree::Wide4(wide), bvh.primitive_indices)
+                    use rayon::prelude::*;
+                    let mut prims: Vec<Prim> = triangles
+                        .par_iter()
+                        .enumerate()
+                        .map(|(i, t)| {
+                            let b = t.aabb();
+                            Prim { lo: b.min.into(), hi: b.max.into(), id: i as u32 }
+                        })
+                        .collect();
+                    let wide = wide::build(&mut prims, quality.bins(), |id| triangles[id as usize].0);
+                    // The packets name the gathered triangles themselves.
+                    (Tree::Wide4(wide), Vec::new())
                 }
             }
         };
         // One entry per leaf reference: with pre-splitting a triangle can appear twice.
         let leaf_triangles =
             if kind == BvhKind::Wide4 { Vec::new() } else { order.iter().map(|&i| triangles[i as usize].0).collect() };
-        let leaf_refs = order.iter().map(|&i| refs[i as usize]).collect();
+        let leaf_refs = if kind == BvhKind::Wide4 { refs } else { order.iter().map(|&i| refs[i as usize]).collect() };
         let stats = BuildStats {
             n_triangles: triangles.len(),
             n_degenerate,

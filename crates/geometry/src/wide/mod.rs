@@ -1,13 +1,8 @@
-//! A 4-wide BVH for traversal, collapsed from obvhs's binary tree: each node holds the
-//! boxes of up to four children in full f32 precision (no quantization: CWBVH's
-//! quantized boxes lost a 1 µm cube, docs/bvh.md), laid out axis by axis so that one
-//! ray is tested against the four boxes at once, in code the compiler vectorizes.
-//!
-//! The collapse keeps obvhs's leaves and their triangle order, so a leaf is a range of
-//! [`crate::Accel`]'s leaf-ordered triangles. A node's children are found by opening,
-//! from a binary node's two children, the one of largest surface area until there are
-//! four or only leaves are left (Wald, Benthin and Boulos, "Getting Rid of Packets",
-//! 2008, build their 4-wide trees the same way).
+//! whitted's 4-wide BVH: each node holds the boxes of up to four children in full f32
+//! precision (no quantization: CWBVH's quantized boxes lost a 1 µm cube, docs/bvh.md),
+//! laid out axis by axis so that one ray is tested against the four boxes at once in
+//! SSE; each leaf is one packet of up to four triangles, tested at once
+//! ([`crate::triangle::Tri4`]). Built by [`build`] (binned SAH, in parallel).
 //!
 //! The box test is obvhs's: the slab distances `(box - origin) * inverse direction`,
 //! a hit when the far distance is at least the near one and at least 0, and the near
@@ -15,8 +10,9 @@
 //! and of the direction's sign), so a ray in a box's plane is handled as obvhs handles
 //! it, and the padded triangle boxes keep such rays inside.
 
-use glam::Vec3;
-use obvhs::bvh2::Bvh2;
+mod build;
+
+pub(crate) use build::{Prim, build};
 
 use crate::triangle::Tri4;
 
@@ -24,8 +20,7 @@ use crate::triangle::Tri4;
 /// triangle packets from index `child`, [`EMPTY`] no child.
 const EMPTY: u32 = u32::MAX;
 
-/// A binary subtree of at most this many triangles becomes one leaf: one or two
-/// packets tested at once, where the binary tree would have walked down to them.
+/// A range of at most this many triangles becomes a leaf: one packet.
 const LEAF_TRIANGLES: u32 = 4;
 
 #[derive(Clone, Copy, Debug)]
@@ -61,56 +56,6 @@ struct Entry {
 }
 
 impl Bvh4 {
-    /// Collapses `bvh`, whose leaves index `bvh.primitive_indices`; `triangle(i)` gives
-    /// the vertices of the triangle at position `i` of that order, and the packets name
-    /// their triangles by that position.
-    pub(crate) fn collapse(bvh: &Bvh2, triangle: impl Fn(usize) -> [Vec3; 3]) -> Self {
-        let mut nodes = Vec::with_capacity(bvh.nodes.len() / 2 + 1);
-        let mut packets = Vec::with_capacity(bvh.primitive_indices.len() / 3 + 1);
-        if bvh.nodes.is_empty() {
-            return Self { nodes, packets };
-        }
-        let sizes = subtree_sizes(bvh);
-        let is_leaf = |n: usize| sizes[n] <= LEAF_TRIANGLES || bvh.nodes[n].is_leaf();
-        nodes.push(EMPTY_NODE);
-        if is_leaf(0) {
-            set_leaf(&mut nodes[0], 0, bvh, 0, &triangle, &mut packets);
-            return Self { nodes, packets };
-        }
-        // (binary node to collapse, wide node to fill), without recursion.
-        let mut todo = vec![(0usize, 0usize)];
-        while let Some((binary, wide)) = todo.pop() {
-            let first = bvh.nodes[binary].first_index as usize;
-            let mut kids = [first, first + 1, 0, 0];
-            let mut n_kids = 2;
-            while n_kids < 4 {
-                let widest = kids[..n_kids]
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, k)| !is_leaf(**k))
-                    .max_by(|a, b| area(bvh, *a.1).total_cmp(&area(bvh, *b.1)));
-                let Some((at, &kid)) = widest else { break };
-                let grandchild = bvh.nodes[kid].first_index as usize;
-                kids[at] = grandchild;
-                kids[n_kids] = grandchild + 1;
-                n_kids += 1;
-            }
-            for (slot, &kid) in kids[..n_kids].iter().enumerate() {
-                if is_leaf(kid) {
-                    set_leaf(&mut nodes[wide], slot, bvh, kid, &triangle, &mut packets);
-                } else {
-                    nodes.push(EMPTY_NODE);
-                    todo.push((kid, nodes.len() - 1));
-                    let inner = nodes.len() - 1;
-                    set_box(&mut nodes[wide], slot, bvh, kid);
-                    nodes[wide].child[slot] = inner as u32;
-                    nodes[wide].count[slot] = 0;
-                }
-            }
-        }
-        Self { nodes, packets }
-    }
-
     pub(crate) fn memory(&self) -> usize {
         std::mem::size_of_val(&self.nodes[..]) + std::mem::size_of_val(&self.packets[..])
     }
@@ -171,79 +116,6 @@ impl Bvh4 {
             }
         }
     }
-}
-
-/// The number of triangles under each binary node.
-fn subtree_sizes(bvh: &Bvh2) -> Vec<u32> {
-    let mut sizes = vec![0u32; bvh.nodes.len()];
-    // A post-order walk: obvhs's layout does not promise children after parents.
-    let mut stack = vec![(0usize, false)];
-    while let Some((n, expanded)) = stack.pop() {
-        let node = &bvh.nodes[n];
-        if node.is_leaf() {
-            sizes[n] = node.prim_count;
-        } else if expanded {
-            let first = node.first_index as usize;
-            sizes[n] = sizes[first].saturating_add(sizes[first + 1]);
-        } else {
-            stack.push((n, true));
-            stack.push((node.first_index as usize, false));
-            stack.push((node.first_index as usize + 1, false));
-        }
-    }
-    sizes
-}
-
-/// Fills slot `slot` with the leaf of binary subtree `binary`: its triangles, in the
-/// binary tree's order, packed four at a time.
-fn set_leaf(
-    node: &mut Node,
-    slot: usize,
-    bvh: &Bvh2,
-    binary: usize,
-    triangle: impl Fn(usize) -> [Vec3; 3],
-    packets: &mut Vec<Tri4>,
-) {
-    set_box(node, slot, bvh, binary);
-    let b = &bvh.nodes[binary];
-    if b.is_leaf() {
-        // The common case, without the walk's vectors.
-        node.child[slot] = packets.len() as u32;
-        node.count[slot] = b.prim_count.div_ceil(4);
-        let ids = b.first_index..b.first_index + b.prim_count;
-        for first in ids.clone().step_by(4) {
-            packets.push(pack((first..(first + 4).min(ids.end)).map(|i| (i, triangle(i as usize)))));
-        }
-        return;
-    }
-    let mut ids = Vec::new();
-    let mut stack = vec![binary];
-    while let Some(n) = stack.pop() {
-        let b = &bvh.nodes[n];
-        if b.is_leaf() {
-            ids.extend(b.first_index..b.first_index + b.prim_count);
-        } else {
-            // The first child last, so that it is visited first.
-            stack.push(b.first_index as usize + 1);
-            stack.push(b.first_index as usize);
-        }
-    }
-    node.child[slot] = packets.len() as u32;
-    node.count[slot] = ids.len().div_ceil(4) as u32;
-    for chunk in ids.chunks(4) {
-        packets.push(pack(chunk.iter().map(|&i| (i, triangle(i as usize)))));
-    }
-}
-
-/// Packs up to four `(id, vertices)` into a packet.
-fn pack(lanes: impl Iterator<Item = (u32, [Vec3; 3])>) -> Tri4 {
-    let mut buffer = [(0, [Vec3::ZERO; 3]); 4];
-    let mut n = 0;
-    for lane in lanes {
-        buffer[n] = lane;
-        n += 1;
-    }
-    Tri4::pack(&buffer[..n])
 }
 
 /// The near distance of the ray to each of the node's four boxes, or infinity where it
@@ -308,19 +180,6 @@ fn slabs_scalar(node: &Node, ray: &BoxRay) -> [f32; 4] {
         }
     }
     out
-}
-
-fn area(bvh: &Bvh2, node: usize) -> f32 {
-    let d = bvh.nodes[node].aabb().diagonal();
-    d.x * d.y + d.y * d.z + d.z * d.x
-}
-
-fn set_box(node: &mut Node, slot: usize, bvh: &Bvh2, binary: usize) {
-    let aabb = bvh.nodes[binary].aabb();
-    for axis in 0..3 {
-        node.lo[axis][slot] = aabb.min[axis];
-        node.hi[axis][slot] = aabb.max[axis];
-    }
 }
 
 /// The walk's stack: a fixed array, spilling to the heap only for trees deeper than
@@ -406,53 +265,69 @@ mod tests {
         assert!(n >= 10, "the cases should hit some boxes: {n}");
     }
 
-    /// Every triangle is in the wide tree's packets once, with its own vertices, each
-    /// leaf's packets lie inside its box, and the tree has at most half the binary
-    /// tree's nodes.
+    /// Every triangle is in the tree's packets once, with its own vertices, every
+    /// leaf's triangles lie inside the leaf's box and every node inside its parent's
+    /// slot box; on a sphere and on a pile of triangles with one centroid (cut at the
+    /// middle), on one thread and on two alike.
     #[test]
-    fn collapse_keeps_every_triangle_once_inside_its_leaf_box() {
+    fn build_keeps_every_triangle_once_inside_its_boxes() {
         use crate::triangle::NO_TRIANGLE;
-        use obvhs::{BvhBuildParams, bvh2::builder::build_bvh2_from_tris, triangle::Triangle};
-        let mesh = shapes::uv_sphere(glam::Vec3::ZERO, 1.0, 64, 32, false);
-        let tris: Vec<Triangle> = (0..mesh.n_triangles())
-            .map(|t| mesh.triangle(t))
-            .map(|[a, b, c]| Triangle { v0: a.into(), v1: b.into(), v2: c.into() })
-            .collect();
-        let mut build_time = std::time::Duration::ZERO;
-        let bvh = build_bvh2_from_tris(&tris, BvhBuildParams::medium_build(), &mut build_time);
-        let ordered: Vec<[Vec3; 3]> = bvh.primitive_indices.iter().map(|&i| mesh.triangle(i as usize)).collect();
-        let wide = Bvh4::collapse(&bvh, |i| ordered[i]);
-        let mut seen = vec![0u32; ordered.len()];
-        for node in &wide.nodes {
-            for slot in 0..4 {
-                let count = node.count[slot];
-                if count == EMPTY || count == 0 {
-                    continue;
-                }
-                let first = node.child[slot] as usize;
-                for packet in &wide.packets[first..first + count as usize] {
-                    for lane in 0..4 {
-                        let id = packet.ids[lane];
-                        if id == NO_TRIANGLE {
-                            continue;
+        let sphere = shapes::uv_sphere(glam::Vec3::ZERO, 1.0, 64, 32, false);
+        let mut sets: Vec<Vec<[glam::Vec3; 3]>> = vec![(0..sphere.n_triangles()).map(|t| sphere.triangle(t)).collect()];
+        // Triangles turned about the z axis: every box centroid is the origin.
+        sets.push(
+            (0..300)
+                .map(|i| {
+                    let a = i as f32 * 0.01;
+                    let d = glam::Vec3::new(a.cos(), a.sin(), 0.3);
+                    [-d, d, glam::Vec3::new(0.0, 0.0, 0.1)]
+                })
+                .collect(),
+        );
+        for tris in &sets {
+            let prims = || -> Vec<Prim> {
+                tris.iter()
+                    .enumerate()
+                    .map(|(i, t)| Prim { lo: t[0].min(t[1]).min(t[2]), hi: t[0].max(t[1]).max(t[2]), id: i as u32 })
+                    .collect()
+            };
+            let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+            let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+            let wide = one.install(|| build(&mut prims(), 16, |id| tris[id as usize]));
+            let again = two.install(|| build(&mut prims(), 16, |id| tris[id as usize]));
+            assert_eq!(format!("{:?}", wide.nodes), format!("{:?}", again.nodes), "the thread count changed the tree");
+            let mut seen = vec![0u32; tris.len()];
+            let inside = |node: &Node, slot: usize, v: glam::Vec3| {
+                (0..3).all(|axis| node.lo[axis][slot] <= v[axis] && v[axis] <= node.hi[axis][slot])
+            };
+            for node in &wide.nodes {
+                for slot in 0..4 {
+                    let (child, count) = (node.child[slot] as usize, node.count[slot]);
+                    if count == EMPTY {
+                        continue;
+                    }
+                    if count == 0 {
+                        let inner = &wide.nodes[child];
+                        for s in (0..4).filter(|&s| inner.count[s] != EMPTY) {
+                            let corners = [0, 1, 2].map(|a| inner.lo[a][s]);
+                            assert!(inside(node, slot, glam::Vec3::from_array(corners)));
+                            let corners = [0, 1, 2].map(|a| inner.hi[a][s]);
+                            assert!(inside(node, slot, glam::Vec3::from_array(corners)));
                         }
-                        seen[id as usize] += 1;
-                        assert_eq!(packet.vertices(lane), ordered[id as usize]);
-                        for v in packet.vertices(lane) {
-                            for axis in 0..3 {
-                                assert!(node.lo[axis][slot] <= v[axis] && v[axis] <= node.hi[axis][slot]);
-                            }
+                        continue;
+                    }
+                    for packet in &wide.packets[child..child + count as usize] {
+                        for lane in (0..4).filter(|&l| packet.ids[l] != NO_TRIANGLE) {
+                            let id = packet.ids[lane] as usize;
+                            seen[id] += 1;
+                            assert_eq!(packet.vertices(lane), tris[id]);
+                            assert!(packet.vertices(lane).iter().all(|&v| inside(node, slot, v)));
                         }
                     }
                 }
             }
+            assert!(seen.iter().all(|&n| n == 1), "every triangle once");
+            assert!(wide.nodes.len() * 3 <= tris.len(), "{} nodes for {} triangles", wide.nodes.len(), tris.len());
         }
-        assert!(seen.iter().all(|&n| n == 1), "every triangle once");
-        assert!(
-            wide.nodes.len() * 2 <= bvh.nodes.len(),
-            "{} wide nodes for {} binary ones",
-            wide.nodes.len(),
-            bvh.nodes.len()
-        );
     }
 }

@@ -1,0 +1,432 @@
+//! whitted's own builder of the 4-wide tree: top-down binned SAH (Wald, "On fast
+//! Construction of SAH-based Bounding Volume Hierarchies", 2007) over the triangles'
+//! padded boxes, opening each node into up to four children as it goes, in parallel.
+//!
+//! Each split bins the range's box centroids into `bins` slots on each of the three
+//! axes in one pass (with every slot's box and centroid bounds), and cuts between the
+//! two slots of least surface area heuristic cost `area(left) n(left) + area(right)
+//! n(right)`; ranges whose centroids coincide are cut at their middle. A wide node opens
+//! the child of largest box area until it has four or only leaves are left, as the
+//! collapse of a binary tree would (Wald, Benthin and Boulos 2008). A leaf holds at most
+//! four triangles: one packet, tested at once.
+//!
+//! The partition is in place, so every subtree is a contiguous range of the primitive
+//! array. The top of the tree is built on the calling thread (its large ranges binned in
+//! parallel) down to ranges of `n / 16` triangles; those subtrees are built in parallel
+//! into vectors of their own and appended in order, so the tree does not depend on the
+//! thread count.
+
+use glam::{Vec3, Vec3A};
+use rayon::prelude::*;
+
+use super::{Bvh4, EMPTY, EMPTY_NODE, LEAF_TRIANGLES, Node};
+use crate::triangle::Tri4;
+
+/// A triangle as the builder sees it: its padded box and its id.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Prim {
+    pub lo: Vec3,
+    pub hi: Vec3,
+    pub id: u32,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Aabb {
+    lo: Vec3,
+    hi: Vec3,
+}
+
+impl Aabb {
+    const EMPTY: Aabb = Aabb { lo: Vec3::splat(f32::INFINITY), hi: Vec3::splat(f32::NEG_INFINITY) };
+
+    #[inline]
+    fn grow(&mut self, other: &Aabb) {
+        self.lo = self.lo.min(other.lo);
+        self.hi = self.hi.max(other.hi);
+    }
+
+    #[inline]
+    fn grow_point(&mut self, p: Vec3) {
+        self.lo = self.lo.min(p);
+        self.hi = self.hi.max(p);
+    }
+
+    /// Half the surface area; 0 for an empty box.
+    fn half_area(&self) -> f32 {
+        let d = (self.hi - self.lo).max(Vec3::ZERO);
+        d.x * d.y + d.y * d.z + d.z * d.x
+    }
+}
+
+/// A range of the primitive array, with the union of its boxes and its centroids'
+/// bounds.
+#[derive(Clone, Copy, Debug)]
+struct Kid {
+    start: usize,
+    end: usize,
+    bounds: Aabb,
+    centroids: Aabb,
+}
+
+impl Kid {
+    fn len(&self) -> usize {
+        self.end - self.start
+    }
+
+    fn is_leaf(&self) -> bool {
+        self.len() <= LEAF_TRIANGLES as usize
+    }
+}
+
+const MAX_BINS: usize = 32;
+
+/// A bin's box, in aligned vectors (the binning loop's arithmetic), and its count.
+#[derive(Clone, Copy)]
+struct Bin {
+    lo: Vec3A,
+    hi: Vec3A,
+    count: u32,
+}
+
+const EMPTY_BIN: Bin = Bin { lo: Vec3A::INFINITY, hi: Vec3A::NEG_INFINITY, count: 0 };
+
+impl Bin {
+    fn bounds(&self) -> Aabb {
+        Aabb { lo: self.lo.into(), hi: self.hi.into() }
+    }
+}
+
+/// `n` bins for each axis, axis by axis: `n` is at most the range's length, so that the
+/// many small ranges near the leaves set up a few bins, not 96.
+type Bins = Vec<Bin>;
+
+#[inline]
+fn centroid(p: &Prim) -> Vec3 {
+    (p.lo + p.hi) * 0.5
+}
+
+/// The slot of centroid `c` on each axis: the same arithmetic for binning and for the
+/// partition, so that both put a primitive on the same side.
+struct Binner {
+    origin: Vec3,
+    scale: Vec3,
+    bins: usize,
+}
+
+impl Binner {
+    fn new(centroids: &Aabb, bins: usize) -> Self {
+        let extent = centroids.hi - centroids.lo;
+        let scale = Vec3::select(extent.cmpgt(Vec3::ZERO), (bins as f32 * 0.999_99) / extent, Vec3::ZERO);
+        Self { origin: centroids.lo, scale, bins }
+    }
+
+    #[inline]
+    fn slot(&self, c: Vec3, axis: usize) -> usize {
+        (((c[axis] - self.origin[axis]) * self.scale[axis]) as usize).min(self.bins - 1)
+    }
+}
+
+fn bin_serial(prims: &[Prim], binner: &Binner) -> Bins {
+    let n = binner.bins;
+    let mut bins = vec![EMPTY_BIN; 3 * n];
+    for p in prims {
+        let c = centroid(p);
+        let (lo, hi) = (Vec3A::from(p.lo), Vec3A::from(p.hi));
+        for (axis, axis_bins) in bins.chunks_exact_mut(n).enumerate() {
+            let bin = &mut axis_bins[binner.slot(c, axis)];
+            bin.lo = bin.lo.min(lo);
+            bin.hi = bin.hi.max(hi);
+            bin.count += 1;
+        }
+    }
+    bins
+}
+
+fn merge(mut a: Bins, b: Bins) -> Bins {
+    for (x, y) in a.iter_mut().zip(&b) {
+        x.lo = x.lo.min(y.lo);
+        x.hi = x.hi.max(y.hi);
+        x.count += y.count;
+    }
+    a
+}
+
+/// Ranges at least this long are binned in parallel.
+const PARALLEL_BINNING: usize = 1 << 15;
+
+fn bin(prims: &[Prim], binner: &Binner) -> Bins {
+    if prims.len() < PARALLEL_BINNING {
+        return bin_serial(prims, binner);
+    }
+    prims
+        .par_chunks(PARALLEL_BINNING / 2)
+        .map(|chunk| bin_serial(chunk, binner))
+        .reduce(|| vec![EMPTY_BIN; 3 * binner.bins], merge)
+}
+
+/// Cuts `kid` (more than a leaf holds) in two, reordering `prims[kid.start..kid.end]`.
+fn split(prims: &mut [Prim], kid: &Kid, bins: usize) -> (Kid, Kid) {
+    let range = &mut prims[kid.start..kid.end];
+    let bins = bins.min(range.len());
+    let binner = Binner::new(&kid.centroids, bins);
+    if binner.scale != Vec3::ZERO {
+        let binned = bin(range, &binner);
+        // The cheapest cut over all axes: after slot `s` of axis `a`.
+        let mut best: Option<(f32, usize, usize)> = None;
+        for (axis, axis_bins) in binned.chunks_exact(bins).enumerate() {
+            if binner.scale[axis] == 0.0 {
+                continue;
+            }
+            let mut right_cost = [0.0f32; MAX_BINS];
+            let (mut bounds, mut count) = (Aabb::EMPTY, 0u32);
+            for s in (1..bins).rev() {
+                bounds.grow(&axis_bins[s].bounds());
+                count += axis_bins[s].count;
+                right_cost[s] = bounds.half_area() * count as f32;
+            }
+            let (mut bounds, mut count) = (Aabb::EMPTY, 0u32);
+            for s in 0..bins - 1 {
+                bounds.grow(&axis_bins[s].bounds());
+                count += axis_bins[s].count;
+                let n_right = kid.len() as u32 - count;
+                if count == 0 || n_right == 0 {
+                    continue;
+                }
+                let cost = bounds.half_area() * count as f32 + right_cost[s + 1];
+                if best.is_none_or(|(c, _, _)| cost < c) {
+                    best = Some((cost, axis, s));
+                }
+            }
+        }
+        if let Some((_, axis, s)) = best {
+            let (mut left, mut right) = (Aabb::EMPTY, Aabb::EMPTY);
+            for (i, bin) in binned[axis * bins..(axis + 1) * bins].iter().enumerate() {
+                if i <= s { &mut left } else { &mut right }.grow(&bin.bounds());
+            }
+            let (mid, left_centroids, right_centroids) = partition(range, |c| binner.slot(c, axis) <= s);
+            let at = kid.start + mid;
+            return (
+                Kid { start: kid.start, end: at, bounds: left, centroids: left_centroids },
+                Kid { start: at, end: kid.end, bounds: right, centroids: right_centroids },
+            );
+        }
+    }
+    // Coincident centroids: the middle, in the order they are in.
+    let mid = range.len() / 2;
+    let (a, b) = range.split_at(mid);
+    let (left, right) = (bounds_of(a), bounds_of(b));
+    let at = kid.start + mid;
+    (
+        Kid { start: kid.start, end: at, bounds: left.0, centroids: left.1 },
+        Kid { start: at, end: kid.end, bounds: right.0, centroids: right.1 },
+    )
+}
+
+/// Moves the primitives whose centroid `left` accepts to the front; returns how many,
+/// and the bounds of the centroids on each side.
+fn partition(prims: &mut [Prim], left: impl Fn(Vec3) -> bool) -> (usize, Aabb, Aabb) {
+    let (mut on_left, mut on_right) = (Aabb::EMPTY, Aabb::EMPTY);
+    let (mut i, mut j) = (0, prims.len());
+    loop {
+        while i < j {
+            let c = centroid(&prims[i]);
+            if !left(c) {
+                break;
+            }
+            on_left.grow_point(c);
+            i += 1;
+        }
+        while i < j {
+            let c = centroid(&prims[j - 1]);
+            if left(c) {
+                break;
+            }
+            on_right.grow_point(c);
+            j -= 1;
+        }
+        if i >= j {
+            return (i, on_left, on_right);
+        }
+        // prims[i] goes right and prims[j - 1] left.
+        prims.swap(i, j - 1);
+        on_left.grow_point(centroid(&prims[i]));
+        on_right.grow_point(centroid(&prims[j - 1]));
+        i += 1;
+        j -= 1;
+    }
+}
+
+fn bounds_of(prims: &[Prim]) -> (Aabb, Aabb) {
+    let (mut bounds, mut centroids) = (Aabb::EMPTY, Aabb::EMPTY);
+    for p in prims {
+        bounds.grow(&Aabb { lo: p.lo, hi: p.hi });
+        centroids.grow_point(centroid(p));
+    }
+    (bounds, centroids)
+}
+
+/// Up to four children of `kid`: the widest child that is not a leaf is split until
+/// there are four, or only leaves. Sorted by their start in the array.
+fn open(prims: &mut [Prim], kid: &Kid, bins: usize) -> ([Kid; 4], usize) {
+    let (a, b) = split(prims, kid, bins);
+    let mut kids = [a, b, a, a];
+    let mut n = 2;
+    while n < 4 {
+        let widest = (0..n)
+            .filter(|&i| !kids[i].is_leaf())
+            .max_by(|&i, &j| kids[i].bounds.half_area().total_cmp(&kids[j].bounds.half_area()));
+        let Some(i) = widest else { break };
+        let (a, b) = split(prims, &kids[i], bins);
+        kids[i] = a;
+        kids[n] = b;
+        n += 1;
+    }
+    kids[..n].sort_unstable_by_key(|k| k.start);
+    (kids, n)
+}
+
+/// A tree under construction: nodes and packets with indices local to it.
+#[derive(Default)]
+struct Part {
+    nodes: Vec<Node>,
+    packets: Vec<Tri4>,
+}
+
+/// A slot to fill later: node `node`'s slot `slot` holds the subtree of `kid`.
+struct Deferred {
+    node: usize,
+    slot: usize,
+    kid: Kid,
+}
+
+impl Part {
+    fn set_box(&mut self, node: usize, slot: usize, bounds: &Aabb) {
+        for axis in 0..3 {
+            self.nodes[node].lo[axis][slot] = bounds.lo[axis];
+            self.nodes[node].hi[axis][slot] = bounds.hi[axis];
+        }
+    }
+
+    fn leaf(&mut self, node: usize, slot: usize, prims: &[Prim], kid: &Kid, triangle: &impl Fn(u32) -> [Vec3; 3]) {
+        let mut lanes = [(0u32, [Vec3::ZERO; 3]); 4];
+        let n = kid.len();
+        for (lane, p) in lanes.iter_mut().zip(&prims[kid.start..kid.end]) {
+            *lane = (p.id, triangle(p.id));
+        }
+        self.nodes[node].child[slot] = self.packets.len() as u32;
+        self.nodes[node].count[slot] = 1;
+        self.packets.push(Tri4::pack(&lanes[..n]));
+    }
+
+    /// Builds the subtree of `kid` (not a leaf) as node `root`; ranges of at most
+    /// `defer` primitives that are not leaves are left in `deferred` when it is given.
+    fn subtree(
+        &mut self,
+        prims: &mut [Prim],
+        kid: Kid,
+        bins: usize,
+        triangle: &impl Fn(u32) -> [Vec3; 3],
+        mut deferred: Option<(&mut Vec<Deferred>, usize)>,
+    ) {
+        let root = self.nodes.len();
+        self.nodes.push(EMPTY_NODE);
+        let mut todo = vec![(root, kid)];
+        while let Some((node, kid)) = todo.pop() {
+            let (kids, n) = open(prims, &kid, bins);
+            for (slot, k) in kids[..n].iter().enumerate() {
+                self.set_box(node, slot, &k.bounds);
+                if k.is_leaf() {
+                    self.leaf(node, slot, prims, k, triangle);
+                } else if let Some((list, defer)) = deferred.as_mut()
+                    && k.len() <= *defer
+                {
+                    list.push(Deferred { node, slot, kid: *k });
+                } else {
+                    self.nodes.push(EMPTY_NODE);
+                    let child = self.nodes.len() - 1;
+                    self.nodes[node].child[slot] = child as u32;
+                    self.nodes[node].count[slot] = 0;
+                    todo.push((child, *k));
+                }
+            }
+        }
+    }
+
+    /// Appends `other`, pointing `self.nodes[node]`'s slot `slot` at its root.
+    fn append(&mut self, node: usize, slot: usize, other: Part) {
+        let (node_base, packet_base) = (self.nodes.len() as u32, self.packets.len() as u32);
+        self.nodes[node].child[slot] = node_base;
+        self.nodes[node].count[slot] = 0;
+        self.nodes.extend(other.nodes.into_iter().map(|mut n| {
+            for s in 0..4 {
+                match n.count[s] {
+                    EMPTY => {}
+                    0 => n.child[s] += node_base,
+                    _ => n.child[s] += packet_base,
+                }
+            }
+            n
+        }));
+        self.packets.extend_from_slice(&other.packets);
+    }
+}
+
+/// Builds the tree over `prims` (reordered), whose ids name `triangle(id)`'s vertices.
+/// `bins` is the number of SAH bins per axis (at most 32).
+pub(crate) fn build(prims: &mut [Prim], bins: usize, triangle: impl Fn(u32) -> [Vec3; 3] + Sync) -> Bvh4 {
+    let bins = bins.clamp(2, MAX_BINS);
+    let mut top = Part::default();
+    if prims.is_empty() {
+        return Bvh4 { nodes: Vec::new(), packets: Vec::new() };
+    }
+    let (bounds, centroids) = if prims.len() >= PARALLEL_BINNING {
+        prims.par_chunks(PARALLEL_BINNING).map(bounds_of).reduce(
+            || (Aabb::EMPTY, Aabb::EMPTY),
+            |mut a, b| {
+                a.0.grow(&b.0);
+                a.1.grow(&b.1);
+                a
+            },
+        )
+    } else {
+        bounds_of(prims)
+    };
+    let root = Kid { start: 0, end: prims.len(), bounds, centroids };
+    if root.is_leaf() {
+        top.nodes.push(EMPTY_NODE);
+        top.set_box(0, 0, &bounds);
+        top.leaf(0, 0, prims, &root, &triangle);
+        return Bvh4 { nodes: top.nodes, packets: top.packets };
+    }
+    let mut deferred = Vec::new();
+    let defer = (prims.len() / 16).max(1024);
+    top.subtree(prims, root, bins, &triangle, Some((&mut deferred, defer)));
+    // The deferred ranges are disjoint: cut the array into their pieces.
+    deferred.sort_unstable_by_key(|d| d.kid.start);
+    let mut pieces = Vec::with_capacity(deferred.len());
+    let mut rest = &mut prims[..];
+    let mut offset = 0;
+    for d in &deferred {
+        let (_, tail) = rest.split_at_mut(d.kid.start - offset);
+        let (piece, tail) = tail.split_at_mut(d.kid.len());
+        pieces.push(piece);
+        rest = tail;
+        offset = d.kid.end;
+    }
+    let parts: Vec<Part> = pieces
+        .into_par_iter()
+        .zip(&deferred)
+        .map(|(piece, d)| {
+            let mut part = Part::default();
+            let kid = Kid { start: 0, end: d.kid.len(), ..d.kid };
+            part.subtree(piece, kid, bins, &triangle, None);
+            part
+        })
+        .collect();
+    top.nodes.reserve_exact(parts.iter().map(|p| p.nodes.len()).sum());
+    top.packets.reserve_exact(parts.iter().map(|p| p.packets.len()).sum());
+    for (part, d) in parts.into_iter().zip(&deferred) {
+        top.append(d.node, d.slot, part);
+    }
+    Bvh4 { nodes: top.nodes, packets: top.packets }
+}
