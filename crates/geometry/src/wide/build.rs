@@ -32,12 +32,12 @@ pub(crate) struct Prim {
 
 #[derive(Clone, Copy, Debug)]
 struct Aabb {
-    lo: Vec3,
-    hi: Vec3,
+    lo: Vec3A,
+    hi: Vec3A,
 }
 
 impl Aabb {
-    const EMPTY: Aabb = Aabb { lo: Vec3::splat(f32::INFINITY), hi: Vec3::splat(f32::NEG_INFINITY) };
+    const EMPTY: Aabb = Aabb { lo: Vec3A::INFINITY, hi: Vec3A::NEG_INFINITY };
 
     #[inline]
     fn grow(&mut self, other: &Aabb) {
@@ -46,14 +46,14 @@ impl Aabb {
     }
 
     #[inline]
-    fn grow_point(&mut self, p: Vec3) {
+    fn grow_point(&mut self, p: Vec3A) {
         self.lo = self.lo.min(p);
         self.hi = self.hi.max(p);
     }
 
     /// Half the surface area; 0 for an empty box.
     fn half_area(&self) -> f32 {
-        let d = (self.hi - self.lo).max(Vec3::ZERO);
+        let d = (self.hi - self.lo).max(Vec3A::ZERO);
         d.x * d.y + d.y * d.z + d.z * d.x
     }
 }
@@ -92,7 +92,7 @@ const EMPTY_BIN: Bin = Bin { lo: Vec3A::INFINITY, hi: Vec3A::NEG_INFINITY, count
 
 impl Bin {
     fn bounds(&self) -> Aabb {
-        Aabb { lo: self.lo.into(), hi: self.hi.into() }
+        Aabb { lo: self.lo, hi: self.hi }
     }
 }
 
@@ -101,39 +101,64 @@ impl Bin {
 type Bins = Vec<Bin>;
 
 #[inline]
-fn centroid(p: &Prim) -> Vec3 {
-    (p.lo + p.hi) * 0.5
+fn centroid(p: &Prim) -> Vec3A {
+    (Vec3A::from(p.lo) + Vec3A::from(p.hi)) * 0.5
 }
 
 /// The slot of centroid `c` on each axis: the same arithmetic for binning and for the
 /// partition, so that both put a primitive on the same side.
 struct Binner {
-    origin: Vec3,
-    scale: Vec3,
+    origin: Vec3A,
+    scale: Vec3A,
+    /// The last slot, as a float (the clamp happens before the conversion).
+    last: f32,
     bins: usize,
 }
 
 impl Binner {
     fn new(centroids: &Aabb, bins: usize) -> Self {
         let extent = centroids.hi - centroids.lo;
-        let scale = Vec3::select(extent.cmpgt(Vec3::ZERO), (bins as f32 * 0.999_99) / extent, Vec3::ZERO);
-        Self { origin: centroids.lo, scale, bins }
+        let scale = Vec3A::select(extent.cmpgt(Vec3A::ZERO), (bins as f32 * 0.999_99) / extent, Vec3A::ZERO);
+        Self { origin: centroids.lo, scale, last: (bins - 1) as f32, bins }
     }
 
-    #[inline]
-    fn slot(&self, c: Vec3, axis: usize) -> usize {
-        (((c[axis] - self.origin[axis]) * self.scale[axis]) as usize).min(self.bins - 1)
+    /// The slot on every axis at once. A NaN (an infinite scale times 0) goes to slot 0:
+    /// SSE's max returns its second operand when the first is NaN.
+    #[inline(always)]
+    fn slots(&self, c: Vec3A) -> [usize; 3] {
+        let f = ((c - self.origin) * self.scale).max(Vec3A::ZERO).min(Vec3A::splat(self.last));
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::*;
+            // SAFETY: SSE2 is part of x86-64.
+            let k = unsafe {
+                let mut out = [0i32; 4];
+                _mm_storeu_si128(out.as_mut_ptr().cast(), _mm_cvttps_epi32(f.into()));
+                out
+            };
+            [k[0] as usize, k[1] as usize, k[2] as usize]
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            [f.x as usize, f.y as usize, f.z as usize]
+        }
+    }
+
+    #[inline(always)]
+    fn slot(&self, c: Vec3A, axis: usize) -> usize {
+        self.slots(c)[axis]
     }
 }
 
 fn bin_serial(prims: &[Prim], binner: &Binner) -> Bins {
     let n = binner.bins;
     let mut bins = vec![EMPTY_BIN; 3 * n];
+    let (x, rest) = bins.split_at_mut(n);
+    let (y, z) = rest.split_at_mut(n);
     for p in prims {
-        let c = centroid(p);
         let (lo, hi) = (Vec3A::from(p.lo), Vec3A::from(p.hi));
-        for (axis, axis_bins) in bins.chunks_exact_mut(n).enumerate() {
-            let bin = &mut axis_bins[binner.slot(c, axis)];
+        let [i, j, k] = binner.slots((lo + hi) * 0.5);
+        for bin in [&mut x[i], &mut y[j], &mut z[k]] {
             bin.lo = bin.lo.min(lo);
             bin.hi = bin.hi.max(hi);
             bin.count += 1;
@@ -169,7 +194,7 @@ fn split(prims: &mut [Prim], kid: &Kid, bins: usize) -> (Kid, Kid) {
     let range = &mut prims[kid.start..kid.end];
     let bins = bins.min(range.len());
     let binner = Binner::new(&kid.centroids, bins);
-    if binner.scale != Vec3::ZERO {
+    if binner.scale != Vec3A::ZERO {
         let binned = bin(range, &binner);
         // The cheapest cut over all axes: after slot `s` of axis `a`.
         let mut best: Option<(f32, usize, usize)> = None;
@@ -224,7 +249,7 @@ fn split(prims: &mut [Prim], kid: &Kid, bins: usize) -> (Kid, Kid) {
 
 /// Moves the primitives whose centroid `left` accepts to the front; returns how many,
 /// and the bounds of the centroids on each side.
-fn partition(prims: &mut [Prim], left: impl Fn(Vec3) -> bool) -> (usize, Aabb, Aabb) {
+fn partition(prims: &mut [Prim], left: impl Fn(Vec3A) -> bool) -> (usize, Aabb, Aabb) {
     let (mut on_left, mut on_right) = (Aabb::EMPTY, Aabb::EMPTY);
     let (mut i, mut j) = (0, prims.len());
     loop {
@@ -259,7 +284,7 @@ fn partition(prims: &mut [Prim], left: impl Fn(Vec3) -> bool) -> (usize, Aabb, A
 fn bounds_of(prims: &[Prim]) -> (Aabb, Aabb) {
     let (mut bounds, mut centroids) = (Aabb::EMPTY, Aabb::EMPTY);
     for p in prims {
-        bounds.grow(&Aabb { lo: p.lo, hi: p.hi });
+        bounds.grow(&Aabb { lo: p.lo.into(), hi: p.hi.into() });
         centroids.grow_point(centroid(p));
     }
     (bounds, centroids)

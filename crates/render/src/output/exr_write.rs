@@ -154,18 +154,25 @@ fn raw_block(channels: &[Channel], width: usize, rows: std::ops::Range<usize>) -
     for y in rows {
         for c in channels {
             let first = y * width;
-            if c.half {
-                let out = &mut raw[at..at + 2 * width];
-                for (i, o) in out.chunks_exact_mut(2).enumerate() {
-                    o.copy_from_slice(&f16::from_f32(finite(c.source.get(first + i))).to_le_bytes());
+            let size = if c.half { 2 } else { 4 };
+            let out = &mut raw[at..at + size * width];
+            at += size * width;
+            match (&c.source, c.half) {
+                (Source::Pixels(pixels, f), false) => {
+                    for (o, p) in out.chunks_exact_mut(4).zip(&pixels[first..first + width]) {
+                        o.copy_from_slice(&finite(f(p)).to_le_bytes());
+                    }
                 }
-                at += 2 * width;
-            } else {
-                let out = &mut raw[at..at + 4 * width];
-                for (i, o) in out.chunks_exact_mut(4).enumerate() {
-                    o.copy_from_slice(&finite(c.source.get(first + i)).to_le_bytes());
+                (Source::Values(v), false) => {
+                    for (o, &v) in out.chunks_exact_mut(4).zip(&v[first..first + width]) {
+                        o.copy_from_slice(&finite(v).to_le_bytes());
+                    }
                 }
-                at += 4 * width;
+                (source, true) => {
+                    for (i, o) in out.chunks_exact_mut(2).enumerate() {
+                        o.copy_from_slice(&f16::from_f32(finite(source.get(first + i))).to_le_bytes());
+                    }
+                }
             }
         }
     }
@@ -179,9 +186,16 @@ fn finite(v: f32) -> f32 {
 /// RLE's and ZIP's preparation: the even-indexed bytes, then the odd-indexed ones, each
 /// byte replaced by its difference to the previous one plus 128 (mod 256).
 fn predicted(raw: &[u8]) -> Vec<u8> {
-    let mut out = Vec::with_capacity(raw.len());
-    out.extend(raw.iter().step_by(2));
-    out.extend(raw.iter().skip(1).step_by(2));
+    let half = raw.len().div_ceil(2);
+    let mut out = vec![0u8; raw.len()];
+    let (even, odd) = out.split_at_mut(half);
+    for ((pair, e), o) in raw.chunks_exact(2).zip(even.iter_mut()).zip(odd.iter_mut()) {
+        *e = pair[0];
+        *o = pair[1];
+    }
+    if raw.len() % 2 == 1 {
+        even[half - 1] = raw[raw.len() - 1];
+    }
     let mut previous = out.first().copied().unwrap_or(0);
     for b in out.iter_mut().skip(1) {
         let value = *b;
