@@ -106,23 +106,29 @@ pub(crate) fn encode(
     header.push(0);
 
     let n_chunks = height.div_ceil(lines);
+    // Each worker reuses its buffers from chunk to chunk: a ZIP chunk of a wide image
+    // is megabytes, and fresh allocations that size are fresh pages to fault in.
     let chunks: Vec<Vec<u8>> = (0..n_chunks)
         .into_par_iter()
-        .map(|chunk| {
-            let (y0, y1) = (chunk * lines, ((chunk + 1) * lines).min(height));
-            let raw = raw_block(&channels, width, y0..y1);
-            let data = match method {
-                Method::None => None,
-                Method::Rle => Some(rle(&predicted(&raw))),
-                Method::Zips | Method::Zip => Some(deflate(&predicted(&raw))),
-            };
-            let data = data.filter(|d| d.len() < raw.len()).unwrap_or(raw);
-            let mut out = Vec::with_capacity(8 + data.len());
-            out.extend_from_slice(&(y0 as i32).to_le_bytes());
-            out.extend_from_slice(&(data.len() as i32).to_le_bytes());
-            out.extend_from_slice(&data);
-            out
-        })
+        .map_init(
+            || (Vec::new(), Vec::new(), Vec::new()),
+            |(raw, split, prediction), chunk| {
+                let (y0, y1) = (chunk * lines, ((chunk + 1) * lines).min(height));
+                raw_block(&channels, width, y0..y1, raw);
+                let data = match method {
+                    Method::None => None,
+                    Method::Rle => Some(rle(predicted(raw, split, prediction))),
+                    Method::Zips | Method::Zip => Some(deflate(predicted(raw, split, prediction))),
+                };
+                let data = data.filter(|d| d.len() < raw.len());
+                let data: &[u8] = data.as_deref().unwrap_or(raw);
+                let mut out = Vec::with_capacity(8 + data.len());
+                out.extend_from_slice(&(y0 as i32).to_le_bytes());
+                out.extend_from_slice(&(data.len() as i32).to_le_bytes());
+                out.extend_from_slice(data);
+                out
+            },
+        )
         .collect();
     let mut offset = (header.len() + 8 * n_chunks) as u64;
     let mut file = Vec::with_capacity(offset as usize + chunks.iter().map(Vec::len).sum::<usize>());
@@ -147,9 +153,9 @@ fn attribute(out: &mut Vec<u8>, name: &str, kind: &str, value: &[u8]) {
 }
 
 /// Scanlines `rows` as stored uncompressed: per scanline, per channel, `width` values.
-fn raw_block(channels: &[Channel], width: usize, rows: std::ops::Range<usize>) -> Vec<u8> {
+fn raw_block(channels: &[Channel], width: usize, rows: std::ops::Range<usize>, raw: &mut Vec<u8>) {
     let bytes_per_pixel: usize = channels.iter().map(|c| if c.half { 2 } else { 4 }).sum();
-    let mut raw = vec![0u8; bytes_per_pixel * width * rows.len()];
+    raw.resize(bytes_per_pixel * width * rows.len(), 0);
     let mut at = 0;
     for y in rows {
         for c in channels {
@@ -176,7 +182,6 @@ fn raw_block(channels: &[Channel], width: usize, rows: std::ops::Range<usize>) -
             }
         }
     }
-    raw
 }
 
 fn finite(v: f32) -> f32 {
@@ -185,22 +190,28 @@ fn finite(v: f32) -> f32 {
 
 /// RLE's and ZIP's preparation: the even-indexed bytes, then the odd-indexed ones, each
 /// byte replaced by its difference to the previous one plus 128 (mod 256).
-fn predicted(raw: &[u8]) -> Vec<u8> {
-    let half = raw.len().div_ceil(2);
-    let mut out = vec![0u8; raw.len()];
-    let (even, odd) = out.split_at_mut(half);
+/// Returns `out` holding the prediction of `raw`; `split` is scratch space.
+fn predicted<'a>(raw: &[u8], split: &mut Vec<u8>, out: &'a mut Vec<u8>) -> &'a [u8] {
+    let n = raw.len();
+    split.resize(n, 0);
+    out.resize(n, 0);
+    if n == 0 {
+        return out;
+    }
+    let half = n.div_ceil(2);
+    let (even, odd) = split.split_at_mut(half);
     for ((pair, e), o) in raw.chunks_exact(2).zip(even.iter_mut()).zip(odd.iter_mut()) {
         *e = pair[0];
         *o = pair[1];
     }
-    if raw.len() % 2 == 1 {
-        even[half - 1] = raw[raw.len() - 1];
+    if n % 2 == 1 {
+        even[half - 1] = raw[n - 1];
     }
-    let mut previous = out.first().copied().unwrap_or(0);
-    for b in out.iter_mut().skip(1) {
-        let value = *b;
-        *b = value.wrapping_sub(previous).wrapping_add(128);
-        previous = value;
+    // Differences of the split bytes, written apart from them so that the loop
+    // vectorizes.
+    out[0] = split[0];
+    for ((o, &x), &before) in out[1..].iter_mut().zip(&split[1..]).zip(&split[..n - 1]) {
+        *o = x.wrapping_sub(before).wrapping_add(128);
     }
     out
 }
@@ -286,6 +297,10 @@ mod tests {
     #[test]
     fn predictor_splits_and_differences() {
         // Bytes 10 11 12 13 14: halves 10 12 14 | 11 13, differences 10, 130, 130, 125, 130.
-        assert_eq!(predicted(&[10, 11, 12, 13, 14]), [10, 130, 130, 125, 130]);
+        let (mut split, mut out) = (Vec::new(), Vec::new());
+        assert_eq!(predicted(&[10, 11, 12, 13, 14], &mut split, &mut out), [10, 130, 130, 125, 130]);
+        // Reused buffers, longer and then shorter, give the same answers.
+        assert_eq!(predicted(&[1, 2, 3, 4, 5, 6], &mut split, &mut out), [1, 130, 130, 125, 130, 130]);
+        assert_eq!(predicted(&[10, 11, 12, 13, 14], &mut split, &mut out), [10, 130, 130, 125, 130]);
     }
 }
