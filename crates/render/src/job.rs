@@ -225,6 +225,9 @@ pub struct Prepared {
     pub film: FilmSpec,
     pub settings: Settings,
     pub load_time: Duration,
+    /// FNV-1a 64 of the scene file's bytes (0 when it could not be read again), for the
+    /// EXR header's provenance.
+    pub scene_hash: u64,
 }
 
 impl Prepared {
@@ -261,7 +264,14 @@ pub fn run(job: &Job, observer: &dyn Observer) -> Result<Summary, Error> {
 /// Bad input: the scene, the size, the camera index, the sample count.
 pub fn prepare(job: &Job) -> Result<Prepared, Error> {
     let load_start = Instant::now();
-    let mut scene = load(&job.scene)?;
+    // The fingerprint is taken on a thread of its own while the (mostly single-threaded)
+    // loader runs: on big's 48 MB, reading and hashing again at the end took 0.1 s.
+    let (loaded, scene_hash) = std::thread::scope(|s| {
+        let hash = s.spawn(|| scene_hash(&job.scene));
+        let loaded = load(&job.scene);
+        (loaded, hash.join().unwrap_or(0))
+    });
+    let mut scene = loaded?;
     let load_time = load_start.elapsed();
     let file_aspect = scene.cameras.get(job.camera).and_then(|c| c.aspect_ratio);
     let n_file_cameras = scene.cameras.len();
@@ -293,7 +303,7 @@ pub fn prepare(job: &Job) -> Result<Prepared, Error> {
         // PNG needs the beauty only; the EXR's beauty layer is written with its others.
         analysis: writes_exr,
     };
-    Ok(Prepared { scene, camera, film, settings: job.settings.clone(), load_time })
+    Ok(Prepared { scene, camera, film, settings: job.settings.clone(), load_time, scene_hash })
 }
 
 /// A pool of `threads` workers (0: one per core) for the BVH build and the render.
@@ -369,7 +379,7 @@ pub fn finish(
         audit,
     };
     observer.finished(&summary);
-    let mut provenance = provenance(job, &summary, &prepared.camera);
+    let mut provenance = provenance(job, prepared.scene_hash, &summary, &prepared.camera);
     for (layer, name) in rendered.film.light_names.iter().zip(&scene.light_names) {
         provenance.push(layer.clone(), name.clone());
     }
@@ -412,11 +422,7 @@ pub fn left_out(scene: &Scene, settings: &Settings) -> Vec<String> {
 
 /// The EXR header's record of a render: what was asked, what the scene was, what it
 /// cost and what the stability audit counted.
-fn provenance(job: &Job, s: &Summary, camera: &Camera) -> Provenance {
-    let scene_hash = match &job.scene {
-        SceneSource::File(path) => std::fs::read(path).map(|b| fnv1a64(&b)).unwrap_or(0),
-        SceneSource::Builtin => fnv1a64(crate::DEFAULT_SCENE),
-    };
+fn provenance(job: &Job, scene_hash: u64, s: &Summary, camera: &Camera) -> Provenance {
     let model = match job.settings.model {
         Some(Model::Phong) => "phong (all materials)",
         Some(Model::Blinn) => "blinn (all materials)",
@@ -457,6 +463,14 @@ fn provenance(job: &Job, s: &Summary, camera: &Camera) -> Provenance {
     p.push("rouletteFrom", settings.roulette_from.map_or("off".into(), |d| d.to_string()));
     p.push("pathsEndedByRoulette", c.roulette_stopped.to_string());
     p
+}
+
+/// The fingerprint of the scene's file: [`fnv1a64`] of its bytes, 0 when unreadable.
+fn scene_hash(source: &SceneSource) -> u64 {
+    match source {
+        SceneSource::File(path) => std::fs::read(path).map(|b| fnv1a64(&b)).unwrap_or(0),
+        SceneSource::Builtin => fnv1a64(crate::DEFAULT_SCENE),
+    }
 }
 
 /// FNV-1a, 64 bit: a short fingerprint of the scene file for the EXR header.
