@@ -1,10 +1,12 @@
-//! The acceleration structure: every world-space triangle of the scene in one BVH built
-//! by obvhs, with closest-hit and occlusion queries that intersect through the
-//! watertight test of [`crate::triangle`]. All queries run through one traversal, so a
-//! closest hit and an occlusion test of the same ray reject the same self-hits.
+//! The acceleration structure: every world-space triangle of the scene in one BVH, with
+//! closest-hit and occlusion queries that intersect through the watertight test of
+//! [`crate::triangle`]. All queries run through one traversal, so a closest hit and an
+//! occlusion test of the same ray reject the same self-hits.
 //!
-//! obvhs's traversal hands the callback an index into its own leaf order; the triangles
-//! are copied into that order once after the build so the callback indexes them directly.
+//! The default tree is whitted's own 4-wide one ([`crate::wide`]), whose packets name
+//! the gathered triangles directly. obvhs's trees (kept for comparison) hand their
+//! callback an index into their own leaf order; for them the triangles are copied into
+//! that order once after the build so the callback indexes them directly.
 
 use std::time::{Duration, Instant};
 
@@ -20,7 +22,8 @@ use obvhs::{
 use crate::wide::{self, BoxRay, Bvh4, Prim};
 use crate::{Mesh, Ray, offset::gamma, triangle::WatertightRay};
 
-/// Which obvhs tree to build. See docs/bvh.md for the measurements behind the default.
+/// Which tree to build. See docs/bvh.md and docs/performance.md for the measurements
+/// behind the default.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum BvhKind {
     /// obvhs's binary tree as it builds it, walked by obvhs.

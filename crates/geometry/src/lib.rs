@@ -1,5 +1,6 @@
-//! Geometry for the whitted ray tracer: world-space triangle meshes, a BVH over them
-//! (built and traversed with [obvhs]), closest-hit and occlusion queries with a
+//! Geometry for the whitted ray tracer: world-space triangle meshes, a 4-wide BVH over
+//! them (whitted's own, with SSE box and triangle tests; [obvhs]'s trees for
+//! comparison), closest-hit and occlusion queries with a
 //! watertight ray/triangle test, and secondary rays spawned from origins offset by a
 //! floating-point error bound so that they never re-hit their own surface at any scene
 //! scale.

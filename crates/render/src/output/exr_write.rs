@@ -200,7 +200,8 @@ fn predicted<'a>(raw: &[u8], split: &mut Vec<u8>, out: &'a mut Vec<u8>) -> &'a [
     }
     let half = n.div_ceil(2);
     let (even, odd) = split.split_at_mut(half);
-    for ((pair, e), o) in raw.chunks_exact(2).zip(even.iter_mut()).zip(odd.iter_mut()) {
+    let done = split_pairs_simd(raw, even, odd);
+    for ((pair, e), o) in raw[2 * done..].chunks_exact(2).zip(&mut even[done..]).zip(&mut odd[done..]) {
         *e = pair[0];
         *o = pair[1];
     }
@@ -214,6 +215,33 @@ fn predicted<'a>(raw: &[u8], split: &mut Vec<u8>, out: &'a mut Vec<u8>) -> &'a [
         *o = x.wrapping_sub(before).wrapping_add(128);
     }
     out
+}
+
+/// Splits the first pairs of `raw` into `even` and `odd` 16 at a time (SSE2: the low
+/// bytes of the 16-bit lanes, then the high ones, packed); returns how many pairs.
+#[cfg(target_arch = "x86_64")]
+fn split_pairs_simd(raw: &[u8], even: &mut [u8], odd: &mut [u8]) -> usize {
+    use std::arch::x86_64::*;
+    let blocks = (raw.len() / 32).min(even.len() / 16).min(odd.len() / 16);
+    for b in 0..blocks {
+        // SAFETY: SSE2 is part of x86-64; every load and store is within its slice
+        // (32 bytes from 32 b of `raw`, 16 from 16 b of `even` and `odd`), unaligned.
+        unsafe {
+            let lo = _mm_loadu_si128(raw.as_ptr().add(32 * b).cast());
+            let hi = _mm_loadu_si128(raw.as_ptr().add(32 * b + 16).cast());
+            let mask = _mm_set1_epi16(0x00ff);
+            let e = _mm_packus_epi16(_mm_and_si128(lo, mask), _mm_and_si128(hi, mask));
+            let o = _mm_packus_epi16(_mm_srli_epi16(lo, 8), _mm_srli_epi16(hi, 8));
+            _mm_storeu_si128(even.as_mut_ptr().add(16 * b).cast(), e);
+            _mm_storeu_si128(odd.as_mut_ptr().add(16 * b).cast(), o);
+        }
+    }
+    16 * blocks
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+fn split_pairs_simd(_: &[u8], _: &mut [u8], _: &mut [u8]) -> usize {
+    0
 }
 
 /// zlib (deflate with its header and checksum), at the fastest level: measured in
@@ -302,5 +330,14 @@ mod tests {
         // Reused buffers, longer and then shorter, give the same answers.
         assert_eq!(predicted(&[1, 2, 3, 4, 5, 6], &mut split, &mut out), [1, 130, 130, 125, 130, 130]);
         assert_eq!(predicted(&[10, 11, 12, 13, 14], &mut split, &mut out), [10, 130, 130, 125, 130]);
+        // Long enough for the SSE split (and a tail after it), against a plain split.
+        for n in [31, 32, 33, 64, 100, 1001] {
+            let raw: Vec<u8> = (0..n).map(|i: u32| (i.wrapping_mul(2_654_435_761) >> 13) as u8).collect();
+            let mut plain: Vec<u8> = raw.iter().step_by(2).chain(raw.iter().skip(1).step_by(2)).copied().collect();
+            for i in (1..plain.len()).rev() {
+                plain[i] = plain[i].wrapping_sub(plain[i - 1]).wrapping_add(128);
+            }
+            assert_eq!(predicted(&raw, &mut split, &mut out), &plain[..], "{n} bytes");
+        }
     }
 }
