@@ -279,7 +279,8 @@ struct RenderOptions {
     #[arg(long, value_enum, default_value_t = ToneMap::Clamp, value_name = "MAP")]
     tonemap: ToneMap,
 
-    /// BVH build effort: fast builds quicker, high traces a little faster.
+    /// BVH build effort: the SAH bins per axis, 8, 16 or 32 (fast builds quicker, high
+    /// may trace a little faster).
     #[arg(long, value_enum, default_value_t = BvhQuality::Medium, value_name = "Q")]
     bvh: BvhQuality,
 
