@@ -175,7 +175,8 @@ pub fn render(
     let n_tiles = n_tiles(width, height);
     let done = std::sync::atomic::AtomicUsize::new(0);
     let mut film = Film::new_recording(width, height, spec.analysis);
-    let band = TILE as usize * width as usize;
+    // At least one pixel a band: an empty image has no rows to cut.
+    let band = (TILE as usize * width as usize).max(1);
     // Each band fills its rows of the film in place; the bounce and light layers, when
     // recorded, come back with the band and are copied after.
     let render_band = |b: usize, store: &mut dyn FnMut(usize, PixelValue)| {

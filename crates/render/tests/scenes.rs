@@ -85,3 +85,21 @@ fn a_beauty_only_film_holds_the_same_beauty() {
     assert!(a.film.colors().any(|c| c.r > 0.0), "the image is not black");
     assert_eq!(a.counters, b.counters);
 }
+
+/// An image without pixels renders to an empty film, with and without the analysis
+/// layers, instead of failing to cut rows into bands.
+#[test]
+fn an_empty_image_renders_to_an_empty_film() {
+    let mut scene = load(&SceneSource::File(scene_path("cornell"))).unwrap();
+    fill_in_defaults(&mut scene, 1.0);
+    let camera = scene.cameras[0].clone();
+    let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Fast);
+    for (w, h) in [(0, 4), (4, 0), (0, 0)] {
+        for analysis in [true, false] {
+            let spec = FilmSpec { analysis, ..FilmSpec::new(w, h) };
+            let r = render(&scene, &accel, &camera, &spec, &Settings::default(), &|_, _| {});
+            assert!(r.film.pixels.is_empty() && r.film.beauty.is_empty() && r.film.colors().count() == 0);
+            assert_eq!(r.counters.primary_rays, 0);
+        }
+    }
+}
