@@ -174,52 +174,135 @@ pub fn render(
     };
     let n_tiles = n_tiles(width, height);
     let done = std::sync::atomic::AtomicUsize::new(0);
-    let mut film = Film::new_recording(width, height, spec.analysis);
     // At least one pixel a band: an empty image has no rows to cut.
     let band = (TILE as usize * width as usize).max(1);
-    // Each band fills its rows of the film in place; the bounce and light layers, when
-    // recorded, come back with the band and are copied after.
-    let render_band = |b: usize, store: &mut dyn FnMut(usize, PixelValue)| {
-        let y0 = b as u32 * TILE;
-        let y1 = (y0 + TILE).min(height);
-        let n = ((y1 - y0) * width) as usize;
-        let mut tile = TileResult {
-            counters: Counters::default(),
-            bounces: Vec::with_capacity(n * tracer.n_bounce_slots),
-            lights: Vec::with_capacity(n * n_lights),
-            path: Vec::new(),
-        };
-        let mut i = 0;
-        for y in y0..y1 {
-            for x in 0..width {
-                store(i, tracer.pixel(x, y, &mut tile));
-                i += 1;
+    let (nb, nl) = (tracer.n_bounce_slots, n_lights);
+    // Each band renders its rows and writes them, with their bounce and light layers,
+    // into its part of the film's planes, in parallel: nothing is copied after.
+    let render_band =
+        |b: usize, len: usize, store: &mut dyn FnMut(usize, PixelValue), bounces: Bands, lights: LightBands| {
+            let y0 = b as u32 * TILE;
+            let y1 = (y0 + TILE).min(height);
+            let n = ((y1 - y0) * width) as usize;
+            // What the planes' set_len below relies on: every value of the band is written.
+            assert!(n == len && bounces.len() == n * nb && lights.len() == n * nl, "band {b} does not fit the film");
+            let mut tile = TileResult {
+                counters: Counters::default(),
+                bounces: Vec::with_capacity(n * nb),
+                lights: Vec::with_capacity(n * nl),
+                path: Vec::new(),
+            };
+            let mut i = 0;
+            for y in y0..y1 {
+                for x in 0..width {
+                    store(i, tracer.pixel(x, y, &mut tile));
+                    i += 1;
+                }
             }
-        }
-        progress(done.fetch_add(1, Ordering::Relaxed) + 1, n_tiles);
-        tile
-    };
-    let tiles: Vec<TileResult> = if spec.analysis {
-        film.pixels.par_chunks_mut(band).enumerate().map(|(b, rows)| render_band(b, &mut |i, v| rows[i] = v)).collect()
-    } else {
-        film.beauty
-            .par_chunks_mut(band)
-            .enumerate()
-            .map(|(b, rows)| render_band(b, &mut |i, v| rows[i] = (v.color, v.alpha)))
-            .collect()
-    };
+            assert!(tile.bounces.len() == bounces.len() && tile.lights.len() == lights.len());
+            for (out, v) in bounces.iter_mut().zip(&tile.bounces) {
+                out.write(*v);
+            }
+            for (out, v) in lights.iter_mut().zip(&tile.lights) {
+                out.write(*v);
+            }
+            progress(done.fetch_add(1, Ordering::Relaxed) + 1, n_tiles);
+            tile.counters
+        };
     let n_pixels = width as usize * height as usize;
-    film.bounces = Vec::with_capacity(n_pixels * bounce_names.len());
-    film.bounce_names = bounce_names;
-    film.lights = Vec::with_capacity(n_pixels * n_lights);
-    film.light_names = (0..n_lights).map(|i| format!("light{i}")).collect();
-    let mut counters = Counters::default();
-    for tile in tiles {
-        counters += tile.counters;
-        film.bounces.extend_from_slice(&tile.bounces);
-        film.lights.extend_from_slice(&tile.lights);
+    let mut film = Film::new_recording(0, 0, spec.analysis);
+    (film.width, film.height) = (width, height);
+    let mut bounces: Vec<Rgb> = Vec::with_capacity(n_pixels * nb);
+    let mut lights: Vec<LocalTerms> = Vec::with_capacity(n_pixels * nl);
+    let n_bands = n_pixels.div_ceil(band);
+    let counters: Vec<Counters> = if spec.analysis {
+        let mut pixels: Vec<PixelValue> = Vec::with_capacity(n_pixels);
+        let b_bands = cut(&mut bounces.spare_capacity_mut()[..n_pixels * nb], band * nb, n_bands);
+        let l_bands = cut(&mut lights.spare_capacity_mut()[..n_pixels * nl], band * nl, n_bands);
+        let counters = pixels.spare_capacity_mut()[..n_pixels]
+            .par_chunks_mut(band)
+            .zip(b_bands)
+            .zip(l_bands)
+            .enumerate()
+            .map(|(b, ((rows, bo), li))| {
+                let len = rows.len();
+                render_band(
+                    b,
+                    len,
+                    &mut |i, v| {
+                        rows[i].write(v);
+                    },
+                    bo,
+                    li,
+                )
+            })
+            .collect();
+        // SAFETY: the bands cover every pixel, and each band's `render_band` stored each
+        // of its pixels (every `i` below its length, which it asserts is the band's
+        // pixel count) and wrote all of its bounce and light values (it asserts that
+        // `tile` holds as many as its parts of the planes).
+        unsafe {
+            pixels.set_len(n_pixels);
+        }
+        film.pixels = pixels;
+        counters
+    } else {
+        let mut beauty: Vec<(Rgb, f32)> = Vec::with_capacity(n_pixels);
+        let b_bands = cut(&mut bounces.spare_capacity_mut()[..n_pixels * nb], band * nb, n_bands);
+        let l_bands = cut(&mut lights.spare_capacity_mut()[..n_pixels * nl], band * nl, n_bands);
+        let counters = beauty.spare_capacity_mut()[..n_pixels]
+            .par_chunks_mut(band)
+            .zip(b_bands)
+            .zip(l_bands)
+            .enumerate()
+            .map(|(b, ((rows, bo), li))| {
+                let len = rows.len();
+                render_band(
+                    b,
+                    len,
+                    &mut |i, v| {
+                        rows[i].write((v.color, v.alpha));
+                    },
+                    bo,
+                    li,
+                )
+            })
+            .collect();
+        // SAFETY: as above.
+        unsafe {
+            beauty.set_len(n_pixels);
+        }
+        film.beauty = beauty;
+        counters
+    };
+    // SAFETY: as above: every band wrote its part of both planes.
+    unsafe {
+        bounces.set_len(n_pixels * nb);
+        lights.set_len(n_pixels * nl);
     }
+    film.bounces = bounces;
+    film.lights = lights;
+    film.bounce_names = bounce_names;
+    film.light_names = (0..n_lights).map(|i| format!("light{i}")).collect();
+    let counters = counters.into_iter().fold(Counters::default(), |mut sum, c| {
+        sum += c;
+        sum
+    });
     Rendered { film, counters, render_time: start.elapsed(), max_depth }
+}
+
+/// A band's part of the bounce plane, not yet written.
+type Bands<'a> = &'a mut [std::mem::MaybeUninit<Rgb>];
+/// A band's part of the light plane, not yet written.
+type LightBands<'a> = &'a mut [std::mem::MaybeUninit<LocalTerms>];
+
+/// `plane` cut into `n` parts of `size` (the last one shorter); `n` empty parts when
+/// `size` is 0 (the plane is not recorded).
+fn cut<T>(plane: &mut [T], size: usize, n: usize) -> Vec<&mut [T]> {
+    if size == 0 {
+        return (0..n).map(|_| &mut [][..]).collect();
+    }
+    plane.chunks_mut(size).collect()
 }
 
 /// How many tiles a `width x height` render is cut into (the `total` its progress
