@@ -214,68 +214,18 @@ pub fn render(
     (film.width, film.height) = (width, height);
     let mut bounces: Vec<Rgb> = Vec::with_capacity(n_pixels * nb);
     let mut lights: Vec<LocalTerms> = Vec::with_capacity(n_pixels * nl);
-    let n_bands = n_pixels.div_ceil(band);
-    let counters: Vec<Counters> = if spec.analysis {
-        let mut pixels: Vec<PixelValue> = Vec::with_capacity(n_pixels);
-        let b_bands = cut(&mut bounces.spare_capacity_mut()[..n_pixels * nb], band * nb, n_bands);
-        let l_bands = cut(&mut lights.spare_capacity_mut()[..n_pixels * nl], band * nl, n_bands);
-        let counters = pixels.spare_capacity_mut()[..n_pixels]
-            .par_chunks_mut(band)
-            .zip(b_bands)
-            .zip(l_bands)
-            .enumerate()
-            .map(|(b, ((rows, bo), li))| {
-                let len = rows.len();
-                render_band(
-                    b,
-                    len,
-                    &mut |i, v| {
-                        rows[i].write(v);
-                    },
-                    bo,
-                    li,
-                )
-            })
-            .collect();
-        // SAFETY: the bands cover every pixel, and each band's `render_band` stored each
-        // of its pixels (every `i` below its length, which it asserts is the band's
-        // pixel count) and wrote all of its bounce and light values (it asserts that
-        // `tile` holds as many as its parts of the planes).
-        unsafe {
-            pixels.set_len(n_pixels);
-        }
+    let counters = if spec.analysis {
+        let (pixels, counters) = fill_bands(n_pixels, band, (&mut bounces, nb), (&mut lights, nl), |v| v, &render_band);
         film.pixels = pixels;
         counters
     } else {
-        let mut beauty: Vec<(Rgb, f32)> = Vec::with_capacity(n_pixels);
-        let b_bands = cut(&mut bounces.spare_capacity_mut()[..n_pixels * nb], band * nb, n_bands);
-        let l_bands = cut(&mut lights.spare_capacity_mut()[..n_pixels * nl], band * nl, n_bands);
-        let counters = beauty.spare_capacity_mut()[..n_pixels]
-            .par_chunks_mut(band)
-            .zip(b_bands)
-            .zip(l_bands)
-            .enumerate()
-            .map(|(b, ((rows, bo), li))| {
-                let len = rows.len();
-                render_band(
-                    b,
-                    len,
-                    &mut |i, v| {
-                        rows[i].write((v.color, v.alpha));
-                    },
-                    bo,
-                    li,
-                )
-            })
-            .collect();
-        // SAFETY: as above.
-        unsafe {
-            beauty.set_len(n_pixels);
-        }
+        let (beauty, counters) =
+            fill_bands(n_pixels, band, (&mut bounces, nb), (&mut lights, nl), |v| (v.color, v.alpha), &render_band);
         film.beauty = beauty;
         counters
     };
-    // SAFETY: as above: every band wrote its part of both planes.
+    // SAFETY: every band wrote all of its part of both planes: `render_band` asserts
+    // that its tile holds as many bounce and light values as its parts.
     unsafe {
         bounces.set_len(n_pixels * nb);
         lights.set_len(n_pixels * nl);
@@ -289,6 +239,55 @@ pub fn render(
         sum
     });
     Rendered { film, counters, render_time: start.elapsed(), max_depth }
+}
+
+/// Renders every band (`render_band(band, its pixel count, store, its bounce values,
+/// its light values)`) into a new plane of `n_pixels` values, `convert` making each
+/// pixel's, and into the spare capacity of `bounces` and `lights` (`nb` and `nl` values a
+/// pixel), which the caller then declares filled. Returns the plane and each band's
+/// counters.
+fn fill_bands<T: Send>(
+    n_pixels: usize,
+    band: usize,
+    (bounces, nb): (&mut Vec<Rgb>, usize),
+    (lights, nl): (&mut Vec<LocalTerms>, usize),
+    convert: impl Fn(PixelValue) -> T + Sync,
+    render_band: &(impl Fn(usize, usize, &mut dyn FnMut(usize, PixelValue), Bands, LightBands) -> Counters + Sync),
+) -> (Vec<T>, Vec<Counters>) {
+    let n_bands = n_pixels.div_ceil(band);
+    let mut pixels: Vec<T> = Vec::with_capacity(n_pixels);
+    let b_bands = cut(&mut bounces.spare_capacity_mut()[..n_pixels * nb], band * nb, n_bands);
+    let l_bands = cut(&mut lights.spare_capacity_mut()[..n_pixels * nl], band * nl, n_bands);
+    let counters = pixels.spare_capacity_mut()[..n_pixels]
+        .par_chunks_mut(band)
+        .zip(b_bands)
+        .zip(l_bands)
+        .enumerate()
+        .map(|(b, ((rows, bo), li))| {
+            let len = rows.len();
+            // The pixels must come in order, each once: then all `len` were written.
+            let mut written = 0;
+            let counters = render_band(
+                b,
+                len,
+                &mut |i, v| {
+                    assert_eq!(i, written, "band {b}: pixels out of order");
+                    rows[i].write(convert(v));
+                    written += 1;
+                },
+                bo,
+                li,
+            );
+            assert_eq!(written, len, "band {b}: pixels missing");
+            counters
+        })
+        .collect();
+    // SAFETY: the bands cover every pixel, and each band wrote each of its pixels (the
+    // asserts above).
+    unsafe {
+        pixels.set_len(n_pixels);
+    }
+    (pixels, counters)
 }
 
 /// A band's part of the bounce plane, not yet written.
