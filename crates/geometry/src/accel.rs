@@ -31,10 +31,10 @@ pub enum BvhKind {
     /// Compressed 8-wide tree (Ylitie, Karras, Laine 2017). Its quantized child boxes
     /// lose hits in scenes scaled to micrometers (a 1e-6 m cube is missed).
     CwBvh,
-    /// The default: obvhs's binary tree collapsed into a 4-wide one with
-    /// full-precision boxes and leaves of four-triangle packets, walked by whitted's own
-    /// traversal with SSE box and triangle tests ([`crate::wide`]). 1.7x to 1.9x
-    /// BVH2's rays per second on engine (docs/performance.md), the same answers.
+    /// The default: whitted's own 4-wide tree ([`crate::wide`]), built by binned SAH,
+    /// with full-precision boxes and leaves of four-triangle packets, walked with SSE box
+    /// and triangle tests. 2.4x BVH2's rays per second on engine (docs/performance.md),
+    /// the same answers.
     #[default]
     Wide4,
 }

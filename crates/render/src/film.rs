@@ -101,19 +101,13 @@ pub struct Film {
 }
 
 impl Film {
-    /// A film recording every fixed layer.
+    /// A black film recording every fixed layer.
     pub fn new(width: u32, height: u32) -> Self {
-        Self::new_recording(width, height, true)
-    }
-
-    /// A film recording the fixed layers when `analysis` holds, else the beauty only.
-    pub fn new_recording(width: u32, height: u32, analysis: bool) -> Self {
-        let n = width as usize * height as usize;
         Self {
             width,
             height,
-            pixels: if analysis { vec![PixelValue::default(); n] } else { Vec::new() },
-            beauty: if analysis { Vec::new() } else { vec![(Rgb::BLACK, 0.0); n] },
+            pixels: vec![PixelValue::default(); width as usize * height as usize],
+            beauty: Vec::new(),
             bounce_names: Vec::new(),
             bounces: Vec::new(),
             light_names: Vec::new(),

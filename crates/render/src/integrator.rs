@@ -26,7 +26,7 @@ pub const MAX_DEPTH: u32 = 5;
 pub const MIN_THROUGHPUT: f32 = 1e-3;
 /// Bands of this many whole rows are the unit of parallel work (the "tiles" progress
 /// counts). Whole rows, so that each band writes a contiguous part of the film in place.
-pub(crate) const TILE: u32 = 8;
+const BAND_ROWS: u32 = 8;
 /// The most bounce layers a film records one by one; deeper bounces share one more.
 pub const MAX_BOUNCE_LAYERS: u32 = 16;
 
@@ -145,8 +145,8 @@ pub struct Rendered {
     pub max_depth: u32,
 }
 
-/// Renders `scene` through `camera`. `progress` is called after each finished tile with
-/// the number of tiles done and the total (from any thread).
+/// Renders `scene` through `camera`. `progress` is called after each finished band of rows
+/// with the number of bands ("tiles") done and the total (from any thread).
 pub fn render(
     scene: &Scene,
     accel: &Accel,
@@ -175,18 +175,18 @@ pub fn render(
     let n_tiles = n_tiles(width, height);
     let done = std::sync::atomic::AtomicUsize::new(0);
     // At least one pixel a band: an empty image has no rows to cut.
-    let band = (TILE as usize * width as usize).max(1);
+    let band = (BAND_ROWS as usize * width as usize).max(1);
     let (nb, nl) = (tracer.n_bounce_slots, n_lights);
     // Each band renders its rows and writes them, with their bounce and light layers,
     // into its part of the film's planes, in parallel: nothing is copied after.
     let render_band =
         |b: usize, len: usize, store: &mut dyn FnMut(usize, PixelValue), bounces: Bands, lights: LightBands| {
-            let y0 = b as u32 * TILE;
-            let y1 = (y0 + TILE).min(height);
+            let y0 = b as u32 * BAND_ROWS;
+            let y1 = (y0 + BAND_ROWS).min(height);
             let n = ((y1 - y0) * width) as usize;
             // What the planes' set_len below relies on: every value of the band is written.
             assert!(n == len && bounces.len() == n * nb && lights.len() == n * nl, "band {b} does not fit the film");
-            let mut tile = TileResult {
+            let mut scratch = BandScratch {
                 counters: Counters::default(),
                 bounces: Vec::with_capacity(n * nb),
                 lights: Vec::with_capacity(n * nl),
@@ -195,45 +195,47 @@ pub fn render(
             let mut i = 0;
             for y in y0..y1 {
                 for x in 0..width {
-                    store(i, tracer.pixel(x, y, &mut tile));
+                    store(i, tracer.pixel(x, y, &mut scratch));
                     i += 1;
                 }
             }
-            assert!(tile.bounces.len() == bounces.len() && tile.lights.len() == lights.len());
-            for (out, v) in bounces.iter_mut().zip(&tile.bounces) {
+            assert!(scratch.bounces.len() == bounces.len() && scratch.lights.len() == lights.len());
+            for (out, v) in bounces.iter_mut().zip(&scratch.bounces) {
                 out.write(*v);
             }
-            for (out, v) in lights.iter_mut().zip(&tile.lights) {
+            for (out, v) in lights.iter_mut().zip(&scratch.lights) {
                 out.write(*v);
             }
             progress(done.fetch_add(1, Ordering::Relaxed) + 1, n_tiles);
-            tile.counters
+            scratch.counters
         };
     let n_pixels = width as usize * height as usize;
-    let mut film = Film::new_recording(0, 0, spec.analysis);
-    (film.width, film.height) = (width, height);
     let mut bounces: Vec<Rgb> = Vec::with_capacity(n_pixels * nb);
     let mut lights: Vec<LocalTerms> = Vec::with_capacity(n_pixels * nl);
-    let counters = if spec.analysis {
+    let (pixels, beauty, counters) = if spec.analysis {
         let (pixels, counters) = fill_bands(n_pixels, band, (&mut bounces, nb), (&mut lights, nl), |v| v, &render_band);
-        film.pixels = pixels;
-        counters
+        (pixels, Vec::new(), counters)
     } else {
         let (beauty, counters) =
             fill_bands(n_pixels, band, (&mut bounces, nb), (&mut lights, nl), |v| (v.color, v.alpha), &render_band);
-        film.beauty = beauty;
-        counters
+        (Vec::new(), beauty, counters)
     };
     // SAFETY: every band wrote all of its part of both planes: `render_band` asserts
-    // that its tile holds as many bounce and light values as its parts.
+    // that its scratch holds as many bounce and light values as its parts.
     unsafe {
         bounces.set_len(n_pixels * nb);
         lights.set_len(n_pixels * nl);
     }
-    film.bounces = bounces;
-    film.lights = lights;
-    film.bounce_names = bounce_names;
-    film.light_names = (0..n_lights).map(|i| format!("light{i}")).collect();
+    let film = Film {
+        width,
+        height,
+        pixels,
+        beauty,
+        bounce_names,
+        bounces,
+        light_names: (0..n_lights).map(|i| format!("light{i}")).collect(),
+        lights,
+    };
     let counters = counters.into_iter().fold(Counters::default(), |mut sum, c| {
         sum += c;
         sum
@@ -306,9 +308,9 @@ fn cut<T>(plane: &mut [T], size: usize, n: usize) -> Vec<&mut [T]> {
 
 /// How many tiles a `width x height` render is cut into (the `total` its progress
 /// counts to).
-pub fn n_tiles(width: u32, height: u32) -> usize {
-    let _ = width;
-    height.div_ceil(TILE) as usize
+/// (Bands of whole rows: the width does not change the count.)
+pub fn n_tiles(_width: u32, height: u32) -> usize {
+    height.div_ceil(BAND_ROWS) as usize
 }
 
 /// The names of the bounce layers recorded for `wanted` layers at bounce limit `max_depth`.
@@ -321,13 +323,14 @@ pub fn bounce_names(wanted: u32, max_depth: u32) -> Vec<String> {
     names
 }
 
-/// A finished band of rows: its bounce and light layers, pixel by pixel, and its
-/// counters; and the scratch space of its paths. (Its pixels went into the film.)
-struct TileResult {
+/// What a band of rows keeps while it renders: its bounce and light layers, pixel by
+/// pixel (copied into the film when the band ends), its counters, and the scratch space
+/// of its paths. Its pixels go into the film directly.
+struct BandScratch {
     counters: Counters,
     bounces: Vec<Rgb>,
     lights: Vec<LocalTerms>,
-    /// Scratch space for [`Tracer::mirror_chain`], reused by the tile's samples.
+    /// Scratch space for [`Tracer::mirror_chain`], reused by the band's samples.
     path: Vec<Bounce>,
 }
 
@@ -465,19 +468,19 @@ struct Next {
 }
 
 impl Tracer<'_> {
-    /// Renders pixel `(x, y)`, appending its bounce and light layers to `tile`.
-    fn pixel(&self, x: u32, y: u32, tile: &mut TileResult) -> PixelValue {
+    /// Renders pixel `(x, y)`, appending its bounce and light layers to `scratch`.
+    fn pixel(&self, x: u32, y: u32, scratch: &mut BandScratch) -> PixelValue {
         let spp = self.settings.spp.max(1);
-        let counters = &mut tile.counters;
+        let counters = &mut scratch.counters;
         let mut value = PixelValue::default();
         let mut n_hits = 0u32;
         let (nb, nl) = (self.n_bounce_slots, self.n_light_slots);
-        let bounces_at = tile.bounces.len();
-        tile.bounces.resize(bounces_at + nb, Rgb::BLACK);
-        let lights_at = tile.lights.len();
-        tile.lights.resize(lights_at + 2 * nl, LocalTerms::default());
+        let bounces_at = scratch.bounces.len();
+        scratch.bounces.resize(bounces_at + nb, Rgb::BLACK);
+        let lights_at = scratch.lights.len();
+        scratch.lights.resize(lights_at + 2 * nl, LocalTerms::default());
         // The pixel's sums, then the sample's own light terms as scratch.
-        let (light_sum, light_sample) = tile.lights[lights_at..].split_at_mut(nl);
+        let (light_sum, light_sample) = scratch.lights[lights_at..].split_at_mut(nl);
         for i in 0..spp {
             let (dx, dy) = self.settings.sampler.sample(x, y, i, spp, self.settings.seed);
             let fx = (x as f32 + dx) / self.width as f32;
@@ -491,7 +494,7 @@ impl Tracer<'_> {
                 lights: &mut *light_sample,
             };
             let dropped_before = counters.dropped_throughput;
-            let radiance = self.trace(&ray, (x, y, i), counters, &mut record, &mut tile.path);
+            let radiance = self.trace(&ray, (x, y, i), counters, &mut record, &mut scratch.path);
             value.dropped += (counters.dropped_throughput - dropped_before) as f32;
             if !radiance.is_finite() {
                 // The sample counts as black in every layer.
@@ -499,7 +502,7 @@ impl Tracer<'_> {
                 continue;
             }
             value.color += radiance;
-            for (sum, b) in tile.bounces[bounces_at..].iter_mut().zip(&record.bounces) {
+            for (sum, b) in scratch.bounces[bounces_at..].iter_mut().zip(&record.bounces) {
                 *sum += *b;
             }
             for (sum, l) in light_sum.iter_mut().zip(record.lights.iter()) {
@@ -536,13 +539,13 @@ impl Tracer<'_> {
         value.reflection = value.reflection * inv;
         value.background = value.background * inv;
         value.dropped *= inv;
-        for b in &mut tile.bounces[bounces_at..] {
+        for b in &mut scratch.bounces[bounces_at..] {
             *b = *b * inv;
         }
         for l in light_sum.iter_mut() {
             *l = LocalTerms { ambient: l.ambient * inv, diffuse: l.diffuse * inv, specular: l.specular * inv, ..*l };
         }
-        tile.lights.truncate(lights_at + nl);
+        scratch.lights.truncate(lights_at + nl);
         if n_hits > 0 {
             let inv_hits = 1.0 / n_hits as f32;
             value.depth *= inv_hits;
@@ -605,7 +608,7 @@ impl Tracer<'_> {
     /// The recursion this replaces summed a path from its far end, `radiance = local +
     /// (kr * weight) * radiance_of_next_ray`; a forward sum `L += throughput * local`
     /// would round differently and change pixels. So the walk records each followed
-    /// bounce's `(local, kr * weight)` in `path` (a heap buffer the tile reuses: 24
+    /// bounce's `(local, kr * weight)` in `path` (a heap buffer the scratch reuses: 24
     /// bytes a bounce) and then folds it from the far end, in the same operations.
     fn mirror_chain(
         &self,

@@ -3,10 +3,22 @@
 
 use std::path::PathBuf;
 
+use whitted::camera::Camera;
 use whitted::film::FilmSpec;
 use whitted::integrator::{Settings, render};
 use whitted::job::{SceneSource, fill_in_defaults, load};
+use whitted::scene::Scene;
 use whitted_geometry::{Accel, BvhQuality};
+
+/// `scenes/NAME.gltf` loaded, its defaults filled in for `aspect`, its first camera and
+/// its BVH.
+fn prepared(name: &str, aspect: f32, quality: BvhQuality) -> (Scene, Camera, Accel) {
+    let mut scene = load(&SceneSource::File(scene_path(name))).unwrap();
+    fill_in_defaults(&mut scene, aspect);
+    let camera = scene.cameras[0].clone();
+    let accel = Accel::build(std::mem::take(&mut scene.meshes), quality);
+    (scene, camera, accel)
+}
 
 fn scene_path(name: &str) -> PathBuf {
     PathBuf::from(env!("WHITTED_ROOT")).join("scenes").join(format!("{name}.gltf"))
@@ -14,11 +26,8 @@ fn scene_path(name: &str) -> PathBuf {
 
 #[test]
 fn mirror_bounces_change_only_the_mirror_pixels() {
-    let mut scene = load(&SceneSource::File(scene_path("cornell"))).unwrap();
     let (w, h) = (160, 120);
-    fill_in_defaults(&mut scene, w as f32 / h as f32);
-    let camera = scene.cameras[0].clone();
-    let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
+    let (scene, camera, accel) = prepared("cornell", w as f32 / h as f32, BvhQuality::Medium);
     let film = FilmSpec::new(w, h);
     let local = render(&scene, &accel, &camera, &film, &Settings::with_depth(0), &|_, _| {});
     let recursive = render(&scene, &accel, &camera, &film, &Settings::with_depth(5), &|_, _| {});
@@ -49,10 +58,7 @@ fn mirror_bounces_change_only_the_mirror_pixels() {
 /// Leaving out: a scene without mirrors traces no reflection rays at any depth.
 #[test]
 fn no_reflection_rays_without_mirrors() {
-    let mut scene = load(&SceneSource::File(scene_path("shininess"))).unwrap();
-    fill_in_defaults(&mut scene, 2.0);
-    let camera = scene.cameras[0].clone();
-    let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Fast);
+    let (scene, camera, accel) = prepared("shininess", 2.0, BvhQuality::Fast);
     let r = render(&scene, &accel, &camera, &FilmSpec::new(64, 32), &Settings::with_depth(8), &|_, _| {});
     assert_eq!((r.max_depth, r.counters.reflection_rays), (0, 0));
 }
@@ -61,11 +67,8 @@ fn no_reflection_rays_without_mirrors() {
 /// film, pixel for pixel, with the same counters, and nothing else: 16 bytes a pixel.
 #[test]
 fn a_beauty_only_film_holds_the_same_beauty() {
-    let mut scene = load(&SceneSource::File(scene_path("cornell"))).unwrap();
     let (w, h) = (96, 72);
-    fill_in_defaults(&mut scene, w as f32 / h as f32);
-    let camera = scene.cameras[0].clone();
-    let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
+    let (scene, camera, accel) = prepared("cornell", w as f32 / h as f32, BvhQuality::Medium);
     let full = FilmSpec::new(w, h);
     let beauty = FilmSpec { analysis: false, ..full };
     let settings = Settings { spp: 2, ..Settings::with_depth(5) };
@@ -90,10 +93,7 @@ fn a_beauty_only_film_holds_the_same_beauty() {
 /// layers, instead of failing to cut rows into bands.
 #[test]
 fn an_empty_image_renders_to_an_empty_film() {
-    let mut scene = load(&SceneSource::File(scene_path("cornell"))).unwrap();
-    fill_in_defaults(&mut scene, 1.0);
-    let camera = scene.cameras[0].clone();
-    let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Fast);
+    let (scene, camera, accel) = prepared("cornell", 1.0, BvhQuality::Fast);
     for (w, h) in [(0, 4), (4, 0), (0, 0)] {
         for analysis in [true, false] {
             let spec = FilmSpec { analysis, ..FilmSpec::new(w, h) };

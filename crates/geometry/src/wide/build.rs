@@ -3,9 +3,10 @@
 //! padded boxes, opening each node into up to four children as it goes, in parallel.
 //!
 //! Each split bins the range's box centroids into `bins` slots on each of the three
-//! axes in one pass (with every slot's box and centroid bounds), and cuts between the
+//! axes in one pass (each slot's count and the union of its boxes), and cuts between the
 //! two slots of least surface area heuristic cost `area(left) n(left) + area(right)
-//! n(right)`; ranges whose centroids coincide are cut at their middle. A wide node opens
+//! n(right)`; the partition that follows gathers each side's centroid bounds. Ranges
+//! whose centroids coincide are cut at their middle. A wide node opens
 //! the child of largest box area until it has four or only leaves are left, as the
 //! collapse of a binary tree would (Wald, Benthin and Boulos 2008). A leaf holds at most
 //! four triangles: one packet, tested at once.
@@ -80,21 +81,14 @@ impl Kid {
 
 const MAX_BINS: usize = 32;
 
-/// A bin's box, in aligned vectors (the binning loop's arithmetic), and its count.
+/// A bin: the union of its primitives' boxes, and their count.
 #[derive(Clone, Copy)]
 struct Bin {
-    lo: Vec3A,
-    hi: Vec3A,
+    bounds: Aabb,
     count: u32,
 }
 
-const EMPTY_BIN: Bin = Bin { lo: Vec3A::INFINITY, hi: Vec3A::NEG_INFINITY, count: 0 };
-
-impl Bin {
-    fn bounds(&self) -> Aabb {
-        Aabb { lo: self.lo, hi: self.hi }
-    }
-}
+const EMPTY_BIN: Bin = Bin { bounds: Aabb::EMPTY, count: 0 };
 
 /// `n` bins for each axis, axis by axis: `n` is at most the range's length, so that the
 /// many small ranges near the leaves set up a few bins, not 96.
@@ -156,11 +150,10 @@ fn bin_serial(prims: &[Prim], binner: &Binner) -> Bins {
     let (x, rest) = bins.split_at_mut(n);
     let (y, z) = rest.split_at_mut(n);
     for p in prims {
-        let (lo, hi) = (Vec3A::from(p.lo), Vec3A::from(p.hi));
-        let [i, j, k] = binner.slots((lo + hi) * 0.5);
+        let b = Aabb { lo: p.lo.into(), hi: p.hi.into() };
+        let [i, j, k] = binner.slots((b.lo + b.hi) * 0.5);
         for bin in [&mut x[i], &mut y[j], &mut z[k]] {
-            bin.lo = bin.lo.min(lo);
-            bin.hi = bin.hi.max(hi);
+            bin.bounds.grow(&b);
             bin.count += 1;
         }
     }
@@ -169,8 +162,7 @@ fn bin_serial(prims: &[Prim], binner: &Binner) -> Bins {
 
 fn merge(mut a: Bins, b: Bins) -> Bins {
     for (x, y) in a.iter_mut().zip(&b) {
-        x.lo = x.lo.min(y.lo);
-        x.hi = x.hi.max(y.hi);
+        x.bounds.grow(&y.bounds);
         x.count += y.count;
     }
     a
@@ -205,13 +197,13 @@ fn split(prims: &mut [Prim], kid: &Kid, bins: usize) -> (Kid, Kid) {
             let mut right_cost = [0.0f32; MAX_BINS];
             let (mut bounds, mut count) = (Aabb::EMPTY, 0u32);
             for s in (1..bins).rev() {
-                bounds.grow(&axis_bins[s].bounds());
+                bounds.grow(&axis_bins[s].bounds);
                 count += axis_bins[s].count;
                 right_cost[s] = bounds.half_area() * count as f32;
             }
             let (mut bounds, mut count) = (Aabb::EMPTY, 0u32);
             for s in 0..bins - 1 {
-                bounds.grow(&axis_bins[s].bounds());
+                bounds.grow(&axis_bins[s].bounds);
                 count += axis_bins[s].count;
                 let n_right = kid.len() as u32 - count;
                 if count == 0 || n_right == 0 {
@@ -226,7 +218,7 @@ fn split(prims: &mut [Prim], kid: &Kid, bins: usize) -> (Kid, Kid) {
         if let Some((_, axis, s)) = best {
             let (mut left, mut right) = (Aabb::EMPTY, Aabb::EMPTY);
             for (i, bin) in binned[axis * bins..(axis + 1) * bins].iter().enumerate() {
-                if i <= s { &mut left } else { &mut right }.grow(&bin.bounds());
+                if i <= s { &mut left } else { &mut right }.grow(&bin.bounds);
             }
             let (mid, left_centroids, right_centroids) = partition(range, |c| binner.slot(c, axis) <= s);
             let at = kid.start + mid;

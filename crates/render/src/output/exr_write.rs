@@ -27,15 +27,6 @@ pub(crate) enum Source<'a> {
     Values(Vec<f32>),
 }
 
-impl Source<'_> {
-    fn get(&self, i: usize) -> f32 {
-        match self {
-            Source::Pixels(pixels, f) => f(&pixels[i]),
-            Source::Values(v) => v[i],
-        }
-    }
-}
-
 pub(crate) struct Channel<'a> {
     pub name: String,
     pub half: bool,
@@ -163,23 +154,24 @@ fn raw_block(channels: &[Channel], width: usize, rows: std::ops::Range<usize>, r
             let size = if c.half { 2 } else { 4 };
             let out = &mut raw[at..at + size * width];
             at += size * width;
-            match (&c.source, c.half) {
-                (Source::Pixels(pixels, f), false) => {
-                    for (o, p) in out.chunks_exact_mut(4).zip(&pixels[first..first + width]) {
-                        o.copy_from_slice(&finite(f(p)).to_le_bytes());
-                    }
-                }
-                (Source::Values(v), false) => {
-                    for (o, &v) in out.chunks_exact_mut(4).zip(&v[first..first + width]) {
-                        o.copy_from_slice(&finite(v).to_le_bytes());
-                    }
-                }
-                (source, true) => {
-                    for (i, o) in out.chunks_exact_mut(2).enumerate() {
-                        o.copy_from_slice(&f16::from_f32(finite(source.get(first + i))).to_le_bytes());
-                    }
-                }
+            let range = first..first + width;
+            match &c.source {
+                Source::Pixels(pixels, f) => put_row(out, c.half, pixels[range].iter().map(f)),
+                Source::Values(v) => put_row(out, c.half, v[range].iter().copied()),
             }
+        }
+    }
+}
+
+/// Writes `values` into `out` as little-endian float16 or float32, non-finite ones as 0.
+fn put_row(out: &mut [u8], half: bool, values: impl Iterator<Item = f32>) {
+    if half {
+        for (o, v) in out.chunks_exact_mut(2).zip(values) {
+            o.copy_from_slice(&f16::from_f32(finite(v)).to_le_bytes());
+        }
+    } else {
+        for (o, v) in out.chunks_exact_mut(4).zip(values) {
+            o.copy_from_slice(&finite(v).to_le_bytes());
         }
     }
 }
