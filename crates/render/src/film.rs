@@ -5,8 +5,11 @@
 use glam::Vec3;
 use whitted_shading::{LocalTerms, Rgb};
 
-/// A pixel's layers, averaged over its samples.
+/// A pixel's layers, averaged over its samples. Every field is made of f32 (`repr(C)`,
+/// no padding), so a pixel reads as [`PixelValue::FLOATS`] floats
+/// ([`PixelValue::floats`]): the EXR writer gathers a channel by its index.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C)]
 pub struct PixelValue {
     /// Linear Phong radiance (not physical radiance; unbounded).
     pub color: Rgb,
@@ -43,7 +46,24 @@ pub struct PixelValue {
     pub instance_id: f32,
 }
 
+// The layout `PixelValue::floats` relies on: only f32, no padding.
+const _: () = assert!(
+    size_of::<PixelValue>() == PixelValue::FLOATS * size_of::<f32>() && align_of::<PixelValue>() == align_of::<f32>()
+);
+
 impl PixelValue {
+    /// How many f32 a pixel holds.
+    pub const FLOATS: usize = 33;
+
+    /// The pixel's values in the order of its fields (`offset_of!(PixelValue, normal.y) /
+    /// 4` is the index of the normal's y).
+    pub fn floats(&self) -> &[f32; Self::FLOATS] {
+        // SAFETY: PixelValue is repr(C) and made only of f32 and repr(C) structs of f32
+        // (Rgb, glam's scalar Vec3), its size is FLOATS floats and its alignment a
+        // float's (both asserted above), so it is exactly FLOATS initialised f32.
+        unsafe { &*std::ptr::from_ref(self).cast::<[f32; Self::FLOATS]>() }
+    }
+
     /// The local (depth 0) result: ambient + diffuse + specular, and the background where
     /// samples missed.
     pub fn local(&self) -> Rgb {

@@ -3,8 +3,10 @@
 
 use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Sub};
 
-/// A linear RGB triple. Not clamped: radiance has no upper bound.
+/// A linear RGB triple. Not clamped: radiance has no upper bound. Laid out as three
+/// f32 in this order (`repr(C)`), so that a film of them can be read as floats.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C)]
 pub struct Rgb {
     pub r: f32,
     pub g: f32,

@@ -27,7 +27,8 @@
 
 use exr::prelude::*;
 
-use super::{Provenance, exr_write};
+use super::Provenance;
+use super::exr_write::{self, Field};
 use crate::film::{Film, PixelValue};
 use whitted_shading::{LocalTerms, Rgb};
 
@@ -52,7 +53,15 @@ pub enum Aov {
     Dropped,
 }
 
-type Channel = (&'static str, fn(&PixelValue) -> f32);
+/// A channel of the layers stored in [`PixelValue`]: its name and where its value is.
+type Channel = (&'static str, Field);
+
+/// The index in [`PixelValue::floats`] of a (nested) field of [`PixelValue`].
+macro_rules! at {
+    ($($field:tt)+) => {
+        std::mem::offset_of!(PixelValue, $($field)+) / size_of::<f32>()
+    };
+}
 
 impl Aov {
     /// `--aov all`.
@@ -153,42 +162,67 @@ impl Aov {
             fixed => fixed
                 .channels()
                 .into_iter()
-                .map(|(name, f)| (name.to_string(), film.pixels.iter().map(f).collect()))
+                .map(|(name, field)| (name.to_string(), film.pixels.iter().map(|p| field.of(p)).collect()))
                 .collect(),
         }
     }
 
     /// The channels of the layers stored in [`PixelValue`].
     fn channels(self) -> Vec<Channel> {
-        // `rgb!(layer, expr)`: the three channels `layer.R/G/B` of a color expression.
+        // `rgb!(layer, field)`: the three channels `layer.R/G/B` of a color field.
         macro_rules! rgb {
-            ($layer:literal, $p:ident => $color:expr) => {
+            ($layer:literal, $field:ident) => {
                 vec![
-                    (concat!($layer, ".R"), |$p: &PixelValue| $color.r),
-                    (concat!($layer, ".G"), |$p: &PixelValue| $color.g),
-                    (concat!($layer, ".B"), |$p: &PixelValue| $color.b),
+                    (concat!($layer, ".R"), Field::At(at!($field.r))),
+                    (concat!($layer, ".G"), Field::At(at!($field.g))),
+                    (concat!($layer, ".B"), Field::At(at!($field.b))),
                 ]
             };
         }
+        // The local result's component `c`: ambient + diffuse + specular + background,
+        // added in the order of `PixelValue::local`.
+        macro_rules! local {
+            ($c:ident) => {
+                Field::Sum4([at!(ambient.$c), at!(diffuse.$c), at!(specular.$c), at!(background.$c)])
+            };
+        }
         match self {
-            Aov::Depth => vec![("Z", |p| p.depth)],
-            Aov::Normal => vec![("N.X", |p| p.normal.x), ("N.Y", |p| p.normal.y), ("N.Z", |p| p.normal.z)],
-            Aov::Position => vec![("P.X", |p| p.position.x), ("P.Y", |p| p.position.y), ("P.Z", |p| p.position.z)],
-            Aov::Albedo => rgb!("albedo", p => p.albedo),
-            Aov::Ambient => rgb!("ambient", p => p.ambient),
-            Aov::Diffuse => rgb!("diffuse", p => p.diffuse),
-            Aov::Specular => rgb!("specular", p => p.specular),
-            Aov::Reflection => rgb!("reflection", p => p.reflection),
-            Aov::Background => rgb!("background", p => p.background),
-            Aov::Local => rgb!("local", p => p.local()),
-            Aov::MaterialId => vec![("material_id", |p| p.material_id)],
-            Aov::InstanceId => vec![("instance_id", |p| p.instance_id)],
-            Aov::Shadow => vec![("shadow", |p| p.shadow)],
-            Aov::Dropped => vec![("dropped", |p| p.dropped)],
+            Aov::Depth => vec![("Z", Field::At(at!(depth)))],
+            Aov::Normal => {
+                vec![
+                    ("N.X", Field::At(at!(normal.x))),
+                    ("N.Y", Field::At(at!(normal.y))),
+                    ("N.Z", Field::At(at!(normal.z))),
+                ]
+            }
+            Aov::Position => vec![
+                ("P.X", Field::At(at!(position.x))),
+                ("P.Y", Field::At(at!(position.y))),
+                ("P.Z", Field::At(at!(position.z))),
+            ],
+            Aov::Albedo => rgb!("albedo", albedo),
+            Aov::Ambient => rgb!("ambient", ambient),
+            Aov::Diffuse => rgb!("diffuse", diffuse),
+            Aov::Specular => rgb!("specular", specular),
+            Aov::Reflection => rgb!("reflection", reflection),
+            Aov::Background => rgb!("background", background),
+            Aov::Local => vec![("local.R", local!(r)), ("local.G", local!(g)), ("local.B", local!(b))],
+            Aov::MaterialId => vec![("material_id", Field::At(at!(material_id)))],
+            Aov::InstanceId => vec![("instance_id", Field::At(at!(instance_id)))],
+            Aov::Shadow => vec![("shadow", Field::At(at!(shadow)))],
+            Aov::Dropped => vec![("dropped", Field::At(at!(dropped)))],
             Aov::Bounces | Aov::Lights => Vec::new(),
         }
     }
 }
+
+/// The beauty channels, always written.
+const BEAUTY: [Channel; 4] = [
+    ("R", Field::At(at!(color.r))),
+    ("G", Field::At(at!(color.g))),
+    ("B", Field::At(at!(color.b))),
+    ("A", Field::At(at!(alpha))),
+];
 
 /// How an EXR's pixel blocks are compressed: the lossless methods of OpenEXR
 /// (`--exr-compression`). Size and time of each, measured: docs/performance.md.
@@ -257,14 +291,13 @@ pub fn encode(
         ExrCompression::Piz => return encode_with_exr_crate(film, options, provenance),
     };
     let linear = |name: &str| !matches!(name.rsplit('.').next().unwrap_or_default(), "R" | "G" | "B");
-    let beauty: [Channel; 4] = [("R", |p| p.color.r), ("G", |p| p.color.g), ("B", |p| p.color.b), ("A", |p| p.alpha)];
-    let mut channels: Vec<exr_write::Channel> = beauty
+    let mut channels: Vec<exr_write::Channel> = BEAUTY
         .into_iter()
-        .map(|(name, f)| exr_write::Channel {
+        .map(|(name, field)| exr_write::Channel {
             name: name.to_string(),
             half: options.half,
             linear: linear(name),
-            source: exr_write::Source::Pixels(&film.pixels, f),
+            source: exr_write::Source::Pixels(&film.pixels, field),
         })
         .collect();
     for aov in &options.aovs {
@@ -273,11 +306,11 @@ pub fn encode(
             Aov::Bounces | Aov::Lights => channels.extend(aov.columns(film).into_iter().map(|(name, values)| {
                 exr_write::Channel { linear: linear(&name), name, half, source: exr_write::Source::Values(values) }
             })),
-            fixed => channels.extend(fixed.channels().into_iter().map(|(name, f)| exr_write::Channel {
+            fixed => channels.extend(fixed.channels().into_iter().map(|(name, field)| exr_write::Channel {
                 name: name.to_string(),
                 half,
                 linear: linear(name),
-                source: exr_write::Source::Pixels(&film.pixels, f),
+                source: exr_write::Source::Pixels(&film.pixels, field),
             })),
         }
     }
@@ -300,10 +333,11 @@ fn encode_with_exr_crate(
         };
         AnyChannel::new(name.as_str(), samples)
     };
-    let beauty: [Channel; 4] = [("R", |p| p.color.r), ("G", |p| p.color.g), ("B", |p| p.color.b), ("A", |p| p.alpha)];
-    let mut list: Vec<AnyChannel<FlatSamples>> = beauty
+    let mut list: Vec<AnyChannel<FlatSamples>> = BEAUTY
         .into_iter()
-        .map(|(name, f)| channel((name.to_string(), film.pixels.iter().map(f).collect()), options.half))
+        .map(|(name, field)| {
+            channel((name.to_string(), film.pixels.iter().map(|p| field.of(p)).collect()), options.half)
+        })
         .collect();
     for aov in &options.aovs {
         list.extend(aov.columns(film).into_iter().map(|c| channel(c, options.half && !aov.keeps_f32())));
@@ -378,4 +412,102 @@ fn text(s: &str) -> Text {
 /// read back: what [`exr_write`] stores is each character's code as one byte.
 fn latin1(s: &str) -> String {
     s.chars().map(|c| if (c as u32) < 256 { c } else { '?' }).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    /// Every channel of every compression holds its own field of every pixel, found by
+    /// name with the fields written out here (not with the writer's index table); the
+    /// image is wider than the writer's pixel runs and taller than a ZIP block.
+    #[test]
+    fn every_channel_reads_back_as_its_field() {
+        let (width, height) = (70, 19);
+        let mut film = Film::new(width, height);
+        for (i, p) in film.pixels.iter_mut().enumerate() {
+            // A distinct value in every float of every pixel.
+            let v = |k: usize| (i * 100 + k) as f32;
+            let rgb = |k: usize| Rgb::new(v(k), v(k + 1), v(k + 2));
+            *p = PixelValue {
+                color: rgb(0),
+                alpha: v(3),
+                depth: v(4),
+                normal: Vec3::new(v(5), v(6), v(7)),
+                albedo: rgb(8),
+                position: Vec3::new(v(11), v(12), v(13)),
+                ambient: rgb(14),
+                diffuse: rgb(17),
+                specular: rgb(20),
+                reflection: rgb(23),
+                background: rgb(26),
+                shadow: v(29),
+                dropped: v(30),
+                material_id: v(31),
+                instance_id: v(32),
+            };
+        }
+        let fields: Vec<(&str, fn(&PixelValue) -> f32)> = vec![
+            ("R", |p| p.color.r),
+            ("G", |p| p.color.g),
+            ("B", |p| p.color.b),
+            ("A", |p| p.alpha),
+            ("Z", |p| p.depth),
+            ("N.X", |p| p.normal.x),
+            ("N.Y", |p| p.normal.y),
+            ("N.Z", |p| p.normal.z),
+            ("P.X", |p| p.position.x),
+            ("P.Y", |p| p.position.y),
+            ("P.Z", |p| p.position.z),
+            ("albedo.R", |p| p.albedo.r),
+            ("albedo.G", |p| p.albedo.g),
+            ("albedo.B", |p| p.albedo.b),
+            ("ambient.R", |p| p.ambient.r),
+            ("ambient.G", |p| p.ambient.g),
+            ("ambient.B", |p| p.ambient.b),
+            ("diffuse.R", |p| p.diffuse.r),
+            ("diffuse.G", |p| p.diffuse.g),
+            ("diffuse.B", |p| p.diffuse.b),
+            ("specular.R", |p| p.specular.r),
+            ("specular.G", |p| p.specular.g),
+            ("specular.B", |p| p.specular.b),
+            ("reflection.R", |p| p.reflection.r),
+            ("reflection.G", |p| p.reflection.g),
+            ("reflection.B", |p| p.reflection.b),
+            ("background.R", |p| p.background.r),
+            ("background.G", |p| p.background.g),
+            ("background.B", |p| p.background.b),
+            ("local.R", |p| p.ambient.r + p.diffuse.r + p.specular.r + p.background.r),
+            ("local.G", |p| p.ambient.g + p.diffuse.g + p.specular.g + p.background.g),
+            ("local.B", |p| p.ambient.b + p.diffuse.b + p.specular.b + p.background.b),
+            ("shadow", |p| p.shadow),
+            ("dropped", |p| p.dropped),
+            ("material_id", |p| p.material_id),
+            ("instance_id", |p| p.instance_id),
+        ];
+        for compression in [ExrCompression::None, ExrCompression::Rle, ExrCompression::Zip, ExrCompression::Piz] {
+            let options = ExrOptions { aovs: Aov::ALL.to_vec(), half: false, compression };
+            let bytes = encode(&film, &options, &Provenance::new("test")).unwrap();
+            let image = read()
+                .no_deep_data()
+                .largest_resolution_level()
+                .all_channels()
+                .first_valid_layer()
+                .all_attributes()
+                .from_buffered(std::io::Cursor::new(bytes))
+                .unwrap();
+            let channels = &image.layer_data.channel_data.list;
+            assert_eq!(channels.len(), fields.len(), "{compression:?}");
+            for (name, field) in &fields {
+                let channel = channels
+                    .iter()
+                    .find(|c| c.name.to_string() == *name)
+                    .unwrap_or_else(|| panic!("{compression:?}: no channel {name}"));
+                let FlatSamples::F32(values) = &channel.sample_data else { panic!("{name} is not float32") };
+                let expected: Vec<f32> = film.pixels.iter().map(field).collect();
+                assert!(values == &expected, "{compression:?}: channel {name}");
+            }
+        }
+    }
 }

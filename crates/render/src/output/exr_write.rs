@@ -19,10 +19,31 @@ use rayon::prelude::*;
 
 use crate::film::PixelValue;
 
+/// Which of a pixel's floats ([`PixelValue::floats`]) make a channel's value: an index
+/// rather than an accessor function, so that gathering a row is a plain strided loop
+/// (a call per value through a function pointer was twice deflate's time).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Field {
+    /// The float at this index.
+    At(usize),
+    /// The sum of the floats at these indices, added left to right.
+    Sum4([usize; 4]),
+}
+
+impl Field {
+    pub(crate) fn of(self, p: &PixelValue) -> f32 {
+        let v = p.floats();
+        match self {
+            Field::At(k) => v[k],
+            Field::Sum4([a, b, c, d]) => v[a] + v[b] + v[c] + v[d],
+        }
+    }
+}
+
 /// Where a channel's values come from.
 pub(crate) enum Source<'a> {
     /// A field of every pixel.
-    Pixels(&'a [PixelValue], fn(&PixelValue) -> f32),
+    Pixels(&'a [PixelValue], Field),
     /// One value per pixel, row by row.
     Values(Vec<f32>),
 }
@@ -145,19 +166,32 @@ fn attribute(out: &mut Vec<u8>, name: &str, kind: &str, value: &[u8]) {
 
 /// Scanlines `rows` as stored uncompressed: per scanline, per channel, `width` values.
 fn raw_block(channels: &[Channel], width: usize, rows: std::ops::Range<usize>, raw: &mut Vec<u8>) {
-    let bytes_per_pixel: usize = channels.iter().map(|c| if c.half { 2 } else { 4 }).sum();
-    raw.resize(bytes_per_pixel * width * rows.len(), 0);
-    let mut at = 0;
-    for y in rows {
-        for c in channels {
-            let first = y * width;
-            let size = if c.half { 2 } else { 4 };
-            let out = &mut raw[at..at + size * width];
-            at += size * width;
-            let range = first..first + width;
-            match &c.source {
-                Source::Pixels(pixels, f) => put_row(out, c.half, pixels[range].iter().map(f)),
-                Source::Values(v) => put_row(out, c.half, v[range].iter().copied()),
+    // Pixels are gathered in runs of this many: a run of pixels (132 bytes each) stays in
+    // the L1 cache while every channel takes its value from it. Channel by channel over
+    // whole rows, each pixel came from memory again for every channel.
+    const RUN: usize = 64;
+    let size = |c: &Channel| if c.half { 2 } else { 4 };
+    let line_bytes: usize = channels.iter().map(size).sum::<usize>() * width;
+    raw.resize(line_bytes * rows.len(), 0);
+    for (line, y) in raw.chunks_exact_mut(line_bytes.max(1)).zip(rows) {
+        for x0 in (0..width).step_by(RUN) {
+            let x1 = (x0 + RUN).min(width);
+            let range = y * width + x0..y * width + x1;
+            let mut start = 0;
+            for c in channels {
+                let size = size(c);
+                let out = &mut line[start + size * x0..start + size * x1];
+                start += size * width;
+                match &c.source {
+                    // Each variant its own loop, the indices fixed within it.
+                    Source::Pixels(pixels, Field::At(k)) => {
+                        put_row(out, c.half, pixels[range.clone()].iter().map(|p| p.floats()[*k]));
+                    }
+                    Source::Pixels(pixels, sum) => {
+                        put_row(out, c.half, pixels[range.clone()].iter().map(|p| sum.of(p)))
+                    }
+                    Source::Values(v) => put_row(out, c.half, v[range.clone()].iter().copied()),
+                }
             }
         }
     }
