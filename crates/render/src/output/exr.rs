@@ -448,7 +448,8 @@ mod tests {
                 instance_id: v(32),
             };
         }
-        let fields: Vec<(&str, fn(&PixelValue) -> f32)> = vec![
+        type Getter = fn(&PixelValue) -> f32;
+        let fields: Vec<(&str, Getter)> = vec![
             ("R", |p| p.color.r),
             ("G", |p| p.color.g),
             ("B", |p| p.color.b),
