@@ -292,7 +292,8 @@ impl Accel {
     /// used: the generic builder takes the padded boxes.
     pub fn build_with(meshes: Vec<Mesh>, kind: BvhKind, quality: BvhQuality) -> Self {
         let start = Instant::now();
-        let Gathered { triangles, refs, n_degenerate, n_duplicates } = gather(&meshes);
+        let Gathered { mut triangles, refs, n_degenerate, n_duplicates } = gather(&meshes);
+        let n_triangles = triangles.len();
         let mut core_time = Duration::ZERO;
         let (tree, order): (Tree, Vec<u32>) = if triangles.is_empty() {
             (Tree::Empty, Vec::new())
@@ -310,7 +311,7 @@ impl Accel {
                 }
                 BvhKind::Wide4 => {
                     use rayon::prelude::*;
-                    let mut prims: Vec<Prim> = triangles
+                    let prims: Vec<Prim> = triangles
                         .par_iter()
                         .enumerate()
                         .map(|(i, t)| {
@@ -318,7 +319,9 @@ impl Accel {
                             Prim { lo: b.min.into(), hi: b.max.into(), id: i as u32 }
                         })
                         .collect();
-                    let wide = wide::build(&mut prims, quality.bins(), |id| triangles[id as usize].0);
+                    // The builder drops the triangles when the packets hold their vertices.
+                    let triangles = std::mem::take(&mut triangles);
+                    let wide = wide::build(prims, quality.bins(), move |id| triangles[id as usize].0);
                     // The packets name the gathered triangles themselves.
                     (Tree::Wide4(wide), Vec::new())
                 }
@@ -328,14 +331,7 @@ impl Accel {
         let leaf_triangles =
             if kind == BvhKind::Wide4 { Vec::new() } else { order.iter().map(|&i| triangles[i as usize].0).collect() };
         let leaf_refs = if kind == BvhKind::Wide4 { refs } else { order.iter().map(|&i| refs[i as usize]).collect() };
-        let stats = BuildStats {
-            n_triangles: triangles.len(),
-            n_degenerate,
-            n_duplicates,
-            build_time: start.elapsed(),
-            kind,
-            quality,
-        };
+        let stats = BuildStats { n_triangles, n_degenerate, n_duplicates, build_time: start.elapsed(), kind, quality };
         Self { meshes, tree, leaf_triangles, leaf_refs, stats }
     }
 

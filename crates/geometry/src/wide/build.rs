@@ -388,9 +388,14 @@ impl Part {
     }
 }
 
-/// Builds the tree over `prims` (reordered), whose ids name `triangle(id)`'s vertices.
-/// `bins` is the number of SAH bins per axis (at most 32).
-pub(crate) fn build(prims: &mut [Prim], bins: usize, triangle: impl Fn(u32) -> [Vec3; 3] + Sync) -> Bvh4 {
+/// Builds the tree over `prims`, whose ids name `triangle(id)`'s vertices. `bins` is the
+/// number of SAH bins per axis (at most 32).
+///
+/// Both inputs are taken, and dropped before the parts built in parallel are joined
+/// into the tree: on 2M triangles, the boxes and the vertices `triangle` reads (if it
+/// owns them) are 130 MB that would otherwise be held through the join, the highest
+/// point of a render's memory.
+pub(crate) fn build(mut prims: Vec<Prim>, bins: usize, triangle: impl Fn(u32) -> [Vec3; 3] + Sync) -> Bvh4 {
     let bins = bins.clamp(2, MAX_BINS);
     let mut top = Part::default();
     if prims.is_empty() {
@@ -406,18 +411,18 @@ pub(crate) fn build(prims: &mut [Prim], bins: usize, triangle: impl Fn(u32) -> [
             },
         )
     } else {
-        bounds_of(prims)
+        bounds_of(&prims)
     };
     let root = Kid { start: 0, end: prims.len(), bounds, centroids };
     if root.is_leaf() {
         top.nodes.push(EMPTY_NODE);
         top.set_box(0, 0, &bounds);
-        top.leaf(0, 0, prims, &root, &triangle);
+        top.leaf(0, 0, &mut prims, &root, &triangle);
         return Bvh4 { nodes: top.nodes, packets: top.packets };
     }
     let mut deferred = Vec::new();
     let defer = (prims.len() / 16).max(1024);
-    top.subtree(prims, root, bins, &triangle, Some((&mut deferred, defer)));
+    top.subtree(&mut prims, root, bins, &triangle, Some((&mut deferred, defer)));
     // The deferred ranges are disjoint: cut the array into their pieces.
     deferred.sort_unstable_by_key(|d| d.kid.start);
     let mut pieces = Vec::with_capacity(deferred.len());
@@ -437,9 +442,15 @@ pub(crate) fn build(prims: &mut [Prim], bins: usize, triangle: impl Fn(u32) -> [
             let mut part = Part::default();
             let kid = Kid { start: 0, end: d.kid.len(), ..d.kid };
             part.subtree(piece, kid, bins, &triangle, None);
+            // A finished part waits for the others: without the slack its vectors grew
+            // with (up to twice the size), the parts together hold what the tree will.
+            part.nodes.shrink_to_fit();
+            part.packets.shrink_to_fit();
             part
         })
         .collect();
+    drop(prims);
+    drop(triangle);
     top.nodes.reserve_exact(parts.iter().map(|p| p.nodes.len()).sum());
     top.packets.reserve_exact(parts.iter().map(|p| p.packets.len()).sum());
     for (part, d) in parts.into_iter().zip(&deferred) {

@@ -293,8 +293,8 @@ mod tests {
             };
             let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
             let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-            let wide = one.install(|| build(&mut prims(), 16, |id| tris[id as usize]));
-            let again = two.install(|| build(&mut prims(), 16, |id| tris[id as usize]));
+            let wide = one.install(|| build(prims(), 16, |id| tris[id as usize]));
+            let again = two.install(|| build(prims(), 16, |id| tris[id as usize]));
             assert_eq!(format!("{:?}", wide.nodes), format!("{:?}", again.nodes), "the thread count changed the tree");
             let mut seen = vec![0u32; tris.len()];
             let inside = |node: &Node, slot: usize, v: glam::Vec3| {
