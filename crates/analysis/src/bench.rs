@@ -161,7 +161,7 @@ pub fn bench_scene(source: &SceneSource, plan: &Plan, scratch: &Path) -> Result<
         }
         if let Some(r) = rendered {
             let start = Instant::now();
-            job::finish(&bench_job, &prepared, &accel, &r, &())?;
+            job::finish(&bench_job, &prepared, accel.stats(), &r, &())?;
             b.exr_write.push(start.elapsed().as_secs_f64());
             b.exr_bytes = std::fs::metadata(&exr_path).map(|m| m.len()).unwrap_or(0);
         }

@@ -86,7 +86,7 @@ pub fn run(job: &Job, depths: &[u32], dir: &Path, observer: &dyn Observer) -> Re
             let names = integrator::bounce_names(prepared.film.bounce_layers, template.settings.max_depth);
             rendered.film.pad_bounces(&names);
         }
-        summaries.push(job::finish(&one, &prepared, &accel, &rendered, observer)?);
+        summaries.push(job::finish(&one, &prepared, accel.stats(), &rendered, observer)?);
     }
 
     let images: Vec<Channels> = exrs.iter().map(|p| diff::read_exr(p)).collect::<Result<_, _>>()?;
