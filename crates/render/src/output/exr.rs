@@ -280,6 +280,15 @@ pub fn encode(
     options: &ExrOptions,
     provenance: &Provenance,
 ) -> std::result::Result<Vec<u8>, exr::error::Error> {
+    Ok(encode_parts(film, options, provenance)?.concat())
+}
+
+/// [`encode`]'s bytes in pieces, to be written one after the other.
+pub(crate) fn encode_parts(
+    film: &Film,
+    options: &ExrOptions,
+    provenance: &Provenance,
+) -> std::result::Result<Vec<Vec<u8>>, exr::error::Error> {
     if !film.has_analysis() {
         return Err(exr::error::Error::Invalid("the film recorded the beauty only (FilmSpec::analysis false)".into()));
     }
@@ -288,7 +297,7 @@ pub fn encode(
         ExrCompression::Rle => exr_write::Method::Rle,
         ExrCompression::Zips => exr_write::Method::Zips,
         ExrCompression::Zip => exr_write::Method::Zip,
-        ExrCompression::Piz => return encode_with_exr_crate(film, options, provenance),
+        ExrCompression::Piz => return encode_with_exr_crate(film, options, provenance).map(|bytes| vec![bytes]),
     };
     let linear = |name: &str| !matches!(name.rsplit('.').next().unwrap_or_default(), "R" | "G" | "B");
     let mut channels: Vec<exr_write::Channel> = BEAUTY

@@ -77,14 +77,16 @@ impl Method {
     }
 }
 
-/// The file's bytes. `attributes` are extra string attributes (name, value).
-/// Non-finite values are written as 0 (the film never holds any; this is the last guard).
+/// The file's bytes, in pieces to be written one after the other: the header with the
+/// table of chunk offsets, then each chunk (joined, they would be a second copy of the
+/// file in memory). `attributes` are extra string attributes (name, value). Non-finite
+/// values are written as 0 (the film never holds any; this is the last guard).
 pub(crate) fn encode(
     (width, height): (usize, usize),
     mut channels: Vec<Channel>,
     method: Method,
     attributes: &[(String, String)],
-) -> Vec<u8> {
+) -> Vec<Vec<u8>> {
     channels.sort_by(|a, b| a.name.as_bytes().cmp(b.name.as_bytes()));
     let (code, lines) = method.code_and_lines();
     let mut header = Vec::new();
@@ -132,27 +134,33 @@ pub(crate) fn encode(
                     Method::Rle => Some(rle(predicted(raw, split, prediction))),
                     Method::Zips | Method::Zip => Some(deflate(predicted(raw, split, prediction))),
                 };
-                let data = data.filter(|d| d.len() < raw.len());
-                let data: &[u8] = data.as_deref().unwrap_or(raw);
-                let mut out = Vec::with_capacity(8 + data.len());
-                out.extend_from_slice(&(y0 as i32).to_le_bytes());
-                out.extend_from_slice(&(data.len() as i32).to_le_bytes());
-                out.extend_from_slice(data);
+                // Each chunk: its first scanline, its size, its data (compressed data
+                // already follows the 8 bytes deflate left for them).
+                let mut out = match data {
+                    Some(d) if d.len() < raw.len() + 8 => d,
+                    _ => {
+                        let mut out = Vec::with_capacity(8 + raw.len());
+                        out.extend_from_slice(&[0; 8]);
+                        out.extend_from_slice(raw);
+                        out
+                    }
+                };
+                let size = (out.len() - 8) as i32;
+                out[..4].copy_from_slice(&(y0 as i32).to_le_bytes());
+                out[4..8].copy_from_slice(&size.to_le_bytes());
                 out
             },
         )
         .collect();
     let mut offset = (header.len() + 8 * n_chunks) as u64;
-    let mut file = Vec::with_capacity(offset as usize + chunks.iter().map(Vec::len).sum::<usize>());
-    file.extend_from_slice(&header);
     for c in &chunks {
-        file.extend_from_slice(&offset.to_le_bytes());
+        header.extend_from_slice(&offset.to_le_bytes());
         offset += c.len() as u64;
     }
-    for c in &chunks {
-        file.extend_from_slice(c);
-    }
-    file
+    let mut parts = Vec::with_capacity(1 + n_chunks);
+    parts.push(header);
+    parts.extend(chunks);
+    parts
 }
 
 fn attribute(out: &mut Vec<u8>, name: &str, kind: &str, value: &[u8]) {
@@ -270,20 +278,24 @@ fn split_pairs_simd(_: &[u8], _: &mut [u8], _: &mut [u8]) -> usize {
     0
 }
 
-/// zlib (deflate with its header and checksum), at the fastest level: measured in
-/// docs/performance.md, the higher levels buy a few percent of size for several times
-/// the time.
+/// zlib (deflate with its header and checksum), at the fastest level, after 8 bytes left
+/// for the chunk's own header: measured in docs/performance.md, the higher levels buy a
+/// few percent of size for several times the time.
 fn deflate(data: &[u8]) -> Vec<u8> {
     use std::io::Write;
-    let mut encoder = flate2::write::ZlibEncoder::new(Vec::with_capacity(data.len() / 2), flate2::Compression::fast());
+    let mut out = Vec::with_capacity(8 + data.len() / 2);
+    out.extend_from_slice(&[0; 8]);
+    let mut encoder = flate2::write::ZlibEncoder::new(out, flate2::Compression::fast());
     encoder.write_all(data).expect("writing to memory");
     encoder.finish().expect("writing to memory")
 }
 
-/// OpenEXR's run-length code: a run of 3 to 128 equal bytes as `(length - 1, byte)`,
-/// other bytes as `(-count, bytes...)` with at most 127 of them.
+/// OpenEXR's run-length code, after 8 bytes left for the chunk's own header: a run of 3
+/// to 128 equal bytes as `(length - 1, byte)`, other bytes as `(-count, bytes...)` with at
+/// most 127 of them.
 fn rle(data: &[u8]) -> Vec<u8> {
-    let mut out = Vec::with_capacity(data.len() / 2);
+    let mut out = Vec::with_capacity(8 + data.len() / 2);
+    out.extend_from_slice(&[0; 8]);
     let n = data.len();
     let mut start = 0;
     while start < n {
@@ -340,12 +352,12 @@ mod tests {
         cases.push((0..1000u32).map(|i| if (i / 5) % 3 == 0 { 9 } else { (i % 251) as u8 }).collect());
         cases.push((0..300u32).flat_map(|i| [i as u8, i as u8, (i + 1) as u8]).collect());
         for data in cases {
-            let coded = rle(&data);
-            assert_eq!(unrle(&coded), data);
+            let coded = &rle(&data)[8..];
+            assert_eq!(unrle(coded), data);
             let runs = data.windows(3).any(|w| w[0] == w[1] && w[1] == w[2]);
             assert!(coded.len() <= data.len() + data.len() / 127 + 1 || runs);
         }
-        assert_eq!(rle(&[0; 1000]).len(), 2 * 1000usize.div_ceil(128));
+        assert_eq!(rle(&[0; 1000]).len(), 8 + 2 * 1000usize.div_ceil(128));
     }
 
     #[test]

@@ -91,11 +91,11 @@ pub fn write(
     provenance: &Provenance,
 ) -> Result<(), OutputError> {
     let encode_error = |message: String| OutputError::Encode { path: path.display().to_string(), message };
-    let bytes = match Format::from_path(path)? {
-        Format::Exr => exr::encode(film, exr_options, provenance).map_err(|e| encode_error(e.to_string()))?,
-        Format::Png => png::encode(film, display).map_err(|e| encode_error(e.to_string()))?,
+    let parts = match Format::from_path(path)? {
+        Format::Exr => exr::encode_parts(film, exr_options, provenance).map_err(|e| encode_error(e.to_string()))?,
+        Format::Png => vec![png::encode(film, display).map_err(|e| encode_error(e.to_string()))?],
     };
-    write_atomically(path, &bytes)
+    write_parts_atomically(path, &parts)
 }
 
 /// Writes `bytes` to a temporary file in `path`'s folder, then renames it over `path`.
@@ -103,14 +103,25 @@ pub fn write(
 /// # Errors
 /// [`OutputError::Io`]; the temporary file is removed on failure.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    write_parts_atomically(path, &[bytes])
+}
+
+/// [`write_atomically`] for a file made of `parts`, one after the other.
+///
+/// # Errors
+/// [`OutputError::Io`]; the temporary file is removed on failure.
+pub fn write_parts_atomically(path: &Path, parts: &[impl AsRef<[u8]>]) -> Result<(), OutputError> {
     let io = |error| OutputError::Io { path: path.display().to_string(), error };
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let file_name = path.file_name().ok_or_else(|| io(std::io::Error::other("not a file name")))?;
     let tmp = dir.join(format!(".{}.{}.tmp", file_name.to_string_lossy(), std::process::id()));
     let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
+        // Small parts (a ZIPS file has a chunk a scanline) are gathered into larger writes.
+        let mut f = std::io::BufWriter::with_capacity(1 << 20, std::fs::File::create(&tmp)?);
+        for part in parts {
+            f.write_all(part.as_ref())?;
+        }
+        f.into_inner().map_err(std::io::IntoInnerError::into_error)?.sync_all()?;
         std::fs::rename(&tmp, path)
     })();
     if result.is_err() {
