@@ -417,7 +417,7 @@ pub(crate) fn build(mut prims: Vec<Prim>, bins: usize, triangle: impl Fn(u32) ->
     if root.is_leaf() {
         top.nodes.push(EMPTY_NODE);
         top.set_box(0, 0, &bounds);
-        top.leaf(0, 0, &mut prims, &root, &triangle);
+        top.leaf(0, 0, &prims, &root, &triangle);
         return Bvh4 { nodes: top.nodes, packets: top.packets };
     }
     let mut deferred = Vec::new();
