@@ -224,8 +224,7 @@ fn is_degenerate([a, b, c]: [Vec3; 3]) -> bool {
 
 /// The triangles a tree is built over, in mesh order, and what was left out.
 struct Gathered {
-    triangles: Vec<PaddedTriangle>,
-    /// `(mesh, triangle)` of each entry of `triangles`.
+    /// `(mesh, triangle)` of each triangle kept.
     refs: Vec<(u32, u32)>,
     n_degenerate: usize,
     n_duplicates: usize,
@@ -248,36 +247,34 @@ fn gather(meshes: &[Mesh]) -> Gathered {
         let m = starts.partition_point(|&s| s <= g) - 1;
         (m, g - starts[m])
     };
-    let candidates: Vec<(u32, u32, [Vec3; 3])> = (0..total)
+    // `(mesh, triangle)` only: the vertices are read from the meshes again where needed
+    // (on big, 16 MB of candidates instead of 88).
+    let candidates: Vec<(u32, u32)> = (0..total)
         .into_par_iter()
         .filter_map(|g| {
             let (m, t) = locate(g);
-            let vertices = meshes[m].triangle(t);
-            (!is_degenerate(vertices)).then_some((m as u32, t as u32, vertices))
+            (!is_degenerate(meshes[m].triangle(t))).then_some((m as u32, t as u32))
         })
         .collect();
+    let vertices = |&(m, t): &(u32, u32)| meshes[m as usize].triangle(t as usize);
     let n_degenerate = total - candidates.len();
     // Sorted by a 64-bit hash of the key (12 bytes to move, not 40), then position;
     // equal keys have equal hashes, so each run of equal hashes is checked in full.
     let mut hashes: Vec<(u64, u32)> =
-        candidates.par_iter().enumerate().map(|(i, c)| (key_hash(&triangle_key(c.2)), i as u32)).collect();
+        candidates.par_iter().enumerate().map(|(i, c)| (key_hash(&triangle_key(vertices(c))), i as u32)).collect();
     hashes.par_sort_unstable();
     let mut duplicate = vec![false; candidates.len()];
     for run in hashes.chunk_by(|a, b| a.0 == b.0).filter(|run| run.len() > 1) {
         for (k, &(_, i)) in run.iter().enumerate() {
-            let key = triangle_key(candidates[i as usize].2);
-            duplicate[i as usize] = run[..k].iter().any(|&(_, j)| triangle_key(candidates[j as usize].2) == key);
+            let key = triangle_key(vertices(&candidates[i as usize]));
+            duplicate[i as usize] =
+                run[..k].iter().any(|&(_, j)| triangle_key(vertices(&candidates[j as usize])) == key);
         }
     }
     drop(hashes);
     let n_duplicates = duplicate.iter().filter(|&&d| d).count();
     let kept = || candidates.par_iter().zip(&duplicate).filter(|(_, d)| !**d).map(|(c, _)| c);
-    Gathered {
-        triangles: kept().map(|c| PaddedTriangle(c.2)).collect(),
-        refs: kept().map(|c| (c.0, c.1)).collect(),
-        n_degenerate,
-        n_duplicates,
-    }
+    Gathered { refs: kept().copied().collect(), n_degenerate, n_duplicates }
 }
 
 impl Accel {
@@ -292,10 +289,19 @@ impl Accel {
     /// used: the generic builder takes the padded boxes.
     pub fn build_with(meshes: Vec<Mesh>, kind: BvhKind, quality: BvhQuality) -> Self {
         let start = Instant::now();
-        let Gathered { mut triangles, refs, n_degenerate, n_duplicates } = gather(&meshes);
-        let n_triangles = triangles.len();
+        use rayon::prelude::*;
+        let Gathered { refs, n_degenerate, n_duplicates } = gather(&meshes);
+        let n_triangles = refs.len();
+        let vertices = |&(m, t): &(u32, u32)| meshes[m as usize].triangle(t as usize);
+        // obvhs's builders take the triangles themselves; the 4-wide builder reads the
+        // vertices from the meshes (on big, 72 MB it does not hold through the build).
+        let triangles: Vec<PaddedTriangle> = if kind == BvhKind::Wide4 {
+            Vec::new()
+        } else {
+            refs.par_iter().map(|r| PaddedTriangle(vertices(r))).collect()
+        };
         let mut core_time = Duration::ZERO;
-        let (tree, order): (Tree, Vec<u32>) = if triangles.is_empty() {
+        let (tree, order): (Tree, Vec<u32>) = if refs.is_empty() {
             (Tree::Empty, Vec::new())
         } else {
             match kind {
@@ -311,17 +317,15 @@ impl Accel {
                 }
                 BvhKind::Wide4 => {
                     use rayon::prelude::*;
-                    let prims: Vec<Prim> = triangles
+                    let prims: Vec<Prim> = refs
                         .par_iter()
                         .enumerate()
-                        .map(|(i, t)| {
-                            let b = t.aabb();
+                        .map(|(i, r)| {
+                            let b = PaddedTriangle(vertices(r)).aabb();
                             Prim { lo: b.min.into(), hi: b.max.into(), id: i as u32 }
                         })
                         .collect();
-                    // The builder drops the triangles when the packets hold their vertices.
-                    let triangles = std::mem::take(&mut triangles);
-                    let wide = wide::build(prims, quality.bins(), move |id| triangles[id as usize].0);
+                    let wide = wide::build(prims, quality.bins(), |id| vertices(&refs[id as usize]));
                     // The packets name the gathered triangles themselves.
                     (Tree::Wide4(wide), Vec::new())
                 }
