@@ -8,7 +8,6 @@ mod progress;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    return_large_blocks_to_the_system();
     match cli::run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -18,21 +17,23 @@ fn main() -> ExitCode {
     }
 }
 
-/// glibc's malloc raises its threshold for giving a block its own mapping to the size of
-/// each mapped block freed (up to 32 MiB); blocks below it come from its heaps and stay
-/// with the process when freed. A render frees hundreds of megabytes of such blocks
-/// after the BVH build (the boxes, the triangles, the parts built in parallel), which
-/// then stayed in the process beside the film: big's peak was 466 MiB with the moving
-/// threshold and is 318 MiB with a fixed one of 1 MiB (docs/performance.md). Blocks of
-/// 1 MiB and more are few in a render and large, so mapping each costs nothing measurable.
+/// Hands the memory the allocator holds free back to the system (glibc's
+/// `malloc_trim`), called when a render starts, after the BVH build.
+///
+/// glibc raises its threshold for giving a block its own mapping to the size of each
+/// mapped block freed (up to 32 MiB); blocks below it then come from its heaps (one per
+/// thread that allocates) and stay with the process when freed. The build frees
+/// hundreds of megabytes of such blocks (the parts built in parallel, the gather's
+/// scratch), which stayed in the process beside the film: big at 1280x720 to EXR peaked
+/// at 463 MiB, 327 MiB with the trim (docs/performance.md). Fixing the threshold instead
+/// (`mallopt`) gave the same peak but made every large block fresh pages, 6-7% slower.
 #[cfg(all(target_os = "linux", target_env = "gnu"))]
-fn return_large_blocks_to_the_system() {
-    // SAFETY: mallopt sets one of the allocator's parameters; called first in main,
-    // before any other thread or allocation of ours exists.
+pub(crate) fn return_freed_memory() {
+    // SAFETY: malloc_trim only releases free memory of the allocator's own heaps.
     unsafe {
-        libc::mallopt(libc::M_MMAP_THRESHOLD, 1 << 20);
+        libc::malloc_trim(0);
     }
 }
 
 #[cfg(not(all(target_os = "linux", target_env = "gnu")))]
-fn return_large_blocks_to_the_system() {}
+pub(crate) fn return_freed_memory() {}

@@ -49,6 +49,8 @@ impl Observer for Terminal {
     }
 
     fn render_started(&self, n_tiles: usize) {
+        // The build is done: what it freed goes back before the film is filled.
+        crate::return_freed_memory();
         if self.quiet {
             return;
         }
