@@ -25,8 +25,8 @@ fn main() -> ExitCode {
 /// thread that allocates) and stay with the process when freed. The build frees
 /// hundreds of megabytes of such blocks (the parts built in parallel, the gather's
 /// scratch), which stayed in the process beside the film: big at 1280x720 to EXR peaked
-/// at 463 MiB, 327 MiB with the trim (docs/performance.md). Fixing the threshold instead
-/// (`mallopt`) gave the same peak but made every large block fresh pages, 6-7% slower.
+/// at 463-474 MiB, 359-372 MiB with the trim (docs/performance.md). Fixing the threshold
+/// instead (`mallopt`) made every large block fresh pages: 5-7% slower.
 #[cfg(all(target_os = "linux", target_env = "gnu"))]
 pub(crate) fn return_freed_memory() {
     // SAFETY: malloc_trim only releases free memory of the allocator's own heaps.
