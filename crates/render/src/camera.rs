@@ -95,17 +95,43 @@ impl Camera {
     /// image's top-left corner, for an image of aspect ratio `aspect` (width / height).
     /// Perspective rays have unit directions; orthographic rays all share `forward`.
     pub fn ray(&self, x: f32, y: f32, aspect: f32) -> Ray {
-        let sx = 2.0 * x - 1.0;
-        let sy = 1.0 - 2.0 * y;
-        match self.projection {
-            Projection::Perspective { yfov } => {
-                let t = (yfov * 0.5).tan();
-                let dir = self.forward + self.right * (sx * t * aspect) + self.up * (sy * t);
-                Ray::new(self.position, dir.normalize())
+        self.rays(aspect).ray(x, y)
+    }
+
+    /// The primary rays of an image of aspect ratio `aspect`: [`Camera::ray`] with the
+    /// projection's constant (the tangent of half the field of view) computed once.
+    pub fn rays(&self, aspect: f32) -> PrimaryRays<'_> {
+        let scale = match self.projection {
+            Projection::Perspective { yfov } => (yfov * 0.5).tan(),
+            Projection::Orthographic { ymag } => ymag,
+        };
+        PrimaryRays { camera: self, aspect, scale }
+    }
+}
+
+/// A camera's rays for one image ([`Camera::rays`]).
+#[derive(Clone, Copy, Debug)]
+pub struct PrimaryRays<'a> {
+    camera: &'a Camera,
+    aspect: f32,
+    /// `tan(yfov / 2)` for a perspective camera, `ymag` for an orthographic one.
+    scale: f32,
+}
+
+impl PrimaryRays<'_> {
+    /// See [`Camera::ray`].
+    #[inline]
+    pub fn ray(&self, x: f32, y: f32) -> Ray {
+        let c = self.camera;
+        let (sx, sy, t, aspect) = (2.0 * x - 1.0, 1.0 - 2.0 * y, self.scale, self.aspect);
+        match c.projection {
+            Projection::Perspective { .. } => {
+                let dir = c.forward + c.right * (sx * t * aspect) + c.up * (sy * t);
+                Ray::new(c.position, dir.normalize())
             }
-            Projection::Orthographic { ymag } => {
-                let origin = self.position + self.right * (sx * ymag * aspect) + self.up * (sy * ymag);
-                Ray::new(origin, self.forward)
+            Projection::Orthographic { .. } => {
+                let origin = c.position + c.right * (sx * t * aspect) + c.up * (sy * t);
+                Ray::new(origin, c.forward)
             }
         }
     }

@@ -15,7 +15,7 @@ use whitted_shading::{
     phong,
 };
 
-use crate::camera::Camera;
+use crate::camera::{Camera, PrimaryRays};
 use crate::film::{Film, FilmSpec, PixelValue};
 use crate::sampler::{Sampler, path_random};
 use crate::scene::Scene;
@@ -168,7 +168,7 @@ pub fn render(
         width,
         height,
         max_depth,
-        aspect: width as f32 / height as f32,
+        rays: camera.rays(width as f32 / height as f32),
         n_bounce_slots: bounce_names.len(),
         n_light_slots: n_lights,
     };
@@ -348,11 +348,12 @@ struct Tracer<'a> {
     scene: &'a Scene,
     accel: &'a Accel,
     camera: &'a Camera,
+    /// The camera's rays for this image.
+    rays: PrimaryRays<'a>,
     settings: &'a Settings,
     width: u32,
     height: u32,
     max_depth: u32,
-    aspect: f32,
     /// How many bounce and light layers the film records.
     n_bounce_slots: usize,
     n_light_slots: usize,
@@ -485,7 +486,7 @@ impl Tracer<'_> {
             let (dx, dy) = self.settings.sampler.sample(x, y, i, spp, self.settings.seed);
             let fx = (x as f32 + dx) / self.width as f32;
             let fy = (y as f32 + dy) / self.height as f32;
-            let ray = self.camera.ray(fx, fy, self.aspect);
+            let ray = self.rays.ray(fx, fy);
             counters.primary_rays += 1;
             light_sample.fill(LocalTerms::default());
             let mut record = SampleRecord {
