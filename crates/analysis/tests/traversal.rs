@@ -1,7 +1,7 @@
 //! Every traversal agrees with a loop over all triangles: every primary ray of a small
 //! image of each scene in scenes/ and of a generated terrain, and every shadow ray the
-//! integrator's rules make from their hits, asked of the default tree (and of the
-//! 4-wide tree, `BvhKind::Wide4`) and of
+//! integrator's rules make from their hits, asked of whitted's 4-wide (the default) and
+//! 8-wide trees (`BvhKind::Wide4`, `BvhKind::Wide8`) and of
 //! `Accel::closest_hit_brute_force` / `is_occluded_brute_force` (the same watertight
 //! test on every triangle). A closest hit must have the same `t` to the bit (another
 //! triangle at the same `t`, a ray through a shared edge, is a tie and allowed); a
@@ -29,8 +29,8 @@ fn the_default_tree_agrees_with_brute_force_on_every_ray() {
     assert!(scenes.len() >= 8, "{scenes:?}");
     let mut shadow_rays = 0;
     for scene in &scenes {
-        // The default tree, and the 4-wide one that is to replace it.
-        for kind in [BvhKind::default(), BvhKind::Wide4] {
+        // whitted's own trees (the 4-wide one the default).
+        for kind in [BvhKind::Wide4, BvhKind::Wide8] {
             let a = check_traversal(&SceneSource::File(scene.clone()), (64, 48), kind).unwrap();
             eprintln!("{} {kind:?}: {a:?}", scene.display());
             assert_eq!((a.primary_mismatches, a.shadow_mismatches), (0, 0), "{} {kind:?}: {a:?}", scene.display());

@@ -60,7 +60,7 @@ struct Args {
     threads: usize,
 }
 
-const KINDS: [BvhKind; 3] = [BvhKind::Bvh2, BvhKind::CwBvh, BvhKind::Wide4];
+const KINDS: [BvhKind; 4] = [BvhKind::Bvh2, BvhKind::CwBvh, BvhKind::Wide4, BvhKind::Wide8];
 const QUALITIES: [BvhQuality; 3] = [BvhQuality::Fast, BvhQuality::Medium, BvhQuality::High];
 
 /// One measurement of one kind and preset: wall times in seconds.

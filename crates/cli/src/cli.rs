@@ -422,9 +422,12 @@ fn bench(a: &BenchArgs) -> anyhow::Result<()> {
     if a.check {
         let mut mismatches = 0;
         for file in &files {
-            for kind in
-                [whitted_geometry::BvhKind::Bvh2, whitted_geometry::BvhKind::CwBvh, whitted_geometry::BvhKind::Wide4]
-            {
+            for kind in [
+                whitted_geometry::BvhKind::Bvh2,
+                whitted_geometry::BvhKind::CwBvh,
+                whitted_geometry::BvhKind::Wide4,
+                whitted_geometry::BvhKind::Wide8,
+            ] {
                 let g = bench::check_traversal(&SceneSource::File(file.clone()), (a.width, a.height), kind)?;
                 println!(
                     "{}: {kind:?} against all triangles: {} of {} primary rays differ ({} ties), {} of {} shadow rays differ",

@@ -19,7 +19,7 @@ use obvhs::{
     ray::{Ray as BvhRay, RayHit},
 };
 
-use crate::wide::{self, BoxRay, Bvh4, Prim};
+use crate::wide::{self, BoxRay, Bvh, Bvh4, Bvh8, Prim};
 use crate::{Mesh, Ray, offset::gamma, triangle::WatertightRay};
 
 /// Which tree to build. See docs/bvh.md and docs/performance.md for the measurements
@@ -37,6 +37,17 @@ pub enum BvhKind {
     /// the same answers.
     #[default]
     Wide4,
+    /// whitted's 8-wide tree: [`BvhKind::Wide4`]'s builder opening each node into up to
+    /// eight children, walked with AVX box tests where the processor has AVX (SSE, four
+    /// boxes at a time, elsewhere: the same tree and answers on every machine).
+    Wide8,
+}
+
+impl BvhKind {
+    /// whitted's own trees, whose leaves are four-triangle packets.
+    fn is_wide(self) -> bool {
+        matches!(self, BvhKind::Wide4 | BvhKind::Wide8)
+    }
 }
 
 /// Build effort: obvhs's `fast_build`, `medium_build` and `slow_build` presets.
@@ -155,6 +166,7 @@ enum Tree {
     Bvh2(Bvh2),
     CwBvh(CwBvh),
     Wide4(Bvh4),
+    Wide8(Bvh8),
 }
 
 /// The scene's triangles and the BVH over them.
@@ -295,11 +307,8 @@ impl Accel {
         let vertices = |&(m, t): &(u32, u32)| meshes[m as usize].triangle(t as usize);
         // obvhs's builders take the triangles themselves; the 4-wide builder reads the
         // vertices from the meshes (on big, 72 MB it does not hold through the build).
-        let triangles: Vec<PaddedTriangle> = if kind == BvhKind::Wide4 {
-            Vec::new()
-        } else {
-            refs.par_iter().map(|r| PaddedTriangle(vertices(r))).collect()
-        };
+        let triangles: Vec<PaddedTriangle> =
+            if kind.is_wide() { Vec::new() } else { refs.par_iter().map(|r| PaddedTriangle(vertices(r))).collect() };
         let mut core_time = Duration::ZERO;
         let (tree, order): (Tree, Vec<u32>) = if refs.is_empty() {
             (Tree::Empty, Vec::new())
@@ -315,8 +324,7 @@ impl Accel {
                     let order = bvh.primitive_indices.clone();
                     (Tree::CwBvh(bvh), order)
                 }
-                BvhKind::Wide4 => {
-                    use rayon::prelude::*;
+                BvhKind::Wide4 | BvhKind::Wide8 => {
                     let prims: Vec<Prim> = refs
                         .par_iter()
                         .enumerate()
@@ -325,16 +333,21 @@ impl Accel {
                             Prim { lo: b.min.into(), hi: b.max.into(), id: i as u32 }
                         })
                         .collect();
-                    let wide = wide::build(prims, quality.bins(), |id| vertices(&refs[id as usize]));
+                    let triangle = |id: u32| vertices(&refs[id as usize]);
                     // The packets name the gathered triangles themselves.
-                    (Tree::Wide4(wide), Vec::new())
+                    let tree = if kind == BvhKind::Wide4 {
+                        Tree::Wide4(wide::build(prims, quality.bins(), triangle))
+                    } else {
+                        Tree::Wide8(wide::build(prims, quality.bins(), triangle))
+                    };
+                    (tree, Vec::new())
                 }
             }
         };
         // One entry per leaf reference: with pre-splitting a triangle can appear twice.
         let leaf_triangles =
-            if kind == BvhKind::Wide4 { Vec::new() } else { order.iter().map(|&i| triangles[i as usize].0).collect() };
-        let leaf_refs = if kind == BvhKind::Wide4 { refs } else { order.iter().map(|&i| refs[i as usize]).collect() };
+            if kind.is_wide() { Vec::new() } else { order.iter().map(|&i| triangles[i as usize].0).collect() };
+        let leaf_refs = if kind.is_wide() { refs } else { order.iter().map(|&i| refs[i as usize]).collect() };
         let stats = BuildStats { n_triangles, n_degenerate, n_duplicates, build_time: start.elapsed(), kind, quality };
         Self { meshes, tree, leaf_triangles, leaf_refs, stats }
     }
@@ -365,6 +378,7 @@ impl Accel {
                     + b.exact_node_aabbs.as_ref().map_or(0, |a| size_of_val(&a[..]))
             }
             Tree::Wide4(b) => b.memory(),
+            Tree::Wide8(b) => b.memory(),
         };
         let meshes = self
             .meshes
@@ -445,8 +459,13 @@ impl Accel {
 
     /// Calls `f(leaf id, vertices)` for every triangle in the tree until it returns false.
     fn for_each_triangle(&self, mut f: impl FnMut(usize, [Vec3; 3]) -> bool) {
-        if let Tree::Wide4(tree) = &self.tree {
-            for packet in tree.packets() {
+        let packets = match &self.tree {
+            Tree::Wide4(tree) => Some(tree.packets()),
+            Tree::Wide8(tree) => Some(tree.packets()),
+            _ => None,
+        };
+        if let Some(packets) = packets {
+            for packet in packets {
                 for (lane, &id) in packet.ids.iter().enumerate() {
                     if id != crate::triangle::NO_TRIANGLE && !f(id as usize, packet.vertices(lane)) {
                         return;
@@ -475,24 +494,39 @@ impl Accel {
         }
         let wray = WatertightRay::leaving(ray.origin, ray.direction, ray.surface_normal);
         let bvh_ray = bvh_ray(ray, ray.t_max);
-        if let Tree::Wide4(tree) = &self.tree {
-            let box_ray = BoxRay { origin: bvh_ray.origin.into(), inv_direction: bvh_ray.inv_direction.into() };
-            let mut found: Option<LeafHit> = None;
-            tree.traverse(&box_ray, ray.t_max, |packets, mut t_max| {
-                for packet in packets {
-                    if let Some((lane, h)) = wray.intersect4(packet, 0.0, t_max, too_close) {
-                        t_max = h.t;
-                        found = Some(LeafHit { leaf: packet.ids[lane] as usize, t: h.t, barycentrics: h.barycentrics });
-                        if query == Query::Any {
-                            return None;
-                        }
-                    }
-                }
-                Some(t_max)
-            });
-            return found;
+        let box_ray = BoxRay { origin: bvh_ray.origin.into(), inv_direction: bvh_ray.inv_direction.into() };
+        match &self.tree {
+            Tree::Wide4(tree) => return Self::traverse_wide(tree, &wray, &box_ray, ray.t_max, query, too_close),
+            Tree::Wide8(tree) => return Self::traverse_wide(tree, &wray, &box_ray, ray.t_max, query, too_close),
+            _ => {}
         }
         self.traverse_obvhs(&wray, &bvh_ray, query, too_close)
+    }
+
+    /// [`traverse`](Self::traverse) through one of whitted's wide trees.
+    #[inline(always)]
+    fn traverse_wide<const W: usize>(
+        tree: &Bvh<W>,
+        wray: &WatertightRay,
+        box_ray: &BoxRay,
+        t_max: f32,
+        query: Query,
+        too_close: &mut u32,
+    ) -> Option<LeafHit> {
+        let mut found: Option<LeafHit> = None;
+        tree.traverse(box_ray, t_max, |packets, mut t_max| {
+            for packet in packets {
+                if let Some((lane, h)) = wray.intersect4(packet, 0.0, t_max, too_close) {
+                    t_max = h.t;
+                    found = Some(LeafHit { leaf: packet.ids[lane] as usize, t: h.t, barycentrics: h.barycentrics });
+                    if query == Query::Any {
+                        return None;
+                    }
+                }
+            }
+            Some(t_max)
+        });
+        found
     }
 
     /// [`traverse`](Self::traverse) through obvhs's own walks. Not inlined into it: the
@@ -527,7 +561,7 @@ impl Accel {
             (Tree::CwBvh(bvh), Query::Closest) => bvh.ray_traverse(bvh_ray, &mut rh, &mut intersect),
             (Tree::Bvh2(bvh), Query::Any) => !bvh.ray_traverse_miss(bvh_ray, &mut intersect),
             (Tree::CwBvh(bvh), Query::Any) => !bvh.ray_traverse_miss(bvh_ray, &mut intersect),
-            (Tree::Wide4(_), _) => unreachable!("walked above"),
+            (Tree::Wide4(_) | Tree::Wide8(_), _) => unreachable!("walked above"),
         };
         if !found {
             return None;
@@ -1101,13 +1135,16 @@ mod tests {
     #[test]
     fn memory_counts_each_part() {
         let quad = crate::shapes::quad(Vec3::ZERO, Vec3::X, Vec3::Y);
-        for kind in [BvhKind::Bvh2, BvhKind::CwBvh, BvhKind::Wide4] {
+        for kind in [BvhKind::Bvh2, BvhKind::CwBvh, BvhKind::Wide4, BvhKind::Wide8] {
             let m = Accel::build_with(vec![quad.clone()], kind, BvhQuality::Medium).memory();
-            let leaf = if kind == BvhKind::Wide4 { 16 } else { 88 };
+            let leaf = if kind.is_wide() { 16 } else { 88 };
             assert_eq!((m.meshes, m.leaf_triangles), (72, leaf), "{kind:?}");
             assert!(m.tree > 0, "{kind:?}");
             if kind == BvhKind::Wide4 {
                 assert_eq!(m.tree, 128 + 160);
+            }
+            if kind == BvhKind::Wide8 {
+                assert_eq!(m.tree, 256 + 160);
             }
             assert_eq!(m.total(), m.tree + 72 + leaf, "{kind:?}");
         }
@@ -1121,7 +1158,7 @@ mod tests {
     #[test]
     fn every_tree_answers_like_brute_force() {
         let sphere = crate::shapes::uv_sphere(Vec3::new(0.3, -0.2, 0.1), 1.0, 64, 64, false);
-        let trees: Vec<Accel> = [BvhKind::Bvh2, BvhKind::CwBvh, BvhKind::Wide4]
+        let trees: Vec<Accel> = [BvhKind::Bvh2, BvhKind::CwBvh, BvhKind::Wide4, BvhKind::Wide8]
             .map(|kind| Accel::build_with(vec![sphere.clone()], kind, BvhQuality::Medium))
             .into_iter()
             .collect();

@@ -1,13 +1,13 @@
-//! whitted's own builder of the 4-wide tree: top-down binned SAH (Wald, "On fast
+//! whitted's own builder of the wide trees (4 or 8 children a node): top-down binned SAH (Wald, "On fast
 //! Construction of SAH-based Bounding Volume Hierarchies", 2007) over the triangles'
-//! padded boxes, opening each node into up to four children as it goes, in parallel.
+//! padded boxes, opening each node into up to `W` children as it goes, in parallel.
 //!
 //! Each split bins the range's box centroids into `bins` slots on each of the three
 //! axes in one pass (each slot's count and the union of its boxes), and cuts between the
 //! two slots of least surface area heuristic cost `area(left) n(left) + area(right)
 //! n(right)`; the partition that follows gathers each side's centroid bounds. Ranges
 //! whose centroids coincide are cut at their middle. A wide node opens
-//! the child of largest box area until it has four or only leaves are left, as the
+//! the child of largest box area until it has `W` or only leaves are left, as the
 //! collapse of a binary tree would (Wald, Benthin and Boulos 2008). A leaf holds at most
 //! four triangles: one packet, tested at once.
 //!
@@ -20,7 +20,7 @@
 use glam::{Vec3, Vec3A};
 use rayon::prelude::*;
 
-use super::{Bvh4, EMPTY, EMPTY_NODE, LEAF_TRIANGLES, Node};
+use super::{Bvh, EMPTY, LEAF_TRIANGLES, Node};
 use crate::triangle::Tri4;
 
 /// A triangle as the builder sees it: its padded box and its id.
@@ -284,11 +284,12 @@ fn bounds_of(prims: &[Prim]) -> (Aabb, Aabb) {
 
 /// Up to four children of `kid`: the widest child that is not a leaf is split until
 /// there are four, or only leaves. Sorted by their start in the array.
-fn open(prims: &mut [Prim], kid: &Kid, bins: usize) -> ([Kid; 4], usize) {
+fn open<const W: usize>(prims: &mut [Prim], kid: &Kid, bins: usize) -> ([Kid; W], usize) {
     let (a, b) = split(prims, kid, bins);
-    let mut kids = [a, b, a, a];
+    let mut kids = [a; W];
+    kids[1] = b;
     let mut n = 2;
-    while n < 4 {
+    while n < W {
         let widest = (0..n)
             .filter(|&i| !kids[i].is_leaf())
             .max_by(|&i, &j| kids[i].bounds.half_area().total_cmp(&kids[j].bounds.half_area()));
@@ -303,9 +304,8 @@ fn open(prims: &mut [Prim], kid: &Kid, bins: usize) -> ([Kid; 4], usize) {
 }
 
 /// A tree under construction: nodes and packets with indices local to it.
-#[derive(Default)]
-struct Part {
-    nodes: Vec<Node>,
+struct Part<const W: usize> {
+    nodes: Vec<Node<W>>,
     packets: Vec<Tri4>,
 }
 
@@ -316,7 +316,13 @@ struct Deferred {
     kid: Kid,
 }
 
-impl Part {
+impl<const W: usize> Default for Part<W> {
+    fn default() -> Self {
+        Self { nodes: Vec::new(), packets: Vec::new() }
+    }
+}
+
+impl<const W: usize> Part<W> {
     fn set_box(&mut self, node: usize, slot: usize, bounds: &Aabb) {
         for axis in 0..3 {
             self.nodes[node].lo[axis][slot] = bounds.lo[axis];
@@ -346,10 +352,10 @@ impl Part {
         mut deferred: Option<(&mut Vec<Deferred>, usize)>,
     ) {
         let root = self.nodes.len();
-        self.nodes.push(EMPTY_NODE);
+        self.nodes.push(Node::EMPTY);
         let mut todo = vec![(root, kid)];
         while let Some((node, kid)) = todo.pop() {
-            let (kids, n) = open(prims, &kid, bins);
+            let (kids, n) = open::<W>(prims, &kid, bins);
             for (slot, k) in kids[..n].iter().enumerate() {
                 self.set_box(node, slot, &k.bounds);
                 if k.is_leaf() {
@@ -359,7 +365,7 @@ impl Part {
                 {
                     list.push(Deferred { node, slot, kid: *k });
                 } else {
-                    self.nodes.push(EMPTY_NODE);
+                    self.nodes.push(Node::EMPTY);
                     let child = self.nodes.len() - 1;
                     self.nodes[node].child[slot] = child as u32;
                     self.nodes[node].count[slot] = 0;
@@ -370,12 +376,12 @@ impl Part {
     }
 
     /// Appends `other`, pointing `self.nodes[node]`'s slot `slot` at its root.
-    fn append(&mut self, node: usize, slot: usize, other: Part) {
+    fn append(&mut self, node: usize, slot: usize, other: Part<W>) {
         let (node_base, packet_base) = (self.nodes.len() as u32, self.packets.len() as u32);
         self.nodes[node].child[slot] = node_base;
         self.nodes[node].count[slot] = 0;
         self.nodes.extend(other.nodes.into_iter().map(|mut n| {
-            for s in 0..4 {
+            for s in 0..W {
                 match n.count[s] {
                     EMPTY => {}
                     0 => n.child[s] += node_base,
@@ -395,11 +401,15 @@ impl Part {
 /// into the tree: on 2M triangles, the boxes and the vertices `triangle` reads (if it
 /// owns them) are 130 MB that would otherwise be held through the join, the highest
 /// point of a render's memory.
-pub(crate) fn build(mut prims: Vec<Prim>, bins: usize, triangle: impl Fn(u32) -> [Vec3; 3] + Sync) -> Bvh4 {
+pub(crate) fn build<const W: usize>(
+    mut prims: Vec<Prim>,
+    bins: usize,
+    triangle: impl Fn(u32) -> [Vec3; 3] + Sync,
+) -> Bvh<W> {
     let bins = bins.clamp(2, MAX_BINS);
-    let mut top = Part::default();
+    let mut top = Part::<W>::default();
     if prims.is_empty() {
-        return Bvh4 { nodes: Vec::new(), packets: Vec::new() };
+        return Bvh::new(Vec::new(), Vec::new());
     }
     let (bounds, centroids) = if prims.len() >= PARALLEL_BINNING {
         prims.par_chunks(PARALLEL_BINNING).map(bounds_of).reduce(
@@ -415,10 +425,10 @@ pub(crate) fn build(mut prims: Vec<Prim>, bins: usize, triangle: impl Fn(u32) ->
     };
     let root = Kid { start: 0, end: prims.len(), bounds, centroids };
     if root.is_leaf() {
-        top.nodes.push(EMPTY_NODE);
+        top.nodes.push(Node::EMPTY);
         top.set_box(0, 0, &bounds);
         top.leaf(0, 0, &prims, &root, &triangle);
-        return Bvh4 { nodes: top.nodes, packets: top.packets };
+        return Bvh::new(top.nodes, top.packets);
     }
     let mut deferred = Vec::new();
     let defer = (prims.len() / 16).max(1024);
@@ -435,7 +445,7 @@ pub(crate) fn build(mut prims: Vec<Prim>, bins: usize, triangle: impl Fn(u32) ->
         rest = tail;
         offset = d.kid.end;
     }
-    let parts: Vec<Part> = pieces
+    let parts: Vec<Part<W>> = pieces
         .into_par_iter()
         .zip(&deferred)
         .map(|(piece, d)| {
@@ -456,5 +466,5 @@ pub(crate) fn build(mut prims: Vec<Prim>, bins: usize, triangle: impl Fn(u32) ->
     for (part, d) in parts.into_iter().zip(&deferred) {
         top.append(d.node, d.slot, part);
     }
-    Bvh4 { nodes: top.nodes, packets: top.packets }
+    Bvh::new(top.nodes, top.packets)
 }

@@ -1,14 +1,16 @@
-//! whitted's 4-wide BVH: each node holds the boxes of up to four children in full f32
-//! precision (no quantization: CWBVH's quantized boxes lost a 1 µm cube, docs/bvh.md),
-//! laid out axis by axis so that one ray is tested against the four boxes at once in
-//! SSE; each leaf is one packet of up to four triangles, tested at once
-//! ([`crate::triangle::Tri4`]). Built by [`build`] (binned SAH, in parallel).
+//! whitted's wide BVHs: each node holds the boxes of up to `W` children (4 or 8) in full
+//! f32 precision (no quantization: CWBVH's quantized boxes lost a 1 µm cube,
+//! docs/bvh.md), laid out axis by axis so that one ray is tested against all of them at
+//! once (SSE, four at a time; AVX, eight, where the processor has it); each leaf is one
+//! packet of up to four triangles, tested at once ([`crate::triangle::Tri4`]). Built by
+//! [`build`] (binned SAH, in parallel).
 //!
 //! The box test is obvhs's: the slab distances `(box - origin) * inverse direction`,
 //! a hit when the far distance is at least the near one and at least 0, and the near
 //! one is below the current closest hit. The inverse direction is the caller's (finite
 //! and of the direction's sign), so a ray in a box's plane is handled as obvhs handles
-//! it, and the padded triangle boxes keep such rays inside.
+//! it, and the padded triangle boxes keep such rays inside. The SSE and AVX tests are
+//! the same operations on the same values, so both give the same distances, to the bit.
 
 mod build;
 
@@ -25,20 +27,28 @@ const LEAF_TRIANGLES: u32 = 4;
 
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
-struct Node {
-    lo: [[f32; 4]; 3],
-    hi: [[f32; 4]; 3],
-    child: [u32; 4],
-    count: [u32; 4],
+struct Node<const W: usize> {
+    lo: [[f32; W]; 3],
+    hi: [[f32; W]; 3],
+    child: [u32; W],
+    count: [u32; W],
 }
 
-const EMPTY_NODE: Node = Node { lo: [[0.0; 4]; 3], hi: [[0.0; 4]; 3], child: [0; 4], count: [EMPTY; 4] };
+impl<const W: usize> Node<W> {
+    const EMPTY: Self = Self { lo: [[0.0; W]; 3], hi: [[0.0; W]; 3], child: [0; W], count: [EMPTY; W] };
+}
 
-pub(crate) struct Bvh4 {
-    nodes: Vec<Node>,
+/// A tree of `W`-wide nodes (4 or 8).
+pub(crate) struct Bvh<const W: usize> {
+    nodes: Vec<Node<W>>,
     /// The leaves' triangles, four to a packet, each leaf's packets in a row.
     packets: Vec<Tri4>,
+    /// Walk with AVX box tests (8-wide trees on processors that have AVX).
+    avx: bool,
 }
+
+pub(crate) type Bvh4 = Bvh<4>;
+pub(crate) type Bvh8 = Bvh<8>;
 
 /// A ray as the box test needs it.
 #[derive(Clone, Copy)]
@@ -55,7 +65,11 @@ struct Entry {
     t: f32,
 }
 
-impl Bvh4 {
+impl<const W: usize> Bvh<W> {
+    fn new(nodes: Vec<Node<W>>, packets: Vec<Tri4>) -> Self {
+        Self { nodes, packets, avx: W == 8 && has_avx() }
+    }
+
     pub(crate) fn memory(&self) -> usize {
         std::mem::size_of_val(&self.nodes[..]) + std::mem::size_of_val(&self.packets[..])
     }
@@ -69,7 +83,35 @@ impl Bvh4 {
     /// box the ray meets before `t_max`; `leaf` returns the new closest `t`, or `None` to
     /// stop the walk (an any-hit query has its answer).
     #[inline]
-    pub(crate) fn traverse(&self, ray: &BoxRay, mut t_max: f32, mut leaf: impl FnMut(&[Tri4], f32) -> Option<f32>) {
+    pub(crate) fn traverse(&self, ray: &BoxRay, t_max: f32, leaf: impl FnMut(&[Tri4], f32) -> Option<f32>) {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx {
+            // SAFETY: `avx` is set only where the processor has AVX.
+            unsafe { self.walk_avx(ray, t_max, leaf) };
+            return;
+        }
+        self.walk(ray, t_max, leaf, slabs);
+    }
+
+    /// [`Self::walk`] compiled with AVX, for the 8-wide box test.
+    ///
+    /// # Safety
+    /// The processor must have AVX.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn walk_avx(&self, ray: &BoxRay, t_max: f32, leaf: impl FnMut(&[Tri4], f32) -> Option<f32>) {
+        // SAFETY: this function runs only where AVX is present.
+        self.walk(ray, t_max, leaf, |node, ray| unsafe { slabs_avx(node, ray) });
+    }
+
+    #[inline(always)]
+    fn walk(
+        &self,
+        ray: &BoxRay,
+        mut t_max: f32,
+        mut leaf: impl FnMut(&[Tri4], f32) -> Option<f32>,
+        slabs: impl Fn(&Node<W>, &BoxRay) -> [f32; W],
+    ) {
         if self.nodes.is_empty() {
             return;
         }
@@ -79,7 +121,7 @@ impl Bvh4 {
             if current.count == 0 {
                 let node = &self.nodes[current.child as usize];
                 let near = slabs(node, ray);
-                let mut hits = [Entry { child: 0, count: 0, t: 0.0 }; 4];
+                let mut hits = [Entry { child: 0, count: 0, t: 0.0 }; W];
                 let mut n = 0;
                 for (i, &t) in near.iter().enumerate() {
                     if t < t_max && node.count[i] != EMPTY {
@@ -118,15 +160,32 @@ impl Bvh4 {
     }
 }
 
-/// The near distance of the ray to each of the node's four boxes, or infinity where it
-/// misses one.
-#[inline(always)]
-fn slabs(node: &Node, ray: &BoxRay) -> [f32; 4] {
+fn has_avx() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        // SSE2 is part of x86-64 itself: no feature detection needed.
-        // SAFETY: the loads read the node's 16-byte-aligned [f32; 4] rows.
-        unsafe { slabs_sse(node, ray) }
+        std::arch::is_x86_feature_detected!("avx")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// The near distance of the ray to each of the node's boxes, or infinity where it
+/// misses one: four boxes at a time in SSE.
+#[inline(always)]
+fn slabs<const W: usize>(node: &Node<W>, ray: &BoxRay) -> [f32; W] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let mut out = [f32::INFINITY; W];
+        for first in (0..W).step_by(4) {
+            // SSE2 is part of x86-64 itself: no feature detection needed.
+            // SAFETY: W is a multiple of 4 (4 or 8); the loads read 16-byte-aligned
+            // [f32; 4] pieces of the node's rows.
+            let four = unsafe { slabs_sse(node, ray, first) };
+            out[first..first + 4].copy_from_slice(&four);
+        }
+        out
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
@@ -134,20 +193,21 @@ fn slabs(node: &Node, ray: &BoxRay) -> [f32; 4] {
     }
 }
 
+/// The near distances of boxes `first..first + 4`.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn slabs_sse(node: &Node, ray: &BoxRay) -> [f32; 4] {
+unsafe fn slabs_sse<const W: usize>(node: &Node<W>, ray: &BoxRay, first: usize) -> [f32; 4] {
     use std::arch::x86_64::*;
-    // SAFETY (whole body): SSE2 is always present on x86-64; the rows are [f32; 4] at
-    // 16-byte-aligned offsets of a 64-byte-aligned node.
+    // SAFETY (whole body): SSE2 is always present on x86-64; the rows' pieces are
+    // [f32; 4] at 16-byte-aligned offsets of a 64-byte-aligned node (first is 0 or 4).
     unsafe {
         let mut t_near = _mm_setzero_ps();
         let mut t_far = _mm_set1_ps(f32::INFINITY);
         for axis in 0..3 {
             let o = _mm_set1_ps(ray.origin[axis]);
             let inv = _mm_set1_ps(ray.inv_direction[axis]);
-            let a = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(node.lo[axis].as_ptr()), o), inv);
-            let b = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(node.hi[axis].as_ptr()), o), inv);
+            let a = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(node.lo[axis].as_ptr().add(first)), o), inv);
+            let b = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(node.hi[axis].as_ptr().add(first)), o), inv);
             t_near = _mm_max_ps(t_near, _mm_min_ps(a, b));
             t_far = _mm_min_ps(t_far, _mm_max_ps(a, b));
         }
@@ -159,22 +219,56 @@ unsafe fn slabs_sse(node: &Node, ray: &BoxRay) -> [f32; 4] {
     }
 }
 
+/// [`slabs`] for eight boxes at once: the same operations in AVX.
+///
+/// # Safety
+/// The processor must have AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[inline]
+unsafe fn slabs_avx<const W: usize>(node: &Node<W>, ray: &BoxRay) -> [f32; W] {
+    use std::arch::x86_64::*;
+    if W != 8 {
+        return slabs(node, ray);
+    }
+    // SAFETY (whole body): AVX is present (the caller's promise); W is 8, so each row
+    // is [f32; 8] at a 32-byte-aligned offset of a 64-byte-aligned node.
+    unsafe {
+        let mut t_near = _mm256_setzero_ps();
+        let mut t_far = _mm256_set1_ps(f32::INFINITY);
+        for axis in 0..3 {
+            let o = _mm256_set1_ps(ray.origin[axis]);
+            let inv = _mm256_set1_ps(ray.inv_direction[axis]);
+            let a = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.lo[axis].as_ptr()), o), inv);
+            let b = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.hi[axis].as_ptr()), o), inv);
+            t_near = _mm256_max_ps(t_near, _mm256_min_ps(a, b));
+            t_far = _mm256_min_ps(t_far, _mm256_max_ps(a, b));
+        }
+        // _CMP_GE_OS is SSE's cmpge: ordered, so a NaN compares false, as there.
+        let hit = _mm256_cmp_ps::<_CMP_GE_OS>(t_far, t_near);
+        let near = _mm256_blendv_ps(_mm256_set1_ps(f32::INFINITY), t_near, hit);
+        let mut out = [0.0f32; W];
+        _mm256_storeu_ps(out.as_mut_ptr(), near);
+        out
+    }
+}
+
 #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
 #[inline(always)]
-fn slabs_scalar(node: &Node, ray: &BoxRay) -> [f32; 4] {
-    let mut t_near = [0.0f32; 4];
-    let mut t_far = [f32::INFINITY; 4];
+fn slabs_scalar<const W: usize>(node: &Node<W>, ray: &BoxRay) -> [f32; W] {
+    let mut t_near = [0.0f32; W];
+    let mut t_far = [f32::INFINITY; W];
     for axis in 0..3 {
         let (o, inv) = (ray.origin[axis], ray.inv_direction[axis]);
-        for i in 0..4 {
+        for i in 0..W {
             let a = (node.lo[axis][i] - o) * inv;
             let b = (node.hi[axis][i] - o) * inv;
             t_near[i] = t_near[i].max(a.min(b));
             t_far[i] = t_far[i].min(a.max(b));
         }
     }
-    let mut out = [f32::INFINITY; 4];
-    for i in 0..4 {
+    let mut out = [f32::INFINITY; W];
+    for i in 0..W {
         if t_far[i] >= t_near[i] {
             out[i] = t_near[i];
         }
@@ -229,22 +323,33 @@ mod tests {
     use super::*;
     use crate::shapes;
 
-    /// The SSE box test gives the scalar one's answers, misses and edge cases included
-    /// (rays in a box's plane, origins inside, boxes behind).
+    /// The SSE box test (four and eight boxes) and the AVX one give the scalar one's
+    /// answers, misses and edge cases included (rays in a box's plane, origins inside,
+    /// boxes behind).
     #[test]
-    fn sse_and_scalar_box_tests_agree() {
-        let mut node = EMPTY_NODE;
+    fn sse_avx_and_scalar_box_tests_agree() {
+        let mut node = Node::<8>::EMPTY;
         let boxes = [
             ([0.0, 0.0, 0.0], [1.0, 1.0, 1.0]),
             ([2.0, -1.0, 0.5], [3.0, 0.0, 0.5]),
             ([-5.0; 3], [-4.0; 3]),
             ([0.5; 3], [0.5; 3]),
+            ([0.0, 0.4, -1.0], [0.2, 0.6, 2.0]),
+            ([-1.0, 0.5, -4.0], [3.0, 0.5, -2.5]),
+            ([0.3, -1.0, 0.4], [0.3, 2.0, 0.6]),
+            ([1.0, 0.0, 0.0], [2.0, 0.5, 0.5]),
         ];
         for (i, (lo, hi)) in boxes.iter().enumerate() {
             for axis in 0..3 {
                 node.lo[axis][i] = lo[axis];
                 node.hi[axis][i] = hi[axis];
             }
+        }
+        // The first four boxes as a 4-wide node.
+        let mut four = Node::<4>::EMPTY;
+        for axis in 0..3 {
+            four.lo[axis].copy_from_slice(&node.lo[axis][..4]);
+            four.hi[axis].copy_from_slice(&node.hi[axis][..4]);
         }
         let mut n = 0;
         for (ox, oz) in
@@ -258,11 +363,16 @@ mod tests {
                 let ray = BoxRay { origin: [ox, 0.5, oz], inv_direction: [inv(0.2), inv(dy), inv(1.0)] };
                 let scalar = slabs_scalar(&node, &ray);
                 assert_eq!(slabs(&node, &ray), scalar, "origin x {ox}, direction y {dy}");
+                assert_eq!(slabs(&four, &ray)[..], scalar[..4], "4 wide: origin x {ox}, direction y {dy}");
+                #[cfg(target_arch = "x86_64")]
+                if has_avx() {
+                    // SAFETY: the processor has AVX.
+                    assert_eq!(unsafe { slabs_avx(&node, &ray) }, scalar, "AVX: origin x {ox}, direction y {dy}");
+                }
                 n += scalar.iter().filter(|t| t.is_finite()).count();
             }
         }
-        // 15 of the 196 (ray, box) pairs hit.
-        assert!(n >= 10, "the cases should hit some boxes: {n}");
+        assert!(n >= 20, "the cases should hit some boxes: {n}");
     }
 
     /// Every triangle is in the tree's packets once, with its own vertices, every
@@ -271,6 +381,11 @@ mod tests {
     /// middle), on one thread and on two alike.
     #[test]
     fn build_keeps_every_triangle_once_inside_its_boxes() {
+        build_checks::<4>();
+        build_checks::<8>();
+    }
+
+    fn build_checks<const W: usize>() {
         use crate::triangle::NO_TRIANGLE;
         let sphere = shapes::uv_sphere(glam::Vec3::ZERO, 1.0, 64, 32, false);
         let mut sets: Vec<Vec<[glam::Vec3; 3]>> = vec![(0..sphere.n_triangles()).map(|t| sphere.triangle(t)).collect()];
@@ -293,22 +408,22 @@ mod tests {
             };
             let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
             let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-            let wide = one.install(|| build(prims(), 16, |id| tris[id as usize]));
-            let again = two.install(|| build(prims(), 16, |id| tris[id as usize]));
+            let wide: Bvh<W> = one.install(|| build(prims(), 16, |id| tris[id as usize]));
+            let again: Bvh<W> = two.install(|| build(prims(), 16, |id| tris[id as usize]));
             assert_eq!(format!("{:?}", wide.nodes), format!("{:?}", again.nodes), "the thread count changed the tree");
             let mut seen = vec![0u32; tris.len()];
-            let inside = |node: &Node, slot: usize, v: glam::Vec3| {
+            let inside = |node: &Node<W>, slot: usize, v: glam::Vec3| {
                 (0..3).all(|axis| node.lo[axis][slot] <= v[axis] && v[axis] <= node.hi[axis][slot])
             };
             for node in &wide.nodes {
-                for slot in 0..4 {
+                for slot in 0..W {
                     let (child, count) = (node.child[slot] as usize, node.count[slot]);
                     if count == EMPTY {
                         continue;
                     }
                     if count == 0 {
                         let inner = &wide.nodes[child];
-                        for s in (0..4).filter(|&s| inner.count[s] != EMPTY) {
+                        for s in (0..W).filter(|&s| inner.count[s] != EMPTY) {
                             let corners = [0, 1, 2].map(|a| inner.lo[a][s]);
                             assert!(inside(node, slot, glam::Vec3::from_array(corners)));
                             let corners = [0, 1, 2].map(|a| inner.hi[a][s]);
