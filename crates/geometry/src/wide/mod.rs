@@ -35,7 +35,11 @@ struct Node<const W: usize> {
 }
 
 impl<const W: usize> Node<W> {
-    const EMPTY: Self = Self { lo: [[0.0; W]; 3], hi: [[0.0; W]; 3], child: [0; W], count: [EMPTY; W] };
+    /// No children. An empty slot's box lies at +infinity on every axis, so that the box
+    /// test gives it no distance below any `t_max` (it misses, or meets it at infinity)
+    /// and the walk need not look at `count` to skip it.
+    const EMPTY: Self =
+        Self { lo: [[f32::INFINITY; W]; 3], hi: [[f32::INFINITY; W]; 3], child: [0; W], count: [EMPTY; W] };
 }
 
 /// A tree of `W`-wide nodes (4 or 8).
@@ -101,7 +105,7 @@ impl<const W: usize> Bvh<W> {
     #[target_feature(enable = "avx")]
     unsafe fn walk_avx(&self, ray: &BoxRay, t_max: f32, leaf: impl FnMut(&[Tri4], f32) -> Option<f32>) {
         // SAFETY: this function runs only where AVX is present.
-        self.walk(ray, t_max, leaf, |node, ray| unsafe { slabs_avx(node, ray) });
+        self.walk(ray, t_max, leaf, |node, ray, t_max| unsafe { slabs_avx(node, ray, t_max) });
     }
 
     #[inline(always)]
@@ -110,7 +114,7 @@ impl<const W: usize> Bvh<W> {
         ray: &BoxRay,
         mut t_max: f32,
         mut leaf: impl FnMut(&[Tri4], f32) -> Option<f32>,
-        slabs: impl Fn(&Node<W>, &BoxRay) -> [f32; W],
+        slabs: impl Fn(&Node<W>, &BoxRay, f32) -> ([f32; W], u32),
     ) {
         if self.nodes.is_empty() {
             return;
@@ -120,12 +124,23 @@ impl<const W: usize> Bvh<W> {
         loop {
             if current.count == 0 {
                 let node = &self.nodes[current.child as usize];
-                let near = slabs(node, ray);
-                let mut hits = [Entry { child: 0, count: 0, t: 0.0 }; W];
-                let mut n = 0;
-                for (i, &t) in near.iter().enumerate() {
-                    if t < t_max && node.count[i] != EMPTY {
-                        // Insertion by distance, nearest first.
+                // `mask`: the slots met before t_max (empty slots never are: Node::EMPTY).
+                let (near, mut mask) = slabs(node, ray, t_max);
+                if mask == 0 {
+                    // Nothing here: the next entry of the stack.
+                } else if mask & (mask - 1) == 0 {
+                    // One child: no order to find.
+                    let i = mask.trailing_zeros() as usize;
+                    current = Entry { child: node.child[i], count: node.count[i], t: near[i] };
+                    continue;
+                } else {
+                    let mut hits = [Entry { child: 0, count: 0, t: 0.0 }; W];
+                    let mut n = 0;
+                    while mask != 0 {
+                        let i = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        let t = near[i];
+                        // Insertion by distance, nearest first (a tie keeps slot order).
                         let mut j = n;
                         while j > 0 && hits[j - 1].t > t {
                             hits[j] = hits[j - 1];
@@ -134,8 +149,6 @@ impl<const W: usize> Bvh<W> {
                         hits[j] = Entry { child: node.child[i], count: node.count[i], t };
                         n += 1;
                     }
-                }
-                if n > 0 {
                     for h in hits[1..n].iter().rev() {
                         stack.push(*h);
                     }
@@ -172,31 +185,34 @@ fn has_avx() -> bool {
 }
 
 /// The near distance of the ray to each of the node's boxes, or infinity where it
-/// misses one: four boxes at a time in SSE.
+/// misses one, and the bit mask of the boxes whose near distance is below `t_max`:
+/// four boxes at a time in SSE.
 #[inline(always)]
-fn slabs<const W: usize>(node: &Node<W>, ray: &BoxRay) -> [f32; W] {
+fn slabs<const W: usize>(node: &Node<W>, ray: &BoxRay, t_max: f32) -> ([f32; W], u32) {
     #[cfg(target_arch = "x86_64")]
     {
         let mut out = [f32::INFINITY; W];
+        let mut mask = 0;
         for first in (0..W).step_by(4) {
             // SSE2 is part of x86-64 itself: no feature detection needed.
             // SAFETY: W is a multiple of 4 (4 or 8); the loads read 16-byte-aligned
             // [f32; 4] pieces of the node's rows.
-            let four = unsafe { slabs_sse(node, ray, first) };
+            let (four, bits) = unsafe { slabs_sse(node, ray, t_max, first) };
             out[first..first + 4].copy_from_slice(&four);
+            mask |= bits << first;
         }
-        out
+        (out, mask)
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
-        slabs_scalar(node, ray)
+        slabs_scalar(node, ray, t_max)
     }
 }
 
 /// The near distances of boxes `first..first + 4`.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn slabs_sse<const W: usize>(node: &Node<W>, ray: &BoxRay, first: usize) -> [f32; 4] {
+unsafe fn slabs_sse<const W: usize>(node: &Node<W>, ray: &BoxRay, t_max: f32, first: usize) -> ([f32; 4], u32) {
     use std::arch::x86_64::*;
     // SAFETY (whole body): SSE2 is always present on x86-64; the rows' pieces are
     // [f32; 4] at 16-byte-aligned offsets of a 64-byte-aligned node (first is 0 or 4).
@@ -213,9 +229,10 @@ unsafe fn slabs_sse<const W: usize>(node: &Node<W>, ray: &BoxRay, first: usize) 
         }
         let hit = _mm_cmpge_ps(t_far, t_near);
         let near = _mm_or_ps(_mm_and_ps(hit, t_near), _mm_andnot_ps(hit, _mm_set1_ps(f32::INFINITY)));
+        let mask = _mm_movemask_ps(_mm_cmplt_ps(near, _mm_set1_ps(t_max))) as u32;
         let mut out = [0.0f32; 4];
         _mm_storeu_ps(out.as_mut_ptr(), near);
-        out
+        (out, mask)
     }
 }
 
@@ -226,10 +243,10 @@ unsafe fn slabs_sse<const W: usize>(node: &Node<W>, ray: &BoxRay, first: usize) 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
 #[inline]
-unsafe fn slabs_avx<const W: usize>(node: &Node<W>, ray: &BoxRay) -> [f32; W] {
+unsafe fn slabs_avx<const W: usize>(node: &Node<W>, ray: &BoxRay, t_max: f32) -> ([f32; W], u32) {
     use std::arch::x86_64::*;
     if W != 8 {
-        return slabs(node, ray);
+        return slabs(node, ray, t_max);
     }
     // SAFETY (whole body): AVX is present (the caller's promise); W is 8, so each row
     // is [f32; 8] at a 32-byte-aligned offset of a 64-byte-aligned node.
@@ -247,15 +264,16 @@ unsafe fn slabs_avx<const W: usize>(node: &Node<W>, ray: &BoxRay) -> [f32; W] {
         // _CMP_GE_OS is SSE's cmpge: ordered, so a NaN compares false, as there.
         let hit = _mm256_cmp_ps::<_CMP_GE_OS>(t_far, t_near);
         let near = _mm256_blendv_ps(_mm256_set1_ps(f32::INFINITY), t_near, hit);
+        let mask = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LT_OS>(near, _mm256_set1_ps(t_max))) as u32;
         let mut out = [0.0f32; W];
         _mm256_storeu_ps(out.as_mut_ptr(), near);
-        out
+        (out, mask)
     }
 }
 
 #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
 #[inline(always)]
-fn slabs_scalar<const W: usize>(node: &Node<W>, ray: &BoxRay) -> [f32; W] {
+fn slabs_scalar<const W: usize>(node: &Node<W>, ray: &BoxRay, t_max: f32) -> ([f32; W], u32) {
     let mut t_near = [0.0f32; W];
     let mut t_far = [f32::INFINITY; W];
     for axis in 0..3 {
@@ -268,12 +286,14 @@ fn slabs_scalar<const W: usize>(node: &Node<W>, ray: &BoxRay) -> [f32; W] {
         }
     }
     let mut out = [f32::INFINITY; W];
+    let mut mask = 0;
     for i in 0..W {
         if t_far[i] >= t_near[i] {
             out[i] = t_near[i];
         }
+        mask |= u32::from(out[i] < t_max) << i;
     }
-    out
+    (out, mask)
 }
 
 /// The walk's stack: a fixed array, spilling to the heap only for trees deeper than
@@ -351,7 +371,7 @@ mod tests {
             four.lo[axis].copy_from_slice(&node.lo[axis][..4]);
             four.hi[axis].copy_from_slice(&node.hi[axis][..4]);
         }
-        let mut n = 0;
+        let (mut n, mut masked) = (0, 0);
         for (ox, oz) in
             [(-2.0f32, -3.0f32), (-0.5, -3.0), (0.0, -3.0), (0.3, 0.5), (0.5, -3.0), (2.5, -3.0), (2.0, 0.5)]
         {
@@ -361,18 +381,25 @@ mod tests {
                     if d < 0.0 { -m } else { m }
                 };
                 let ray = BoxRay { origin: [ox, 0.5, oz], inv_direction: [inv(0.2), inv(dy), inv(1.0)] };
-                let scalar = slabs_scalar(&node, &ray);
-                assert_eq!(slabs(&node, &ray), scalar, "origin x {ox}, direction y {dy}");
-                assert_eq!(slabs(&four, &ray)[..], scalar[..4], "4 wide: origin x {ox}, direction y {dy}");
+                let t_max = 2.5;
+                let scalar = slabs_scalar(&node, &ray, t_max);
+                assert_eq!(slabs(&node, &ray, t_max), scalar, "origin x {ox}, direction y {dy}");
+                let (near, mask) = slabs(&four, &ray, t_max);
+                assert_eq!((&near[..], mask), (&scalar.0[..4], scalar.1 & 0xf), "4 wide: origin x {ox}, dir y {dy}");
                 #[cfg(target_arch = "x86_64")]
                 if has_avx() {
                     // SAFETY: the processor has AVX.
-                    assert_eq!(unsafe { slabs_avx(&node, &ray) }, scalar, "AVX: origin x {ox}, direction y {dy}");
+                    assert_eq!(
+                        unsafe { slabs_avx(&node, &ray, t_max) },
+                        scalar,
+                        "AVX: origin x {ox}, direction y {dy}"
+                    );
                 }
-                n += scalar.iter().filter(|t| t.is_finite()).count();
+                n += scalar.0.iter().filter(|t| t.is_finite()).count();
+                masked += scalar.0.iter().filter(|&&t| t.is_finite() && t >= t_max).count();
             }
         }
-        assert!(n >= 20, "the cases should hit some boxes: {n}");
+        assert!(n >= 20 && masked > 0, "the cases should hit some boxes, some beyond t_max: {n}, {masked}");
     }
 
     /// Every triangle is in the tree's packets once, with its own vertices, every
