@@ -225,8 +225,7 @@ pub struct Prepared {
     pub film: FilmSpec,
     pub settings: Settings,
     pub load_time: Duration,
-    /// FNV-1a 64 of the scene file's bytes (0 when it could not be read again), for the
-    /// EXR header's provenance.
+    /// FNV-1a 64 of the scene file's bytes, for the EXR header's provenance.
     pub scene_hash: u64,
 }
 
@@ -266,14 +265,21 @@ pub fn run(job: &Job, observer: &dyn Observer) -> Result<Summary, Error> {
 /// Bad input: the scene, the size, the camera index, the sample count.
 pub fn prepare(job: &Job) -> Result<Prepared, Error> {
     let load_start = Instant::now();
-    // The fingerprint is taken on a thread of its own while the (mostly single-threaded)
-    // loader runs: on big's 48 MB, reading and hashing again at the end took 0.1 s.
-    let (loaded, scene_hash) = std::thread::scope(|s| {
-        let hash = s.spawn(|| scene_hash(&job.scene));
-        let loaded = load(&job.scene);
-        (loaded, hash.join().unwrap_or(0))
-    });
-    let mut scene = loaded?;
+    // The file is read once; its fingerprint is taken on a thread of its own while the
+    // (mostly single-threaded) loader parses the same bytes. On big's 48 MB, reading and
+    // hashing again at the end took 0.1 s, and a second read beside the loader 48 MB.
+    let (mut scene, scene_hash) = match &job.scene {
+        SceneSource::File(path) => {
+            let bytes = gltf::read(path)?;
+            let (loaded, hash) = std::thread::scope(|s| {
+                let hash = s.spawn(|| fnv1a64(&bytes));
+                let loaded = gltf::load_read(path, &bytes);
+                (loaded, hash.join().unwrap_or(0))
+            });
+            (loaded?, hash)
+        }
+        SceneSource::Builtin => (load(&job.scene)?, fnv1a64(crate::DEFAULT_SCENE)),
+    };
     let load_time = load_start.elapsed();
     let file_aspect = scene.cameras.get(job.camera).and_then(|c| c.aspect_ratio);
     let n_file_cameras = scene.cameras.len();
@@ -467,13 +473,6 @@ fn provenance(job: &Job, scene_hash: u64, s: &Summary, camera: &Camera) -> Prove
 }
 
 /// The fingerprint of the scene's file: [`fnv1a64`] of its bytes, 0 when unreadable.
-fn scene_hash(source: &SceneSource) -> u64 {
-    match source {
-        SceneSource::File(path) => std::fs::read(path).map(|b| fnv1a64(&b)).unwrap_or(0),
-        SceneSource::Builtin => fnv1a64(crate::DEFAULT_SCENE),
-    }
-}
-
 /// FNV-1a, 64 bit: a short fingerprint of the scene file for the EXR header.
 fn fnv1a64(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf29ce484222325, |h, &b| (h ^ b as u64).wrapping_mul(0x100000001b3))

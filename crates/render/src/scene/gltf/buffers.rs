@@ -1,6 +1,7 @@
 //! Bytes: buffers from the GLB chunk, `data:` URIs or files confined to the scene's
 //! folder; buffer views and accessors read with every range checked.
 
+use std::borrow::Cow;
 use std::path::Path;
 
 use base64::Engine as _;
@@ -16,16 +17,17 @@ const MAX_COUNT: usize = 1 << 28;
 const MAX_FILE_BYTES: u64 = 4 << 30;
 
 impl Loader<'_> {
-    pub(super) fn load_buffers(&self, blob: Option<&[u8]>) -> Result<Vec<Vec<u8>>, LoadError> {
+    pub(super) fn load_buffers<'b>(&self, blob: Option<Cow<'b, [u8]>>) -> Result<Vec<Cow<'b, [u8]>>, LoadError> {
         self.doc
             .buffers()
             .map(|buffer| {
                 let what = format!("buffer {}", buffer.index());
                 let data = match buffer.source() {
+                    // Cloning a borrowed chunk copies no bytes.
                     gltf::buffer::Source::Bin => blob
-                        .ok_or_else(|| self.invalid(&what, "refers to the GLB binary chunk, which is missing"))?
-                        .to_vec(),
-                    gltf::buffer::Source::Uri(uri) => self.read_uri(uri, &what)?,
+                        .clone()
+                        .ok_or_else(|| self.invalid(&what, "refers to the GLB binary chunk, which is missing"))?,
+                    gltf::buffer::Source::Uri(uri) => Cow::Owned(self.read_uri(uri, &what)?),
                 };
                 if data.len() < buffer.length() {
                     return Err(self.invalid(
@@ -111,9 +113,17 @@ impl Loader<'_> {
         }
     }
 
-    /// All components of an accessor as f64 (exact for f32 and u32), `count * n` values,
-    /// normalized integers mapped to [0, 1] or [-1, 1]. Sparse substitution applied.
-    pub(super) fn components(&self, accessor: &gltf::Accessor, n: usize, what: &str) -> Result<Vec<f64>, LoadError> {
+    /// All components of an accessor, `count * n` values, each decoded as f64 (exact for
+    /// f32 and u32; normalized integers mapped to [0, 1] or [-1, 1]) and stored as
+    /// `convert` makes it (no f64 copy of the accessor is kept). Sparse substitution
+    /// applied.
+    pub(super) fn components<T: Copy + Default>(
+        &self,
+        accessor: &gltf::Accessor,
+        n: usize,
+        what: &str,
+        convert: impl Fn(f64) -> T + Copy,
+    ) -> Result<Vec<T>, LoadError> {
         let what = format!("accessor {} ({what})", accessor.index());
         if accessor.dimensions().multiplicity() != n {
             return Err(self.invalid(&what, format!("has type {:?}, expected {n} components", accessor.dimensions())));
@@ -146,7 +156,7 @@ impl Loader<'_> {
                 _ => raw,
             }
         };
-        let mut values = vec![0.0; count * n];
+        let mut values = vec![T::default(); count * n];
         if let Some(view) = accessor.view() {
             let bytes = self.view_bytes(&view, &what)?;
             let stride = view.stride().unwrap_or(elem);
@@ -163,11 +173,35 @@ impl Loader<'_> {
                     format!("needs bytes up to {needed:?} of buffer view {} but it has {}", view.index(), bytes.len()),
                 ));
             }
-            for (i, chunk) in values.chunks_exact_mut(n).enumerate() {
-                let start = accessor.offset() + i * stride;
-                for (c, v) in chunk.iter_mut().enumerate() {
-                    *v = decode(&bytes[start + c * comp..]);
+            // One loop per component type (the bounds were checked above): the common
+            // float and index data is read without a test of its type per value.
+            let elements = (0..count).map(|i| &bytes[accessor.offset() + i * stride..][..elem]);
+            let fill = |values: &mut [T], read: &dyn Fn(&[u8]) -> f64| {
+                for (chunk, element) in values.chunks_exact_mut(n).zip(elements.clone()) {
+                    for (v, b) in chunk.iter_mut().zip(element.chunks_exact(comp)) {
+                        *v = convert(read(b));
+                    }
                 }
+            };
+            match (data_type, normalized) {
+                (DataType::F32, _) => {
+                    for (chunk, element) in values.chunks_exact_mut(n).zip(elements) {
+                        for (v, b) in chunk.iter_mut().zip(element.chunks_exact(4)) {
+                            *v = convert(f32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64);
+                        }
+                    }
+                }
+                (DataType::U32, false) => {
+                    for (v, b) in values.iter_mut().zip(elements.flat_map(|e| e.chunks_exact(4))) {
+                        *v = convert(u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64);
+                    }
+                }
+                (DataType::U16, false) => {
+                    for (v, b) in values.iter_mut().zip(elements.flat_map(|e| e.chunks_exact(2))) {
+                        *v = convert(u16::from_le_bytes([b[0], b[1]]) as f64);
+                    }
+                }
+                _ => fill(&mut values, &decode),
             }
         }
         if let Some(sparse) = accessor.sparse() {
@@ -206,7 +240,7 @@ impl Loader<'_> {
                 }
                 let start = sparse.values().offset() + k * elem;
                 for c in 0..n {
-                    values[index * n + c] = decode(&value_bytes[start + c * comp..]);
+                    values[index * n + c] = convert(decode(&value_bytes[start + c * comp..]));
                 }
             }
         }
@@ -214,8 +248,8 @@ impl Loader<'_> {
     }
 
     pub(super) fn vec3s(&self, accessor: &gltf::Accessor, what: &str) -> Result<Vec<Vec3>, LoadError> {
-        let values = self.components(accessor, 3, what)?;
-        let out: Vec<Vec3> = values.chunks_exact(3).map(|c| Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32)).collect();
+        let values = self.components(accessor, 3, what, |v| v as f32)?;
+        let out: Vec<Vec3> = values.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect();
         if let Some(i) = out.iter().position(|v| !v.is_finite()) {
             return Err(self.invalid(
                 format!("accessor {} ({what})", accessor.index()),
@@ -226,8 +260,8 @@ impl Loader<'_> {
     }
 
     pub(super) fn vec2s(&self, accessor: &gltf::Accessor, what: &str) -> Result<Vec<Vec2>, LoadError> {
-        let values = self.components(accessor, 2, what)?;
-        Ok(values.chunks_exact(2).map(|c| Vec2::new(c[0] as f32, c[1] as f32)).collect())
+        let values = self.components(accessor, 2, what, |v| v as f32)?;
+        Ok(values.chunks_exact(2).map(|c| Vec2::new(c[0], c[1])).collect())
     }
 
     pub(super) fn indices(&self, accessor: &gltf::Accessor, what: &str) -> Result<Vec<u32>, LoadError> {
@@ -236,7 +270,7 @@ impl Loader<'_> {
                 self.invalid(format!("accessor {} ({what})", accessor.index()), "indices must be unsigned integers")
             );
         }
-        Ok(self.components(accessor, 1, what)?.into_iter().map(|v| v as u32).collect())
+        self.components(accessor, 1, what, |v| v as u32)
     }
 }
 

@@ -27,6 +27,7 @@ mod nodes;
 #[cfg(test)]
 mod test_files;
 
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 use glam::DMat4;
@@ -45,10 +46,26 @@ const SUPPORTED_REQUIRED: &[&str] = &["KHR_lights_punctual", "KHR_texture_transf
 /// # Errors
 /// A [`LoadError`] naming the file and the problem; never panics on bad input.
 pub fn load(path: &Path) -> Result<Scene, LoadError> {
-    let name = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|error| LoadError::Io { path: name.clone(), error })?;
+    let bytes = read(path)?;
+    load_read(path, &bytes)
+}
+
+/// The bytes of the file at `path`, for [`load_read`].
+///
+/// # Errors
+/// [`LoadError::Io`] naming the file.
+pub fn read(path: &Path) -> Result<Vec<u8>, LoadError> {
+    std::fs::read(path).map_err(|error| LoadError::Io { path: path.display().to_string(), error })
+}
+
+/// Loads the `.gltf` or `.glb` file at `path` from its `bytes`, already read; external
+/// URIs resolve against its folder.
+///
+/// # Errors
+/// A [`LoadError`] naming the file and the problem; never panics on bad input.
+pub fn load_read(path: &Path, bytes: &[u8]) -> Result<Scene, LoadError> {
     let base = path.parent().map(|p| if p.as_os_str().is_empty() { Path::new(".") } else { p });
-    load_slice(&bytes, &name, base)
+    load_slice(bytes, &path.display().to_string(), base)
 }
 
 /// Loads glTF from memory. External URIs resolve against `base_dir`; without one, only
@@ -71,14 +88,24 @@ pub fn load_slice(bytes: &[u8], name: &str, base_dir: Option<&Path>) -> Result<S
 struct Loader<'a> {
     doc: &'a gltf::Document,
     name: &'a str,
-    buffers: Vec<Vec<u8>>,
+    /// The buffers' bytes: the GLB binary chunk borrowed from the file's bytes, the
+    /// others read or decoded.
+    buffers: Vec<Cow<'a, [u8]>>,
     base_dir: Option<PathBuf>,
 }
 
 impl<'a> Loader<'a> {
     fn run(bytes: &[u8], name: &str, base_dir: Option<&Path>) -> Result<Scene, LoadError> {
         let parse_error = |e: gltf::Error| LoadError::Parse { path: name.into(), message: short_message(e) };
-        let unvalidated = gltf::Gltf::from_slice_without_validation(bytes).map_err(parse_error)?;
+        // A GLB is split here, so that its binary chunk is borrowed from `bytes` rather
+        // than copied (the gltf crate's own split copies it: 48 MB on big).
+        let (unvalidated, blob) = if bytes.starts_with(b"glTF") {
+            let mut glb = gltf::binary::Glb::from_slice(bytes).map_err(parse_error)?;
+            let bin = glb.bin.take();
+            (gltf::Gltf::from_slice_without_validation(&glb.json).map_err(parse_error)?, bin)
+        } else {
+            (gltf::Gltf::from_slice_without_validation(bytes).map_err(parse_error)?, None)
+        };
         // An unsupported required extension explains everything that follows (Draco files
         // fail validation in every accessor), so it is said first.
         let unsupported: Vec<&str> =
@@ -89,18 +116,15 @@ impl<'a> Loader<'a> {
                 what: format!("required extension {}", unsupported.join(", ")),
             });
         }
-        let gltf = gltf::Gltf {
-            document: gltf::Document::from_json(unvalidated.document.into_json()).map_err(parse_error)?,
-            blob: unvalidated.blob,
-        };
+        let document = gltf::Document::from_json(unvalidated.document.into_json()).map_err(parse_error)?;
         let base_dir = match base_dir {
             Some(dir) => {
                 Some(dir.canonicalize().map_err(|error| LoadError::Io { path: dir.display().to_string(), error })?)
             }
             None => None,
         };
-        let mut loader = Loader { doc: &gltf.document, name, buffers: Vec::new(), base_dir };
-        loader.buffers = loader.load_buffers(gltf.blob.as_deref())?;
+        let mut loader = Loader { doc: &document, name, buffers: Vec::new(), base_dir };
+        loader.buffers = loader.load_buffers(blob)?;
         loader.scene()
     }
 

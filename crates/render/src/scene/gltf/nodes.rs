@@ -124,11 +124,9 @@ impl<'a> Loader<'a> {
         if let Some(a) = primitive.get(&gltf::Semantic::Normals) {
             // Normals are normalized; zero and non-finite ones become zero here and the
             // face normal is used where they would be interpolated.
-            let values = self.components(&a, 3, &format!("NORMAL of {what}"))?;
-            let normals: Vec<Vec3> = values
-                .chunks_exact(3)
-                .map(|c| Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32).normalize_or_zero())
-                .collect();
+            let values = self.components(&a, 3, &format!("NORMAL of {what}"), |v| v as f32)?;
+            let normals: Vec<Vec3> =
+                values.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2]).normalize_or_zero()).collect();
             let unusable = normals.iter().filter(|n| **n == Vec3::ZERO).count();
             if unusable > 0 {
                 notes.push(format!(
