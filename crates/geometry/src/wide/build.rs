@@ -376,22 +376,60 @@ impl<const W: usize> Part<W> {
     }
 
     /// Appends `other`, pointing `self.nodes[node]`'s slot `slot` at its root.
-    fn append(&mut self, node: usize, slot: usize, other: Part<W>) {
-        let (node_base, packet_base) = (self.nodes.len() as u32, self.packets.len() as u32);
-        self.nodes[node].child[slot] = node_base;
-        self.nodes[node].count[slot] = 0;
-        self.nodes.extend(other.nodes.into_iter().map(|mut n| {
-            for s in 0..W {
-                match n.count[s] {
-                    EMPTY => {}
-                    0 => n.child[s] += node_base,
-                    _ => n.child[s] += packet_base,
+    /// Appends `parts`, in order, each as the subtree of its deferred slot, copying them
+    /// into this part's vectors in parallel (on big, 129 MB that one thread took 0.1 s to
+    /// copy), their node and packet indices moved by where they land.
+    fn join(&mut self, parts: Vec<Part<W>>, deferred: &[Deferred]) {
+        let (mut node_base, mut packet_base) = (self.nodes.len(), self.packets.len());
+        let mut bases = Vec::with_capacity(parts.len());
+        for (part, d) in parts.iter().zip(deferred) {
+            self.nodes[d.node].child[d.slot] = node_base as u32;
+            self.nodes[d.node].count[d.slot] = 0;
+            bases.push((node_base as u32, packet_base as u32));
+            node_base += part.nodes.len();
+            packet_base += part.packets.len();
+        }
+        let (n_nodes, n_packets) = (node_base - self.nodes.len(), packet_base - self.packets.len());
+        self.nodes.reserve_exact(n_nodes);
+        self.packets.reserve_exact(n_packets);
+        let node_slices = cut_by(&mut self.nodes.spare_capacity_mut()[..n_nodes], parts.iter().map(|p| p.nodes.len()));
+        let packet_slices =
+            cut_by(&mut self.packets.spare_capacity_mut()[..n_packets], parts.iter().map(|p| p.packets.len()));
+        parts.into_par_iter().zip(bases).zip(node_slices).zip(packet_slices).for_each(
+            |(((part, (node_base, packet_base)), nodes), packets)| {
+                for (out, mut n) in nodes.iter_mut().zip(part.nodes) {
+                    for s in 0..W {
+                        match n.count[s] {
+                            EMPTY => {}
+                            0 => n.child[s] += node_base,
+                            _ => n.child[s] += packet_base,
+                        }
+                    }
+                    out.write(n);
                 }
-            }
-            n
-        }));
-        self.packets.extend_from_slice(&other.packets);
+                for (out, p) in packets.iter_mut().zip(&part.packets) {
+                    out.write(*p);
+                }
+            },
+        );
+        // SAFETY: the slices cut the spare capacity into one piece per part of exactly
+        // that part's length, and each piece was written whole above.
+        unsafe {
+            self.nodes.set_len(self.nodes.len() + n_nodes);
+            self.packets.set_len(self.packets.len() + n_packets);
+        }
     }
+}
+
+/// `slice` cut into consecutive pieces of `lengths` (which sum to its length).
+fn cut_by<'a, T>(mut slice: &'a mut [T], lengths: impl Iterator<Item = usize>) -> Vec<&'a mut [T]> {
+    let mut pieces = Vec::new();
+    for len in lengths {
+        let (piece, rest) = slice.split_at_mut(len);
+        pieces.push(piece);
+        slice = rest;
+    }
+    pieces
 }
 
 /// Builds the tree over `prims`, whose ids name `triangle(id)`'s vertices. `bins` is the
@@ -452,19 +490,11 @@ pub(crate) fn build<const W: usize>(
             let mut part = Part::default();
             let kid = Kid { start: 0, end: d.kid.len(), ..d.kid };
             part.subtree(piece, kid, bins, &triangle, None);
-            // A finished part waits for the others: without the slack its vectors grew
-            // with (up to twice the size), the parts together hold what the tree will.
-            part.nodes.shrink_to_fit();
-            part.packets.shrink_to_fit();
             part
         })
         .collect();
     drop(prims);
     drop(triangle);
-    top.nodes.reserve_exact(parts.iter().map(|p| p.nodes.len()).sum());
-    top.packets.reserve_exact(parts.iter().map(|p| p.packets.len()).sum());
-    for (part, d) in parts.into_iter().zip(&deferred) {
-        top.append(d.node, d.slot, part);
-    }
+    top.join(parts, &deferred);
     Bvh::new(top.nodes, top.packets)
 }
