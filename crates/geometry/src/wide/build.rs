@@ -422,7 +422,7 @@ impl<const W: usize> Part<W> {
 }
 
 /// `slice` cut into consecutive pieces of `lengths` (which sum to its length).
-fn cut_by<'a, T>(mut slice: &'a mut [T], lengths: impl Iterator<Item = usize>) -> Vec<&'a mut [T]> {
+fn cut_by<T>(mut slice: &mut [T], lengths: impl Iterator<Item = usize>) -> Vec<&mut [T]> {
     let mut pieces = Vec::new();
     for len in lengths {
         let (piece, rest) = slice.split_at_mut(len);
