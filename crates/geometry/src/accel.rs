@@ -215,7 +215,13 @@ fn bvh_ray(ray: &Ray, t_max: f32) -> BvhRay {
 fn triangle_key(vertices: [Vec3; 3]) -> [[u32; 3]; 3] {
     // +0.0 and -0.0 are the same point.
     let mut key = vertices.map(|v| (v + Vec3::ZERO).to_array().map(f32::to_bits));
-    key.sort_unstable();
+    // Three compare-and-swaps sort three entries (a general sort call cost a third of
+    // the duplicate search on big's 2M triangles).
+    for (i, j) in [(0, 1), (1, 2), (0, 1)] {
+        if key[i] > key[j] {
+            key.swap(i, j);
+        }
+    }
     key
 }
 
