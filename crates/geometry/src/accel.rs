@@ -1010,8 +1010,9 @@ mod tests {
     #[test]
     fn triangle_key_ignores_vertex_order_and_the_sign_of_zero() {
         let (a, b, c) = (Vec3::new(0.0, 1.0, 2.0), Vec3::new(3.0, 4.0, 5.0), Vec3::new(6.0, 7.0, 8.0));
-        assert_eq!(triangle_key([a, b, c]), triangle_key([c, a, b]));
-        assert_eq!(triangle_key([a, b, c]), triangle_key([b, a, c]));
+        for order in [[a, b, c], [a, c, b], [b, a, c], [b, c, a], [c, a, b], [c, b, a]] {
+            assert_eq!(triangle_key(order), triangle_key([a, b, c]), "{order:?}");
+        }
         let negative_zero = Vec3::new(-0.0, 1.0, 2.0);
         assert_eq!(triangle_key([negative_zero, b, c]), triangle_key([a, b, c]));
         assert_ne!(triangle_key([a, b, c]), triangle_key([a, b, c + Vec3::X]));
