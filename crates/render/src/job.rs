@@ -472,7 +472,6 @@ fn provenance(job: &Job, scene_hash: u64, s: &Summary, camera: &Camera) -> Prove
     p
 }
 
-/// The fingerprint of the scene's file: [`fnv1a64`] of its bytes, 0 when unreadable.
 /// FNV-1a, 64 bit: a short fingerprint of the scene file for the EXR header.
 fn fnv1a64(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf29ce484222325, |h, &b| (h ^ b as u64).wrapping_mul(0x100000001b3))
