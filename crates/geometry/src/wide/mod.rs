@@ -190,7 +190,7 @@ fn has_avx() -> bool {
 #[inline(always)]
 fn slabs<const W: usize>(node: &Node<W>, ray: &BoxRay, t_max: f32) -> ([f32; W], u32) {
     // What the loads below rely on: whole [f32; 4] pieces, and a mask that fits a u32.
-    const { assert!(W % 4 == 0 && W <= 32) };
+    const { assert!(W.is_multiple_of(4) && W <= 32) };
     #[cfg(target_arch = "x86_64")]
     {
         let mut out = [f32::INFINITY; W];
