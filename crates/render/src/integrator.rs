@@ -266,6 +266,9 @@ fn fill_bands<T: Send>(
         .zip(l_bands)
         .enumerate()
         .map(|(b, ((rows, bo), li))| {
+            prefault(rows);
+            prefault(bo);
+            prefault(li);
             let len = rows.len();
             // The pixels must come in order, each once: then all `len` were written.
             let mut written = 0;
@@ -290,6 +293,32 @@ fn fill_bands<T: Send>(
         pixels.set_len(n_pixels);
     }
     (pixels, counters)
+}
+
+/// Asks the kernel to map the pages under `slice` (memory about to be written) in one
+/// call (Linux's `MADV_POPULATE_WRITE`, 5.14 and later; a hint, ignored where it fails),
+/// instead of one page fault per 4 KiB page as the band writes it: on this machine's
+/// virtual machine a fault costs microseconds, and a 1920x1080 render of mirrors.gltf
+/// to EXR spent 0.64-0.69 s of system time in them, 0.51-0.55 s with the film's planes
+/// populated (3 runs each, docs/performance.md). Each band does its own part, in
+/// parallel.
+fn prefault<T>(slice: &mut [std::mem::MaybeUninit<T>]) {
+    #[cfg(target_os = "linux")]
+    {
+        const PAGE: usize = 4096;
+        let start = slice.as_mut_ptr() as usize;
+        let (first, end) = (start.next_multiple_of(PAGE), (start + std::mem::size_of_val(slice)) & !(PAGE - 1));
+        if end > first {
+            // SAFETY: [first, end) lies inside `slice`, memory this band owns and is about
+            // to overwrite whole; populating its pages changes no value the program can
+            // read (they hold nothing initialised).
+            unsafe {
+                libc::madvise(first as *mut libc::c_void, end - first, libc::MADV_POPULATE_WRITE);
+            }
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = slice;
 }
 
 /// A band's part of the bounce plane, not yet written.
