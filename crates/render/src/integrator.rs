@@ -174,58 +174,15 @@ pub fn render(
     };
     let n_tiles = n_tiles(width, height);
     let done = std::sync::atomic::AtomicUsize::new(0);
-    // At least one pixel a band: an empty image has no rows to cut.
-    let band = (BAND_ROWS as usize * width as usize).max(1);
-    let (nb, nl) = (tracer.n_bounce_slots, n_lights);
-    // Each band renders its rows and writes them, with their bounce and light layers,
-    // into its part of the film's planes, in parallel: nothing is copied after.
-    let render_band =
-        |b: usize, len: usize, store: &mut dyn FnMut(usize, PixelValue), bounces: Bands, lights: LightBands| {
-            let y0 = b as u32 * BAND_ROWS;
-            let y1 = (y0 + BAND_ROWS).min(height);
-            let n = ((y1 - y0) * width) as usize;
-            // What the planes' set_len below relies on: every value of the band is written.
-            assert!(n == len && bounces.len() == n * nb && lights.len() == n * nl, "band {b} does not fit the film");
-            let mut scratch = BandScratch {
-                counters: Counters::default(),
-                bounces: Vec::with_capacity(n * nb),
-                lights: Vec::with_capacity(n * nl),
-                path: Vec::new(),
-            };
-            let mut i = 0;
-            for y in y0..y1 {
-                for x in 0..width {
-                    store(i, tracer.pixel(x, y, &mut scratch));
-                    i += 1;
-                }
-            }
-            assert!(scratch.bounces.len() == bounces.len() && scratch.lights.len() == lights.len());
-            for (out, v) in bounces.iter_mut().zip(&scratch.bounces) {
-                out.write(*v);
-            }
-            for (out, v) in lights.iter_mut().zip(&scratch.lights) {
-                out.write(*v);
-            }
-            progress(done.fetch_add(1, Ordering::Relaxed) + 1, n_tiles);
-            scratch.counters
-        };
-    let n_pixels = width as usize * height as usize;
-    let mut bounces: Vec<Rgb> = Vec::with_capacity(n_pixels * nb);
-    let mut lights: Vec<LocalTerms> = Vec::with_capacity(n_pixels * nl);
+    let band_done = || progress(done.fetch_add(1, Ordering::Relaxed) + 1, n_tiles);
+    let (mut bounces, mut lights) = (Vec::new(), Vec::new());
     let (pixels, beauty, counters) = if spec.analysis {
-        let (pixels, counters) = fill_bands(n_pixels, band, (&mut bounces, nb), (&mut lights, nl), |v| v, &render_band);
+        let (pixels, counters) = tracer.fill_bands(&mut bounces, &mut lights, |v| v, &band_done);
         (pixels, Vec::new(), counters)
     } else {
-        let (beauty, counters) =
-            fill_bands(n_pixels, band, (&mut bounces, nb), (&mut lights, nl), |v| (v.color, v.alpha), &render_band);
+        let (beauty, counters) = tracer.fill_bands(&mut bounces, &mut lights, |v| (v.color, v.alpha), &band_done);
         (Vec::new(), beauty, counters)
     };
-    // SAFETY: every band wrote all of its part of both planes: `render_band` asserts
-    // that its scratch holds as many bounce and light values as its parts.
-    unsafe {
-        bounces.set_len(n_pixels * nb);
-        lights.set_len(n_pixels * nl);
-    }
     let film = Film {
         width,
         height,
@@ -243,63 +200,11 @@ pub fn render(
     Rendered { film, counters, render_time: start.elapsed(), max_depth }
 }
 
-/// Renders every band (`render_band(band, its pixel count, store, its bounce values,
-/// its light values)`) into a new plane of `n_pixels` values, `convert` making each
-/// pixel's, and into the spare capacity of `bounces` and `lights` (`nb` and `nl` values a
-/// pixel), which the caller then declares filled. Returns the plane and each band's
-/// counters.
-fn fill_bands<T: Send>(
-    n_pixels: usize,
-    band: usize,
-    (bounces, nb): (&mut Vec<Rgb>, usize),
-    (lights, nl): (&mut Vec<LocalTerms>, usize),
-    convert: impl Fn(PixelValue) -> T + Sync,
-    render_band: &(impl Fn(usize, usize, &mut dyn FnMut(usize, PixelValue), Bands, LightBands) -> Counters + Sync),
-) -> (Vec<T>, Vec<Counters>) {
-    let n_bands = n_pixels.div_ceil(band);
-    let mut pixels: Vec<T> = Vec::with_capacity(n_pixels);
-    let b_bands = cut(&mut bounces.spare_capacity_mut()[..n_pixels * nb], band * nb, n_bands);
-    let l_bands = cut(&mut lights.spare_capacity_mut()[..n_pixels * nl], band * nl, n_bands);
-    let counters = pixels.spare_capacity_mut()[..n_pixels]
-        .par_chunks_mut(band)
-        .zip(b_bands)
-        .zip(l_bands)
-        .enumerate()
-        .map(|(b, ((rows, bo), li))| {
-            prefault(rows);
-            prefault(bo);
-            prefault(li);
-            let len = rows.len();
-            // The pixels must come in order, each once: then all `len` were written.
-            let mut written = 0;
-            let counters = render_band(
-                b,
-                len,
-                &mut |i, v| {
-                    assert_eq!(i, written, "band {b}: pixels out of order");
-                    rows[i].write(convert(v));
-                    written += 1;
-                },
-                bo,
-                li,
-            );
-            assert_eq!(written, len, "band {b}: pixels missing");
-            counters
-        })
-        .collect();
-    // SAFETY: the bands cover every pixel, and each band wrote each of its pixels (the
-    // asserts above).
-    unsafe {
-        pixels.set_len(n_pixels);
-    }
-    (pixels, counters)
-}
-
 /// Asks the kernel to map the pages under `slice` (memory about to be written) in one
 /// call (Linux's `MADV_POPULATE_WRITE`, 5.14 and later; a hint, ignored where it fails),
 /// instead of one page fault per 4 KiB page as the band writes it: on this machine's
 /// virtual machine a fault costs microseconds, and a 1920x1080 render of mirrors.gltf
-/// to EXR spent 0.64-0.69 s of system time in them, 0.51-0.55 s with the film's planes
+/// to EXR spent 0.59-0.69 s of system time in them, 0.51-0.55 s with the film's planes
 /// populated (3 runs each, docs/performance.md). Each band does its own part, in
 /// parallel.
 fn prefault<T>(slice: &mut [std::mem::MaybeUninit<T>]) {
@@ -320,11 +225,6 @@ fn prefault<T>(slice: &mut [std::mem::MaybeUninit<T>]) {
     #[cfg(not(target_os = "linux"))]
     let _ = slice;
 }
-
-/// A band's part of the bounce plane, not yet written.
-type Bands<'a> = &'a mut [std::mem::MaybeUninit<Rgb>];
-/// A band's part of the light plane, not yet written.
-type LightBands<'a> = &'a mut [std::mem::MaybeUninit<LocalTerms>];
 
 /// `plane` cut into `n` parts of `size` (the last one shorter); `n` empty parts when
 /// `size` is 0 (the plane is not recorded).
@@ -498,6 +398,73 @@ struct Next {
 }
 
 impl Tracer<'_> {
+    /// Renders every band of `BAND_ROWS` whole rows, in parallel, each writing its part
+    /// of a new plane of pixels (`convert` making each pixel's value) and of `bounces`
+    /// and `lights` (empty on entry; `n_bounce_slots` and `n_light_slots` values a pixel)
+    /// in place, then calling `band_done`. Returns the plane and each band's counters.
+    fn fill_bands<T: Send>(
+        &self,
+        bounces: &mut Vec<Rgb>,
+        lights: &mut Vec<LocalTerms>,
+        convert: impl Fn(PixelValue) -> T + Sync,
+        band_done: &(impl Fn() + Sync),
+    ) -> (Vec<T>, Vec<Counters>) {
+        let width = self.width as usize;
+        let (nb, nl) = (self.n_bounce_slots, self.n_light_slots);
+        let n_pixels = width * self.height as usize;
+        // At least one pixel a band: an empty image has no rows to cut.
+        let band = (BAND_ROWS as usize * width).max(1);
+        let n_bands = n_pixels.div_ceil(band);
+        let mut pixels: Vec<T> = Vec::with_capacity(n_pixels);
+        bounces.reserve_exact(n_pixels * nb);
+        lights.reserve_exact(n_pixels * nl);
+        let b_bands = cut(&mut bounces.spare_capacity_mut()[..n_pixels * nb], band * nb, n_bands);
+        let l_bands = cut(&mut lights.spare_capacity_mut()[..n_pixels * nl], band * nl, n_bands);
+        let counters = pixels.spare_capacity_mut()[..n_pixels]
+            .par_chunks_mut(band)
+            .zip(b_bands)
+            .zip(l_bands)
+            .enumerate()
+            .map(|(b, ((rows, bo), li))| {
+                prefault(rows);
+                prefault(bo);
+                prefault(li);
+                let mut scratch = BandScratch {
+                    counters: Counters::default(),
+                    bounces: Vec::with_capacity(bo.len()),
+                    lights: Vec::with_capacity(li.len()),
+                    path: Vec::new(),
+                };
+                let y0 = b * BAND_ROWS as usize;
+                for (r, row) in rows.chunks_mut(width.max(1)).enumerate() {
+                    for (x, out) in row.iter_mut().enumerate() {
+                        out.write(convert(self.pixel(x as u32, (y0 + r) as u32, &mut scratch)));
+                    }
+                }
+                // What the planes' set_len below relies on: the band's pixels left as many
+                // bounce and light values as its parts of the planes hold.
+                assert!(scratch.bounces.len() == bo.len() && scratch.lights.len() == li.len(), "band {b}");
+                for (out, v) in bo.iter_mut().zip(&scratch.bounces) {
+                    out.write(*v);
+                }
+                for (out, v) in li.iter_mut().zip(&scratch.lights) {
+                    out.write(*v);
+                }
+                band_done();
+                scratch.counters
+            })
+            .collect();
+        // SAFETY: the bands cut the three planes whole; each band wrote every pixel of its
+        // rows (the loops visit each once) and all of its parts of the bounce and light
+        // planes (the assert above).
+        unsafe {
+            pixels.set_len(n_pixels);
+            bounces.set_len(n_pixels * nb);
+            lights.set_len(n_pixels * nl);
+        }
+        (pixels, counters)
+    }
+
     /// Renders pixel `(x, y)`, appending its bounce and light layers to `scratch`.
     fn pixel(&self, x: u32, y: u32, scratch: &mut BandScratch) -> PixelValue {
         let spp = self.settings.spp.max(1);
