@@ -1,6 +1,7 @@
-//! whitted's own builder of the wide trees (4 or 8 children a node): top-down binned SAH (Wald, "On fast
-//! Construction of SAH-based Bounding Volume Hierarchies", 2007) over the triangles'
-//! padded boxes, opening each node into up to `W` children as it goes, in parallel.
+//! whitted's own builder of the wide trees (4 or 8 children a node): top-down binned
+//! SAH (Wald, "On fast Construction of SAH-based Bounding Volume Hierarchies", 2007)
+//! over the triangles' padded boxes, opening each node into up to `W` children as it
+//! goes, in parallel.
 //!
 //! Each split bins the range's box centroids into `bins` slots on each of the three
 //! axes in one pass (each slot's count and the union of its boxes), and cuts between the
@@ -282,8 +283,8 @@ fn bounds_of(prims: &[Prim]) -> (Aabb, Aabb) {
     (bounds, centroids)
 }
 
-/// Up to four children of `kid`: the widest child that is not a leaf is split until
-/// there are four, or only leaves. Sorted by their start in the array.
+/// Up to `W` children of `kid`: the widest child that is not a leaf is split until
+/// there are `W`, or only leaves. Sorted by their start in the array.
 fn open<const W: usize>(prims: &mut [Prim], kid: &Kid, bins: usize) -> ([Kid; W], usize) {
     let (a, b) = split(prims, kid, bins);
     let mut kids = [a; W];
@@ -375,7 +376,6 @@ impl<const W: usize> Part<W> {
         }
     }
 
-    /// Appends `other`, pointing `self.nodes[node]`'s slot `slot` at its root.
     /// Appends `parts`, in order, each as the subtree of its deferred slot, copying them
     /// into this part's vectors in parallel (on big, 129 MB that one thread took 0.1 s to
     /// copy), their node and packet indices moved by where they land.
@@ -435,10 +435,9 @@ fn cut_by<T>(mut slice: &mut [T], lengths: impl Iterator<Item = usize>) -> Vec<&
 /// Builds the tree over `prims`, whose ids name `triangle(id)`'s vertices. `bins` is the
 /// number of SAH bins per axis (at most 32).
 ///
-/// Both inputs are taken, and dropped before the parts built in parallel are joined
-/// into the tree: on 2M triangles, the boxes and the vertices `triangle` reads (if it
-/// owns them) are 130 MB that would otherwise be held through the join, the highest
-/// point of a render's memory.
+/// The boxes are taken, and dropped before the parts built in parallel are joined into
+/// the tree: on 2M triangles they are 56 MB that would otherwise be held through the
+/// join, near the highest point of a render's memory.
 pub(crate) fn build<const W: usize>(
     mut prims: Vec<Prim>,
     bins: usize,
@@ -494,7 +493,6 @@ pub(crate) fn build<const W: usize>(
         })
         .collect();
     drop(prims);
-    drop(triangle);
     top.join(parts, &deferred);
     Bvh::new(top.nodes, top.packets)
 }
