@@ -11,7 +11,9 @@
 #   PEERS=/path/to/peers SC=/tmp/peers-scenes docs/peers.sh
 #
 # Needs what the harness's README lists (povray, embree-tools, mitsuba 3.9.1 from PyPI,
-# libllvm19, assimp-testmodels); the scenes are generated into $SC when missing.
+# libllvm19, numpy); what a fresh machine lacks is installed first, as that README's
+# setup does (apt-get and pip: run as root, or set NO_INSTALL=1 and install them
+# yourself). The scenes are generated into $SC when missing.
 # whitted: `whitted render SCENE.glb -o X.exr` (the default layers), --max-depth 0 for
 # the local settings and 5 for cornell recursive; its primary rays/s come from
 # `whitted bench` on the same scene, camera and size, beside Embree viewer's.
@@ -23,6 +25,24 @@ SC="${SC:-/tmp/peers-scenes}"
 ROUNDS="${ROUNDS:-5}"
 LOG="${LOG:-/tmp/whitted-peers/$(date -u +%Y%m%dT%H%M%S)}"
 mkdir -p "$LOG"
+# A fresh machine lacks the peers: install what is missing (a missing peer would
+# otherwise show as an empty column, its failures being kept out of the table's way).
+missing=()
+command -v povray >/dev/null || missing+=(povray)
+{ command -v viewer && command -v buildbench; } >/dev/null || missing+=(embree-tools)
+[ -e /usr/lib/x86_64-linux-gnu/libLLVM-19.so ] || missing+=(libllvm19)
+if [ ${#missing[@]} -gt 0 ] && [ -z "${NO_INSTALL:-}" ]; then
+  echo "peers.sh: installing ${missing[*]}" >&2
+  apt-get update -qq >&2 && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" >&2
+fi
+if ! python3 -c 'import mitsuba, numpy' 2>/dev/null && [ -z "${NO_INSTALL:-}" ]; then
+  echo "peers.sh: installing mitsuba 3.9.1 and numpy from PyPI" >&2
+  pip install -q mitsuba==3.9.1 numpy >&2
+fi
+for tool in povray viewer buildbench; do
+  command -v "$tool" >/dev/null || { echo "peers.sh: '$tool' is missing (see $PEERS/README.md)" >&2; exit 1; }
+done
+python3 -c 'import mitsuba' || { echo "peers.sh: python3 cannot import mitsuba (see $PEERS/README.md)" >&2; exit 1; }
 cargo build --release -q --manifest-path "$root/Cargo.toml"
 W="$root/target/release/whitted"
 export SC
