@@ -43,7 +43,7 @@ use whitted::film::{Film, FilmSpec};
 use whitted::integrator::{Settings, render};
 use whitted::scene::{Scene, SceneMaterial};
 use whitted_geometry::{Accel, BvhQuality, shapes};
-use whitted_shading::{Light, Material, Model, Reflectance, Rgb};
+use whitted_shading::{Light, Material, Model, Reflectance, Rgb, Units};
 
 const RES: u32 = 96;
 const YMAG: f64 = 1.1;
@@ -86,6 +86,7 @@ impl Coefficients {
             ks: rgb(self.ks),
             shininess: self.n as f32,
             model: self.model,
+            units: Units::Classic,
         }
     }
 }
@@ -343,6 +344,7 @@ fn half_mirror_shows_half_the_wall() {
         ks: Rgb::BLACK,
         shininess: 1.0,
         model: Model::Phong,
+        units: Units::Classic,
     };
     let (mirror, wall) = (0.2f32, 0.6f32);
     let material = |name: &str, k: f32, kr: f32| SceneMaterial {

@@ -16,7 +16,7 @@ use whitted::film::FilmSpec;
 use whitted::integrator::{Settings, render};
 use whitted::scene::{Scene, SceneMaterial};
 use whitted_geometry::{Accel, BvhQuality, shapes};
-use whitted_shading::{Light, Material, Model, Reflectance, Rgb};
+use whitted_shading::{Light, Material, Model, Reflectance, Rgb, Units};
 
 const INTENSITY: f32 = 9.0;
 const IA: f32 = 0.1;
@@ -34,6 +34,7 @@ fn scene() -> Scene {
         ks: Rgb::BLACK,
         shininess: 1.0,
         model: Model::Phong,
+        units: Units::Classic,
     };
     let material = |name: &str, k: f32, kr: f32| SceneMaterial {
         material: Material { name: name.into(), reflectance: diffuse(k), kr: Rgb::grey(kr) },
@@ -162,8 +163,14 @@ fn the_depth_limit_binds_and_black_surfaces_stay_black() {
     assert_eq!(two.counters.reflection_rays, (W * W) as u64 + wall_hits);
 
     let mut black = self::scene();
-    black.materials[1].material.reflectance =
-        Reflectance { ka: Rgb::BLACK, kd: Rgb::BLACK, ks: Rgb::BLACK, shininess: 1.0, model: Model::Phong };
+    black.materials[1].material.reflectance = Reflectance {
+        ka: Rgb::BLACK,
+        kd: Rgb::BLACK,
+        ks: Rgb::BLACK,
+        shininess: 1.0,
+        model: Model::Phong,
+        units: Units::Classic,
+    };
     black.materials[1].material.kr = Rgb::BLACK;
     let film = render(&black, &accel, &black.cameras[0], &spec, &Settings::with_depth(0), &|_, _| {}).film;
     assert!(film.pixels.iter().all(|p| p.color == Rgb::BLACK && p.ambient == Rgb::BLACK), "{:?}", film.pixels[0]);

@@ -130,11 +130,17 @@ use glam::{Mat4, Vec3};
 use whitted::camera::{Camera, Projection};
 use whitted::scene::{Scene, SceneMaterial};
 use whitted_geometry::{Mesh, shapes};
-use whitted_shading::{Light, Material, Model, Reflectance, Rgb};
+use whitted_shading::{Light, Material, Model, Reflectance, Rgb, Units};
 
 fn material(kd: f32, ks: f32, shininess: f32, kr: f32) -> SceneMaterial {
-    let reflectance =
-        Reflectance { ka: Rgb::grey(kd), kd: Rgb::grey(kd), ks: Rgb::grey(ks), shininess, model: Model::Phong };
+    let reflectance = Reflectance {
+        ka: Rgb::grey(kd),
+        kd: Rgb::grey(kd),
+        ks: Rgb::grey(ks),
+        shininess,
+        model: Model::Phong,
+        units: Units::Classic,
+    };
     SceneMaterial { material: Material { name: "m".into(), reflectance, kr: Rgb::grey(kr) }, base_color_texture: None }
 }
 
@@ -527,6 +533,7 @@ fn f32_shading_matches_an_f64_reference() {
                 ks: Rgb::grey(0.5),
                 shininess: shininess as f32,
                 model: Model::Phong,
+                units: Units::Classic,
             };
             let lights = [Light::point(light.as_vec3(), Rgb::grey(intensity as f32))];
             let got = local_illumination(&surface, &refl, &lights, Rgb::BLACK, &mut Unoccluded).total().r as f64;

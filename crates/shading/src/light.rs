@@ -31,7 +31,15 @@ pub struct Light {
     pub diffuse: Rgb,
     /// I_s of the notes (multiplies ks).
     pub specular: Rgb,
+    /// Watts per unit of the colors above, for [`crate::Units::Viewer`] surfaces:
+    /// [`PHOTOMETRIC`] for a KHR_lights_punctual light (candela, lux), 1 for a light
+    /// given in watts already (whitted's default light). Classic surfaces ignore it.
+    pub watts_per_unit: f32,
 }
+
+/// Watts per lumen: 1/683, the luminous efficacy that defines the candela (555 nm), and
+/// the factor Blender's glTF exporter and importer convert with.
+pub const PHOTOMETRIC: f32 = 1.0 / 683.0;
 
 /// One light as seen from one point.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -69,7 +77,7 @@ impl Light {
 
     /// A light emitting `color` for diffuse and specular and no ambient.
     pub fn from_emitter(emitter: Emitter, color: Rgb) -> Self {
-        Self { emitter, ambient: Rgb::BLACK, diffuse: color, specular: color }
+        Self { emitter, ambient: Rgb::BLACK, diffuse: color, specular: color, watts_per_unit: 1.0 }
     }
 
     /// The light as seen from `point`, or `None` where it contributes nothing: outside

@@ -2,7 +2,7 @@
 
 use glam::Vec3;
 
-use crate::{Light, Reflectance, Rgb, Visibility, phong};
+use crate::{Light, Model, Reflectance, Rgb, Units, Visibility, phong};
 
 /// The shaded point: all vectors unit length and in one space.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -75,7 +75,9 @@ pub fn light_contribution(
     let Some(sample) = light.sample(surface.position) else {
         return terms;
     };
-    let att = sample.attenuation as f64;
+    let viewer = reflectance.units == Units::Viewer;
+    // Viewer units: the light in watts.
+    let att = sample.attenuation as f64 * if viewer { light.watts_per_unit as f64 } else { 1.0 };
     terms.ambient = scaled(light.ambient * reflectance.ka, att, &mut terms.n_clamped);
 
     let (n, l, v) = (surface.normal, sample.to_light, surface.to_viewer);
@@ -83,15 +85,34 @@ pub fn light_contribution(
     if cos <= 0.0 {
         return terms;
     }
-    let spec = phong::specular(reflectance.model, n, l, v, reflectance.shininess);
-    let diffuse = scaled(light.diffuse * reflectance.kd, att * cos as f64, &mut terms.n_clamped);
-    let specular = scaled(light.specular * reflectance.ks, att * spec as f64, &mut terms.n_clamped);
+    let spec = phong::specular(reflectance.model, n, l, v, reflectance.shininess) as f64;
+    let (diffuse_factor, specular_factor) = if viewer {
+        let cos = cos as f64;
+        (cos * std::f64::consts::FRAC_1_PI, spec * lobe_normalisation(reflectance) * cos)
+    } else {
+        (cos as f64, spec)
+    };
+    let diffuse = scaled(light.diffuse * reflectance.kd, att * diffuse_factor, &mut terms.n_clamped);
+    let specular = scaled(light.specular * reflectance.ks, att * specular_factor, &mut terms.n_clamped);
     if (diffuse.is_black() && specular.is_black()) || !visibility.is_unoccluded(light_idx, &sample) {
         return terms;
     }
     terms.diffuse = diffuse;
     terms.specular = specular;
     terms
+}
+
+/// The factor that makes the specular lobe a normalised BRDF (its reflected energy at
+/// normal incidence no more than ks): `(n+2)/(2π)` for Phong's `cos^n` of the mirror
+/// angle (Lafortune and Willems 1994), `(n+8)/(8π)` for Blinn's of the halfway angle
+/// (the approximation of Akenine-Möller, Haines and Hoffman, Real-Time Rendering, 3rd
+/// ed., 2008).
+fn lobe_normalisation(reflectance: &Reflectance) -> f64 {
+    let n = reflectance.shininess as f64;
+    match reflectance.model {
+        Model::Phong => (n + 2.0) / (2.0 * std::f64::consts::PI),
+        Model::Blinn => (n + 8.0) / (8.0 * std::f64::consts::PI),
+    }
 }
 
 /// `color * factor` computed in f64 (a 1e30 light at 1e-15 m is 1e60) and clamped to
@@ -115,7 +136,7 @@ fn scaled(color: Rgb, factor: f64, n_clamped: &mut u32) -> Rgb {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{LightSample, Model, Unoccluded};
+    use crate::{LightSample, Unoccluded};
     use proptest::prelude::*;
 
     struct CountingBlocker {
@@ -136,11 +157,45 @@ mod tests {
             ks: Rgb::grey(0.5),
             shininess: 10.0,
             model: Model::Phong,
+            units: Units::Classic,
         }
     }
 
     fn up_surface() -> SurfacePoint {
         SurfacePoint { position: Vec3::ZERO, normal: Vec3::Z, to_viewer: Vec3::Z }
+    }
+
+    /// Viewer units (../shared/BRIEF.md): a KHR light of 4·683 cd at 2 m, 45° off the
+    /// normal, the viewer in the mirror direction (R = V, so the lobe's cosine is 1):
+    /// E = 683·4/683/4 cos 45° = cos 45° W/m², diffuse kd E/π, specular
+    /// ks (n+2)/(2π) E for Phong and ks (n+8)/(8π) E for Blinn (N = H there too), the
+    /// ambient term Ia·ka as in classic units. The references are written out from the
+    /// formulas in f64, not taken from the code.
+    #[test]
+    fn viewer_units_are_lambert_and_a_normalised_lobe_in_watts() {
+        let l = Vec3::new(1.0, 0.0, 1.0).normalize();
+        let mut light = Light::point(2.0 * l, Rgb::grey(4.0 * 683.0));
+        light.watts_per_unit = crate::PHOTOMETRIC;
+        let surface = SurfacePoint { position: Vec3::ZERO, normal: Vec3::Z, to_viewer: Vec3::new(-l.x, 0.0, l.z) };
+        let e = std::f64::consts::FRAC_1_SQRT_2;
+        let pi = std::f64::consts::PI;
+        for (model, norm) in [(Model::Phong, 12.0 / (2.0 * pi)), (Model::Blinn, 18.0 / (8.0 * pi))] {
+            let viewer = Reflectance { units: Units::Viewer, model, ..plastic() };
+            let t =
+                local_illumination(&surface, &viewer, std::slice::from_ref(&light), Rgb::grey(0.5), &mut Unoccluded);
+            let close = |got: Rgb, want: [f64; 3]| {
+                let got = [got.r, got.g, got.b];
+                (0..3).all(|i| ((got[i] as f64 - want[i]) / want[i]).abs() < 1e-6)
+            };
+            assert!(close(t.diffuse, [0.5 * e / pi, 0.4 * e / pi, 0.3 * e / pi]), "{model:?}: {:?}", t.diffuse);
+            assert!(close(t.specular, [0.5 * norm * e; 3]), "{model:?}: {:?}", t.specular);
+            assert_eq!(t.ambient, Rgb::new(0.05, 0.1, 0.15));
+            // Classic units see the same light as 683 times brighter, without 1/π.
+            let classic = Reflectance { model, ..plastic() };
+            let c = local_illumination(&surface, &classic, std::slice::from_ref(&light), Rgb::BLACK, &mut Unoccluded);
+            assert!(close(c.diffuse, [0.5 * 683.0 * e, 0.4 * 683.0 * e, 0.3 * 683.0 * e]), "{:?}", c.diffuse);
+            assert!(close(c.specular, [0.5 * 683.0; 3]), "{:?}", c.specular);
+        }
     }
 
     /// Light straight above at 2 m with intensity 4: 1 arrives; N.L = 1, R = V, spec = 1.

@@ -14,6 +14,23 @@ pub enum Model {
     Blinn,
 }
 
+/// How a surface's reflectances meet light: the two interpretations of
+/// ../shared/BRIEF.md ("Units"), chosen per material.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Units {
+    /// The notes' Phong: a light's color × intensity used as is, `kd max(N.L, 0)` and
+    /// `ks spec` with no 1/π (explicit `whitted_phong` materials, every scene of the
+    /// notes, POV-Ray's convention).
+    #[default]
+    Classic,
+    /// As glTF viewers and Cycles light a metallic-roughness material: the light's
+    /// intensity converted to watts ([`crate::Light::watts_per_unit`]: 1/683 for
+    /// KHR_lights_punctual's candela and lux), the Lambert BRDF `kd/π` per unit
+    /// irradiance, and the specular lobe energy-normalised as a BRDF times `N.L`:
+    /// `ks (n+2)/(2π) max(R.V,0)^n` (Phong) or `ks (n+8)/(8π) max(N.H,0)^n` (Blinn).
+    Viewer,
+}
+
 /// What local illumination needs of a surface at one point (after texturing).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Reflectance {
@@ -26,12 +43,13 @@ pub struct Reflectance {
     /// Phong exponent n >= 0.
     pub shininess: f32,
     pub model: Model,
+    pub units: Units,
 }
 
 impl Reflectance {
     /// A Lambertian surface with `ka = kd` and no highlight.
     pub fn diffuse(kd: Rgb) -> Self {
-        Self { ka: kd, kd, ks: Rgb::BLACK, shininess: 1.0, model: Model::Phong }
+        Self { ka: kd, kd, ks: Rgb::BLACK, shininess: 1.0, model: Model::Phong, units: Units::Classic }
     }
 
     /// True when no light at all can be reflected locally (no shadow ray is worth it).
@@ -66,6 +84,7 @@ impl Default for Material {
                 ks: Rgb::grey(0.2),
                 shininess: 32.0,
                 model: Model::Phong,
+                units: Units::Classic,
             },
             kr: Rgb::BLACK,
         }
@@ -78,7 +97,7 @@ mod tests {
 
     #[test]
     fn black_means_all_three_reflectances_black() {
-        let black = Reflectance { ka: Rgb::BLACK, kd: Rgb::BLACK, ks: Rgb::BLACK, shininess: 1.0, model: Model::Phong };
+        let black = Reflectance::diffuse(Rgb::BLACK);
         assert!(black.is_black());
         let some = Rgb::new(0.0, 0.0, 0.1);
         for r in

@@ -20,7 +20,7 @@ use glam::DVec3;
 use serde::Deserialize;
 use serde::de::{DeserializeOwned, Deserializer, Error as _};
 use serde_json::Value;
-use whitted_shading::{Light, Material, Model, Rgb};
+use whitted_shading::{Light, Material, Model, Rgb, Units};
 
 use super::Loader;
 use crate::error::LoadError;
@@ -46,6 +46,11 @@ impl Loader<'_> {
         material: &mut Material,
     ) -> Result<(), LoadError> {
         let extras: MaterialExtras = self.extras(extras, what)?;
+        if matches!(extras.whitted_phong, Field::Valid(_)) {
+            // Explicit Phong parameters are the notes' classic units (../shared/BRIEF.md);
+            // a `whitted_phong` that is not an object is ignored, as everywhere.
+            material.reflectance.units = Units::Classic;
+        }
         extras
             .whitted_phong
             .or_empty()

@@ -3,7 +3,7 @@
 
 use glam::{Mat4, Vec3};
 use gltf::khr_lights_punctual::Kind;
-use whitted_shading::{Emitter, Light, Rgb};
+use whitted_shading::{Emitter, Light, PHOTOMETRIC, Rgb};
 
 use super::Loader;
 use crate::error::LoadError;
@@ -55,6 +55,8 @@ impl Loader<'_> {
             return Err(self.invalid(what, "the light's node transform is degenerate"));
         }
         let mut l = Light::from_emitter(emitter, color * intensity);
+        // Candela and lux: Viewer-unit materials see the light in watts.
+        l.watts_per_unit = PHOTOMETRIC;
         self.apply_light_extras(light.extras(), &what, &mut l, color * intensity)?;
         Ok((l, name))
     }

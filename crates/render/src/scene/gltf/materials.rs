@@ -3,7 +3,7 @@
 //! sampler's wrap modes, and KHR_texture_transform.
 
 use glam::{Affine2, Mat2, Vec2};
-use whitted_shading::{Material, Model, Reflectance, Rgb};
+use whitted_shading::{Material, Model, Reflectance, Rgb, Units};
 
 use super::Loader;
 use crate::error::LoadError;
@@ -111,7 +111,8 @@ impl Loader<'_> {
 /// Phong parameters from glTF's metallic-roughness (docs/materials.md):
 /// `kd = base (1 - metallic)`, `ks = mix(0.04, base, metallic)`,
 /// `n = 2 / roughness^4 - 2` clamped to [1, 10000], `kr = base metallic (1 - roughness)^2`,
-/// `ka = kd`.
+/// `ka = kd`, lit in [`Units::Viewer`] (the Lambert `kd/π`, a normalised lobe, lights in
+/// watts) as glTF viewers light these parameters.
 pub fn material_from_pbr(base: Rgb, metallic: f32, roughness: f32) -> Material {
     let metallic = metallic.clamp(0.0, 1.0);
     let roughness = roughness.clamp(0.0, 1.0);
@@ -120,7 +121,8 @@ pub fn material_from_pbr(base: Rgb, metallic: f32, roughness: f32) -> Material {
     let alpha2 = (roughness * roughness).powi(2).max(1e-12);
     let shininess = (2.0 / alpha2 - 2.0).clamp(1.0, 10000.0);
     let kr = base * (metallic * (1.0 - roughness).powi(2));
-    Material { name: String::new(), reflectance: Reflectance { ka: kd, kd, ks, shininess, model: Model::Phong }, kr }
+    let reflectance = Reflectance { ka: kd, kd, ks, shininess, model: Model::Phong, units: Units::Viewer };
+    Material { name: String::new(), reflectance, kr }
 }
 
 /// KHR_texture_transform: `T(offset) R(rotation) S(scale)`, `rotation` in radians.

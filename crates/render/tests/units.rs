@@ -1,0 +1,100 @@
+//! The two interpretations of a light's intensity (../shared/BRIEF.md, "Units"), end to
+//! end from a glTF file: a plane under a KHR_lights_punctual point light straight
+//! above it, seen straight down. The references are the closed forms, written out here.
+//!
+//! - A metallic-roughness material (viewer units): the light's candela in watts
+//!   (÷683), the Lambert `base (1 - metallic) / π` per unit irradiance, and the Phong
+//!   lobe normalised, `ks (n + 2) / (2π) cos^n · N.L`, with glTF's `ks = 0.04` for a
+//!   dielectric and `n = 1` at roughness 1 (docs/materials.md).
+//! - The same plane with explicit `whitted_phong` parameters (classic units): `kd I / h²`
+//!   with the intensity as it stands, as the notes and POV-Ray have it.
+
+use base64::Engine as _;
+use whitted::film::FilmSpec;
+use whitted::integrator::{Settings, render};
+use whitted::job::fill_in_defaults;
+use whitted::scene::gltf::load_slice;
+use whitted_geometry::{Accel, BvhQuality};
+use whitted_shading::Rgb;
+
+/// Light height and intensity: I / 683 / h² = 1 W/m² at the plane's centre.
+const HEIGHT: f32 = 2.0;
+const CANDELA: f32 = 4.0 * 683.0;
+const BASE: [f32; 3] = [0.8, 0.6, 0.4];
+
+/// A 20 m square at z = 0 facing +z, a camera 5 m above looking down, the point light
+/// `HEIGHT` above the centre, no ambient light; `material` is the one material.
+fn plane_file(material: &str) -> Vec<u8> {
+    let positions: [f32; 12] = [-10.0, -10.0, 0.0, 10.0, -10.0, 0.0, 10.0, 10.0, 0.0, -10.0, 10.0, 0.0];
+    let indices: [u16; 6] = [0, 1, 2, 0, 2, 3];
+    let mut bytes: Vec<u8> = positions.iter().flat_map(|f| f.to_le_bytes()).collect();
+    bytes.extend(indices.iter().flat_map(|i| i.to_le_bytes()));
+    let b64 = base64::engine::general_purpose::STANDARD.encode(&bytes);
+    format!(
+        r#"{{"asset": {{"version": "2.0"}},
+        "extensionsUsed": ["KHR_lights_punctual"],
+        "extensions": {{"KHR_lights_punctual": {{"lights": [{{"type": "point", "intensity": {CANDELA}}}]}}}},
+        "scene": 0,
+        "scenes": [{{"nodes": [0, 1, 2], "extras": {{"whitted": {{"ambient": 0}}}}}}],
+        "nodes": [{{"mesh": 0}},
+                  {{"camera": 0, "translation": [0, 0, 5]}},
+                  {{"translation": [0, 0, {HEIGHT}], "extensions": {{"KHR_lights_punctual": {{"light": 0}}}}}}],
+        "cameras": [{{"type": "perspective", "perspective": {{"yfov": 0.5, "znear": 0.1}}}}],
+        "materials": [{material}],
+        "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}, "indices": 1, "material": 0}}]}}],
+        "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+                        "min": [-10, -10, 0], "max": [10, 10, 0]}},
+                      {{"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"}}],
+        "bufferViews": [{{"buffer": 0, "byteLength": 48}}, {{"buffer": 0, "byteOffset": 48, "byteLength": 12}}],
+        "buffers": [{{"byteLength": {}, "uri": "data:application/octet-stream;base64,{b64}"}}]}}"#,
+        bytes.len()
+    )
+    .into_bytes()
+}
+
+/// The centre pixel of a 33x33 render (its centre is the image's, so its ray runs
+/// straight down to the plane's centre).
+fn centre(material: &str) -> Rgb {
+    let mut scene = load_slice(&plane_file(material), "plane.gltf", None).unwrap();
+    fill_in_defaults(&mut scene, 1.0);
+    let camera = scene.cameras[0].clone();
+    let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
+    let r = render(&scene, &accel, &camera, &FilmSpec::new(33, 33), &Settings::with_depth(0), &|_, _| {});
+    r.film.color(16, 16)
+}
+
+fn assert_close(got: Rgb, want: [f64; 3], what: &str) {
+    let got = [got.r, got.g, got.b];
+    for c in 0..3 {
+        let error = (got[c] as f64 - want[c]).abs() / want[c];
+        assert!(
+            error < 1e-5,
+            "{what}: channel {c} is {}, the closed form {} (relative error {error:e})",
+            got[c],
+            want[c]
+        );
+    }
+}
+
+#[test]
+fn a_metallic_roughness_plane_is_lit_in_watts_with_lambert_and_a_normalised_lobe() {
+    let base = BASE.map(f64::from);
+    let got = centre(&format!(
+        r#"{{"pbrMetallicRoughness": {{"baseColorFactor": [{}, {}, {}, 1], "metallicFactor": 0, "roughnessFactor": 1}}}}"#,
+        BASE[0], BASE[1], BASE[2]
+    ));
+    let irradiance = CANDELA as f64 / 683.0 / (HEIGHT as f64 * HEIGHT as f64);
+    let lobe = 0.04 * (1.0 + 2.0) / (2.0 * std::f64::consts::PI);
+    let want = base.map(|b| (b / std::f64::consts::PI + lobe) * irradiance);
+    assert_close(got, want, "viewer units");
+}
+
+#[test]
+fn a_whitted_phong_plane_keeps_the_notes_classic_units() {
+    let got = centre(&format!(
+        r#"{{"extras": {{"whitted_phong": {{"kd": [{}, {}, {}], "ks": 0}}}}}}"#,
+        BASE[0], BASE[1], BASE[2]
+    ));
+    let irradiance = CANDELA as f64 / (HEIGHT as f64 * HEIGHT as f64);
+    assert_close(got, BASE.map(|b| b as f64 * irradiance), "classic units");
+}
