@@ -10,7 +10,7 @@ use clap::{Args, Parser, Subcommand};
 use whitted::integrator::{MAX_DEPTH, MIN_THROUGHPUT, Settings};
 use whitted::job::{self, Job, SceneSource};
 use whitted::output::{
-    Display,
+    Display, Exposure,
     exr::{Aov, ExrCompression, ExrOptions},
     png::ToneMap,
 };
@@ -269,10 +269,13 @@ struct RenderOptions {
     #[arg(long, value_enum, value_name = "MODEL")]
     model: Option<Model>,
 
-    /// PNG exposure in stops: linear values are multiplied by 2^EV before the tone map.
-    /// EXR output is never changed by it.
-    #[arg(long, default_value_t = 0.0, value_name = "EV", allow_negative_numbers = true)]
-    exposure: f32,
+    /// PNG exposure: EV stops (linear values are multiplied by 2^EV before the tone
+    /// map); auto, the image's log-average luminance brought to middle grey; scene, the
+    /// scene's extras.whitted.exposure, else auto for files whose materials are mapped
+    /// from glTF's PBR parameters and 0 for those written for whitted (whitted_phong).
+    /// The summary line says what was used. EXR output is never changed by it.
+    #[arg(long, default_value_t = Exposure::Scene, value_name = "EV|auto|scene", allow_negative_numbers = true)]
+    exposure: Exposure,
 
     /// PNG tone map: clamp shows values up to 1 exactly and clips the rest; reinhard
     /// maps x to x/(1+x) and keeps highlight detail.
@@ -333,7 +336,12 @@ impl RenderOptions {
                 min_throughput: self.min_throughput,
                 roulette_from: self.roulette,
             },
-            display: Display { exposure: self.exposure, tone_map: self.tonemap },
+            // Compare's and study's panels use the display's stops (0 for auto and scene).
+            display: Display {
+                exposure: if let Exposure::Stops(ev) = self.exposure { ev } else { 0.0 },
+                tone_map: self.tonemap,
+            },
+            exposure: self.exposure,
             exr: ExrOptions::default(),
             threads: view.threads,
             bvh: self.bvh,
@@ -572,7 +580,7 @@ mod tests {
             ("--max-depth", MAX_DEPTH.to_string()),
             ("--min-throughput", MIN_THROUGHPUT.to_string()),
             ("--seed", settings.seed.to_string()),
-            ("--exposure", display.exposure.to_string()),
+            ("--exposure", library.exposure.to_string()),
             ("--tonemap", name(display.tone_map.to_possible_value())),
             ("--bvh", name(library.bvh.to_possible_value())),
             ("--camera", library.camera.to_string()),
@@ -608,6 +616,9 @@ mod tests {
         ]);
         let Some(Command::Render(r)) = cli.command else { panic!("render expected") };
         assert_eq!(r.outputs, vec![PathBuf::from("x.exr"), PathBuf::from("x.png")]);
-        assert_eq!((r.options.spp, r.max_depth, r.options.model, r.options.exposure), (4, 0, Some(Model::Blinn), -1.5));
+        assert_eq!(
+            (r.options.spp, r.max_depth, r.options.model, r.options.exposure),
+            (4, 0, Some(Model::Blinn), Exposure::Stops(-1.5))
+        );
     }
 }

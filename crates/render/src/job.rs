@@ -14,7 +14,7 @@ use crate::camera::{Camera, Projection};
 use crate::error::Error;
 use crate::film::FilmSpec;
 use crate::integrator::{self, Counters, Rendered, Settings};
-use crate::output::{self, Display, Provenance, exr::Aov, exr::ExrOptions};
+use crate::output::{self, Display, Exposure, Provenance, exr::Aov, exr::ExrOptions};
 use crate::scene::{Scene, gltf};
 
 /// The most pixels whitted renders in one image (16384 x 16384).
@@ -41,7 +41,11 @@ pub struct Job {
     pub camera: usize,
     /// How to trace.
     pub settings: Settings,
+    /// The PNG tone map (its `exposure` is set from [`Job::exposure`] when the render is
+    /// written).
     pub display: Display,
+    /// How the PNG exposure is chosen.
+    pub exposure: Exposure,
     /// Which layers EXR outputs carry, and in what precision.
     pub exr: ExrOptions,
     /// Worker threads; 0 uses every core.
@@ -65,6 +69,7 @@ impl Job {
             camera: 0,
             settings: Settings::default(),
             display: Display::default(),
+            exposure: Exposure::default(),
             exr: ExrOptions::default(),
             threads: 0,
             bvh: BvhQuality::default(),
@@ -114,6 +119,9 @@ pub struct Summary {
     pub notes: Vec<String>,
     /// The stability audit (see [`audit`]); empty for a clean render.
     pub audit: Vec<(&'static str, u64)>,
+    /// The PNG exposure used in stops and where it came from (`"auto"`, `"scene"` or
+    /// `"--exposure"`), when a PNG is written.
+    pub exposure: Option<(f32, &'static str)>,
 }
 
 impl Summary {
@@ -140,7 +148,7 @@ impl Summary {
             c.reflection_rays,
             rate,
             outputs.join(", ")
-        )
+        ) + &self.exposure.map(|(ev, from)| format!(" (PNG exposure {ev:+.2} EV, {from})")).unwrap_or_default()
     }
 
     /// The audit as one line: `3 non-finite samples (written as black), ...`.
@@ -369,7 +377,11 @@ pub fn finish(
     if job.strict && !audit.is_empty() {
         return Err(Error::Strict { scene: scene.name.clone(), audit: audit_line(&audit) });
     }
+    let writes_png = job.outputs.iter().any(|p| matches!(output::Format::from_path(p), Ok(output::Format::Png)));
+    let exposure = writes_png.then(|| png_exposure(job.exposure, scene, &rendered.film));
+    let display = Display { exposure: exposure.map_or(0.0, |(ev, _)| ev), ..job.display };
     let summary = Summary {
+        exposure,
         scene: scene.name.clone(),
         width: prepared.film.width,
         height: prepared.film.height,
@@ -391,9 +403,22 @@ pub fn finish(
         provenance.push(layer.clone(), name.clone());
     }
     for path in &job.outputs {
-        output::write(&rendered.film, path, &job.display, &job.exr, &provenance)?;
+        output::write(&rendered.film, path, &display, &job.exr, &provenance)?;
     }
     Ok(summary)
+}
+
+/// The PNG exposure of `film` in stops, and where it came from: the flag's stops; the
+/// metered exposure for `auto`, and for `scene` when the scene sets none and has
+/// materials in viewer units; the scene's own; else 0.
+fn png_exposure(choice: Exposure, scene: &Scene, film: &crate::film::Film) -> (f32, &'static str) {
+    match (choice, scene.exposure) {
+        (Exposure::Stops(ev), _) => (ev, "--exposure"),
+        (Exposure::Auto, _) => (output::png::auto_exposure(film), "auto"),
+        (Exposure::Scene, Some(ev)) => (ev, "scene"),
+        (Exposure::Scene, None) if scene.has_viewer_units() => (output::png::auto_exposure(film), "auto"),
+        (Exposure::Scene, None) => (0.0, "scene"),
+    }
 }
 
 /// The stability audit: the counts that say a value was not what the model asks for,

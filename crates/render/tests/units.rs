@@ -9,6 +9,8 @@
 //! - The same plane with explicit `whitted_phong` parameters (classic units): `kd I / h²`
 //!   with the intensity as it stands, as the notes and POV-Ray have it.
 
+use std::path::PathBuf;
+
 use base64::Engine as _;
 use whitted::film::FilmSpec;
 use whitted::integrator::{Settings, render};
@@ -25,6 +27,12 @@ const BASE: [f32; 3] = [0.8, 0.6, 0.4];
 /// A 20 m square at z = 0 facing +z, a camera 5 m above looking down, the point light
 /// `HEIGHT` above the centre, no ambient light; `material` is the one material.
 fn plane_file(material: &str) -> Vec<u8> {
+    plane_file_with(material, "")
+}
+
+/// [`plane_file`] with more scene settings (`, "key": value` pairs for
+/// `extras.whitted`).
+fn plane_file_with(material: &str, settings: &str) -> Vec<u8> {
     let positions: [f32; 12] = [-10.0, -10.0, 0.0, 10.0, -10.0, 0.0, 10.0, 10.0, 0.0, -10.0, 10.0, 0.0];
     let indices: [u16; 6] = [0, 1, 2, 0, 2, 3];
     let mut bytes: Vec<u8> = positions.iter().flat_map(|f| f.to_le_bytes()).collect();
@@ -35,7 +43,7 @@ fn plane_file(material: &str) -> Vec<u8> {
         "extensionsUsed": ["KHR_lights_punctual"],
         "extensions": {{"KHR_lights_punctual": {{"lights": [{{"type": "point", "intensity": {CANDELA}}}]}}}},
         "scene": 0,
-        "scenes": [{{"nodes": [0, 1, 2], "extras": {{"whitted": {{"ambient": 0}}}}}}],
+        "scenes": [{{"nodes": [0, 1, 2], "extras": {{"whitted": {{"ambient": 0{settings}}}}}}}],
         "nodes": [{{"mesh": 0}},
                   {{"camera": 0, "translation": [0, 0, 5]}},
                   {{"translation": [0, 0, {HEIGHT}], "extensions": {{"KHR_lights_punctual": {{"light": 0}}}}}}],
@@ -97,4 +105,37 @@ fn a_whitted_phong_plane_keeps_the_notes_classic_units() {
     ));
     let irradiance = CANDELA as f64 / (HEIGHT as f64 * HEIGHT as f64);
     assert_close(got, BASE.map(|b| b as f64 * irradiance), "classic units");
+}
+
+/// The PNG exposure a render chooses by default (`--exposure scene`), end to end through
+/// `job::run`: metered for a file in viewer units that sets none, so that its middle
+/// tones land on middle grey whatever its lights' units; the scene's own when it sets
+/// one; 0 for a file written for whitted's classic units; and `--exposure auto` meters
+/// the classic file too. Scaling every light by 1000 shifts the metered exposure by
+/// exactly log2(1000) stops.
+#[test]
+fn the_png_exposure_is_metered_for_viewer_files_and_fixed_for_whitted_ones() {
+    let dir = PathBuf::from(env!("WHITTED_ROOT")).join("target/test-output/units");
+    std::fs::create_dir_all(&dir).unwrap();
+    let pbr = r#"{"pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.6, 0.4, 1], "metallicFactor": 0}}"#;
+    let classic = r#"{"extras": {"whitted_phong": {"kd": 0.5, "ks": 0}}}"#;
+    let run = |name: &str, file: Vec<u8>, exposure: whitted::output::Exposure| {
+        let scene = dir.join(format!("{name}.gltf"));
+        std::fs::write(&scene, file).unwrap();
+        let mut job =
+            whitted::job::Job::new(whitted::job::SceneSource::File(scene), vec![dir.join(format!("{name}.png"))]);
+        (job.width, job.height, job.exposure) = (Some(48), Some(48), exposure);
+        whitted::job::run(&job, &()).unwrap().exposure.unwrap()
+    };
+    use whitted::output::Exposure::{Auto, Scene};
+    let (metered, from) = run("viewer", plane_file(pbr), Scene);
+    assert_eq!(from, "auto");
+    let brighter = String::from_utf8(plane_file(pbr))
+        .unwrap()
+        .replace(&format!(r#""intensity": {CANDELA}"#), &format!(r#""intensity": {}"#, CANDELA * 1000.0));
+    let (metered_1000, _) = run("viewer1000", brighter.into_bytes(), Scene);
+    assert!((metered - metered_1000 - 1000f32.log2()).abs() < 1e-3, "{metered} {metered_1000}");
+    assert_eq!(run("fixed", plane_file_with(pbr, r#", "exposure": -1.5"#), Scene), (-1.5, "scene"));
+    assert_eq!(run("classic", plane_file(classic), Scene), (0.0, "scene"));
+    assert_eq!(run("classic-auto", plane_file(classic), Auto).1, "auto");
 }

@@ -48,6 +48,46 @@ impl Format {
     }
 }
 
+/// How a render's PNG exposure is chosen (`--exposure`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Exposure {
+    /// The scene's own (`extras.whitted.exposure`); else [`Exposure::Auto`] for a scene
+    /// with materials lit in viewer units (a file from another tool, whose light units
+    /// whitted cannot know the look of), else 0 EV (scenes written for whitted's
+    /// classic units).
+    #[default]
+    Scene,
+    /// Fixed, in stops.
+    Stops(f32),
+    /// The log-average luminance keyed to middle grey ([`png::auto_exposure`]).
+    Auto,
+}
+
+impl std::str::FromStr for Exposure {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "scene" => Ok(Exposure::Scene),
+            "auto" => Ok(Exposure::Auto),
+            _ => match s.parse::<f32>() {
+                Ok(ev) if ev.is_finite() && ev.abs() <= 64.0 => Ok(Exposure::Stops(ev)),
+                _ => Err(format!("'{s}' is not 'auto', 'scene' or a number of stops from -64 to 64")),
+            },
+        }
+    }
+}
+
+impl std::fmt::Display for Exposure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Exposure::Scene => f.write_str("scene"),
+            Exposure::Auto => f.write_str("auto"),
+            Exposure::Stops(ev) => write!(f, "{ev}"),
+        }
+    }
+}
+
 /// How PNG output maps linear values to display values (by default: unchanged, then
 /// clamped).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

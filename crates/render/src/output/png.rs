@@ -38,6 +38,33 @@ pub fn display_byte(linear: f32, display: &Display) -> u8 {
     (linear_to_srgb(v) * 255.0 + 0.5).clamp(0.0, 255.0) as u8
 }
 
+/// The key value of an average scene: middle grey (Reinhard, Stark, Shirley and
+/// Ferwerda, "Photographic Tone Reproduction for Digital Images", SIGGRAPH 2002).
+pub const MIDDLE_GREY: f64 = 0.18;
+
+/// The exposure in stops that brings the log-average luminance of the image to
+/// [`MIDDLE_GREY`], as a camera's meter does (Reinhard et al. 2002, eq. 1): `log2(0.18 /
+/// exp(mean(ln L)))` over the pixels whose luminance `L` (Rec. 709: `0.2126 R + 0.7152
+/// G + 0.0722 B`) is finite and above zero. Black pixels (the background, full shadow) are
+/// left out instead of offset by a small δ, so the result is the same for a scene in any
+/// units: scaling every value by `s` shifts it by exactly `-log2(s)`. 0 for an image
+/// with no such pixel; clamped to ±64 stops.
+pub fn auto_exposure(film: &Film) -> f32 {
+    let (mut sum, mut n) = (0.0f64, 0u64);
+    for c in film.colors() {
+        let l = 0.2126 * c.r as f64 + 0.7152 * c.g as f64 + 0.0722 * c.b as f64;
+        if l.is_finite() && l > 0.0 {
+            sum += l.ln();
+            n += 1;
+        }
+    }
+    if n == 0 {
+        return 0.0;
+    }
+    let log_average = (sum / n as f64).exp();
+    ((MIDDLE_GREY / log_average).log2() as f32).clamp(-64.0, 64.0)
+}
+
 /// Encodes the beauty layer as an 8-bit sRGB PNG in memory.
 ///
 /// # Errors
@@ -55,6 +82,30 @@ pub fn encode(film: &Film, display: &Display) -> Result<Vec<u8>, image::ImageErr
 #[cfg(test)]
 mod tests {
     use super::*;
+    use whitted_shading::Rgb;
+
+    /// Middle grey everywhere needs no change; a quarter of it needs two stops up; a
+    /// two-level image's log-average is the geometric mean of its levels; black and
+    /// non-finite pixels are left out; scaling the image by 1000 shifts the exposure by
+    /// log2(1000).
+    #[test]
+    fn auto_exposure_keys_the_log_average_to_middle_grey() {
+        let film = |values: &[f32]| {
+            let mut f = Film::new(values.len() as u32, 1);
+            for (x, &v) in values.iter().enumerate() {
+                f.set(x as u32, 0, crate::film::PixelValue { color: Rgb::grey(v), ..Default::default() });
+            }
+            f
+        };
+        assert!(auto_exposure(&film(&[0.18, 0.18])).abs() < 1e-6);
+        assert!((auto_exposure(&film(&[0.045, 0.045, 0.0])) - 2.0).abs() < 1e-6);
+        // Geometric mean of 0.02 and 0.08 is 0.04: log2(0.18 / 0.04) = 2.1699...
+        let two = auto_exposure(&film(&[0.02, 0.08, f32::NAN, f32::INFINITY]));
+        assert!((two as f64 - (0.18f64 / 0.04).log2()).abs() < 1e-6, "{two}");
+        let bright = auto_exposure(&film(&[20.0, 80.0]));
+        assert!((two - bright - 1000f32.log2()).abs() < 1e-4, "{two} {bright}");
+        assert_eq!(auto_exposure(&film(&[0.0, 0.0])), 0.0);
+    }
 
     #[test]
     fn display_bytes() {

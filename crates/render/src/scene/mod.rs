@@ -74,6 +74,8 @@ pub struct Scene {
     pub render_origin: DVec3,
     /// Resolution the scene asks for (`extras.whitted.width/height`).
     pub resolution: (Option<u32>, Option<u32>),
+    /// The PNG exposure in stops the scene asks for (`extras.whitted.exposure`).
+    pub exposure: Option<f32>,
     /// A sphere whose image has a closed form (`extras.whitted_analytic.sphere`, in
     /// render space): the scene is that sphere alone, tessellated, and
     /// [`crate::analytic`] computes its exact image.
@@ -89,6 +91,12 @@ impl Scene {
 
     /// True when some material reflects (kr non-black): only then are reflection rays
     /// worth tracing.
+    /// True when some material is lit in viewer units (mapped from glTF's PBR
+    /// parameters rather than written for whitted).
+    pub fn has_viewer_units(&self) -> bool {
+        self.materials.iter().any(|m| m.material.reflectance.units == whitted_shading::Units::Viewer)
+    }
+
     pub fn has_mirrors(&self) -> bool {
         self.materials.iter().any(|m| m.material.is_mirror())
     }

@@ -106,6 +106,11 @@ impl Loader<'_> {
         let width = dimension(settings.width, "width").map_err(invalid)?;
         let height = dimension(settings.height, "height").map_err(invalid)?;
         scene.resolution = (width, height);
+        scene.exposure = settings
+            .exposure
+            .check(|json| format!("exposure must be a number of stops from -64 to 64, not {json}"))
+            .map_err(invalid)?
+            .map(|Stops(ev)| ev);
         Ok(())
     }
 }
@@ -241,6 +246,19 @@ impl TryFrom<u64> for Dimension {
     }
 }
 
+/// A PNG exposure in stops: finite, at most 64 either way.
+#[derive(Debug, Deserialize)]
+#[serde(try_from = "f64")]
+struct Stops(f32);
+
+impl TryFrom<f64> for Stops {
+    type Error = &'static str;
+
+    fn try_from(ev: f64) -> Result<Self, Self::Error> {
+        if ev.is_finite() && ev.abs() <= 64.0 { Ok(Stops(ev as f32)) } else { Err("out of range") }
+    }
+}
+
 fn dimension(field: Field<Dimension>, key: &str) -> Result<Option<u32>, String> {
     let side = field.check(|json| format!("{key} must be a whole number from 1 to 65536, not {json}"))?;
     Ok(side.map(|Dimension(n)| n))
@@ -371,7 +389,8 @@ struct SceneExtras {
     whitted_analytic: Field<Object<AnalyticExtras>>,
 }
 
-/// `whitted` on a scene: the ambient light, the background and the preferred image size.
+/// `whitted` on a scene: the ambient light, the background, the preferred image size and
+/// the PNG exposure.
 #[derive(Debug, Default, Deserialize)]
 #[serde(default)]
 struct SceneSettings {
@@ -379,6 +398,7 @@ struct SceneSettings {
     background: Field<Color>,
     width: Field<Dimension>,
     height: Field<Dimension>,
+    exposure: Field<Stops>,
 }
 
 /// `whitted_analytic`: the sphere whose image has a closed form.
