@@ -660,11 +660,11 @@ impl Tracer<'_> {
             normal = geometric_normal;
         }
         let material = &self.scene.materials[hit.material as usize];
-        let mut reflectance = material.reflectance_at(&self.scene.textures, hit.uv);
+        let (mut reflectance, kr) = material.at(&self.scene.textures, hit.uv);
         if let Some(model) = self.settings.model {
             reflectance.model = model;
         }
-        Shaded { hit, to_viewer, geometric_normal, normal, sign, reflectance, kr: material.material.kr }
+        Shaded { hit, to_viewer, geometric_normal, normal, sign, reflectance, kr }
     }
 
     /// The local terms at `s` with their shadow rays, and how many lights were found

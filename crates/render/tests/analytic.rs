@@ -165,7 +165,7 @@ fn sphere_scene(reflectance: Reflectance, light_dir: Vec3, inverted: bool) -> Sc
     Scene {
         name: "analytic sphere".into(),
         meshes: vec![shapes::uv_sphere(Vec3::ZERO, 1.0, 720, 360, inverted)],
-        materials: vec![SceneMaterial { material, base_color_texture: None }],
+        materials: vec![SceneMaterial { material, base_color_texture: None, pbr: None }],
         lights: vec![Light::directional(light_dir, Rgb::grey(E as f32))],
         light_names: vec!["sun".into()],
         cameras: vec![camera],
@@ -350,6 +350,7 @@ fn half_mirror_shows_half_the_wall() {
     let material = |name: &str, k: f32, kr: f32| SceneMaterial {
         material: Material { name: name.into(), reflectance: diffuse(k), kr: Rgb::grey(kr) },
         base_color_texture: None,
+        pbr: None,
     };
     let camera = Camera::look_at(
         "ortho".into(),

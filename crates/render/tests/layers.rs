@@ -39,6 +39,7 @@ fn scene() -> Scene {
     let material = |name: &str, k: f32, kr: f32| SceneMaterial {
         material: Material { name: name.into(), reflectance: diffuse(k), kr: Rgb::grey(kr) },
         base_color_texture: None,
+        pbr: None,
     };
     let camera = Camera::look_at(
         "ortho".into(),

@@ -26,24 +26,62 @@ pub struct TextureBinding {
     pub transform: Option<Affine2>,
 }
 
-/// A material and the texture that modulates its ka and kd.
+/// A material and the textures that modulate it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SceneMaterial {
     pub material: Material,
     pub base_color_texture: Option<TextureBinding>,
+    /// glTF's metallic-roughness parameters, for a material mapped from them (not one
+    /// with explicit `whitted_phong` parameters): with a texture, the mapping is made
+    /// again at every texel ([`SceneMaterial::at`]).
+    pub pbr: Option<Pbr>,
+}
+
+/// The metallic-roughness parameters of a glTF material: factors, and the texture whose
+/// blue channel scales metallic and green channel roughness (linear values).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pbr {
+    pub base: Rgb,
+    pub metallic: f32,
+    pub roughness: f32,
+    pub metallic_roughness_texture: Option<TextureBinding>,
 }
 
 impl SceneMaterial {
-    /// The reflectance at texture coordinate `uv` (ka and kd times the texture's color).
-    pub fn reflectance_at(&self, textures: &[Texture], uv: Option<Vec2>) -> Reflectance {
-        let mut r = self.material.reflectance;
-        if let (Some(binding), Some(uv)) = (&self.base_color_texture, uv) {
+    /// The reflectance and mirror reflectivity at texture coordinate `uv`. A material
+    /// mapped from metallic-roughness is mapped again from the texel's base color
+    /// (factor × texture), metallic and roughness (factors × the metallic-roughness
+    /// texture's blue and green), so that the base color tints every term the mapping
+    /// derives from it (ks and kr of metals too); for one with explicit parameters, the
+    /// base-color texture multiplies ka and kd.
+    pub fn at(&self, textures: &[Texture], uv: Option<Vec2>) -> (Reflectance, Rgb) {
+        let lookup = |binding: &TextureBinding, uv: Vec2| {
             let uv = binding.transform.map_or(uv, |t| t.transform_point2(uv));
-            let color = textures[binding.texture].sample(uv);
+            textures[binding.texture].sample(uv)
+        };
+        let (mut r, kr) = (self.material.reflectance, self.material.kr);
+        let Some(uv) = uv else { return (r, kr) };
+        if let Some(pbr) = &self.pbr {
+            if self.base_color_texture.is_none() && pbr.metallic_roughness_texture.is_none() {
+                return (r, kr);
+            }
+            let base = self.base_color_texture.as_ref().map_or(pbr.base, |b| pbr.base * lookup(b, uv));
+            let (metallic, roughness) = match &pbr.metallic_roughness_texture {
+                Some(b) => {
+                    let texel = lookup(b, uv);
+                    (pbr.metallic * texel.b, pbr.roughness * texel.g)
+                }
+                None => (pbr.metallic, pbr.roughness),
+            };
+            let mapped = gltf::material_from_pbr(base, metallic, roughness);
+            return (Reflectance { model: r.model, ..mapped.reflectance }, mapped.kr);
+        }
+        if let Some(binding) = &self.base_color_texture {
+            let color = lookup(binding, uv);
             r.ka *= color;
             r.kd *= color;
         }
-        r
+        (r, kr)
     }
 }
 

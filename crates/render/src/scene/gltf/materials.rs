@@ -7,7 +7,7 @@ use whitted_shading::{Material, Model, Reflectance, Rgb, Units};
 
 use super::Loader;
 use crate::error::LoadError;
-use crate::scene::{SceneMaterial, Texture, TextureBinding, Wrap};
+use crate::scene::{Pbr, SceneMaterial, Texture, TextureBinding, Wrap};
 use crate::srgb::srgb_to_linear;
 
 /// The largest texture whitted decodes, per side.
@@ -26,55 +26,62 @@ impl Loader<'_> {
             );
             let pbr = m.pbr_metallic_roughness();
             let [r, g, b, _] = pbr.base_color_factor();
-            let mut material = material_from_pbr(Rgb::new(r, g, b), pbr.metallic_factor(), pbr.roughness_factor());
+            let base = Rgb::new(r, g, b);
+            let mut material = material_from_pbr(base, pbr.metallic_factor(), pbr.roughness_factor());
             material.name = m.name().unwrap_or("unnamed").to_string();
             self.apply_phong_extras(m.extras(), &what, &mut material)?;
-            let binding = pbr.base_color_texture().map(|info| {
-                let transform = info.texture_transform();
-                let tex_coord = transform.as_ref().and_then(|t| t.tex_coord()).unwrap_or(info.tex_coord());
-                TextureBinding {
-                    texture: info.texture().index(),
-                    tex_coord,
-                    transform: transform.map(|t| texture_transform(t.offset(), t.rotation(), t.scale())),
-                }
+            let base_color_texture = pbr.base_color_texture().map(|info| binding(&info));
+            // Mapped from metallic-roughness (not overridden by whitted_phong): mapped
+            // again per texel where a texture says more.
+            let mapped = material.reflectance.units == Units::Viewer;
+            let pbr = mapped.then(|| Pbr {
+                base,
+                metallic: pbr.metallic_factor(),
+                roughness: pbr.roughness_factor(),
+                metallic_roughness_texture: pbr.metallic_roughness_texture().map(|info| binding(&info)),
             });
-            uv_sets.push(binding.as_ref().map(|b| b.tex_coord));
-            out.push(SceneMaterial { material, base_color_texture: binding });
+            // One UV set a material: the base color's where both textures are bound.
+            let mr = pbr.as_ref().and_then(|p| p.metallic_roughness_texture.as_ref());
+            uv_sets.push(base_color_texture.as_ref().or(mr).map(|b| b.tex_coord));
+            out.push(SceneMaterial { material, base_color_texture, pbr });
         }
         uv_sets.push(None); // the default material
         Ok((out, uv_sets))
     }
 
-    /// Decodes the textures that materials use; the bindings' indices are rewritten to
-    /// index the returned list.
-    pub(super) fn textures(&self, materials: &[SceneMaterial]) -> Result<Vec<Texture>, LoadError> {
+    /// Decodes the textures that materials use: base colors from sRGB at their glTF
+    /// index (unused indices hold a 1x1 white placeholder), metallic-roughness textures,
+    /// whose values are linear, after them, their bindings' indices rewritten to point
+    /// there.
+    pub(super) fn textures(&self, materials: &mut [SceneMaterial]) -> Result<Vec<Texture>, LoadError> {
         let used: std::collections::BTreeSet<usize> =
             materials.iter().filter_map(|m| m.base_color_texture.as_ref()).map(|b| b.texture).collect();
+        let placeholder =
+            || Texture { width: 1, height: 1, texels: vec![Rgb::WHITE], wrap_s: Wrap::Repeat, wrap_t: Wrap::Repeat };
         let mut decoded = Vec::new();
         for texture in self.doc.textures() {
-            if !used.contains(&texture.index()) {
-                decoded.push(None);
-                continue;
-            }
-            decoded.push(Some(self.texture(&texture)?));
+            decoded.push(if used.contains(&texture.index()) { self.texture(&texture, true)? } else { placeholder() });
         }
-        // Keep the glTF indexing: unused textures become a 1x1 white placeholder.
-        Ok(decoded
-            .into_iter()
-            .map(|t| {
-                t.unwrap_or(Texture {
-                    width: 1,
-                    height: 1,
-                    texels: vec![Rgb::WHITE],
-                    wrap_s: Wrap::Repeat,
-                    wrap_t: Wrap::Repeat,
-                })
-            })
-            .collect())
+        let mut linear = std::collections::BTreeMap::new();
+        for m in materials.iter_mut() {
+            let Some(binding) = m.pbr.as_mut().and_then(|p| p.metallic_roughness_texture.as_mut()) else { continue };
+            let index = match linear.get(&binding.texture) {
+                Some(&index) => index,
+                None => {
+                    let texture = self.doc.textures().nth(binding.texture).expect("the parser checked the index");
+                    decoded.push(self.texture(&texture, false)?);
+                    linear.insert(binding.texture, decoded.len() - 1);
+                    decoded.len() - 1
+                }
+            };
+            binding.texture = index;
+        }
+        Ok(decoded)
     }
 
-    /// Decodes one texture's image to linear RGB and reads its sampler's wrap modes.
-    fn texture(&self, texture: &gltf::Texture) -> Result<Texture, LoadError> {
+    /// Decodes one texture's image to linear RGB (from sRGB when `srgb`, else as the
+    /// values stand) and reads its sampler's wrap modes.
+    fn texture(&self, texture: &gltf::Texture, srgb: bool) -> Result<Texture, LoadError> {
         let image = texture.source();
         let what = format!("image {}{}", image.index(), image.name().map(|n| format!(" '{n}'")).unwrap_or_default());
         let bytes = match image.source() {
@@ -89,7 +96,8 @@ impl Loader<'_> {
         limits.max_image_height = Some(MAX_TEXTURE_SIDE);
         reader.limits(limits);
         let decoded = reader.decode().map_err(|e| self.invalid(&what, format!("cannot decode: {e}")))?.to_rgb8();
-        let lut: Vec<f32> = (0..256).map(|v| srgb_to_linear(v as f32 / 255.0)).collect();
+        let lut: Vec<f32> =
+            (0..256).map(|v| if srgb { srgb_to_linear(v as f32 / 255.0) } else { v as f32 / 255.0 }).collect();
         let texels =
             decoded.pixels().map(|p| Rgb::new(lut[p[0] as usize], lut[p[1] as usize], lut[p[2] as usize])).collect();
         let wrap = |mode| match mode {
@@ -105,6 +113,17 @@ impl Loader<'_> {
             wrap_s: wrap(sampler.wrap_s()),
             wrap_t: wrap(sampler.wrap_t()),
         })
+    }
+}
+
+/// A texture reference with its KHR_texture_transform (whose texCoord wins).
+fn binding(info: &gltf::texture::Info) -> TextureBinding {
+    let transform = info.texture_transform();
+    let tex_coord = transform.as_ref().and_then(|t| t.tex_coord()).unwrap_or(info.tex_coord());
+    TextureBinding {
+        texture: info.texture().index(),
+        tex_coord,
+        transform: transform.map(|t| texture_transform(t.offset(), t.rotation(), t.scale())),
     }
 }
 
@@ -156,6 +175,53 @@ mod tests {
         assert_eq!(mirror.kr, base);
         // roughness 0.5: alpha = 0.25, n = 2/0.0625 - 2 = 30.
         assert_eq!(material_from_pbr(base, 0.0, 0.5).reflectance.shininess, 30.0);
+    }
+
+    /// A PNG of `texels` (one row of RGB bytes) as a data URI.
+    fn png_uri(texels: &[[u8; 3]]) -> String {
+        use base64::Engine as _;
+        let img = image::RgbImage::from_fn(texels.len() as u32, 1, |x, _| image::Rgb(texels[x as usize]));
+        let mut bytes = std::io::Cursor::new(Vec::new());
+        img.write_to(&mut bytes, image::ImageFormat::Png).unwrap();
+        format!("data:image/png;base64,{}", base64::engine::general_purpose::STANDARD.encode(bytes.into_inner()))
+    }
+
+    /// The metallic-roughness texture (blue: metallic, green: roughness, linear) is read
+    /// per texel, and the base-color texture (sRGB) tints every term the mapping derives
+    /// from it: at a metal texel (B 255, G 0) kd is black and ks = kr = the texel's base
+    /// color, n the smooth end 10000; at a rough dielectric texel (B 0, G 255) kd is the
+    /// base color, ks 0.04, n 1, kr black. The base texel (255, 128, 0) is (1,
+    /// srgb_to_linear(128/255), 0) in linear terms; the factors are 1. A third texel's
+    /// roughness 128/255 is read as it stands, not as sRGB. Before, the metal texel's ks
+    /// and kr stayed untinted white and the texture's metallic was ignored.
+    #[test]
+    fn metallic_roughness_and_base_color_textures_are_mapped_per_texel() {
+        use super::super::load_slice;
+        use super::super::test_files::triangle_file;
+        let extra = format!(
+            r#", "materials": [{{"pbrMetallicRoughness": {{"baseColorTexture": {{"index": 0}},
+                   "metallicRoughnessTexture": {{"index": 1}}}}}}],
+               "textures": [{{"source": 0}}, {{"source": 1}}],
+               "images": [{{"uri": "{}"}}, {{"uri": "{}"}}]"#,
+            png_uri(&[[255, 128, 0]; 3]),
+            png_uri(&[[0, 0, 255], [0, 255, 0], [0, 128, 0]])
+        );
+        let scene = load_slice(&triangle_file(r#"[{"mesh": 0}]"#, &extra), "t.gltf", None).unwrap();
+        let m = &scene.materials[0];
+        let base = Rgb::new(1.0, srgb_to_linear(128.0 / 255.0), 0.0);
+        let (metal, kr) = m.at(&scene.textures, Some(Vec2::new(0.5 / 3.0, 0.5)));
+        assert_eq!((metal.kd, metal.ks, metal.shininess, kr), (Rgb::BLACK, base, 10000.0, base));
+        let (rough, kr) = m.at(&scene.textures, Some(Vec2::new(1.5 / 3.0, 0.5)));
+        assert_eq!((rough.kd, rough.ka, rough.ks, rough.shininess, kr), (base, base, Rgb::grey(0.04), 1.0, Rgb::BLACK));
+        assert_eq!(rough.units, Units::Viewer);
+        // Roughness 128/255 as it stands (linear, not sRGB): n = 2 / r^4 - 2 = 29.50.
+        let (half, _) = m.at(&scene.textures, Some(Vec2::new(2.5 / 3.0, 0.5)));
+        let r = 128.0f64 / 255.0;
+        let n = 2.0 / r.powi(4) - 2.0;
+        assert!((half.shininess as f64 - n).abs() < 1e-3 * n, "{} against {n}", half.shininess);
+        // Without texture coordinates the factors alone: a white metal, glTF's default.
+        let (plain, kr) = m.at(&scene.textures, None);
+        assert_eq!((plain.kd, plain.ks, kr), (Rgb::BLACK, Rgb::WHITE, Rgb::BLACK));
     }
 
     #[test]

@@ -144,8 +144,8 @@ impl<'a> Loader<'a> {
         let (materials, uv_sets) = self.materials()?;
         scene.materials = materials;
         let default_material = scene.materials.len() as u32;
-        scene.materials.push(SceneMaterial { material: Material::default(), base_color_texture: None });
-        scene.textures = self.textures(&scene.materials)?;
+        scene.materials.push(SceneMaterial { material: Material::default(), base_color_texture: None, pbr: None });
+        scene.textures = self.textures(&mut scene.materials)?;
 
         let nodes::Placed { meshes, cameras, lights } =
             self.walk(&gscene, &uv_sets, default_material, &mut scene.notes)?;
@@ -187,10 +187,6 @@ impl<'a> Loader<'a> {
         say(count(&|m| m.emissive_factor() != [0.0; 3] || m.emissive_texture().is_some()), "emission");
         say(count(&|m| m.normal_texture().is_some()), "normal textures");
         say(count(&|m| m.occlusion_texture().is_some()), "occlusion textures");
-        say(
-            count(&|m| m.pbr_metallic_roughness().metallic_roughness_texture().is_some()),
-            "metallic-roughness textures",
-        );
         say(count(&|m| m.alpha_mode() != gltf::material::AlphaMode::Opaque), "transparency, drawn opaque");
         say(self.doc.skins().count(), "skins, drawn in bind pose");
         say(self.doc.animations().count(), "animations, drawn at rest");
