@@ -42,27 +42,36 @@ pub fn display_byte(linear: f32, display: &Display) -> u8 {
 /// Ferwerda, "Photographic Tone Reproduction for Digital Images", SIGGRAPH 2002).
 pub const MIDDLE_GREY: f64 = 0.18;
 
+/// The share of the metered pixels that [`auto_exposure`] lets rise above 1 (and so clip
+/// under the default tone map).
+pub const CLIPPED_SHARE: f64 = 0.01;
+
 /// The exposure in stops that brings the log-average luminance of the image to
 /// [`MIDDLE_GREY`], as a camera's meter does (Reinhard et al. 2002, eq. 1): `log2(0.18 /
 /// exp(mean(ln L)))` over the pixels whose luminance `L` (Rec. 709: `0.2126 R + 0.7152
-/// G + 0.0722 B`) is finite and above zero. Black pixels (the background, full shadow) are
-/// left out instead of offset by a small δ, so the result is the same for a scene in any
-/// units: scaling every value by `s` shifts it by exactly `-log2(s)`. 0 for an image
-/// with no such pixel; clamped to ±64 stops.
+/// G + 0.0722 B`) is finite and above zero; but no more than brings the brightest
+/// [`CLIPPED_SHARE`] of them to 1, so that an image of mostly dark pixels with a few
+/// bright ones (a smooth metal under one light: the lobe's faint tail everywhere, its
+/// highlight in a few pixels) is not turned white. Black pixels (the background, full
+/// shadow) are left out instead of offset by a small δ, so the result is the same for a
+/// scene in any units: scaling every value by `s` shifts it by exactly `-log2(s)`. 0 for
+/// an image with no such pixel; clamped to ±64 stops.
 pub fn auto_exposure(film: &Film) -> f32 {
-    let (mut sum, mut n) = (0.0f64, 0u64);
-    for c in film.colors() {
-        let l = 0.2126 * c.r as f64 + 0.7152 * c.g as f64 + 0.0722 * c.b as f64;
-        if l.is_finite() && l > 0.0 {
-            sum += l.ln();
-            n += 1;
-        }
-    }
-    if n == 0 {
+    let mut lit: Vec<f64> = film
+        .colors()
+        .map(|c| 0.2126 * c.r as f64 + 0.7152 * c.g as f64 + 0.0722 * c.b as f64)
+        .filter(|l| l.is_finite() && *l > 0.0)
+        .collect();
+    if lit.is_empty() {
         return 0.0;
     }
-    let log_average = (sum / n as f64).exp();
-    ((MIDDLE_GREY / log_average).log2() as f32).clamp(-64.0, 64.0)
+    let log_average = (lit.iter().map(|l| l.ln()).sum::<f64>() / lit.len() as f64).exp();
+    let keyed = (MIDDLE_GREY / log_average).log2();
+    // The luminance below which all but the brightest CLIPPED_SHARE lie.
+    let k = ((lit.len() as f64 * (1.0 - CLIPPED_SHARE)) as usize).min(lit.len() - 1);
+    let (_, &mut bright, _) = lit.select_nth_unstable_by(k, f64::total_cmp);
+    let unclipped = (1.0 / bright).log2();
+    (keyed.min(unclipped) as f32).clamp(-64.0, 64.0)
 }
 
 /// Encodes the beauty layer as an 8-bit sRGB PNG in memory.
@@ -87,7 +96,7 @@ mod tests {
     /// Middle grey everywhere needs no change; a quarter of it needs two stops up; a
     /// two-level image's log-average is the geometric mean of its levels; black and
     /// non-finite pixels are left out; scaling the image by 1000 shifts the exposure by
-    /// log2(1000).
+    /// log2(1000); the brightest 1% are not pushed past 1.
     #[test]
     fn auto_exposure_keys_the_log_average_to_middle_grey() {
         let film = |values: &[f32]| {
@@ -105,6 +114,12 @@ mod tests {
         let bright = auto_exposure(&film(&[20.0, 80.0]));
         assert!((two - bright - 1000f32.log2()).abs() < 1e-4, "{two} {bright}");
         assert_eq!(auto_exposure(&film(&[0.0, 0.0])), 0.0);
+        // 99 pixels at 1e-6 and one at 0.5: the log-average would ask +17.2 stops, which
+        // would put the bright pixel at 8e4; the brightest 1% (that pixel) is kept at 1
+        // instead: +1 stop.
+        let mut metal = vec![1e-6f32; 99];
+        metal.push(0.5);
+        assert!((auto_exposure(&film(&metal)) - 1.0).abs() < 1e-6, "{}", auto_exposure(&film(&metal)));
     }
 
     #[test]
