@@ -17,7 +17,7 @@ use whitted::output::{
 use whitted::sampler::Sampler;
 use whitted_analysis::{compare, diff, study};
 use whitted_geometry::BvhQuality;
-use whitted_shading::Model;
+use whitted_shading::{Model, Rgb};
 
 use crate::progress::Terminal;
 
@@ -277,6 +277,13 @@ struct RenderOptions {
     #[arg(long, default_value_t = Exposure::Scene, value_name = "EV|auto|scene", allow_negative_numbers = true)]
     exposure: Exposure,
 
+    /// The color of rays that hit nothing, linear: R,G,B or one grey value, each finite
+    /// and >= 0. Default: the scene's (extras.whitted.background); else black for files
+    /// written for whitted and, for files mapped from glTF's PBR parameters, a grey that
+    /// follows their lights, so that smooth metals show their color (docs/materials.md).
+    #[arg(long, value_name = "R,G,B", value_parser = parse_color)]
+    background: Option<Rgb>,
+
     /// PNG tone map: clamp shows values up to 1 exactly and clips the rest; reinhard
     /// maps x to x/(1+x) and keeps highlight detail.
     #[arg(long, value_enum, default_value_t = ToneMap::Clamp, value_name = "MAP")]
@@ -342,6 +349,7 @@ impl RenderOptions {
                 tone_map: self.tonemap,
             },
             exposure: self.exposure,
+            background: self.background,
             exr: ExrOptions::default(),
             threads: view.threads,
             bvh: self.bvh,
@@ -352,6 +360,21 @@ impl RenderOptions {
 }
 
 /// One `--aov` entry: a layer name, or `all`.
+/// `R,G,B` or one grey value, each finite and >= 0.
+fn parse_color(text: &str) -> Result<Rgb, String> {
+    let values: Vec<f32> = text
+        .split(',')
+        .map(|v| v.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("'{text}' is not R,G,B or one number"))?;
+    let ok = |v: &f32| v.is_finite() && *v >= 0.0;
+    match values[..] {
+        [g] if ok(&g) => Ok(Rgb::grey(g)),
+        [r, g, b] if [r, g, b].iter().all(ok) => Ok(Rgb::new(r, g, b)),
+        _ => Err(format!("'{text}' needs one or three finite numbers >= 0")),
+    }
+}
+
 fn parse_aov(name: &str) -> Result<Vec<Aov>, String> {
     if name == "all" {
         return Ok(Aov::ALL.to_vec());

@@ -46,6 +46,8 @@ pub struct Job {
     pub display: Display,
     /// How the PNG exposure is chosen.
     pub exposure: Exposure,
+    /// The color of rays that hit nothing, instead of the scene's.
+    pub background: Option<Rgb>,
     /// Which layers EXR outputs carry, and in what precision.
     pub exr: ExrOptions,
     /// Worker threads; 0 uses every core.
@@ -70,6 +72,7 @@ impl Job {
             settings: Settings::default(),
             display: Display::default(),
             exposure: Exposure::default(),
+            background: None,
             exr: ExrOptions::default(),
             threads: 0,
             bvh: BvhQuality::default(),
@@ -194,6 +197,37 @@ pub fn fill_in_defaults(scene: &mut Scene, aspect: f32) {
         }
         scene.notes.push(note);
     }
+    if !scene.background_given && scene.has_viewer_units() {
+        let background = default_background(scene);
+        if background > 0.0 {
+            scene.background = Rgb::grey(background);
+            scene.notes.push(format!(
+                "the scene sets no background: added a grey of {background:.3}, half what a white diffuse surface facing its lights reflects at its centre, so that smooth metals show their color (--background sets another)"
+            ));
+        }
+    }
+}
+
+/// The grey a scene in viewer units gets for a background when it sets none: half the
+/// radiance of a white Lambertian surface at the centre of the scene's bounds facing
+/// every light, `0.5 sum_L E_L / π`, with `E_L` the luminance (Rec. 709) of what light
+/// `L` delivers there in watts. It follows the scene's own lights (a 20,000 cd lamp or
+/// 1 cd), so that a mirror shows it as bright as the lit surfaces around it. 0 when no
+/// light reaches the centre.
+fn default_background(scene: &Scene) -> f32 {
+    let centre = scene.bounds().map_or(Vec3::ZERO, |(lo, hi)| 0.5 * (lo + hi));
+    let irradiance: f64 = scene
+        .lights
+        .iter()
+        .filter_map(|light| {
+            let sample = light.sample(centre)?;
+            let c = light.diffuse;
+            let luminance = 0.2126 * c.r as f64 + 0.7152 * c.g as f64 + 0.0722 * c.b as f64;
+            Some(luminance * sample.attenuation as f64 * light.watts_per_unit as f64)
+        })
+        .sum();
+    let grey = 0.5 * irradiance / std::f64::consts::PI;
+    if grey.is_finite() { grey as f32 } else { 0.0 }
 }
 
 /// The image size: the command line's, else the scene's, else from the camera's
@@ -289,6 +323,9 @@ pub fn prepare(job: &Job) -> Result<Prepared, Error> {
         SceneSource::Builtin => (load(&job.scene)?, fnv1a64(crate::DEFAULT_SCENE)),
     };
     let load_time = load_start.elapsed();
+    if let Some(background) = job.background {
+        (scene.background, scene.background_given) = (background, true);
+    }
     let file_aspect = scene.cameras.get(job.camera).and_then(|c| c.aspect_ratio);
     let n_file_cameras = scene.cameras.len();
     let (width, height) = resolution(job.width, job.height, &scene, file_aspect)?;

@@ -139,3 +139,26 @@ fn the_png_exposure_is_metered_for_viewer_files_and_fixed_for_whitted_ones() {
     assert_eq!(run("classic", plane_file(classic), Scene), (0.0, "scene"));
     assert_eq!(run("classic-auto", plane_file(classic), Auto).1, "auto");
 }
+
+/// A file in viewer units that sets no background gets a grey of half what a white
+/// Lambertian surface at its centre reflects under its lights, `0.5 E / π` with E = 1
+/// W/m² here (4·683 cd at 2 m); one that sets its background keeps it; a file written
+/// for whitted keeps black.
+#[test]
+fn files_in_viewer_units_get_a_background_that_follows_their_lights() {
+    let pbr = r#"{"pbrMetallicRoughness": {"metallicFactor": 1, "roughnessFactor": 0}}"#;
+    let loaded = |file: Vec<u8>| {
+        let mut scene = load_slice(&file, "plane.gltf", None).unwrap();
+        fill_in_defaults(&mut scene, 1.0);
+        scene
+    };
+    let viewer = loaded(plane_file(pbr));
+    let want = 0.5 / std::f64::consts::PI;
+    assert!((viewer.background.r as f64 - want).abs() < 1e-6 * want, "{:?}", viewer.background);
+    assert_eq!((viewer.background.r, viewer.background.g), (viewer.background.b, viewer.background.b));
+    assert!(viewer.notes.iter().any(|n| n.contains("sets no background")), "{:?}", viewer.notes);
+    let set = loaded(plane_file_with(pbr, r#", "background": [0, 0.5, 1]"#));
+    assert_eq!(set.background, Rgb::new(0.0, 0.5, 1.0));
+    let classic = loaded(plane_file(r#"{"extras": {"whitted_phong": {"kd": 0.5}}}"#));
+    assert_eq!(classic.background, Rgb::BLACK);
+}

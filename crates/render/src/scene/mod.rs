@@ -107,6 +107,9 @@ pub struct Scene {
     pub ambient: Rgb,
     /// The color of rays that hit nothing.
     pub background: Rgb,
+    /// True when the file (`extras.whitted.background`) or the command line set the
+    /// background; else [`crate::job::fill_in_defaults`] may choose one.
+    pub background_given: bool,
     /// Where render space's origin lies in the file's world space: everything in this
     /// scene is in render space, `world = render + render_origin`.
     pub render_origin: DVec3,
@@ -135,8 +138,16 @@ impl Scene {
         self.materials.iter().any(|m| m.material.reflectance.units == whitted_shading::Units::Viewer)
     }
 
+    /// True when some material may reflect: its kr, or, for a material mapped from
+    /// metallic-roughness with a metallic-roughness texture, a texel's (metallic and
+    /// roughness below 1 there can make a mirror of a material whose factors do not).
     pub fn has_mirrors(&self) -> bool {
-        self.materials.iter().any(|m| m.material.is_mirror())
+        self.materials.iter().any(|m| {
+            let textured_metal = m.pbr.as_ref().is_some_and(|p| {
+                p.metallic_roughness_texture.is_some() && p.metallic > 0.0 && !p.base.is_black()
+            });
+            m.material.is_mirror() || textured_metal
+        })
     }
 
     /// Axis-aligned bounds of all vertices, or `None` for an empty scene.

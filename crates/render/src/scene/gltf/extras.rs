@@ -102,6 +102,7 @@ impl Loader<'_> {
         }
         if let Some(background) = color(settings.background, "background").map_err(invalid)? {
             scene.background = background;
+            scene.background_given = true;
         }
         let width = dimension(settings.width, "width").map_err(invalid)?;
         let height = dimension(settings.height, "height").map_err(invalid)?;
