@@ -143,9 +143,10 @@ impl Scene {
     /// roughness below 1 there can make a mirror of a material whose factors do not).
     pub fn has_mirrors(&self) -> bool {
         self.materials.iter().any(|m| {
-            let textured_metal = m.pbr.as_ref().is_some_and(|p| {
-                p.metallic_roughness_texture.is_some() && p.metallic > 0.0 && !p.base.is_black()
-            });
+            let textured_metal = m
+                .pbr
+                .as_ref()
+                .is_some_and(|p| p.metallic_roughness_texture.is_some() && p.metallic > 0.0 && !p.base.is_black());
             m.material.is_mirror() || textured_metal
         })
     }

@@ -19,6 +19,18 @@ pub(super) struct Placed<'a> {
     pub lights: Vec<(gltf::khr_lights_punctual::Light<'a>, DMat4, String)>,
 }
 
+/// What a primitive of mode `mode` is when it holds no triangles.
+fn not_triangles(mode: gltf::mesh::Mode) -> Option<&'static str> {
+    use gltf::mesh::Mode;
+    match mode {
+        Mode::Points => Some("points"),
+        Mode::Lines => Some("lines"),
+        Mode::LineLoop => Some("a line loop"),
+        Mode::LineStrip => Some("a line strip"),
+        Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan => None,
+    }
+}
+
 impl<'a> Loader<'a> {
     /// Walks the node graph of `gscene`; `uv_sets[material]` is the TEXCOORD set each
     /// material reads, `default_material` the index primitives without one get.
@@ -35,6 +47,8 @@ impl<'a> Loader<'a> {
         let mut lights: Vec<(gltf::khr_lights_punctual::Light, DMat4, String)> = Vec::new();
         // Children are pushed in reverse so that nodes come off the stack in document
         // order (depth first): `--camera I` counts cameras in that order.
+        // Point and line primitives, skipped (with a note) so that the rest renders.
+        let mut skipped: Vec<String> = Vec::new();
         let mut stack: Vec<(gltf::Node, DMat4, usize)> = gscene.nodes().map(|n| (n, DMat4::IDENTITY, 0)).collect();
         stack.reverse();
         while let Some((node, parent, depth)) = stack.pop() {
@@ -57,6 +71,10 @@ impl<'a> Loader<'a> {
                         mesh.index(),
                         mesh.name().map(|n| format!(" '{n}'")).unwrap_or_default()
                     );
+                    if let Some(kind) = not_triangles(primitive.mode()) {
+                        skipped.push(format!("{what} ({kind})"));
+                        continue;
+                    }
                     let material = primitive.material().index().map_or(default_material, |i| i as u32);
                     let uv_set = uv_sets[material as usize];
                     let m = self.primitive(&primitive, uv_set, &what, notes)?.with_ids(material, node.index() as u32);
@@ -74,6 +92,13 @@ impl<'a> Loader<'a> {
             stack[first_child..].reverse();
         }
 
+        if !skipped.is_empty() {
+            let n = skipped.len();
+            let shown = skipped.iter().take(3).cloned().collect::<Vec<_>>().join(", ");
+            let more = if n > 3 { format!(" and {} more", n - 3) } else { String::new() };
+            let s = if n == 1 { "" } else { "s" };
+            notes.push(format!("skipped {n} point or line primitive{s} (whitted renders triangles): {shown}{more}"));
+        }
         Ok(Placed { meshes, cameras, lights })
     }
 
@@ -113,11 +138,8 @@ impl<'a> Loader<'a> {
                 })
                 .collect(),
             Mode::TriangleFan => (2..indices.len()).map(|i| [indices[0], indices[i - 1], indices[i]]).collect(),
-            other => {
-                return Err(LoadError::Unsupported {
-                    path: self.name.into(),
-                    what: format!("{what}: primitive mode {other:?} (only triangles are rendered)"),
-                });
+            Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip => {
+                unreachable!("the walk skips point and line primitives")
             }
         };
         let mut mesh = Mesh::new(positions, triangles).map_err(|e| self.invalid(what, e.to_string()))?;
@@ -200,5 +222,34 @@ mod tests {
             );
             assert_eq!(load_slice(&file, "t.gltf", None).unwrap().meshes[0].indices(), expected, "mode {mode}");
         }
+    }
+
+    /// Point and line primitives (modes 0 to 3) are skipped with a note naming them; the
+    /// triangles beside them render (a file of them was refused whole, as
+    /// MeshPrimitiveModes was).
+    #[test]
+    fn points_and_lines_are_skipped_with_a_note() {
+        let quad = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0];
+        let primitives: Vec<String> =
+            [4, 0, 1, 2, 3].iter().map(|m| format!(r#"{{"attributes": {{"POSITION": 0}}, "mode": {m}}}"#)).collect();
+        let file = gltf_with(
+            &quad,
+            &[],
+            &format!(
+                r#""scenes": [{{"nodes": [0]}}], "nodes": [{{"mesh": 0}}],
+                "meshes": [{{"name": "modes", "primitives": [{}]}}],
+                "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}}],
+                "bufferViews": [{{"buffer": 0, "byteLength": 36}}]"#,
+                primitives.join(", ")
+            ),
+        );
+        let scene = load_slice(&file, "t.gltf", None).unwrap();
+        assert_eq!(scene.meshes.len(), 1);
+        let note = scene.notes.iter().find(|n| n.starts_with("skipped")).expect("a note on the skipped primitives");
+        assert_eq!(
+            note,
+            "skipped 4 point or line primitives (whitted renders triangles): mesh 0 'modes' primitive 1 (points), \
+             mesh 0 'modes' primitive 2 (lines), mesh 0 'modes' primitive 3 (a line loop) and 1 more"
+        );
     }
 }
