@@ -143,6 +143,8 @@ pub struct Hit {
     pub shading_normal: Vec3,
     /// Interpolated texture coordinate, when the mesh has them.
     pub uv: Option<Vec2>,
+    /// Interpolated vertex color, when the mesh has them.
+    pub color: Option<Vec3>,
 }
 
 /// What [`Accel::traverse`] looks for.
@@ -644,6 +646,7 @@ impl Accel {
             .filter(|n| *n != Vec3::ZERO && n.is_finite())
             .unwrap_or(geometric_normal);
         let uv = mesh.uvs.as_ref().map(|uv| b0 * uv[i0] + b1 * uv[i1] + b2 * uv[i2]);
+        let color = mesh.colors.as_ref().map(|c| b0 * c[i0] + b1 * c[i1] + b2 * c[i2]);
         Hit {
             t,
             point,
@@ -656,6 +659,7 @@ impl Accel {
             geometric_normal,
             shading_normal,
             uv,
+            color,
         }
     }
 }

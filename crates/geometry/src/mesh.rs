@@ -17,6 +17,9 @@ pub struct Mesh {
     pub(crate) normals: Option<Vec<Vec3>>,
     /// Per-vertex texture coordinates; `None` when no material reads them.
     pub(crate) uvs: Option<Vec<Vec2>>,
+    /// Per-vertex colors (glTF's COLOR_0, linear RGB), opaque to this crate beyond
+    /// their interpolation at a hit.
+    pub(crate) colors: Option<Vec<Vec3>>,
     pub(crate) indices: Vec<[u32; 3]>,
     /// Index of the material, opaque to this crate.
     pub(crate) material: u32,
@@ -65,6 +68,16 @@ impl Mesh {
     pub fn with_uvs(mut self, uvs: Vec<Vec2>) -> Result<Self, MeshError> {
         self.check_len("TEXCOORD", uvs.len())?;
         self.uvs = Some(uvs);
+        Ok(self)
+    }
+
+    /// Adds per-vertex colors.
+    ///
+    /// # Errors
+    /// [`MeshError::AttributeLength`] when there is not one color per position.
+    pub fn with_colors(mut self, colors: Vec<Vec3>) -> Result<Self, MeshError> {
+        self.check_len("COLOR", colors.len())?;
+        self.colors = Some(colors);
         Ok(self)
     }
 
@@ -126,6 +139,11 @@ impl Mesh {
     /// The per-vertex texture coordinates, if the mesh has them.
     pub fn uvs(&self) -> Option<&[Vec2]> {
         self.uvs.as_deref()
+    }
+
+    /// The per-vertex colors, if the mesh has them.
+    pub fn colors(&self) -> Option<&[Vec3]> {
+        self.colors.as_deref()
     }
 
     /// The triangles, as indices into [`Mesh::positions`].

@@ -660,7 +660,7 @@ impl Tracer<'_> {
             normal = geometric_normal;
         }
         let material = &self.scene.materials[hit.material as usize];
-        let (mut reflectance, kr) = material.at(&self.scene.textures, hit.uv);
+        let (mut reflectance, kr) = material.at(&self.scene.textures, hit.uv, hit.color);
         if let Some(model) = self.settings.model {
             reflectance.model = model;
         }

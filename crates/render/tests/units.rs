@@ -33,10 +33,25 @@ fn plane_file(material: &str) -> Vec<u8> {
 /// [`plane_file`] with more scene settings (`, "key": value` pairs for
 /// `extras.whitted`).
 fn plane_file_with(material: &str, settings: &str) -> Vec<u8> {
+    plane(material, settings, false)
+}
+
+/// [`plane_file`] with the vertex color `VERTEX_COLOR` at every corner (COLOR_0 as
+/// normalized RGBA bytes, alpha 255).
+fn colored_plane_file(material: &str) -> Vec<u8> {
+    plane(material, "", true)
+}
+
+const VERTEX_COLOR: [u8; 3] = [255, 102, 51];
+
+fn plane(material: &str, settings: &str, colored: bool) -> Vec<u8> {
     let positions: [f32; 12] = [-10.0, -10.0, 0.0, 10.0, -10.0, 0.0, 10.0, 10.0, 0.0, -10.0, 10.0, 0.0];
     let indices: [u16; 6] = [0, 1, 2, 0, 2, 3];
     let mut bytes: Vec<u8> = positions.iter().flat_map(|f| f.to_le_bytes()).collect();
     bytes.extend(indices.iter().flat_map(|i| i.to_le_bytes()));
+    let [r, g, b] = VERTEX_COLOR;
+    bytes.extend([r, g, b, 255].repeat(4));
+    let color0 = if colored { r#", "COLOR_0": 2"# } else { "" };
     let b64 = base64::engine::general_purpose::STANDARD.encode(&bytes);
     format!(
         r#"{{"asset": {{"version": "2.0"}},
@@ -49,11 +64,13 @@ fn plane_file_with(material: &str, settings: &str) -> Vec<u8> {
                   {{"translation": [0, 0, {HEIGHT}], "extensions": {{"KHR_lights_punctual": {{"light": 0}}}}}}],
         "cameras": [{{"type": "perspective", "perspective": {{"yfov": 0.5, "znear": 0.1}}}}],
         "materials": [{material}],
-        "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}, "indices": 1, "material": 0}}]}}],
+        "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0{color0}}}, "indices": 1, "material": 0}}]}}],
         "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
                         "min": [-10, -10, 0], "max": [10, 10, 0]}},
-                      {{"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"}}],
-        "bufferViews": [{{"buffer": 0, "byteLength": 48}}, {{"buffer": 0, "byteOffset": 48, "byteLength": 12}}],
+                      {{"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"}},
+                      {{"bufferView": 2, "componentType": 5121, "normalized": true, "count": 4, "type": "VEC4"}}],
+        "bufferViews": [{{"buffer": 0, "byteLength": 48}}, {{"buffer": 0, "byteOffset": 48, "byteLength": 12}},
+                        {{"buffer": 0, "byteOffset": 60, "byteLength": 16}}],
         "buffers": [{{"byteLength": {}, "uri": "data:application/octet-stream;base64,{b64}"}}]}}"#,
         bytes.len()
     )
@@ -63,7 +80,11 @@ fn plane_file_with(material: &str, settings: &str) -> Vec<u8> {
 /// The centre pixel of a 33x33 render (its centre is the image's, so its ray runs
 /// straight down to the plane's centre).
 fn centre(material: &str) -> Rgb {
-    let mut scene = load_slice(&plane_file(material), "plane.gltf", None).unwrap();
+    centre_of(plane_file(material))
+}
+
+fn centre_of(file: Vec<u8>) -> Rgb {
+    let mut scene = load_slice(&file, "plane.gltf", None).unwrap();
     fill_in_defaults(&mut scene, 1.0);
     let camera = scene.cameras[0].clone();
     let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
@@ -161,4 +182,27 @@ fn files_in_viewer_units_get_a_background_that_follows_their_lights() {
     assert_eq!(set.background, Rgb::new(0.0, 0.5, 1.0));
     let classic = loaded(plane_file(r#"{"extras": {"whitted_phong": {"kd": 0.5}}}"#));
     assert_eq!(classic.background, Rgb::BLACK);
+}
+
+/// COLOR_0 multiplies the base color (glTF 2.0, "Meshes"): the metallic-roughness plane
+/// with vertex color (1, 0.4, 0.2) (normalized bytes 255, 102, 51; linear, no sRGB)
+/// has base × color in its Lambert term; on a whitted_phong plane it multiplies kd.
+#[test]
+fn vertex_colors_multiply_the_base_color() {
+    let color = VERTEX_COLOR.map(|c| c as f64 / 255.0);
+    let pbr = format!(
+        r#"{{"pbrMetallicRoughness": {{"baseColorFactor": [{}, {}, {}, 1], "metallicFactor": 0, "roughnessFactor": 1}}}}"#,
+        BASE[0], BASE[1], BASE[2]
+    );
+    let got = centre_of(colored_plane_file(&pbr));
+    let irradiance = CANDELA as f64 / 683.0 / (HEIGHT as f64 * HEIGHT as f64);
+    let lobe = 0.04 * 3.0 / (2.0 * std::f64::consts::PI);
+    let want: [f64; 3] =
+        std::array::from_fn(|c| (BASE[c] as f64 * color[c] / std::f64::consts::PI + lobe) * irradiance);
+    assert_close(got, want, "viewer units with COLOR_0");
+    let classic =
+        format!(r#"{{"extras": {{"whitted_phong": {{"kd": [{}, {}, {}], "ks": 0}}}}}}"#, BASE[0], BASE[1], BASE[2]);
+    let got = centre_of(colored_plane_file(&classic));
+    let irradiance = CANDELA as f64 / (HEIGHT as f64 * HEIGHT as f64);
+    assert_close(got, std::array::from_fn(|c| BASE[c] as f64 * color[c] * irradiance), "classic units with COLOR_0");
 }

@@ -48,38 +48,49 @@ pub struct Pbr {
 }
 
 impl SceneMaterial {
-    /// The reflectance and mirror reflectivity at texture coordinate `uv`. A material
-    /// mapped from metallic-roughness is mapped again from the texel's base color
-    /// (factor × texture), metallic and roughness (factors × the metallic-roughness
+    /// The reflectance and mirror reflectivity at texture coordinate `uv`, with the
+    /// interpolated vertex color `color` (glTF's COLOR_0). A material mapped from
+    /// metallic-roughness is mapped again from the point's base color (factor × texture
+    /// × vertex color), metallic and roughness (factors × the metallic-roughness
     /// texture's blue and green), so that the base color tints every term the mapping
     /// derives from it (ks and kr of metals too); for one with explicit parameters, the
-    /// base-color texture multiplies ka and kd.
-    pub fn at(&self, textures: &[Texture], uv: Option<Vec2>) -> (Reflectance, Rgb) {
+    /// base-color texture and the vertex color multiply ka and kd.
+    pub fn at(&self, textures: &[Texture], uv: Option<Vec2>, color: Option<Vec3>) -> (Reflectance, Rgb) {
         let lookup = |binding: &TextureBinding, uv: Vec2| {
             let uv = binding.transform.map_or(uv, |t| t.transform_point2(uv));
             textures[binding.texture].sample(uv)
         };
         let (mut r, kr) = (self.material.reflectance, self.material.kr);
-        let Some(uv) = uv else { return (r, kr) };
+        let vertex = color.map(|c| Rgb::new(c.x, c.y, c.z));
         if let Some(pbr) = &self.pbr {
-            if self.base_color_texture.is_none() && pbr.metallic_roughness_texture.is_none() {
+            let textured =
+                uv.is_some() && (self.base_color_texture.is_some() || pbr.metallic_roughness_texture.is_some());
+            if !textured && vertex.is_none() {
                 return (r, kr);
             }
-            let base = self.base_color_texture.as_ref().map_or(pbr.base, |b| pbr.base * lookup(b, uv));
-            let (metallic, roughness) = match &pbr.metallic_roughness_texture {
-                Some(b) => {
+            let base_texel = match (&self.base_color_texture, uv) {
+                (Some(b), Some(uv)) => pbr.base * lookup(b, uv),
+                _ => pbr.base,
+            };
+            let base = vertex.map_or(base_texel, |v| base_texel * v);
+            let (metallic, roughness) = match (&pbr.metallic_roughness_texture, uv) {
+                (Some(b), Some(uv)) => {
                     let texel = lookup(b, uv);
                     (pbr.metallic * texel.b, pbr.roughness * texel.g)
                 }
-                None => (pbr.metallic, pbr.roughness),
+                _ => (pbr.metallic, pbr.roughness),
             };
             let mapped = gltf::material_from_pbr(base, metallic, roughness);
             return (Reflectance { model: r.model, ..mapped.reflectance }, mapped.kr);
         }
-        if let Some(binding) = &self.base_color_texture {
+        if let (Some(binding), Some(uv)) = (&self.base_color_texture, uv) {
             let color = lookup(binding, uv);
             r.ka *= color;
             r.kd *= color;
+        }
+        if let Some(v) = vertex {
+            r.ka *= v;
+            r.kd *= v;
         }
         (r, kr)
     }

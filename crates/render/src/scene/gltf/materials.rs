@@ -209,18 +209,18 @@ mod tests {
         let scene = load_slice(&triangle_file(r#"[{"mesh": 0}]"#, &extra), "t.gltf", None).unwrap();
         let m = &scene.materials[0];
         let base = Rgb::new(1.0, srgb_to_linear(128.0 / 255.0), 0.0);
-        let (metal, kr) = m.at(&scene.textures, Some(Vec2::new(0.5 / 3.0, 0.5)));
+        let (metal, kr) = m.at(&scene.textures, Some(Vec2::new(0.5 / 3.0, 0.5)), None);
         assert_eq!((metal.kd, metal.ks, metal.shininess, kr), (Rgb::BLACK, base, 10000.0, base));
-        let (rough, kr) = m.at(&scene.textures, Some(Vec2::new(1.5 / 3.0, 0.5)));
+        let (rough, kr) = m.at(&scene.textures, Some(Vec2::new(1.5 / 3.0, 0.5)), None);
         assert_eq!((rough.kd, rough.ka, rough.ks, rough.shininess, kr), (base, base, Rgb::grey(0.04), 1.0, Rgb::BLACK));
         assert_eq!(rough.units, Units::Viewer);
         // Roughness 128/255 as it stands (linear, not sRGB): n = 2 / r^4 - 2 = 29.50.
-        let (half, _) = m.at(&scene.textures, Some(Vec2::new(2.5 / 3.0, 0.5)));
+        let (half, _) = m.at(&scene.textures, Some(Vec2::new(2.5 / 3.0, 0.5)), None);
         let r = 128.0f64 / 255.0;
         let n = 2.0 / r.powi(4) - 2.0;
         assert!((half.shininess as f64 - n).abs() < 1e-3 * n, "{} against {n}", half.shininess);
         // Without texture coordinates the factors alone: a white metal, glTF's default.
-        let (plain, kr) = m.at(&scene.textures, None);
+        let (plain, kr) = m.at(&scene.textures, None, None);
         assert_eq!((plain.kd, plain.ks, kr), (Rgb::BLACK, Rgb::WHITE, Rgb::BLACK));
     }
 

@@ -165,6 +165,26 @@ impl<'a> Loader<'a> {
             let uvs = self.vec2s(&a, &format!("TEXCOORD_{set} of {what}"))?;
             mesh = mesh.with_uvs(uvs).map_err(|e| self.invalid(what, e.to_string()))?;
         }
+        if let Some(a) = primitive.get(&gltf::Semantic::Colors(0)) {
+            // RGB or RGBA, linear (the alpha is not used); float or normalized integers.
+            let n = a.dimensions().multiplicity();
+            let what = format!("COLOR_0 of {what}");
+            if n != 3 && n != 4 {
+                return Err(self.invalid(
+                    format!("accessor {} ({what})", a.index()),
+                    format!("has type {:?}, expected VEC3 or VEC4", a.dimensions()),
+                ));
+            }
+            let values = self.components(&a, n, &what, |v| v as f32)?;
+            let colors: Vec<Vec3> = values.chunks_exact(n).map(|c| Vec3::new(c[0], c[1], c[2])).collect();
+            if colors.iter().any(|c| !c.is_finite() || c.min_element() < 0.0) {
+                return Err(self.invalid(
+                    format!("accessor {} ({what})", a.index()),
+                    "has a color that is negative or not finite",
+                ));
+            }
+            mesh = mesh.with_colors(colors).map_err(|e| self.invalid(&what, e.to_string()))?;
+        }
         Ok(mesh)
     }
 }
