@@ -39,7 +39,7 @@ use super::{Scene, SceneMaterial};
 use crate::error::LoadError;
 
 /// Extensions whose absence from whitted would change the picture, and which whitted reads.
-const SUPPORTED_REQUIRED: &[&str] = &["KHR_lights_punctual", "KHR_texture_transform"];
+const SUPPORTED_REQUIRED: &[&str] = &["KHR_lights_punctual", "KHR_mesh_quantization", "KHR_texture_transform"];
 
 /// Loads a `.gltf` or `.glb` file.
 ///
@@ -116,7 +116,12 @@ impl<'a> Loader<'a> {
                 what: format!("required extension {}", unsupported.join(", ")),
             });
         }
-        let document = gltf::Document::from_json(unvalidated.document.into_json()).map_err(parse_error)?;
+        let mut json = unvalidated.document.into_json();
+        // The gltf crate refuses every required extension it does not know itself;
+        // KHR_mesh_quantization only widens the accessor types of attributes, which the
+        // accessor decoding here reads (buffers.rs), so it is taken off its list.
+        json.extensions_required.retain(|ext| ext != "KHR_mesh_quantization");
+        let document = gltf::Document::from_json(json).map_err(parse_error)?;
         let base_dir = match base_dir {
             Some(dir) => {
                 Some(dir.canonicalize().map_err(|error| LoadError::Io { path: dir.display().to_string(), error })?)
@@ -214,8 +219,9 @@ fn short_message(e: gltf::Error) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::test_files::{TRIANGLE, gltf_with, triangle_file};
+    use super::test_files::{TRIANGLE, gltf_with, triangle_file, world};
     use super::*;
+    use glam::Vec3;
 
     #[test]
     fn malformed_files_give_errors_that_name_the_part() {
@@ -270,5 +276,36 @@ mod tests {
             let err = load_slice(&file, "bad.gltf", None).map(|_| ()).unwrap_err().to_string();
             assert!(err.starts_with("bad.gltf: ") && err.contains(needle), "expected {needle:?} in: {err}");
         }
+    }
+
+    /// KHR_mesh_quantization, required (gltfpack's default output): positions as
+    /// non-normalized i16 (the node's scale dequantizes them, as the extension has it)
+    /// and normals as normalized i8 load; they were refused.
+    #[test]
+    fn quantized_attributes_load_when_the_extension_is_required() {
+        use base64::Engine as _;
+        let positions: [i16; 12] = [0, 0, 0, 0, 100, 0, 0, 0, 0, 100, 0, 0];
+        let normals: [i8; 12] = [0, 0, 127, 0, 0, 0, 127, 0, 0, 0, 127, 0];
+        let mut bytes: Vec<u8> = positions.iter().flat_map(|v| v.to_le_bytes()).collect();
+        bytes.extend(normals.iter().map(|&v| v as u8));
+        let b64 = base64::engine::general_purpose::STANDARD.encode(&bytes);
+        let file = format!(
+            r#"{{"asset": {{"version": "2.0"}}, "extensionsUsed": ["KHR_mesh_quantization"],
+            "extensionsRequired": ["KHR_mesh_quantization"],
+            "scenes": [{{"nodes": [0]}}], "nodes": [{{"mesh": 0, "scale": [0.01, 0.01, 0.01]}}],
+            "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0, "NORMAL": 1}}}}]}}],
+            "accessors": [{{"bufferView": 0, "componentType": 5122, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [100, 100, 0]}},
+                          {{"bufferView": 1, "componentType": 5120, "normalized": true, "count": 3, "type": "VEC3"}}],
+            "bufferViews": [{{"buffer": 0, "byteLength": 24, "byteStride": 8}}, {{"buffer": 0, "byteOffset": 24, "byteLength": 12, "byteStride": 4}}],
+            "buffers": [{{"byteLength": {}, "uri": "data:application/octet-stream;base64,{b64}"}}]}}"#,
+            bytes.len()
+        );
+        let scene = load_slice(file.as_bytes(), "q.gltf", None).unwrap();
+        let p: Vec<Vec3> = scene.meshes[0].positions().iter().map(|&p| world(&scene, p)).collect();
+        assert!(
+            (p[1] - Vec3::new(1.0, 0.0, 0.0)).length() < 1e-6 && (p[2] - Vec3::new(0.0, 1.0, 0.0)).length() < 1e-6,
+            "{p:?}"
+        );
+        assert_eq!(scene.meshes[0].normals().unwrap()[0], Vec3::Z);
     }
 }
