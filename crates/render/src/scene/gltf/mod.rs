@@ -199,8 +199,37 @@ impl<'a> Loader<'a> {
             self.doc.meshes().flat_map(|m| m.primitives()).filter(|p| p.morph_targets().next().is_some()).count(),
             "morph targets",
         );
+        // Optional extensions whitted does not read, with what will look different.
+        for ext in self.doc.extensions_used() {
+            if let Some(effect) = ignored_extension(ext) {
+                parts.push(format!("{ext} ({effect})"));
+            }
+        }
         (!parts.is_empty()).then(|| format!("not rendered: {}", parts.join(", ")))
     }
+}
+
+/// What a render will show differently for an optional extension whitted does not read,
+/// or `None` for one it reads (or one with nothing to show).
+fn ignored_extension(ext: &str) -> Option<&'static str> {
+    Some(match ext {
+        "KHR_lights_punctual" | "KHR_texture_transform" | "KHR_mesh_quantization" | "KHR_materials_variants" => {
+            return None;
+        }
+        "EXT_mesh_gpu_instancing" => "each instanced mesh drawn once, at its node",
+        "KHR_materials_unlit" => "unlit materials are lit",
+        "KHR_materials_pbrSpecularGlossiness" => "the metallic-roughness fallback is used",
+        "KHR_materials_emissive_strength" => "no emission is rendered",
+        "KHR_materials_clearcoat" => "no clear coat",
+        "KHR_materials_sheen" => "no sheen",
+        "KHR_materials_transmission" | "KHR_materials_volume" => "transmissive materials are opaque",
+        "KHR_materials_ior" | "KHR_materials_specular" => "the specular level is glTF's default",
+        "KHR_materials_iridescence" => "no iridescence",
+        "KHR_materials_anisotropy" => "highlights are not anisotropic",
+        "KHR_texture_basisu" | "EXT_texture_webp" | "MSFT_texture_dds" => "those textures' fallbacks, or none",
+        "KHR_draco_mesh_compression" | "EXT_meshopt_compression" => "the uncompressed fallback is used",
+        _ => "not read",
+    })
 }
 
 /// The parser's message, with a long list of validation errors cut to the first three.
@@ -276,6 +305,22 @@ mod tests {
             let err = load_slice(&file, "bad.gltf", None).map(|_| ()).unwrap_err().to_string();
             assert!(err.starts_with("bad.gltf: ") && err.contains(needle), "expected {needle:?} in: {err}");
         }
+    }
+
+    /// Optional extensions that are not read are named in the notes with what will look
+    /// different; the ones whitted reads are not.
+    #[test]
+    fn ignored_optional_extensions_are_named() {
+        let file = triangle_file(
+            r#"[{"mesh": 0}]"#,
+            r#", "extensionsUsed": ["KHR_texture_transform", "KHR_materials_unlit", "KHR_materials_clearcoat", "VENDOR_thing"]"#,
+        );
+        let scene = load_slice(&file, "t.gltf", None).unwrap();
+        let note = scene.notes.iter().find(|n| n.starts_with("not rendered")).expect("a note");
+        assert_eq!(
+            note,
+            "not rendered: KHR_materials_unlit (unlit materials are lit), KHR_materials_clearcoat (no clear coat), VENDOR_thing (not read)"
+        );
     }
 
     /// KHR_mesh_quantization, required (gltfpack's default output): positions as
