@@ -39,7 +39,8 @@ use super::{Scene, SceneMaterial};
 use crate::error::LoadError;
 
 /// Extensions whose absence from whitted would change the picture, and which whitted reads.
-const SUPPORTED_REQUIRED: &[&str] = &["KHR_lights_punctual", "KHR_mesh_quantization", "KHR_texture_transform"];
+const SUPPORTED_REQUIRED: &[&str] =
+    &["EXT_mesh_gpu_instancing", "KHR_lights_punctual", "KHR_mesh_quantization", "KHR_texture_transform"];
 
 /// Loads a `.gltf` or `.glb` file.
 ///
@@ -120,7 +121,7 @@ impl<'a> Loader<'a> {
         // The gltf crate refuses every required extension it does not know itself;
         // KHR_mesh_quantization only widens the accessor types of attributes, which the
         // accessor decoding here reads (buffers.rs), so it is taken off its list.
-        json.extensions_required.retain(|ext| ext != "KHR_mesh_quantization");
+        json.extensions_required.retain(|ext| ext != "KHR_mesh_quantization" && ext != "EXT_mesh_gpu_instancing");
         let document = gltf::Document::from_json(json).map_err(parse_error)?;
         let base_dir = match base_dir {
             Some(dir) => {
@@ -213,10 +214,13 @@ impl<'a> Loader<'a> {
 /// or `None` for one it reads (or one with nothing to show).
 fn ignored_extension(ext: &str) -> Option<&'static str> {
     Some(match ext {
-        "KHR_lights_punctual" | "KHR_texture_transform" | "KHR_mesh_quantization" | "KHR_materials_variants" => {
+        "KHR_lights_punctual"
+        | "KHR_texture_transform"
+        | "KHR_mesh_quantization"
+        | "EXT_mesh_gpu_instancing"
+        | "KHR_materials_variants" => {
             return None;
         }
-        "EXT_mesh_gpu_instancing" => "each instanced mesh drawn once, at its node",
         "KHR_materials_unlit" => "unlit materials are lit",
         "KHR_materials_pbrSpecularGlossiness" => "the metallic-roughness fallback is used",
         "KHR_materials_emissive_strength" => "no emission is rendered",

@@ -65,6 +65,12 @@ impl<'a> Loader<'a> {
                 return Err(self.invalid(what, "has a transform that is not finite"));
             }
             if let Some(mesh) = node.mesh() {
+                // EXT_mesh_gpu_instancing: the mesh once at each instance's transform
+                // (applied in the node's frame), flattened into copies.
+                let instances = match self.instances(&node, &what)? {
+                    Some(locals) => locals.into_iter().map(|l| world * l).collect(),
+                    None => vec![world],
+                };
                 for (p, primitive) in mesh.primitives().enumerate() {
                     let what = format!(
                         "mesh {}{} primitive {p}",
@@ -78,7 +84,17 @@ impl<'a> Loader<'a> {
                     let material = primitive.material().index().map_or(default_material, |i| i as u32);
                     let uv_set = uv_sets[material as usize];
                     let m = self.primitive(&primitive, uv_set, &what, notes)?.with_ids(material, node.index() as u32);
-                    meshes.push((m, world));
+                    for (k, placed) in instances.iter().enumerate() {
+                        if !placed.is_finite() || !placed.as_mat4().is_finite() {
+                            return Err(self.invalid(&what, format!("instance {k} has a transform that is not finite")));
+                        }
+                    }
+                    if let Some((last, rest)) = instances.split_last() {
+                        for placed in rest {
+                            meshes.push((m.clone(), *placed));
+                        }
+                        meshes.push((m, *last));
+                    }
                 }
             }
             if let Some(camera) = node.camera() {
@@ -100,6 +116,50 @@ impl<'a> Loader<'a> {
             notes.push(format!("skipped {n} point or line primitive{s} (whitted renders triangles): {shown}{more}"));
         }
         Ok(Placed { meshes, cameras, lights })
+    }
+
+    /// The instance transforms of `node`'s EXT_mesh_gpu_instancing (`T * R * S` each, from
+    /// its TRANSLATION, ROTATION and SCALE accessors, any of which may be absent), or
+    /// `None` without the extension.
+    fn instances(&self, node: &gltf::Node, what: &str) -> Result<Option<Vec<DMat4>>, LoadError> {
+        let Some(ext) = node.extension_value("EXT_mesh_gpu_instancing") else { return Ok(None) };
+        let what = format!("{what} EXT_mesh_gpu_instancing");
+        let attributes = ext.get("attributes").and_then(|a| a.as_object());
+        let accessor = |name: &str| -> Result<Option<gltf::Accessor>, LoadError> {
+            let Some(index) = attributes.and_then(|a| a.get(name)) else { return Ok(None) };
+            let index =
+                index.as_u64().ok_or_else(|| self.invalid(&what, format!("{name} is not an accessor index")))?;
+            self.doc
+                .accessors()
+                .nth(index as usize)
+                .map(Some)
+                .ok_or_else(|| self.invalid(&what, format!("{name} names accessor {index}, which does not exist")))
+        };
+        let read = |name: &str, n: usize| -> Result<Option<Vec<f32>>, LoadError> {
+            accessor(name)?.map(|a| self.components(&a, n, &format!("{name} of {what}"), |v| v as f32)).transpose()
+        };
+        let (t, r, s) = (read("TRANSLATION", 3)?, read("ROTATION", 4)?, read("SCALE", 3)?);
+        let counts: Vec<usize> =
+            [(&t, 3), (&r, 4), (&s, 3)].iter().filter_map(|(v, n)| v.as_ref().map(|v| v.len() / n)).collect();
+        let Some(&count) = counts.first() else {
+            return Err(self.invalid(&what, "has no TRANSLATION, ROTATION or SCALE"));
+        };
+        if counts.iter().any(|&c| c != count) {
+            return Err(self.invalid(&what, format!("has attributes of different counts {counts:?}")));
+        }
+        Ok(Some(
+            (0..count)
+                .map(|i| {
+                    let translation =
+                        t.as_ref().map_or(glam::DVec3::ZERO, |t| glam::Vec3::from_slice(&t[3 * i..]).as_dvec3());
+                    let rotation = r
+                        .as_ref()
+                        .map_or(glam::DQuat::IDENTITY, |r| glam::Quat::from_slice(&r[4 * i..]).as_dquat().normalize());
+                    let scale = s.as_ref().map_or(glam::DVec3::ONE, |s| glam::Vec3::from_slice(&s[3 * i..]).as_dvec3());
+                    DMat4::from_scale_rotation_translation(scale, rotation, translation)
+                })
+                .collect(),
+        ))
     }
 
     /// One primitive as an object-space mesh; what had to be fixed goes to `notes`.
@@ -242,6 +302,40 @@ mod tests {
             );
             assert_eq!(load_slice(&file, "t.gltf", None).unwrap().meshes[0].indices(), expected, "mode {mode}");
         }
+    }
+
+    /// EXT_mesh_gpu_instancing: the mesh once per instance, each instance's T * R * S
+    /// applied in the node's frame (here the node moves everything up by 1): a triangle
+    /// at (0, 0, 0) with instances at the origin and at (5, 0, 0) turned a quarter about
+    /// z and scaled by 2 puts vertex (1, 0, 0) at (1, 0, 0) + (0, 1, 0) and at (5, 2, 0) +
+    /// (0, 1, 0).
+    #[test]
+    fn instanced_meshes_are_placed_once_per_instance() {
+        let h = std::f32::consts::FRAC_1_SQRT_2;
+        // TRIANGLE (9 floats), then the translations (6) and rotations (8) and scales (6).
+        let mut floats = super::super::test_files::TRIANGLE.to_vec();
+        floats.extend([0.0, 0.0, 0.0, 5.0, 0.0, 0.0]);
+        floats.extend([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, h, h]);
+        floats.extend([1.0, 1.0, 1.0, 2.0, 2.0, 2.0]);
+        let file = gltf_with(
+            &floats,
+            &[],
+            r#""scenes": [{"nodes": [0]}], "extensionsUsed": ["EXT_mesh_gpu_instancing"],
+            "nodes": [{"mesh": 0, "translation": [0, 1, 0], "extensions": {"EXT_mesh_gpu_instancing":
+                {"attributes": {"TRANSLATION": 1, "ROTATION": 2, "SCALE": 3}}}}],
+            "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+            "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},
+                          {"bufferView": 1, "componentType": 5126, "count": 2, "type": "VEC3"},
+                          {"bufferView": 2, "componentType": 5126, "count": 2, "type": "VEC4"},
+                          {"bufferView": 3, "componentType": 5126, "count": 2, "type": "VEC3"}],
+            "bufferViews": [{"buffer": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 24},
+                            {"buffer": 0, "byteOffset": 60, "byteLength": 32}, {"buffer": 0, "byteOffset": 92, "byteLength": 24}]"#,
+        );
+        let scene = load_slice(&file, "t.gltf", None).unwrap();
+        assert_eq!(scene.meshes.len(), 2);
+        let moved = |m: usize| world(&scene, scene.meshes[m].positions()[1]);
+        assert!((moved(0) - Vec3::new(1.0, 1.0, 0.0)).length() < 1e-5, "{}", moved(0));
+        assert!((moved(1) - Vec3::new(5.0, 3.0, 0.0)).length() < 1e-5, "{}", moved(1));
     }
 
     /// Point and line primitives (modes 0 to 3) are skipped with a note naming them; the
