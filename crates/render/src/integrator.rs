@@ -84,6 +84,9 @@ pub struct Counters {
     pub primary_rays: u64,
     pub shadow_rays: u64,
     pub reflection_rays: u64,
+    /// Camera and mirror rays continued past the back of a single-sided surface (glTF's
+    /// `doubleSided: false`, invisible from behind as viewers draw it).
+    pub back_face_rays: u64,
     /// Samples whose radiance was NaN or infinite; they were replaced by black.
     pub non_finite_samples: u64,
     /// Mirror hits that wanted another bounce at the depth limit.
@@ -118,6 +121,7 @@ impl std::ops::AddAssign for Counters {
         self.primary_rays += o.primary_rays;
         self.shadow_rays += o.shadow_rays;
         self.reflection_rays += o.reflection_rays;
+        self.back_face_rays += o.back_face_rays;
         self.non_finite_samples += o.non_finite_samples;
         self.depth_limited += o.depth_limited;
         self.throughput_cut += o.throughput_cut;
@@ -132,7 +136,7 @@ impl std::ops::AddAssign for Counters {
 
 impl Counters {
     pub fn total_rays(&self) -> u64 {
-        self.primary_rays + self.shadow_rays + self.reflection_rays
+        self.primary_rays + self.shadow_rays + self.reflection_rays + self.back_face_rays
     }
 }
 
@@ -262,6 +266,9 @@ struct BandScratch {
     /// Scratch space for [`Tracer::mirror_chain`], reused by the band's samples.
     path: Vec<Bounce>,
 }
+
+/// The most single-sided back faces a camera or mirror ray is continued through.
+pub const MAX_BACK_FACES: u32 = 64;
 
 /// What one sample records for the analysis layers, beside its radiance.
 struct SampleRecord<'a> {
@@ -556,6 +563,26 @@ impl Tracer<'_> {
         value
     }
 
+    /// What a camera or mirror ray along `ray` sees, given its closest `hit`: the hit, or,
+    /// where it is the back of a single-sided surface (the winding's front faces away
+    /// from the ray), what lies beyond, followed up to [`MAX_BACK_FACES`] such surfaces
+    /// (past them the ray sees nothing). Shadow rays do not pass: a single-sided wall
+    /// still blocks light from both sides, so no light leaks.
+    fn seen_hit(&self, ray: &Ray, mut hit: Option<Hit>, counters: &mut Counters) -> Option<Hit> {
+        for _ in 0..MAX_BACK_FACES {
+            let h = hit.as_ref()?;
+            if self.scene.materials[h.material as usize].double_sided || h.geometric_normal.dot(ray.direction) <= 0.0 {
+                return hit;
+            }
+            let beyond = h.spawn_point(h.geometric_normal).spawn_ray(ray.direction);
+            counters.back_face_rays += 1;
+            let mut too_close = 0;
+            hit = self.accel.closest_hit_counted(&beyond, &mut too_close);
+            counters.self_hits_avoided += too_close as u64;
+        }
+        None
+    }
+
     /// Radiance along the camera ray `ray`: the first hit, which records the analysis
     /// layers, then its mirror chain ([`Self::mirror_chain`]).
     /// `sample` is `(x, y, sample index)`, the key of the path's roulette decisions;
@@ -569,7 +596,7 @@ impl Tracer<'_> {
         path: &mut Vec<Bounce>,
     ) -> Rgb {
         // A camera ray leaves no surface: its search has no self-hit to count.
-        let Some(hit) = self.accel.closest_hit(ray) else {
+        let Some(hit) = self.seen_hit(ray, self.accel.closest_hit(ray), counters) else {
             return self.scene.background;
         };
         let scene = self.scene;
@@ -622,7 +649,7 @@ impl Tracer<'_> {
             let mut too_close = 0;
             let hit = self.accel.closest_hit_counted(&ray, &mut too_close);
             counters.self_hits_avoided += too_close as u64;
-            let Some(hit) = hit else {
+            let Some(hit) = self.seen_hit(&ray, hit, counters) else {
                 self.record_bounce(record, depth, throughput * self.scene.background);
                 break self.scene.background;
             };

@@ -165,7 +165,7 @@ fn sphere_scene(reflectance: Reflectance, light_dir: Vec3, inverted: bool) -> Sc
     Scene {
         name: "analytic sphere".into(),
         meshes: vec![shapes::uv_sphere(Vec3::ZERO, 1.0, 720, 360, inverted)],
-        materials: vec![SceneMaterial { material, base_color_texture: None, pbr: None }],
+        materials: vec![SceneMaterial { material, base_color_texture: None, pbr: None, double_sided: true }],
         lights: vec![Light::directional(light_dir, Rgb::grey(E as f32))],
         light_names: vec!["sun".into()],
         cameras: vec![camera],
@@ -351,6 +351,7 @@ fn half_mirror_shows_half_the_wall() {
         material: Material { name: name.into(), reflectance: diffuse(k), kr: Rgb::grey(kr) },
         base_color_texture: None,
         pbr: None,
+        double_sided: true,
     };
     let camera = Camera::look_at(
         "ortho".into(),

@@ -40,6 +40,7 @@ fn scene() -> Scene {
         material: Material { name: name.into(), reflectance: diffuse(k), kr: Rgb::grey(kr) },
         base_color_texture: None,
         pbr: None,
+        double_sided: true,
     };
     let camera = Camera::look_at(
         "ortho".into(),

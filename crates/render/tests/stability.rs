@@ -145,6 +145,7 @@ fn material(kd: f32, ks: f32, shininess: f32, kr: f32) -> SceneMaterial {
         material: Material { name: "m".into(), reflectance, kr: Rgb::grey(kr) },
         base_color_texture: None,
         pbr: None,
+        double_sided: true,
     }
 }
 

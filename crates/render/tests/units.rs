@@ -206,3 +206,28 @@ fn vertex_colors_multiply_the_base_color() {
     let irradiance = CANDELA as f64 / (HEIGHT as f64 * HEIGHT as f64);
     assert_close(got, std::array::from_fn(|c| BASE[c] as f64 * color[c] * irradiance), "classic units with COLOR_0");
 }
+
+/// A single-sided surface (glTF's default, `doubleSided: false`) is invisible from
+/// behind: the camera under the plane, looking up at its back, sees what lies beyond
+/// (the background), and the ray that passed is counted; `doubleSided: true` shows the
+/// back (unlit from there: black, with no ambient light).
+#[test]
+fn single_sided_surfaces_are_invisible_from_behind() {
+    let from_below = |material: &str| {
+        let file = String::from_utf8(plane_file(material)).unwrap().replace(
+            r#"{"camera": 0, "translation": [0, 0, 5]}"#,
+            r#"{"camera": 0, "translation": [0, 0, -5], "rotation": [1, 0, 0, 0]}"#,
+        );
+        let mut scene = load_slice(file.as_bytes(), "plane.gltf", None).unwrap();
+        fill_in_defaults(&mut scene, 1.0);
+        let camera = scene.cameras[0].clone();
+        let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
+        let r = render(&scene, &accel, &camera, &FilmSpec::new(33, 33), &Settings::with_depth(0), &|_, _| {});
+        (r.film.color(16, 16), scene.background, r.counters.back_face_rays)
+    };
+    let (seen, background, passed) = from_below(r#"{"pbrMetallicRoughness": {"metallicFactor": 0}}"#);
+    assert!(!background.is_black());
+    assert_eq!((seen, passed), (background, 33 * 33));
+    let (seen, _, passed) = from_below(r#"{"pbrMetallicRoughness": {"metallicFactor": 0}, "doubleSided": true}"#);
+    assert_eq!((seen, passed), (Rgb::BLACK, 0));
+}

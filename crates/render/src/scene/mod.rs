@@ -35,6 +35,9 @@ pub struct SceneMaterial {
     /// with explicit `whitted_phong` parameters): with a texture, the mapping is made
     /// again at every texel ([`SceneMaterial::at`]).
     pub pbr: Option<Pbr>,
+    /// glTF's `doubleSided`: false makes the surface invisible from behind to camera and
+    /// mirror rays (it still casts shadows both ways).
+    pub double_sided: bool,
 }
 
 /// The metallic-roughness parameters of a glTF material: factors, and the texture whose

@@ -43,7 +43,7 @@ impl Loader<'_> {
             // One UV set a material: the base color's where both textures are bound.
             let mr = pbr.as_ref().and_then(|p| p.metallic_roughness_texture.as_ref());
             uv_sets.push(base_color_texture.as_ref().or(mr).map(|b| b.tex_coord));
-            out.push(SceneMaterial { material, base_color_texture, pbr });
+            out.push(SceneMaterial { material, base_color_texture, pbr, double_sided: m.double_sided() });
         }
         uv_sets.push(None); // the default material
         Ok((out, uv_sets))

@@ -150,7 +150,13 @@ impl<'a> Loader<'a> {
         let (materials, uv_sets) = self.materials()?;
         scene.materials = materials;
         let default_material = scene.materials.len() as u32;
-        scene.materials.push(SceneMaterial { material: Material::default(), base_color_texture: None, pbr: None });
+        // whitted's default material, not glTF's: grey plastic, seen from both sides.
+        scene.materials.push(SceneMaterial {
+            material: Material::default(),
+            base_color_texture: None,
+            pbr: None,
+            double_sided: true,
+        });
         scene.textures = self.textures(&mut scene.materials)?;
 
         let nodes::Placed { meshes, cameras, lights } =
