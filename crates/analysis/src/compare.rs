@@ -76,6 +76,8 @@ pub fn run(job: &Job, depths: &[u32], dir: &Path, observer: &dyn Observer) -> Re
     let pool = job::thread_pool(job.threads)?;
     let accel = pool.install(|| job::build_accel(&mut prepared.scene, job.bvh));
     let mut summaries = Vec::new();
+    // The panels' exposure, chosen as a render's PNG is (metered on the deepest render).
+    let mut exposure = 0.0;
     for (&depth, exr) in depths.iter().zip(&exrs) {
         let mut one = template.clone();
         one.settings.max_depth = depth;
@@ -87,7 +89,9 @@ pub fn run(job: &Job, depths: &[u32], dir: &Path, observer: &dyn Observer) -> Re
             rendered.film.pad_bounces(&names);
         }
         summaries.push(job::finish(&one, &prepared, accel.stats(), &rendered, observer)?);
+        exposure = job::png_exposure(job.exposure, &prepared.scene, &rendered.film).0;
     }
+    let display = Display { exposure, ..job.display };
 
     let images: Vec<Channels> = exrs.iter().map(|p| diff::read_exr(p)).collect::<Result<_, _>>()?;
     let first = &images[0];
@@ -132,7 +136,7 @@ pub fn run(job: &Job, depths: &[u32], dir: &Path, observer: &dyn Observer) -> Re
         .zip(&images)
         .map(|(&d, img)| {
             let title = if d == 0 { "depth 0 (local)".to_string() } else { format!("depth {d} (recursive)") };
-            (title, display_panel(img, &job.display))
+            (title, display_panel(img, &display))
         })
         .chain([(
             format!("|depth {dn} - depth {d0}|"),

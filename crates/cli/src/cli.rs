@@ -343,11 +343,7 @@ impl RenderOptions {
                 min_throughput: self.min_throughput,
                 roulette_from: self.roulette,
             },
-            // Compare's and study's panels use the display's stops (0 for auto and scene).
-            display: Display {
-                exposure: if let Exposure::Stops(ev) = self.exposure { ev } else { 0.0 },
-                tone_map: self.tonemap,
-            },
+            display: Display { tone_map: self.tonemap, ..Display::default() },
             exposure: self.exposure,
             background: self.background,
             exr: ExrOptions::default(),

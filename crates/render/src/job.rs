@@ -41,8 +41,8 @@ pub struct Job {
     pub camera: usize,
     /// How to trace.
     pub settings: Settings,
-    /// The PNG tone map (its `exposure` is set from [`Job::exposure`] when the render is
-    /// written).
+    /// The PNG tone map. Its `exposure` is not read: the one written is chosen by
+    /// [`png_exposure`] from [`Job::exposure`].
     pub display: Display,
     /// How the PNG exposure is chosen.
     pub exposure: Exposure,
@@ -221,9 +221,7 @@ fn default_background(scene: &Scene) -> f32 {
         .iter()
         .filter_map(|light| {
             let sample = light.sample(centre)?;
-            let c = light.diffuse;
-            let luminance = 0.2126 * c.r as f64 + 0.7152 * c.g as f64 + 0.0722 * c.b as f64;
-            Some(luminance * sample.attenuation as f64 * light.watts_per_unit as f64)
+            Some(light.diffuse.luminance() as f64 * sample.attenuation as f64 * light.watts_per_unit as f64)
         })
         .sum();
     let grey = 0.5 * irradiance / std::f64::consts::PI;
@@ -447,8 +445,9 @@ pub fn finish(
 
 /// The PNG exposure of `film` in stops, and where it came from: the flag's stops; the
 /// metered exposure for `auto`, and for `scene` when the scene sets none and has
-/// materials in viewer units; the scene's own; else 0.
-fn png_exposure(choice: Exposure, scene: &Scene, film: &crate::film::Film) -> (f32, &'static str) {
+/// materials in viewer units; the scene's own; else 0. [`finish`] and `whitted
+/// compare`'s panels take it from here.
+pub fn png_exposure(choice: Exposure, scene: &Scene, film: &crate::film::Film) -> (f32, &'static str) {
     match (choice, scene.exposure) {
         (Exposure::Stops(ev), _) => (ev, "--exposure"),
         (Exposure::Auto, _) => (output::png::auto_exposure(film), "auto"),

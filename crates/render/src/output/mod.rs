@@ -48,6 +48,10 @@ impl Format {
     }
 }
 
+/// The largest PNG exposure, in stops either way, that `--exposure`,
+/// `extras.whitted.exposure` and the meter give (2^64 spans any scene's units).
+pub const MAX_STOPS: f32 = 64.0;
+
 /// How a render's PNG exposure is chosen (`--exposure`).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub enum Exposure {
@@ -71,8 +75,8 @@ impl std::str::FromStr for Exposure {
             "scene" => Ok(Exposure::Scene),
             "auto" => Ok(Exposure::Auto),
             _ => match s.parse::<f32>() {
-                Ok(ev) if ev.is_finite() && ev.abs() <= 64.0 => Ok(Exposure::Stops(ev)),
-                _ => Err(format!("'{s}' is not 'auto', 'scene' or a number of stops from -64 to 64")),
+                Ok(ev) if ev.is_finite() && ev.abs() <= MAX_STOPS => Ok(Exposure::Stops(ev)),
+                _ => Err(format!("'{s}' is not 'auto', 'scene' or a number of stops from -{MAX_STOPS} to {MAX_STOPS}")),
             },
         }
     }

@@ -8,7 +8,7 @@
 
 use image::{ImageBuffer, Rgb as PngRgb};
 
-use super::Display;
+use super::{Display, MAX_STOPS};
 use crate::film::Film;
 use crate::srgb::linear_to_srgb;
 
@@ -55,13 +55,9 @@ pub const CLIPPED_SHARE: f64 = 0.01;
 /// highlight in a few pixels) is not turned white. Black pixels (the background, full
 /// shadow) are left out instead of offset by a small δ, so the result is the same for a
 /// scene in any units: scaling every value by `s` shifts it by exactly `-log2(s)`. 0 for
-/// an image with no such pixel; clamped to ±64 stops.
+/// an image with no such pixel; clamped to ±[`MAX_STOPS`].
 pub fn auto_exposure(film: &Film) -> f32 {
-    let mut lit: Vec<f64> = film
-        .colors()
-        .map(|c| 0.2126 * c.r as f64 + 0.7152 * c.g as f64 + 0.0722 * c.b as f64)
-        .filter(|l| l.is_finite() && *l > 0.0)
-        .collect();
+    let mut lit: Vec<f64> = film.colors().map(|c| c.luminance() as f64).filter(|l| l.is_finite() && *l > 0.0).collect();
     if lit.is_empty() {
         return 0.0;
     }
@@ -71,7 +67,7 @@ pub fn auto_exposure(film: &Film) -> f32 {
     let k = ((lit.len() as f64 * (1.0 - CLIPPED_SHARE)) as usize).min(lit.len() - 1);
     let (_, &mut bright, _) = lit.select_nth_unstable_by(k, f64::total_cmp);
     let unclipped = (1.0 / bright).log2();
-    (keyed.min(unclipped) as f32).clamp(-64.0, 64.0)
+    (keyed.min(unclipped) as f32).clamp(-MAX_STOPS, MAX_STOPS)
 }
 
 /// Encodes the beauty layer as an 8-bit sRGB PNG in memory.

@@ -24,6 +24,7 @@ use whitted_shading::{Light, Material, Model, Rgb, Units};
 
 use super::Loader;
 use crate::error::LoadError;
+use crate::output::MAX_STOPS;
 use crate::scene::{AnalyticSphere, Scene};
 
 impl Loader<'_> {
@@ -109,7 +110,7 @@ impl Loader<'_> {
         scene.resolution = (width, height);
         scene.exposure = settings
             .exposure
-            .check(|json| format!("exposure must be a number of stops from -64 to 64, not {json}"))
+            .check(|json| format!("exposure must be a number of stops from -{MAX_STOPS} to {MAX_STOPS}, not {json}"))
             .map_err(invalid)?
             .map(|Stops(ev)| ev);
         Ok(())
@@ -247,7 +248,7 @@ impl TryFrom<u64> for Dimension {
     }
 }
 
-/// A PNG exposure in stops: finite, at most 64 either way.
+/// A PNG exposure in stops: finite, at most [`MAX_STOPS`] either way.
 #[derive(Debug, Deserialize)]
 #[serde(try_from = "f64")]
 struct Stops(f32);
@@ -256,7 +257,7 @@ impl TryFrom<f64> for Stops {
     type Error = &'static str;
 
     fn try_from(ev: f64) -> Result<Self, Self::Error> {
-        if ev.is_finite() && ev.abs() <= 64.0 { Ok(Stops(ev as f32)) } else { Err("out of range") }
+        if ev.is_finite() && ev.abs() <= MAX_STOPS as f64 { Ok(Stops(ev as f32)) } else { Err("out of range") }
     }
 }
 

@@ -38,7 +38,8 @@ pub use materials::material_from_pbr;
 use super::{Scene, SceneMaterial};
 use crate::error::LoadError;
 
-/// Extensions whose absence from whitted would change the picture, and which whitted reads.
+/// The extensions whitted reads: a file may require them (any other required one is
+/// refused), and an optional one of them needs no note.
 const SUPPORTED_REQUIRED: &[&str] =
     &["EXT_mesh_gpu_instancing", "KHR_lights_punctual", "KHR_mesh_quantization", "KHR_texture_transform"];
 
@@ -118,10 +119,11 @@ impl<'a> Loader<'a> {
             });
         }
         let mut json = unvalidated.document.into_json();
-        // The gltf crate refuses every required extension it does not know itself;
-        // KHR_mesh_quantization only widens the accessor types of attributes, which the
-        // accessor decoding here reads (buffers.rs), so it is taken off its list.
-        json.extensions_required.retain(|ext| ext != "KHR_mesh_quantization" && ext != "EXT_mesh_gpu_instancing");
+        // The gltf crate refuses every required extension it does not know itself. Each
+        // one left is one whitted reads (checked above: KHR_mesh_quantization's integer
+        // attributes in buffers.rs, EXT_mesh_gpu_instancing in nodes.rs), so the ones the
+        // crate does not know are taken off its list.
+        json.extensions_required.retain(|ext| gltf::json::extensions::ENABLED_EXTENSIONS.contains(&ext.as_str()));
         let document = gltf::Document::from_json(json).map_err(parse_error)?;
         let base_dir = match base_dir {
             Some(dir) => {
@@ -219,14 +221,12 @@ impl<'a> Loader<'a> {
 /// What a render will show differently for an optional extension whitted does not read,
 /// or `None` for one it reads (or one with nothing to show).
 fn ignored_extension(ext: &str) -> Option<&'static str> {
+    if SUPPORTED_REQUIRED.contains(&ext) {
+        return None;
+    }
     Some(match ext {
-        "KHR_lights_punctual"
-        | "KHR_texture_transform"
-        | "KHR_mesh_quantization"
-        | "EXT_mesh_gpu_instancing"
-        | "KHR_materials_variants" => {
-            return None;
-        }
+        // The default variant is the one drawn, as viewers do.
+        "KHR_materials_variants" => return None,
         "KHR_materials_unlit" => "unlit materials are lit",
         "KHR_materials_pbrSpecularGlossiness" => "the metallic-roughness fallback is used",
         "KHR_materials_emissive_strength" => "no emission is rendered",

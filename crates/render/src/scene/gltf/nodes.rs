@@ -67,10 +67,13 @@ impl<'a> Loader<'a> {
             if let Some(mesh) = node.mesh() {
                 // EXT_mesh_gpu_instancing: the mesh once at each instance's transform
                 // (applied in the node's frame), flattened into copies.
-                let instances = match self.instances(&node, &what)? {
+                let instances: Vec<DMat4> = match self.instances(&node, &what)? {
                     Some(locals) => locals.into_iter().map(|l| world * l).collect(),
                     None => vec![world],
                 };
+                if let Some(k) = instances.iter().position(|m| !m.is_finite() || !m.as_mat4().is_finite()) {
+                    return Err(self.invalid(&what, format!("instance {k} has a transform that is not finite")));
+                }
                 for (p, primitive) in mesh.primitives().enumerate() {
                     let what = format!(
                         "mesh {}{} primitive {p}",
@@ -84,11 +87,6 @@ impl<'a> Loader<'a> {
                     let material = primitive.material().index().map_or(default_material, |i| i as u32);
                     let uv_set = uv_sets[material as usize];
                     let m = self.primitive(&primitive, uv_set, &what, notes)?.with_ids(material, node.index() as u32);
-                    for (k, placed) in instances.iter().enumerate() {
-                        if !placed.is_finite() || !placed.as_mat4().is_finite() {
-                            return Err(self.invalid(&what, format!("instance {k} has a transform that is not finite")));
-                        }
-                    }
                     if let Some((last, rest)) = instances.split_last() {
                         for placed in rest {
                             meshes.push((m.clone(), *placed));
