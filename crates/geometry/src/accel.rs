@@ -10,7 +10,7 @@
 
 use std::time::{Duration, Instant};
 
-use glam::{Vec2, Vec3, Vec3A};
+use glam::{Vec2, Vec3, Vec3A, Vec4};
 use obvhs::{
     Boundable, BvhBuildParams,
     aabb::Aabb,
@@ -143,8 +143,8 @@ pub struct Hit {
     pub shading_normal: Vec3,
     /// Interpolated texture coordinate, when the mesh has them.
     pub uv: Option<Vec2>,
-    /// Interpolated vertex color, when the mesh has them.
-    pub color: Option<Vec3>,
+    /// Interpolated vertex color (RGBA), when the mesh has them.
+    pub color: Option<Vec4>,
 }
 
 /// What [`Accel::traverse`] looks for.

@@ -2,7 +2,7 @@
 //! and triangles as index triples. Meshes are flattened to world space before the BVH is
 //! built, so every query answers in world space.
 
-use glam::{Mat3, Mat4, Vec2, Vec3};
+use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 
 /// A triangle mesh.
 ///
@@ -17,9 +17,9 @@ pub struct Mesh {
     pub(crate) normals: Option<Vec<Vec3>>,
     /// Per-vertex texture coordinates; `None` when no material reads them.
     pub(crate) uvs: Option<Vec<Vec2>>,
-    /// Per-vertex colors (glTF's COLOR_0, linear RGB), opaque to this crate beyond
+    /// Per-vertex colors (glTF's COLOR_0, linear RGBA), opaque to this crate beyond
     /// their interpolation at a hit.
-    pub(crate) colors: Option<Vec<Vec3>>,
+    pub(crate) colors: Option<Vec<Vec4>>,
     pub(crate) indices: Vec<[u32; 3]>,
     /// Index of the material, opaque to this crate.
     pub(crate) material: u32,
@@ -75,7 +75,7 @@ impl Mesh {
     ///
     /// # Errors
     /// [`MeshError::AttributeLength`] when there is not one color per position.
-    pub fn with_colors(mut self, colors: Vec<Vec3>) -> Result<Self, MeshError> {
+    pub fn with_colors(mut self, colors: Vec<Vec4>) -> Result<Self, MeshError> {
         self.check_len("COLOR", colors.len())?;
         self.colors = Some(colors);
         Ok(self)
@@ -142,7 +142,7 @@ impl Mesh {
     }
 
     /// The per-vertex colors, if the mesh has them.
-    pub fn colors(&self) -> Option<&[Vec3]> {
+    pub fn colors(&self) -> Option<&[Vec4]> {
         self.colors.as_deref()
     }
 

@@ -13,7 +13,8 @@ use whitted_shading::{LocalTerms, Rgb};
 pub struct PixelValue {
     /// Linear Phong radiance (not physical radiance; unbounded).
     pub color: Rgb,
-    /// Share of the pixel's samples that hit a surface.
+    /// Share of the pixel's samples that hit a surface (a sample through BLEND surfaces
+    /// counts the share of its ray that surfaces covered).
     pub alpha: f32,
     /// Distance of the first hit along the camera's viewing axis, averaged over the
     /// samples that hit; 0 where nothing was hit.

@@ -86,7 +86,7 @@ pub struct Counters {
     pub reflection_rays: u64,
     /// Camera and mirror rays continued past the back of a single-sided surface (glTF's
     /// `doubleSided: false`, invisible from behind as viewers draw it).
-    pub back_face_rays: u64,
+    pub pass_through_rays: u64,
     /// Samples whose radiance was NaN or infinite; they were replaced by black.
     pub non_finite_samples: u64,
     /// Mirror hits that wanted another bounce at the depth limit.
@@ -121,7 +121,7 @@ impl std::ops::AddAssign for Counters {
         self.primary_rays += o.primary_rays;
         self.shadow_rays += o.shadow_rays;
         self.reflection_rays += o.reflection_rays;
-        self.back_face_rays += o.back_face_rays;
+        self.pass_through_rays += o.pass_through_rays;
         self.non_finite_samples += o.non_finite_samples;
         self.depth_limited += o.depth_limited;
         self.throughput_cut += o.throughput_cut;
@@ -136,7 +136,7 @@ impl std::ops::AddAssign for Counters {
 
 impl Counters {
     pub fn total_rays(&self) -> u64 {
-        self.primary_rays + self.shadow_rays + self.reflection_rays + self.back_face_rays
+        self.primary_rays + self.shadow_rays + self.reflection_rays + self.pass_through_rays
     }
 }
 
@@ -175,6 +175,7 @@ pub fn render(
         rays: camera.rays(width as f32 / height as f32),
         n_bounce_slots: bounce_names.len(),
         n_light_slots: n_lights,
+        transparent: scene.has_transparency(),
     };
     let n_tiles = n_tiles(width, height);
     let done = std::sync::atomic::AtomicUsize::new(0);
@@ -230,6 +231,16 @@ fn prefault<T>(slice: &mut [std::mem::MaybeUninit<T>]) {
     let _ = slice;
 }
 
+/// `terms` times `share` (the same bits for a share of 1).
+fn scaled(terms: LocalTerms, share: f32) -> LocalTerms {
+    LocalTerms {
+        ambient: terms.ambient * share,
+        diffuse: terms.diffuse * share,
+        specular: terms.specular * share,
+        ..terms
+    }
+}
+
 /// `plane` cut into `n` parts of `size` (the last one shorter); `n` empty parts when
 /// `size` is 0 (the plane is not recorded).
 fn cut<T>(plane: &mut [T], size: usize, n: usize) -> Vec<&mut [T]> {
@@ -267,8 +278,10 @@ struct BandScratch {
     path: Vec<Bounce>,
 }
 
-/// The most single-sided back faces a camera or mirror ray is continued through.
-pub const MAX_BACK_FACES: u32 = 64;
+/// The most surfaces a ray is continued through: single-sided back faces and cut-outs'
+/// holes for camera and mirror rays, surfaces that pass light for shadow rays, BLEND
+/// surfaces composited over each other.
+pub const MAX_LAYERS: u32 = 64;
 
 /// What one sample records for the analysis layers, beside its radiance.
 struct SampleRecord<'a> {
@@ -278,6 +291,11 @@ struct SampleRecord<'a> {
     bounces: [Rgb; MAX_BOUNCE_LAYERS as usize + 1],
     /// Each light's terms at the first hit, when recorded.
     lights: &'a mut [LocalTerms],
+    /// The background seen, times the share of the sample's light that reached it.
+    background: Rgb,
+    /// The share of the sample's light that surfaces gave (1 for an opaque hit, 0 for a
+    /// miss): the pixel's alpha.
+    coverage: f32,
 }
 
 struct Tracer<'a> {
@@ -293,6 +311,8 @@ struct Tracer<'a> {
     /// How many bounce and light layers the film records.
     n_bounce_slots: usize,
     n_light_slots: usize,
+    /// True when some material lets light through ([`Scene::has_transparency`]).
+    transparent: bool,
 }
 
 /// Shadow rays from one shaded point, over the BVH's occlusion query.
@@ -303,16 +323,19 @@ struct ShadowRays<'a> {
     from: SpawnPoint,
     lights: &'a [whitted_shading::Light],
     hit: &'a Hit,
+    /// The scene, when some material lets light through (alpha MASK or BLEND): shadow
+    /// rays then walk from surface to surface ([`ShadowRays::through`]).
+    transparent: Option<&'a Scene>,
     rays: u64,
-    /// Lights found unblocked.
-    visible: u32,
+    /// The shares of the lights found unblocked, summed (each 1 when unblocked).
+    visible: f32,
     below_surface: u64,
     too_close: u32,
     own_surface: u64,
 }
 
 impl Visibility for ShadowRays<'_> {
-    fn is_unoccluded(&mut self, light_idx: usize, sample: &LightSample) -> bool {
+    fn light_share(&mut self, light_idx: usize, sample: &LightSample) -> f32 {
         let light = &self.lights[light_idx];
         let geometric_normal = self.from.geometric_normal;
         // The shading normal may see a light that the facet itself faces away from. The
@@ -329,7 +352,7 @@ impl Visibility for ShadowRays<'_> {
                 None => sample.to_light,
             };
             if self.accel.crosses_own_triangle(self.hit, self.from.point, toward) {
-                return false;
+                return 0.0;
             }
         }
         self.rays += 1;
@@ -341,16 +364,46 @@ impl Visibility for ShadowRays<'_> {
             Some(position) => self.from.spawn_ray_to(side, position),
             None => self.from.spawn_ray_from_side(side, sample.to_light),
         };
-        match self.accel.occluder(&ray, &mut self.too_close) {
-            None => {
-                self.visible += 1;
-                true
+        let share = match self.transparent {
+            Some(scene) => self.through(scene, ray, light.position()),
+            None => match self.accel.occluder(&ray, &mut self.too_close) {
+                None => 1.0,
+                Some(blocker) => {
+                    self.own_surface += u64::from(!behind && blocker == (self.hit.mesh, self.hit.triangle));
+                    0.0
+                }
+            },
+        };
+        self.visible += share;
+        share
+    }
+}
+
+impl ShadowRays<'_> {
+    /// The share of the light that passes along the shadow ray `ray` (toward the point
+    /// light at `position`, or, without one, a directional light) in a scene with
+    /// materials that let light through: the ray goes from surface to surface, each
+    /// passing `1 - coverage` of the light (a cut-out's hole all of it, a BLEND
+    /// surface `1 - alpha`), up to [`MAX_LAYERS`] of them.
+    fn through(&mut self, scene: &Scene, mut ray: Ray, position: Option<Vec3>) -> f32 {
+        let mut share = 1.0f32;
+        for _ in 0..MAX_LAYERS {
+            let Some(hit) = self.accel.closest_hit_counted(&ray, &mut self.too_close) else {
+                return share;
+            };
+            share *= 1.0 - scene.materials[hit.material as usize].coverage(&scene.textures, hit.uv, hit.color);
+            if share <= 0.0 {
+                return 0.0;
             }
-            Some(blocker) => {
-                self.own_surface += u64::from(!behind && blocker == (self.hit.mesh, self.hit.triangle));
-                false
-            }
+            self.rays += 1;
+            // On from the far side of the surface, toward the same light.
+            let from = hit.spawn_point(hit.geometric_normal);
+            ray = match position {
+                Some(position) => from.spawn_ray_to(ray.direction, position),
+                None => from.spawn_ray(ray.direction),
+            };
         }
+        0.0
     }
 }
 
@@ -478,6 +531,7 @@ impl Tracer<'_> {
         let counters = &mut scratch.counters;
         let mut value = PixelValue::default();
         let mut n_hits = 0u32;
+        let mut coverage = 0.0f32;
         let (nb, nl) = (self.n_bounce_slots, self.n_light_slots);
         let bounces_at = scratch.bounces.len();
         scratch.bounces.resize(bounces_at + nb, Rgb::BLACK);
@@ -496,6 +550,8 @@ impl Tracer<'_> {
                 first: None,
                 bounces: [Rgb::BLACK; MAX_BOUNCE_LAYERS as usize + 1],
                 lights: &mut *light_sample,
+                background: Rgb::BLACK,
+                coverage: 0.0,
             };
             let dropped_before = counters.dropped_throughput;
             let radiance = self.trace(&ray, (x, y, i), counters, &mut record, &mut scratch.path);
@@ -512,29 +568,28 @@ impl Tracer<'_> {
             for (sum, l) in light_sum.iter_mut().zip(record.lights.iter()) {
                 *sum += *l;
             }
-            match record.first {
-                Some(f) => {
-                    if n_hits == 0 {
-                        value.material_id = f.material as f32;
-                        value.instance_id = f.instance as f32;
-                    }
-                    n_hits += 1;
-                    value.depth += f.depth;
-                    value.normal += f.normal;
-                    value.albedo += f.albedo;
-                    value.position += f.position;
-                    value.ambient += f.terms.ambient;
-                    value.diffuse += f.terms.diffuse;
-                    value.specular += f.terms.specular;
-                    value.reflection += f.reflection;
-                    value.shadow += f.lit;
+            if let Some(f) = record.first {
+                if n_hits == 0 {
+                    value.material_id = f.material as f32;
+                    value.instance_id = f.instance as f32;
                 }
-                None => value.background += radiance,
+                n_hits += 1;
+                value.depth += f.depth;
+                value.normal += f.normal;
+                value.albedo += f.albedo;
+                value.position += f.position;
+                value.ambient += f.terms.ambient;
+                value.diffuse += f.terms.diffuse;
+                value.specular += f.terms.specular;
+                value.reflection += f.reflection;
+                value.shadow += f.lit;
             }
+            value.background += record.background;
+            coverage += record.coverage;
         }
         let inv = 1.0 / spp as f32;
         value.color = value.color * inv;
-        value.alpha = n_hits as f32 * inv;
+        value.alpha = coverage * inv;
         // The additive layers are means over all samples, like the beauty, so that they
         // sum to it.
         value.ambient = value.ambient * inv;
@@ -563,28 +618,43 @@ impl Tracer<'_> {
         value
     }
 
-    /// What a camera or mirror ray along `ray` sees, given its closest `hit`: the hit, or,
-    /// where it is the back of a single-sided surface (the winding's front faces away
-    /// from the ray), what lies beyond, followed up to [`MAX_BACK_FACES`] such surfaces
-    /// (past them the ray sees nothing). Shadow rays do not pass: a single-sided wall
-    /// still blocks light from both sides, so no light leaks.
-    fn seen_hit(&self, ray: &Ray, mut hit: Option<Hit>, counters: &mut Counters) -> Option<Hit> {
-        for _ in 0..MAX_BACK_FACES {
-            let h = hit.as_ref()?;
-            if self.scene.materials[h.material as usize].double_sided || h.geometric_normal.dot(ray.direction) <= 0.0 {
-                return hit;
+    /// What a camera or mirror ray along `ray` sees, given its closest `hit`: the hit
+    /// with the share of what lies behind it that it covers (1 for an opaque surface; a
+    /// BLEND surface's alpha). The ray passes what it does not see, up to
+    /// [`MAX_LAYERS`] surfaces (past them it sees nothing): the back of a single-sided
+    /// surface (its winding's front faces away from the ray) and a cut-out's hole.
+    /// Shadow rays do not pass single-sided backs: such a wall still blocks light from
+    /// both sides, so no light leaks.
+    fn seen_hit(&self, ray: &Ray, mut hit: Option<Hit>, counters: &mut Counters) -> Option<(Hit, f32)> {
+        let scene = self.scene;
+        for _ in 0..MAX_LAYERS {
+            let h = hit?;
+            let material = &scene.materials[h.material as usize];
+            if material.double_sided || h.geometric_normal.dot(ray.direction) <= 0.0 {
+                let coverage = material.coverage(&scene.textures, h.uv, h.color);
+                if coverage > 0.0 {
+                    return Some((h, coverage));
+                }
             }
-            let beyond = h.spawn_point(h.geometric_normal).spawn_ray(ray.direction);
-            counters.back_face_rays += 1;
-            let mut too_close = 0;
-            hit = self.accel.closest_hit_counted(&beyond, &mut too_close);
-            counters.self_hits_avoided += too_close as u64;
+            hit = self.beyond(&h, ray, counters);
         }
         None
     }
 
-    /// Radiance along the camera ray `ray`: the first hit, which records the analysis
-    /// layers, then its mirror chain ([`Self::mirror_chain`]).
+    /// The closest hit past `hit` along `ray`, counted as a ray passed through.
+    fn beyond(&self, hit: &Hit, ray: &Ray, counters: &mut Counters) -> Option<Hit> {
+        let beyond = hit.spawn_point(hit.geometric_normal).spawn_ray(ray.direction);
+        counters.pass_through_rays += 1;
+        let mut too_close = 0;
+        let found = self.accel.closest_hit_counted(&beyond, &mut too_close);
+        counters.self_hits_avoided += too_close as u64;
+        found
+    }
+
+    /// Radiance along the camera ray `ray`: the first surface seen, which records the
+    /// analysis layers, and its mirror chain ([`Self::mirror_chain`]); behind a BLEND
+    /// surface of alpha `a`, `1 - a` of what lies behind it, traced the same way (its
+    /// light added to the same additive layers, so that they still sum to the beauty).
     /// `sample` is `(x, y, sample index)`, the key of the path's roulette decisions;
     /// `path` is scratch space for the chain.
     fn trace(
@@ -595,34 +665,62 @@ impl Tracer<'_> {
         record: &mut SampleRecord,
         path: &mut Vec<Bounce>,
     ) -> Rgb {
-        // A camera ray leaves no surface: its search has no self-hit to count.
-        let Some(hit) = self.seen_hit(ray, self.accel.closest_hit(ray), counters) else {
-            return self.scene.background;
-        };
         let scene = self.scene;
-        let s = self.shaded(hit, ray);
-        let mut first = FirstHit {
-            depth: (s.hit.point - self.camera.position).dot(self.camera.forward),
-            normal: s.normal,
-            albedo: s.reflectance.kd,
-            position: (s.hit.point.as_dvec3() + scene.render_origin).as_vec3(),
-            material: s.hit.material,
-            instance: s.hit.instance,
-            ..FirstHit::default()
-        };
-        let (terms, visible) = self.local_terms(&s, record.lights, counters);
-        first.terms = terms;
-        first.lit = if scene.lights.is_empty() { 0.0 } else { visible as f32 / scene.lights.len() as f32 };
-        let local = terms.total();
-        let radiance = match self.next_bounce(&s, 0, Rgb::WHITE, sample, counters) {
-            None => local,
-            Some(next) => {
-                first.reflection =
-                    next.factor * self.mirror_chain(next.ray, next.throughput, sample, counters, record, path);
-                local + first.reflection
+        // A camera ray leaves no surface: its search has no self-hit to count.
+        let mut hit = self.accel.closest_hit(ray);
+        // What is left of the ray's light after the surfaces it has seen.
+        let mut weight = 1.0f32;
+        let mut radiance = Rgb::BLACK;
+        let mut first: Option<FirstHit> = None;
+        for _ in 0..MAX_LAYERS {
+            let Some((h, coverage)) = self.seen_hit(ray, hit, counters) else {
+                record.background = scene.background * weight;
+                radiance += record.background;
+                break;
+            };
+            let s = self.shaded(h, ray);
+            let share = weight * coverage;
+            let is_first = first.is_none();
+            let f = first.get_or_insert_with(|| FirstHit {
+                depth: (s.hit.point - self.camera.position).dot(self.camera.forward),
+                normal: s.normal,
+                albedo: s.reflectance.kd,
+                position: (s.hit.point.as_dvec3() + scene.render_origin).as_vec3(),
+                material: s.hit.material,
+                instance: s.hit.instance,
+                ..FirstHit::default()
+            });
+            let (terms, visible) = self.local_terms(&s, share, record.lights, counters);
+            if is_first {
+                f.lit = if scene.lights.is_empty() { 0.0 } else { visible / scene.lights.len() as f32 };
             }
-        };
-        record.first = Some(first);
+            f.terms.ambient += terms.ambient;
+            f.terms.diffuse += terms.diffuse;
+            f.terms.specular += terms.specular;
+            let local = terms.total();
+            radiance += match self.next_bounce(&s, 0, Rgb::grey(share), sample, counters) {
+                None => local,
+                Some(next) => {
+                    let reflection = next.factor
+                        * self.mirror_chain(next.ray, next.throughput, sample, counters, record, path)
+                        * share;
+                    f.reflection += reflection;
+                    local + reflection
+                }
+            };
+            record.coverage += share;
+            weight -= share;
+            if coverage >= 1.0 {
+                break;
+            }
+            if weight < self.settings.min_throughput {
+                counters.throughput_cut += 1;
+                counters.dropped_throughput += weight as f64;
+                break;
+            }
+            hit = self.beyond(&s.hit, ray, counters);
+        }
+        record.first = first;
         radiance
     }
 
@@ -634,6 +732,12 @@ impl Tracer<'_> {
     /// would round differently and change pixels. So the walk records each followed
     /// bounce's `(local, kr * weight)` in `path` (a heap buffer the scratch reuses: 24
     /// bytes a bounce) and then folds it from the far end, in the same operations.
+    ///
+    /// A BLEND surface of alpha `a` met by a mirror ray gives `a` of its own light and
+    /// `1 - a` of the local light behind it ([`Self::local_behind`]); the path's next
+    /// bounce leaves from it with `a` of its kr. Surfaces seen through it in a mirror
+    /// show no reflections of their own: the documented approximation that keeps a path
+    /// a chain (docs/materials.md).
     fn mirror_chain(
         &self,
         mut ray: Ray,
@@ -649,22 +753,49 @@ impl Tracer<'_> {
             let mut too_close = 0;
             let hit = self.accel.closest_hit_counted(&ray, &mut too_close);
             counters.self_hits_avoided += too_close as u64;
-            let Some(hit) = self.seen_hit(&ray, hit, counters) else {
+            let Some((hit, coverage)) = self.seen_hit(&ray, hit, counters) else {
                 self.record_bounce(record, depth, throughput * self.scene.background);
                 break self.scene.background;
             };
             let s = self.shaded(hit, &ray);
-            let (terms, _) = self.local_terms(&s, &mut [], counters);
-            let local = terms.total();
+            let (terms, _) = self.local_terms(&s, 1.0, &mut [], counters);
+            let mut local = terms.total();
+            if coverage < 1.0 {
+                local = local * coverage + self.local_behind(&s.hit, &ray, counters) * (1.0 - coverage);
+            }
             self.record_bounce(record, depth, throughput * local);
-            let Some(next) = self.next_bounce(&s, depth, throughput, sample, counters) else {
+            let Some(mut next) = self.next_bounce(&s, depth, throughput, sample, counters) else {
                 break local;
             };
+            if coverage < 1.0 {
+                next.factor = next.factor * coverage;
+            }
             path.push(Bounce { local, factor: next.factor });
             (ray, throughput) = (next.ray, next.throughput);
             depth += 1;
         };
         path.iter().rev().fold(far_end, |radiance, b| b.local + b.factor * radiance)
+    }
+
+    /// The local light (and the background) seen along `ray` behind `hit`, BLEND
+    /// surfaces composited over what lies behind them, without mirror bounces.
+    fn local_behind(&self, hit: &Hit, ray: &Ray, counters: &mut Counters) -> Rgb {
+        let (mut weight, mut light) = (1.0f32, Rgb::BLACK);
+        let mut next = self.beyond(hit, ray, counters);
+        for _ in 0..MAX_LAYERS {
+            let Some((h, coverage)) = self.seen_hit(ray, next, counters) else {
+                return light + self.scene.background * weight;
+            };
+            let s = self.shaded(h, ray);
+            let share = weight * coverage;
+            light += self.local_terms(&s, share, &mut [], counters).0.total();
+            weight -= share;
+            if coverage >= 1.0 || weight < self.settings.min_throughput {
+                break;
+            }
+            next = self.beyond(&s.hit, ray, counters);
+        }
+        light
     }
 
     /// `hit` as seen along `ray`, with its material.
@@ -694,10 +825,17 @@ impl Tracer<'_> {
         Shaded { hit, to_viewer, geometric_normal, normal, sign, reflectance, kr }
     }
 
-    /// The local terms at `s` with their shadow rays, and how many lights were found
-    /// unblocked. When `lights` is not empty (the first hit's light layers), each light's
-    /// share goes into it.
-    fn local_terms(&self, s: &Shaded, lights: &mut [LocalTerms], counters: &mut Counters) -> (LocalTerms, u32) {
+    /// The local terms at `s` with their shadow rays, times `share` (the part of the
+    /// ray's light the surface gives: 1, or less behind or on a BLEND surface), and the
+    /// shares of the lights found unblocked, summed. When `lights` is not empty (the
+    /// first hit's light layers), each light's terms times `share` are added to it.
+    fn local_terms(
+        &self,
+        s: &Shaded,
+        share: f32,
+        lights: &mut [LocalTerms],
+        counters: &mut Counters,
+    ) -> (LocalTerms, f32) {
         let scene = self.scene;
         let reflectance = &s.reflectance;
         let surface = SurfacePoint { position: s.hit.point, normal: s.normal, to_viewer: s.to_viewer };
@@ -707,8 +845,9 @@ impl Tracer<'_> {
             from: SpawnPoint { point, error, geometric_normal: s.geometric_normal },
             lights: &scene.lights,
             hit: &s.hit,
+            transparent: self.transparent.then_some(scene),
             rays: 0,
-            visible: 0,
+            visible: 0.0,
             below_surface: 0,
             too_close: 0,
             own_surface: 0,
@@ -720,7 +859,7 @@ impl Tracer<'_> {
             let mut terms = LocalTerms { ambient: scene.ambient * reflectance.ka, ..LocalTerms::default() };
             for (i, light) in scene.lights.iter().enumerate() {
                 let t = light_contribution(&surface, reflectance, i, light, &mut shadows);
-                lights[i] = t;
+                lights[i] += scaled(t, share);
                 terms += t;
             }
             counters.clamped_terms += terms.n_clamped as u64;
@@ -730,6 +869,7 @@ impl Tracer<'_> {
             counters.clamped_terms += terms.n_clamped as u64;
             terms
         };
+        let terms = scaled(terms, share);
         counters.shadow_rays += shadows.rays;
         counters.below_surface += shadows.below_surface;
         counters.self_hits_avoided += shadows.too_close as u64;

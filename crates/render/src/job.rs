@@ -519,7 +519,7 @@ fn provenance(job: &Job, scene_hash: u64, s: &Summary, camera: &Camera) -> Prove
     p.push("primaryRays", c.primary_rays.to_string());
     p.push("shadowRays", c.shadow_rays.to_string());
     p.push("reflectionRays", c.reflection_rays.to_string());
-    p.push("backFaceRays", c.back_face_rays.to_string());
+    p.push("passThroughRays", c.pass_through_rays.to_string());
     p.push("nonFiniteSamples", c.non_finite_samples.to_string());
     p.push("clampedLightTerms", c.clamped_terms.to_string());
     p.push("selfHitsAvoided", c.self_hits_avoided.to_string());

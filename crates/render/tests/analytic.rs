@@ -165,7 +165,7 @@ fn sphere_scene(reflectance: Reflectance, light_dir: Vec3, inverted: bool) -> Sc
     Scene {
         name: "analytic sphere".into(),
         meshes: vec![shapes::uv_sphere(Vec3::ZERO, 1.0, 720, 360, inverted)],
-        materials: vec![SceneMaterial { material, base_color_texture: None, pbr: None, double_sided: true }],
+        materials: vec![SceneMaterial::plain(material)],
         lights: vec![Light::directional(light_dir, Rgb::grey(E as f32))],
         light_names: vec!["sun".into()],
         cameras: vec![camera],
@@ -347,11 +347,8 @@ fn half_mirror_shows_half_the_wall() {
         units: Units::Classic,
     };
     let (mirror, wall) = (0.2f32, 0.6f32);
-    let material = |name: &str, k: f32, kr: f32| SceneMaterial {
-        material: Material { name: name.into(), reflectance: diffuse(k), kr: Rgb::grey(kr) },
-        base_color_texture: None,
-        pbr: None,
-        double_sided: true,
+    let material = |name: &str, k: f32, kr: f32| {
+        SceneMaterial::plain(Material { name: name.into(), reflectance: diffuse(k), kr: Rgb::grey(kr) })
     };
     let camera = Camera::look_at(
         "ortho".into(),

@@ -36,11 +36,8 @@ fn scene() -> Scene {
         model: Model::Phong,
         units: Units::Classic,
     };
-    let material = |name: &str, k: f32, kr: f32| SceneMaterial {
-        material: Material { name: name.into(), reflectance: diffuse(k), kr: Rgb::grey(kr) },
-        base_color_texture: None,
-        pbr: None,
-        double_sided: true,
+    let material = |name: &str, k: f32, kr: f32| {
+        SceneMaterial::plain(Material { name: name.into(), reflectance: diffuse(k), kr: Rgb::grey(kr) })
     };
     let camera = Camera::look_at(
         "ortho".into(),

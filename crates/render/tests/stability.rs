@@ -141,12 +141,7 @@ fn material(kd: f32, ks: f32, shininess: f32, kr: f32) -> SceneMaterial {
         model: Model::Phong,
         units: Units::Classic,
     };
-    SceneMaterial {
-        material: Material { name: "m".into(), reflectance, kr: Rgb::grey(kr) },
-        base_color_texture: None,
-        pbr: None,
-        double_sided: true,
-    }
+    SceneMaterial::plain(Material { name: "m".into(), reflectance, kr: Rgb::grey(kr) })
 }
 
 fn cuboid(lo: Vec3, hi: Vec3, inward: bool, material: u32) -> Mesh {

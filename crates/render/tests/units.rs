@@ -223,7 +223,7 @@ fn single_sided_surfaces_are_invisible_from_behind() {
         let camera = scene.cameras[0].clone();
         let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
         let r = render(&scene, &accel, &camera, &FilmSpec::new(33, 33), &Settings::with_depth(0), &|_, _| {});
-        (r.film.color(16, 16), scene.background, r.counters.back_face_rays)
+        (r.film.color(16, 16), scene.background, r.counters.pass_through_rays)
     };
     let (seen, background, passed) = from_below(r#"{"pbrMetallicRoughness": {"metallicFactor": 0}}"#);
     assert!(!background.is_black());

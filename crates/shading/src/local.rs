@@ -94,11 +94,16 @@ pub fn light_contribution(
     };
     let diffuse = scaled(light.diffuse * reflectance.kd, att * diffuse_factor, &mut terms.n_clamped);
     let specular = scaled(light.specular * reflectance.ks, att * specular_factor, &mut terms.n_clamped);
-    if (diffuse.is_black() && specular.is_black()) || !visibility.is_unoccluded(light_idx, &sample) {
+    if diffuse.is_black() && specular.is_black() {
         return terms;
     }
-    terms.diffuse = diffuse;
-    terms.specular = specular;
+    let share = visibility.light_share(light_idx, &sample);
+    if share <= 0.0 {
+        return terms;
+    }
+    // A share of 1 (an unblocked light) leaves the terms' bits as they are.
+    terms.diffuse = diffuse * share;
+    terms.specular = specular * share;
     terms
 }
 
@@ -144,10 +149,37 @@ mod tests {
     }
 
     impl Visibility for CountingBlocker {
-        fn is_unoccluded(&mut self, _: usize, _: &LightSample) -> bool {
+        fn light_share(&mut self, _: usize, _: &LightSample) -> f32 {
             self.asked += 1;
-            false
+            0.0
         }
+    }
+
+    /// Passes a fixed share of every light.
+    struct Share(f32);
+
+    impl Visibility for Share {
+        fn light_share(&mut self, _: usize, _: &LightSample) -> f32 {
+            self.0
+        }
+    }
+
+    /// A light seen through surfaces that pass a share of it (glTF's BLEND) gives that
+    /// share of its diffuse and specular terms, and all of its ambient term (a light's
+    /// ambient light is not shadowed); a share of 1 is the unblocked light to the bit.
+    #[test]
+    fn a_light_share_scales_the_shadowed_terms() {
+        let light = Light::point(Vec3::new(0.3, 0.2, 1.0), Rgb::grey(2.0));
+        let lights = std::slice::from_ref(&light);
+        let full = local_illumination(&up_surface(), &plastic(), lights, Rgb::BLACK, &mut Unoccluded);
+        assert!(!full.diffuse.is_black() && !full.specular.is_black());
+        let quarter = local_illumination(&up_surface(), &plastic(), lights, Rgb::BLACK, &mut Share(0.25));
+        assert_eq!(quarter.diffuse, full.diffuse * 0.25);
+        assert_eq!(quarter.specular, full.specular * 0.25);
+        assert_eq!(quarter.ambient, full.ambient);
+        assert_eq!(local_illumination(&up_surface(), &plastic(), lights, Rgb::BLACK, &mut Share(1.0)), full);
+        let none = local_illumination(&up_surface(), &plastic(), lights, Rgb::BLACK, &mut Share(0.0));
+        assert_eq!((none.diffuse, none.specular), (Rgb::BLACK, Rgb::BLACK));
     }
 
     fn plastic() -> Reflectance {

@@ -6,7 +6,7 @@ pub mod generate;
 pub mod gltf;
 mod texture;
 
-use glam::{Affine2, DVec3, Vec2, Vec3};
+use glam::{Affine2, DVec3, Vec2, Vec3, Vec4};
 use whitted_geometry::Mesh;
 use whitted_shading::{Light, Material, Reflectance, Rgb};
 
@@ -38,6 +38,26 @@ pub struct SceneMaterial {
     /// glTF's `doubleSided`: false makes the surface invisible from behind to camera and
     /// mirror rays (it still casts shadows both ways).
     pub double_sided: bool,
+    /// glTF's `alphaMode` with its cutoff.
+    pub alpha_mode: AlphaMode,
+    /// The alpha of the base color factor; the base-color texture's alpha and COLOR_0's
+    /// multiply it.
+    pub alpha: f32,
+}
+
+/// How a material's alpha covers what lies behind it (glTF's `alphaMode`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum AlphaMode {
+    /// Alpha ignored: the surface covers everything behind it.
+    #[default]
+    Opaque,
+    /// A cut-out: covered where alpha >= `cutoff`, absent elsewhere (to every ray,
+    /// shadow rays too).
+    Mask { cutoff: f32 },
+    /// Covers by alpha: a camera or mirror ray sees `alpha` of the surface's light and
+    /// `1 - alpha` of what lies behind it, and passes `1 - alpha` of a light to the
+    /// points it shadows (docs/materials.md).
+    Blend,
 }
 
 /// The metallic-roughness parameters of a glTF material: factors, and the texture whose
@@ -58,11 +78,8 @@ impl SceneMaterial {
     /// texture's blue and green), so that the base color tints every term the mapping
     /// derives from it (ks and kr of metals too); for one with explicit parameters, the
     /// base-color texture and the vertex color multiply ka and kd.
-    pub fn at(&self, textures: &[Texture], uv: Option<Vec2>, color: Option<Vec3>) -> (Reflectance, Rgb) {
-        let lookup = |binding: &TextureBinding, uv: Vec2| {
-            let uv = binding.transform.map_or(uv, |t| t.transform_point2(uv));
-            textures[binding.texture].sample(uv)
-        };
+    pub fn at(&self, textures: &[Texture], uv: Option<Vec2>, color: Option<Vec4>) -> (Reflectance, Rgb) {
+        let lookup = |binding: &TextureBinding, uv: Vec2| textures[binding.texture].sample(binding.uv(uv));
         let (mut r, kr) = (self.material.reflectance, self.material.kr);
         let vertex = color.map(|c| Rgb::new(c.x, c.y, c.z));
         if let Some(pbr) = &self.pbr {
@@ -96,6 +113,55 @@ impl SceneMaterial {
             r.kd *= v;
         }
         (r, kr)
+    }
+}
+
+impl SceneMaterial {
+    /// `material` alone: no textures, seen from both sides, opaque.
+    pub fn plain(material: Material) -> Self {
+        Self {
+            material,
+            base_color_texture: None,
+            pbr: None,
+            double_sided: true,
+            alpha_mode: AlphaMode::Opaque,
+            alpha: 1.0,
+        }
+    }
+
+    /// How much of what lies behind the surface it covers at texture coordinate `uv`
+    /// with vertex color `color`: 1 for an opaque material; for MASK 1 where the alpha
+    /// (factor × base-color texture × COLOR_0) reaches the cutoff and 0 below it; for
+    /// BLEND the alpha, clamped to [0, 1].
+    pub fn coverage(&self, textures: &[Texture], uv: Option<Vec2>, color: Option<Vec4>) -> f32 {
+        if self.alpha_mode == AlphaMode::Opaque {
+            return 1.0;
+        }
+        let mut alpha = self.alpha;
+        if let (Some(binding), Some(uv)) = (&self.base_color_texture, uv) {
+            alpha *= textures[binding.texture].sample_alpha(binding.uv(uv));
+        }
+        if let Some(c) = color {
+            alpha *= c.w;
+        }
+        match self.alpha_mode {
+            AlphaMode::Opaque => 1.0,
+            AlphaMode::Mask { cutoff } => {
+                if alpha >= cutoff {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            AlphaMode::Blend => alpha.clamp(0.0, 1.0),
+        }
+    }
+}
+
+impl TextureBinding {
+    /// The texture coordinate this binding reads for the mesh's `uv`.
+    pub fn uv(&self, uv: Vec2) -> Vec2 {
+        self.transform.map_or(uv, |t| t.transform_point2(uv))
     }
 }
 
@@ -163,6 +229,12 @@ impl Scene {
                 .is_some_and(|p| p.metallic_roughness_texture.is_some() && p.metallic > 0.0 && !p.base.is_black());
             m.material.is_mirror() || textured_metal
         })
+    }
+
+    /// True when some material lets light through (alphaMode MASK or BLEND): only then
+    /// do rays look at alpha.
+    pub fn has_transparency(&self) -> bool {
+        self.materials.iter().any(|m| m.alpha_mode != AlphaMode::Opaque)
     }
 
     /// Axis-aligned bounds of all vertices, or `None` for an empty scene.

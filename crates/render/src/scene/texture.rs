@@ -35,6 +35,9 @@ pub struct Texture {
     pub height: usize,
     /// Row-major, top row first (glTF's UV origin is the top-left corner).
     pub texels: Vec<Rgb>,
+    /// The alpha of each texel (linear), or empty for an image without alpha or one no
+    /// material reads alpha from (alpha 1).
+    pub alpha: Vec<f32>,
     pub wrap_s: Wrap,
     pub wrap_t: Wrap,
 }
@@ -45,17 +48,34 @@ impl Texture {
     /// # Panics
     /// When the texture has no texels (the loader never builds such a texture).
     pub fn sample(&self, uv: Vec2) -> Rgb {
+        self.bilinear(uv, &self.texels)
+    }
+
+    /// Bilinear lookup of the alpha at `uv`: 1 for a texture without alpha.
+    pub fn sample_alpha(&self, uv: Vec2) -> f32 {
+        if self.alpha.is_empty() {
+            return 1.0;
+        }
+        self.bilinear(uv, &self.alpha)
+    }
+
+    /// Bilinear interpolation of `plane` (one value a texel) at `uv`: the first texel
+    /// for a coordinate that is not finite.
+    fn bilinear<T: Copy + std::ops::Add<Output = T> + std::ops::Mul<f32, Output = T>>(
+        &self,
+        uv: Vec2,
+        plane: &[T],
+    ) -> T {
         if !uv.is_finite() {
-            return self.texels[0];
+            return plane[0];
         }
         let x = uv.x * self.width as f32 - 0.5;
         let y = uv.y * self.height as f32 - 0.5;
         let (x0, y0) = (x.floor(), y.floor());
         let (fx, fy) = (x - x0, y - y0);
         let (x0, y0) = (x0 as i64, y0 as i64);
-        let texel = |i: i64, j: i64| {
-            self.texels[self.wrap_t.apply(j, self.height) * self.width + self.wrap_s.apply(i, self.width)]
-        };
+        let texel =
+            |i: i64, j: i64| plane[self.wrap_t.apply(j, self.height) * self.width + self.wrap_s.apply(i, self.width)];
         let top = texel(x0, y0) * (1.0 - fx) + texel(x0 + 1, y0) * fx;
         let bottom = texel(x0, y0 + 1) * (1.0 - fx) + texel(x0 + 1, y0 + 1) * fx;
         top * (1.0 - fy) + bottom * fy
@@ -67,7 +87,14 @@ mod tests {
     use super::*;
 
     fn checker(wrap: Wrap) -> Texture {
-        Texture { width: 2, height: 1, texels: vec![Rgb::BLACK, Rgb::WHITE], wrap_s: wrap, wrap_t: Wrap::ClampToEdge }
+        Texture {
+            width: 2,
+            height: 1,
+            texels: vec![Rgb::BLACK, Rgb::WHITE],
+            alpha: Vec::new(),
+            wrap_s: wrap,
+            wrap_t: Wrap::ClampToEdge,
+        }
     }
 
     #[test]

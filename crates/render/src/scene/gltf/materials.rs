@@ -7,7 +7,7 @@ use whitted_shading::{Material, Model, Reflectance, Rgb, Units};
 
 use super::Loader;
 use crate::error::LoadError;
-use crate::scene::{Pbr, SceneMaterial, Texture, TextureBinding, Wrap};
+use crate::scene::{AlphaMode, Pbr, SceneMaterial, Texture, TextureBinding, Wrap};
 use crate::srgb::srgb_to_linear;
 
 /// The largest texture whitted decodes, per side.
@@ -25,7 +25,7 @@ impl Loader<'_> {
                 m.name().map(|n| format!(" '{n}'")).unwrap_or_default()
             );
             let pbr = m.pbr_metallic_roughness();
-            let [r, g, b, _] = pbr.base_color_factor();
+            let [r, g, b, alpha] = pbr.base_color_factor();
             let base = Rgb::new(r, g, b);
             let mut material = material_from_pbr(base, pbr.metallic_factor(), pbr.roughness_factor());
             material.name = m.name().unwrap_or("unnamed").to_string();
@@ -43,24 +43,62 @@ impl Loader<'_> {
             // One UV set a material: the base color's where both textures are bound.
             let mr = pbr.as_ref().and_then(|p| p.metallic_roughness_texture.as_ref());
             uv_sets.push(base_color_texture.as_ref().or(mr).map(|b| b.tex_coord));
-            out.push(SceneMaterial { material, base_color_texture, pbr, double_sided: m.double_sided() });
+            let alpha_mode = match m.alpha_mode() {
+                gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
+                // glTF's default cutoff is 0.5.
+                gltf::material::AlphaMode::Mask => AlphaMode::Mask { cutoff: m.alpha_cutoff().unwrap_or(0.5) },
+                gltf::material::AlphaMode::Blend => AlphaMode::Blend,
+            };
+            if !alpha.is_finite() || !(0.0..=1.0).contains(&alpha) {
+                return Err(self.invalid(&what, format!("baseColorFactor alpha {alpha} is not in [0, 1]")));
+            }
+            if let AlphaMode::Mask { cutoff } = alpha_mode
+                && !(cutoff.is_finite() && cutoff >= 0.0)
+            {
+                return Err(self.invalid(&what, format!("alphaCutoff {cutoff} is not a finite number >= 0")));
+            }
+            out.push(SceneMaterial {
+                material,
+                base_color_texture,
+                pbr,
+                double_sided: m.double_sided(),
+                alpha_mode,
+                alpha,
+            });
         }
         uv_sets.push(None); // the default material
         Ok((out, uv_sets))
     }
 
     /// Decodes the textures that materials use: base colors from sRGB at their glTF
-    /// index (unused indices hold a 1x1 white placeholder), metallic-roughness textures,
-    /// whose values are linear, after them, their bindings' indices rewritten to point
-    /// there.
+    /// index (unused indices hold a 1x1 white placeholder), with their alpha where a
+    /// material that is not opaque reads it, metallic-roughness textures, whose values
+    /// are linear, after them, their bindings' indices rewritten to point there.
     pub(super) fn textures(&self, materials: &mut [SceneMaterial]) -> Result<Vec<Texture>, LoadError> {
         let used: std::collections::BTreeSet<usize> =
             materials.iter().filter_map(|m| m.base_color_texture.as_ref()).map(|b| b.texture).collect();
-        let placeholder =
-            || Texture { width: 1, height: 1, texels: vec![Rgb::WHITE], wrap_s: Wrap::Repeat, wrap_t: Wrap::Repeat };
+        let with_alpha: std::collections::BTreeSet<usize> = materials
+            .iter()
+            .filter(|m| m.alpha_mode != AlphaMode::Opaque)
+            .filter_map(|m| m.base_color_texture.as_ref())
+            .map(|b| b.texture)
+            .collect();
+        let placeholder = || Texture {
+            width: 1,
+            height: 1,
+            texels: vec![Rgb::WHITE],
+            alpha: Vec::new(),
+            wrap_s: Wrap::Repeat,
+            wrap_t: Wrap::Repeat,
+        };
         let mut decoded = Vec::new();
         for texture in self.doc.textures() {
-            decoded.push(if used.contains(&texture.index()) { self.texture(&texture, true)? } else { placeholder() });
+            let i = texture.index();
+            decoded.push(if used.contains(&i) {
+                self.texture(&texture, true, with_alpha.contains(&i))?
+            } else {
+                placeholder()
+            });
         }
         let mut linear = std::collections::BTreeMap::new();
         for m in materials.iter_mut() {
@@ -69,7 +107,7 @@ impl Loader<'_> {
                 Some(&index) => index,
                 None => {
                     let texture = self.doc.textures().nth(binding.texture).expect("the parser checked the index");
-                    decoded.push(self.texture(&texture, false)?);
+                    decoded.push(self.texture(&texture, false, false)?);
                     linear.insert(binding.texture, decoded.len() - 1);
                     decoded.len() - 1
                 }
@@ -80,8 +118,9 @@ impl Loader<'_> {
     }
 
     /// Decodes one texture's image to linear RGB (from sRGB when `srgb`, else as the
-    /// values stand) and reads its sampler's wrap modes.
-    fn texture(&self, texture: &gltf::Texture, srgb: bool) -> Result<Texture, LoadError> {
+    /// values stand), with its alpha plane when `alpha` and the image has one, and reads
+    /// its sampler's wrap modes.
+    fn texture(&self, texture: &gltf::Texture, srgb: bool, alpha: bool) -> Result<Texture, LoadError> {
         let image = texture.source();
         let what = format!("image {}{}", image.index(), image.name().map(|n| format!(" '{n}'")).unwrap_or_default());
         let bytes = match image.source() {
@@ -95,7 +134,14 @@ impl Loader<'_> {
         limits.max_image_width = Some(MAX_TEXTURE_SIDE);
         limits.max_image_height = Some(MAX_TEXTURE_SIDE);
         reader.limits(limits);
-        let decoded = reader.decode().map_err(|e| self.invalid(&what, format!("cannot decode: {e}")))?.to_rgb8();
+        let image = reader.decode().map_err(|e| self.invalid(&what, format!("cannot decode: {e}")))?;
+        // glTF's alpha is linear, whatever the color's encoding.
+        let alpha = if alpha && image.color().has_alpha() {
+            image.to_rgba8().pixels().map(|p| p[3] as f32 / 255.0).collect()
+        } else {
+            Vec::new()
+        };
+        let decoded = image.to_rgb8();
         let lut: Vec<f32> =
             (0..256).map(|v| if srgb { srgb_to_linear(v as f32 / 255.0) } else { v as f32 / 255.0 }).collect();
         let texels =
@@ -110,6 +156,7 @@ impl Loader<'_> {
             width: decoded.width() as usize,
             height: decoded.height() as usize,
             texels,
+            alpha,
             wrap_s: wrap(sampler.wrap_s()),
             wrap_t: wrap(sampler.wrap_t()),
         })

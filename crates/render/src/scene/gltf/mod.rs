@@ -153,12 +153,7 @@ impl<'a> Loader<'a> {
         scene.materials = materials;
         let default_material = scene.materials.len() as u32;
         // whitted's default material, not glTF's: grey plastic, seen from both sides.
-        scene.materials.push(SceneMaterial {
-            material: Material::default(),
-            base_color_texture: None,
-            pbr: None,
-            double_sided: true,
-        });
+        scene.materials.push(SceneMaterial::plain(Material::default()));
         scene.textures = self.textures(&mut scene.materials)?;
 
         let nodes::Placed { meshes, cameras, lights } =
@@ -201,7 +196,6 @@ impl<'a> Loader<'a> {
         say(count(&|m| m.emissive_factor() != [0.0; 3] || m.emissive_texture().is_some()), "emission");
         say(count(&|m| m.normal_texture().is_some()), "normal textures");
         say(count(&|m| m.occlusion_texture().is_some()), "occlusion textures");
-        say(count(&|m| m.alpha_mode() != gltf::material::AlphaMode::Opaque), "transparency, drawn opaque");
         say(self.doc.skins().count(), "skins, drawn in bind pose");
         say(self.doc.animations().count(), "animations, drawn at rest");
         say(

@@ -224,7 +224,8 @@ impl<'a> Loader<'a> {
             mesh = mesh.with_uvs(uvs).map_err(|e| self.invalid(what, e.to_string()))?;
         }
         if let Some(a) = primitive.get(&gltf::Semantic::Colors(0)) {
-            // RGB or RGBA, linear (the alpha is not used); float or normalized integers.
+            // RGB or RGBA (an RGB color's alpha is 1), linear; float or normalized
+            // integers. The alpha multiplies the material's (alphaMode MASK and BLEND).
             let n = a.dimensions().multiplicity();
             let what = format!("COLOR_0 of {what}");
             if n != 3 && n != 4 {
@@ -234,7 +235,10 @@ impl<'a> Loader<'a> {
                 ));
             }
             let values = self.components(&a, n, &what, |v| v as f32)?;
-            let colors: Vec<Vec3> = values.chunks_exact(n).map(|c| Vec3::new(c[0], c[1], c[2])).collect();
+            let colors: Vec<glam::Vec4> = values
+                .chunks_exact(n)
+                .map(|c| glam::Vec4::new(c[0], c[1], c[2], if n == 4 { c[3] } else { 1.0 }))
+                .collect();
             if colors.iter().any(|c| !c.is_finite() || c.min_element() < 0.0) {
                 return Err(self.invalid(
                     format!("accessor {} ({what})", a.index()),
