@@ -427,16 +427,17 @@ fn additive_layers_sum_to_beauty() {
     for c in ["R", "G", "B"] {
         let beauty = channel(&d, c);
         let layer = |name: &str| channel(&d, &format!("{name}.{c}")).to_vec();
-        let (a, di, s, r, b, l) = (
+        let (a, di, s, r, b, e, l) = (
             layer("ambient"),
             layer("diffuse"),
             layer("specular"),
             layer("reflection"),
             layer("background"),
+            layer("emission"),
             layer("local"),
         );
         for p in 0..beauty.len() {
-            let sum = a[p] + di[p] + s[p] + r[p] + b[p];
+            let sum = a[p] + di[p] + s[p] + r[p] + b[p] + e[p];
             assert!(
                 (beauty[p] - sum).abs() <= 1e-5 * beauty[p].abs().max(1e-3),
                 "{c} pixel {p}: {} against {sum}",
@@ -655,8 +656,9 @@ fn aov_selects_layers_and_half_halves_them() {
     let only = run("only.exr", &["--aov", "Z,N"]);
     assert_eq!(names(&only), ["A", "B", "G", "N.X", "N.Y", "N.Z", "R", "Z"]);
     let all = run("all.exr", &["--aov", "all"]);
-    // 36 fixed channels, bounce1..5 (the default depth) and one light's nine.
-    assert_eq!(names(&all).len(), 36 + 5 * 3 + 9);
+    // 39 fixed channels (emission among them), bounce1..5 (the default depth) and one
+    // light's nine.
+    assert_eq!(names(&all).len(), 39 + 5 * 3 + 9);
     assert!(names(&all).iter().any(|n| n == "P.X") && names(&all).iter().any(|n| n == "material_id"));
     let half = run("half.exr", &["--aov", "all", "--half"]);
     for c in &half.layer_data[0].channel_data.list {

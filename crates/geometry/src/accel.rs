@@ -145,6 +145,9 @@ pub struct Hit {
     pub uv: Option<Vec2>,
     /// Interpolated vertex color (RGBA), when the mesh has them.
     pub color: Option<Vec4>,
+    /// Interpolated tangent (xyz not normalised; w the bitangent's sign of the first
+    /// vertex), when the mesh has them.
+    pub tangent: Option<Vec4>,
 }
 
 /// What [`Accel::traverse`] looks for.
@@ -395,6 +398,8 @@ impl Accel {
                 size_of_val(m.positions())
                     + m.normals().map_or(0, size_of_val)
                     + m.uvs().map_or(0, size_of_val)
+                    + m.tangents().map_or(0, size_of_val)
+                    + m.colors().map_or(0, size_of_val)
                     + size_of_val(m.indices())
             })
             .sum();
@@ -647,6 +652,7 @@ impl Accel {
             .unwrap_or(geometric_normal);
         let uv = mesh.uvs.as_ref().map(|uv| b0 * uv[i0] + b1 * uv[i1] + b2 * uv[i2]);
         let color = mesh.colors.as_ref().map(|c| b0 * c[i0] + b1 * c[i1] + b2 * c[i2]);
+        let tangent = mesh.tangents.as_ref().map(|t| (b0 * t[i0] + b1 * t[i1] + b2 * t[i2]).truncate().extend(t[i0].w));
         Hit {
             t,
             point,
@@ -660,6 +666,7 @@ impl Accel {
             shading_normal,
             uv,
             color,
+            tangent,
         }
     }
 }

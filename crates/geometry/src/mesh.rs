@@ -17,6 +17,9 @@ pub struct Mesh {
     pub(crate) normals: Option<Vec<Vec3>>,
     /// Per-vertex texture coordinates; `None` when no material reads them.
     pub(crate) uvs: Option<Vec<Vec2>>,
+    /// Per-vertex tangents (glTF's TANGENT: xyz along +u, w the bitangent's sign, so
+    /// that `bitangent = w (normal × tangent)`), when a normal map needs them.
+    pub(crate) tangents: Option<Vec<Vec4>>,
     /// Per-vertex colors (glTF's COLOR_0, linear RGBA), opaque to this crate beyond
     /// their interpolation at a hit.
     pub(crate) colors: Option<Vec<Vec4>>,
@@ -71,6 +74,16 @@ impl Mesh {
         Ok(self)
     }
 
+    /// Adds per-vertex tangents (xyz, and the bitangent's sign in w).
+    ///
+    /// # Errors
+    /// [`MeshError::AttributeLength`] when there is not one tangent per position.
+    pub fn with_tangents(mut self, tangents: Vec<Vec4>) -> Result<Self, MeshError> {
+        self.check_len("TANGENT", tangents.len())?;
+        self.tangents = Some(tangents);
+        Ok(self)
+    }
+
     /// Adds per-vertex colors.
     ///
     /// # Errors
@@ -106,6 +119,15 @@ impl Mesh {
             *p = world_from_object.transform_point3(*p);
         }
         let linear = Mat3::from_mat4(*world_from_object);
+        if let Some(tangents) = &mut self.tangents {
+            // Tangents are directions on the surface: they go through the matrix itself.
+            // A mirroring transform turns the normal × tangent cross product around, so the
+            // bitangent's sign turns too, to keep the bitangent the transformed one.
+            let flip = if linear.determinant() < 0.0 { -1.0 } else { 1.0 };
+            for t in tangents.iter_mut() {
+                *t = (linear * t.truncate()).normalize_or_zero().extend(t.w * flip);
+            }
+        }
         if let Some(normals) = &mut self.normals {
             let normal_from_object = linear.inverse().transpose();
             for n in normals.iter_mut() {
@@ -139,6 +161,29 @@ impl Mesh {
     /// The per-vertex texture coordinates, if the mesh has them.
     pub fn uvs(&self) -> Option<&[Vec2]> {
         self.uvs.as_deref()
+    }
+
+    /// The per-vertex tangents, if the mesh has them.
+    pub fn tangents(&self) -> Option<&[Vec4]> {
+        self.tangents.as_deref()
+    }
+
+    /// The directions in which triangle `tri`'s texture coordinates `u` and `v` grow
+    /// (`dP/du`, `dP/dv`, not normalised), or `None` without texture coordinates or
+    /// where they are degenerate (the triangle's UVs on one line). A normal map's
+    /// tangent frame where the file gives no tangents.
+    pub fn uv_derivatives(&self, tri: usize) -> Option<(Vec3, Vec3)> {
+        let uvs = self.uvs.as_ref()?;
+        let [a, b, c] = self.indices[tri].map(|i| i as usize);
+        let (e1, e2) = (self.positions[b] - self.positions[a], self.positions[c] - self.positions[a]);
+        let (d1, d2) = (uvs[b] - uvs[a], uvs[c] - uvs[a]);
+        let det = d1.x * d2.y - d2.x * d1.y;
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let r = 1.0 / det;
+        let (du, dv) = ((e1 * d2.y - e2 * d1.y) * r, (e2 * d1.x - e1 * d2.x) * r);
+        (du.is_finite() && dv.is_finite()).then_some((du, dv))
     }
 
     /// The per-vertex colors, if the mesh has them.

@@ -45,6 +45,9 @@ pub struct PixelValue {
     /// Material and instance (glTF node) of the first sample that hit; -1 where none did.
     pub material_id: f32,
     pub instance_id: f32,
+    /// The light the surfaces seen emit themselves (glTF's emissive), means over all
+    /// samples like `color`.
+    pub emission: Rgb,
 }
 
 // The layout `PixelValue::floats` relies on: only f32, no padding.
@@ -54,7 +57,7 @@ const _: () = assert!(
 
 impl PixelValue {
     /// How many f32 a pixel holds.
-    pub const FLOATS: usize = 33;
+    pub const FLOATS: usize = 36;
 
     /// The pixel's values in the order of its fields (`offset_of!(PixelValue, normal.y) /
     /// 4` is the index of the normal's y).
@@ -68,7 +71,7 @@ impl PixelValue {
     /// The local (depth 0) result: ambient + diffuse + specular, and the background where
     /// samples missed.
     pub fn local(&self) -> Rgb {
-        self.ambient + self.diffuse + self.specular + self.background
+        self.ambient + self.diffuse + self.specular + self.background + self.emission
     }
 }
 

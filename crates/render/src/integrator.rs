@@ -421,6 +421,8 @@ struct FirstHit {
     terms: LocalTerms,
     /// Everything the mirror bounces from the first hit added.
     reflection: Rgb,
+    /// The light the surfaces seen emit.
+    emission: Rgb,
     /// Share of the scene's lights that reach the first hit unblocked.
     lit: f32,
 }
@@ -438,6 +440,8 @@ struct Shaded {
     sign: f32,
     reflectance: Reflectance,
     kr: Rgb,
+    /// The light the surface emits itself.
+    emission: Rgb,
 }
 
 /// A mirror bounce a path follows: the local light at its hit and what the hit passes on
@@ -582,6 +586,7 @@ impl Tracer<'_> {
                 value.diffuse += f.terms.diffuse;
                 value.specular += f.terms.specular;
                 value.reflection += f.reflection;
+                value.emission += f.emission;
                 value.shadow += f.lit;
             }
             value.background += record.background;
@@ -596,6 +601,7 @@ impl Tracer<'_> {
         value.diffuse = value.diffuse * inv;
         value.specular = value.specular * inv;
         value.reflection = value.reflection * inv;
+        value.emission = value.emission * inv;
         value.background = value.background * inv;
         value.dropped *= inv;
         for b in &mut scratch.bounces[bounces_at..] {
@@ -697,7 +703,9 @@ impl Tracer<'_> {
             f.terms.ambient += terms.ambient;
             f.terms.diffuse += terms.diffuse;
             f.terms.specular += terms.specular;
-            let local = terms.total();
+            let emitted = s.emission * share;
+            f.emission += emitted;
+            let local = terms.total() + emitted;
             radiance += match self.next_bounce(&s, 0, Rgb::grey(share), sample, counters) {
                 None => local,
                 Some(next) => {
@@ -759,7 +767,7 @@ impl Tracer<'_> {
             };
             let s = self.shaded(hit, &ray);
             let (terms, _) = self.local_terms(&s, 1.0, &mut [], counters);
-            let mut local = terms.total();
+            let mut local = terms.total() + s.emission;
             if coverage < 1.0 {
                 local = local * coverage + self.local_behind(&s.hit, &ray, counters) * (1.0 - coverage);
             }
@@ -788,7 +796,7 @@ impl Tracer<'_> {
             };
             let s = self.shaded(h, ray);
             let share = weight * coverage;
-            light += self.local_terms(&s, share, &mut [], counters).0.total();
+            light += self.local_terms(&s, share, &mut [], counters).0.total() + s.emission * share;
             weight -= share;
             if coverage >= 1.0 || weight < self.settings.min_throughput {
                 break;
@@ -813,16 +821,35 @@ impl Tracer<'_> {
         };
         let sign = if geometric_normal.dot(to_viewer) < 0.0 { -1.0 } else { 1.0 };
         let geometric_normal = geometric_normal * sign;
-        let mut normal = hit.shading_normal * sign;
+        let material = &self.scene.materials[hit.material as usize];
+        let mut normal = self.bumped_normal(&hit, material).unwrap_or(hit.shading_normal) * sign;
         if normal.dot(to_viewer) <= 0.0 {
             normal = geometric_normal;
         }
-        let material = &self.scene.materials[hit.material as usize];
         let (mut reflectance, kr) = material.at(&self.scene.textures, hit.uv, hit.color);
         if let Some(model) = self.settings.model {
             reflectance.model = model;
         }
-        Shaded { hit, to_viewer, geometric_normal, normal, sign, reflectance, kr }
+        let emission = material.emission_at(&self.scene.textures, hit.uv, hit.color);
+        Shaded { hit, to_viewer, geometric_normal, normal, sign, reflectance, kr, emission }
+    }
+
+    /// The shading normal at `hit` bent by its material's normal texture, in the file's
+    /// orientation, or `None` without one. The tangent frame is the file's TANGENT or,
+    /// without it, the triangle's own: the tangent the direction in which its u grows,
+    /// the bitangent the one in which its v falls (glTF's v runs down the image, and a
+    /// normal texture's green points up it; docs/materials.md).
+    fn bumped_normal(&self, hit: &Hit, material: &crate::scene::SceneMaterial) -> Option<Vec3> {
+        material.normal_texture.as_ref()?;
+        let uv = hit.uv?;
+        let n = hit.shading_normal;
+        let tangent = hit.tangent.or_else(|| {
+            let (du, dv) = self.accel.meshes()[hit.mesh as usize].uv_derivatives(hit.triangle as usize)?;
+            // w such that w (n × du) points along -dv.
+            let w = if n.cross(du).dot(dv) > 0.0 { -1.0 } else { 1.0 };
+            Some(du.extend(w))
+        })?;
+        material.mapped_normal(&self.scene.textures, uv, n, tangent)
     }
 
     /// The local terms at `s` with their shadow rays, times `share` (the part of the

@@ -231,3 +231,52 @@ fn single_sided_surfaces_are_invisible_from_behind() {
     let (seen, _, passed) = from_below(r#"{"pbrMetallicRoughness": {"metallicFactor": 0}, "doubleSided": true}"#);
     assert_eq!((seen, passed), (Rgb::BLACK, 0));
 }
+
+/// The centre pixel of the plane made of `material`, with its `emission` layer.
+fn centre_with_emission(material: &str) -> (Rgb, Rgb) {
+    let mut scene = load_slice(&plane_file(material), "plane.gltf", None).unwrap();
+    fill_in_defaults(&mut scene, 1.0);
+    let camera = scene.cameras[0].clone();
+    let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
+    let r = render(&scene, &accel, &camera, &FilmSpec::new(33, 33), &Settings::with_depth(0), &|_, _| {});
+    let p = r.film.get(16, 16);
+    (p.color, p.emission)
+}
+
+/// glTF's emissive is radiance added to what the surface reflects, in both units (it is
+/// no light's intensity: no 683, no 1/π), times KHR_materials_emissive_strength; it has
+/// its own layer. A surface that reflects nothing shows exactly factor × strength.
+#[test]
+fn emission_is_radiance_times_its_strength() {
+    let material = r#"{"emissiveFactor": [0.5, 0.25, 1], "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 4}},
+        "extras": {"whitted_phong": {"kd": 0, "ks": 0}}}"#;
+    let (color, emission) = centre_with_emission(material);
+    assert_eq!((color, emission), (Rgb::new(2.0, 1.0, 4.0), Rgb::new(2.0, 1.0, 4.0)));
+    // Added to the reflected light of a metallic-roughness plane: the closed form of
+    // `viewer_units_are_lambert_and_a_normalised_lobe` plus the emission.
+    let pbr = format!(
+        r#"{{"emissiveFactor": [0.5, 0.25, 1], "pbrMetallicRoughness": {{"baseColorFactor": [{}, {}, {}, 1], "metallicFactor": 0, "roughnessFactor": 1}}}}"#,
+        BASE[0], BASE[1], BASE[2]
+    );
+    let (color, emission) = centre_with_emission(&pbr);
+    assert_eq!(emission, Rgb::new(0.5, 0.25, 1.0));
+    let irradiance = CANDELA as f64 / 683.0 / (HEIGHT as f64 * HEIGHT as f64);
+    let lobe = 0.04 * 3.0 / (2.0 * std::f64::consts::PI);
+    let emitted = [0.5, 0.25, 1.0];
+    let want: [f64; 3] =
+        std::array::from_fn(|c| (BASE[c] as f64 / std::f64::consts::PI + lobe) * irradiance + emitted[c]);
+    assert_close(color, want, "emission over a lit plane");
+}
+
+/// KHR_materials_unlit: the base color as it stands, whatever the lights (here a
+/// light that would make the lit plane 1/π as bright), in the emission layer.
+#[test]
+fn unlit_materials_show_their_base_color() {
+    let material = format!(
+        r#"{{"pbrMetallicRoughness": {{"baseColorFactor": [{}, {}, {}, 1]}}, "extensions": {{"KHR_materials_unlit": {{}}}}}}"#,
+        BASE[0], BASE[1], BASE[2]
+    );
+    let (color, emission) = centre_with_emission(&material);
+    let base = Rgb::from_array(BASE);
+    assert_eq!((color, emission), (base, base));
+}

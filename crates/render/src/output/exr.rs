@@ -13,13 +13,14 @@
 //! | `bounce1.*` ... `bounceK.*` | what the k-th mirror bounce brought (`bounce_rest.*`: bounces past 16) |
 //! | `light0.ambient.*`, `light0.diffuse.*`, `light0.specular.*`, ... | each light's terms at the first hit (`--aov light`) |
 //! | `background.*` | the background seen by samples that hit nothing |
-//! | `local.*` | the depth-0 result: ambient + diffuse + specular + background |
+//! | `emission.*` | the light the surfaces seen emit (glTF's emissive) |
+//! | `local.*` | the depth-0 result: ambient + diffuse + specular + background + emission |
 //! | `material_id instance_id` | of the first sample that hit (glTF indices; -1: none) |
 //! | `shadow` | share of the lights reaching the first hit unblocked |
 //! | `dropped` | mirror throughput cut by the depth limit or cutoff (the recursion mask) |
 //!
 //! The additive layers sum to the beauty: `R = ambient.R + diffuse.R + specular.R +
-//! reflection.R + background.R` within float rounding; the bounce layers sum to
+//! reflection.R + background.R + emission.R` within float rounding; the bounce layers sum to
 //! `reflection`, and the light layers with the scene's ambient light to `ambient`,
 //! `diffuse` and `specular`.
 //!
@@ -46,6 +47,7 @@ pub enum Aov {
     Bounces,
     Lights,
     Background,
+    Emission,
     Local,
     MaterialId,
     InstanceId,
@@ -77,6 +79,7 @@ impl Aov {
         Aov::Bounces,
         Aov::Lights,
         Aov::Background,
+        Aov::Emission,
         Aov::Local,
         Aov::MaterialId,
         Aov::InstanceId,
@@ -108,6 +111,7 @@ impl Aov {
             Aov::Bounces => "bounce",
             Aov::Lights => "light",
             Aov::Background => "background",
+            Aov::Emission => "emission",
             Aov::Local => "local",
             Aov::MaterialId => "material_id",
             Aov::InstanceId => "instance_id",
@@ -179,11 +183,11 @@ impl Aov {
                 ]
             };
         }
-        // The local result's component `c`: ambient + diffuse + specular + background,
-        // added in the order of `PixelValue::local`.
+        // The local result's component `c`: ambient + diffuse + specular + background +
+        // emission, added in the order of `PixelValue::local`.
         macro_rules! local {
             ($c:ident) => {
-                Field::Sum4([at!(ambient.$c), at!(diffuse.$c), at!(specular.$c), at!(background.$c)])
+                Field::Sum5([at!(ambient.$c), at!(diffuse.$c), at!(specular.$c), at!(background.$c), at!(emission.$c)])
             };
         }
         match self {
@@ -206,6 +210,7 @@ impl Aov {
             Aov::Specular => rgb!("specular", specular),
             Aov::Reflection => rgb!("reflection", reflection),
             Aov::Background => rgb!("background", background),
+            Aov::Emission => rgb!("emission", emission),
             Aov::Local => vec![("local.R", local!(r)), ("local.G", local!(g)), ("local.B", local!(b))],
             Aov::MaterialId => vec![("material_id", Field::At(at!(material_id)))],
             Aov::InstanceId => vec![("instance_id", Field::At(at!(instance_id)))],
@@ -455,6 +460,7 @@ mod tests {
                 dropped: v(30),
                 material_id: v(31),
                 instance_id: v(32),
+                emission: rgb(33),
             };
         }
         type Getter = fn(&PixelValue) -> f32;
@@ -488,9 +494,12 @@ mod tests {
             ("background.R", |p| p.background.r),
             ("background.G", |p| p.background.g),
             ("background.B", |p| p.background.b),
-            ("local.R", |p| p.ambient.r + p.diffuse.r + p.specular.r + p.background.r),
-            ("local.G", |p| p.ambient.g + p.diffuse.g + p.specular.g + p.background.g),
-            ("local.B", |p| p.ambient.b + p.diffuse.b + p.specular.b + p.background.b),
+            ("emission.R", |p| p.emission.r),
+            ("emission.G", |p| p.emission.g),
+            ("emission.B", |p| p.emission.b),
+            ("local.R", |p| p.ambient.r + p.diffuse.r + p.specular.r + p.background.r + p.emission.r),
+            ("local.G", |p| p.ambient.g + p.diffuse.g + p.specular.g + p.background.g + p.emission.g),
+            ("local.B", |p| p.ambient.b + p.diffuse.b + p.specular.b + p.background.b + p.emission.b),
             ("shadow", |p| p.shadow),
             ("dropped", |p| p.dropped),
             ("material_id", |p| p.material_id),

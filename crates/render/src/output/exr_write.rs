@@ -27,7 +27,7 @@ pub(crate) enum Field {
     /// The float at this index.
     At(usize),
     /// The sum of the floats at these indices, added left to right.
-    Sum4([usize; 4]),
+    Sum5([usize; 5]),
 }
 
 impl Field {
@@ -35,7 +35,7 @@ impl Field {
         let v = p.floats();
         match self {
             Field::At(k) => v[k],
-            Field::Sum4([a, b, c, d]) => v[a] + v[b] + v[c] + v[d],
+            Field::Sum5([a, b, c, d, e]) => v[a] + v[b] + v[c] + v[d] + v[e],
         }
     }
 }

@@ -43,6 +43,43 @@ pub struct SceneMaterial {
     /// The alpha of the base color factor; the base-color texture's alpha and COLOR_0's
     /// multiply it.
     pub alpha: f32,
+    /// The light the surface emits of itself, if any.
+    pub emission: Option<Emission>,
+    /// glTF's occlusion texture (red channel, linear) and its strength: the ambient
+    /// term's ka is scaled by `1 + strength (occlusion - 1)`.
+    pub occlusion: Option<(TextureBinding, f32)>,
+    /// glTF's normal texture (tangent space, linear) and its scale.
+    pub normal_texture: Option<(TextureBinding, f32)>,
+}
+
+impl SceneMaterial {
+    /// The shading normal at texture coordinate `uv` bent by the normal texture (glTF:
+    /// the texel `2 c - 1`, its x and y times the scale, in the frame of the unit tangent
+    /// `t`, bitangent `sign (n × t)` and normal `n`), or `None` without a normal texture
+    /// or where the frame or the result is degenerate. `tangent` is the tangent (xyz,
+    /// not unit) with the bitangent's sign in w; `n` the unit shading normal.
+    pub fn mapped_normal(&self, textures: &[Texture], uv: Vec2, n: Vec3, tangent: Vec4) -> Option<Vec3> {
+        let (binding, scale) = self.normal_texture.as_ref()?;
+        let c = textures[binding.texture].sample(binding.uv(uv));
+        let local = Vec3::new((2.0 * c.r - 1.0) * scale, (2.0 * c.g - 1.0) * scale, 2.0 * c.b - 1.0);
+        // Gram-Schmidt: the tangent made perpendicular to the interpolated normal.
+        let t = (tangent.truncate() - n * n.dot(tangent.truncate())).try_normalize()?;
+        let b = n.cross(t) * if tangent.w < 0.0 { -1.0 } else { 1.0 };
+        (t * local.x + b * local.y + n * local.z).try_normalize()
+    }
+}
+
+/// Light a surface gives of itself, added to what it reflects (and seen in mirrors), but
+/// lighting nothing else: glTF's emissive (factor × texture × KHR_materials_emissive_strength),
+/// or the base color of a KHR_materials_unlit material, which reflects nothing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Emission {
+    /// Radiance (linear RGB).
+    pub factor: Rgb,
+    /// An sRGB texture multiplying it.
+    pub texture: Option<TextureBinding>,
+    /// True when COLOR_0 multiplies it too (an unlit material's base color).
+    pub vertex_colors: bool,
 }
 
 /// How a material's alpha covers what lies behind it (glTF's `alphaMode`).
@@ -77,8 +114,19 @@ impl SceneMaterial {
     /// × vertex color), metallic and roughness (factors × the metallic-roughness
     /// texture's blue and green), so that the base color tints every term the mapping
     /// derives from it (ks and kr of metals too); for one with explicit parameters, the
-    /// base-color texture and the vertex color multiply ka and kd.
+    /// base-color texture and the vertex color multiply ka and kd. The occlusion texture
+    /// then scales ka (glTF: `1 + strength (occlusion - 1)`).
     pub fn at(&self, textures: &[Texture], uv: Option<Vec2>, color: Option<Vec4>) -> (Reflectance, Rgb) {
+        let (mut r, kr) = self.unoccluded(textures, uv, color);
+        if let (Some((binding, strength)), Some(uv)) = (&self.occlusion, uv) {
+            let occlusion = textures[binding.texture].sample(binding.uv(uv)).r;
+            r.ka = r.ka * (1.0 + strength * (occlusion - 1.0));
+        }
+        (r, kr)
+    }
+
+    /// [`SceneMaterial::at`] before the occlusion texture.
+    fn unoccluded(&self, textures: &[Texture], uv: Option<Vec2>, color: Option<Vec4>) -> (Reflectance, Rgb) {
         let lookup = |binding: &TextureBinding, uv: Vec2| textures[binding.texture].sample(binding.uv(uv));
         let (mut r, kr) = (self.material.reflectance, self.material.kr);
         let vertex = color.map(|c| Rgb::new(c.x, c.y, c.z));
@@ -126,7 +174,24 @@ impl SceneMaterial {
             double_sided: true,
             alpha_mode: AlphaMode::Opaque,
             alpha: 1.0,
+            emission: None,
+            occlusion: None,
+            normal_texture: None,
         }
+    }
+
+    /// The radiance the surface emits at texture coordinate `uv` with vertex color
+    /// `color` (black for most materials).
+    pub fn emission_at(&self, textures: &[Texture], uv: Option<Vec2>, color: Option<Vec4>) -> Rgb {
+        let Some(e) = &self.emission else { return Rgb::BLACK };
+        let mut light = e.factor;
+        if let (Some(binding), Some(uv)) = (&e.texture, uv) {
+            light *= textures[binding.texture].sample(binding.uv(uv));
+        }
+        if let (true, Some(c)) = (e.vertex_colors, color) {
+            light *= Rgb::new(c.x, c.y, c.z);
+        }
+        light
     }
 
     /// How much of what lies behind the surface it covers at texture coordinate `uv`

@@ -40,6 +40,9 @@ pub struct Texture {
     pub alpha: Vec<f32>,
     pub wrap_s: Wrap,
     pub wrap_t: Wrap,
+    /// The sampler's magnification filter is NEAREST: each lookup takes the texel the
+    /// coordinate falls in (Blender's "Closest"), not a bilinear blend.
+    pub nearest: bool,
 }
 
 impl Texture {
@@ -69,13 +72,16 @@ impl Texture {
         if !uv.is_finite() {
             return plane[0];
         }
+        let texel =
+            |i: i64, j: i64| plane[self.wrap_t.apply(j, self.height) * self.width + self.wrap_s.apply(i, self.width)];
+        if self.nearest {
+            return texel((uv.x * self.width as f32).floor() as i64, (uv.y * self.height as f32).floor() as i64);
+        }
         let x = uv.x * self.width as f32 - 0.5;
         let y = uv.y * self.height as f32 - 0.5;
         let (x0, y0) = (x.floor(), y.floor());
         let (fx, fy) = (x - x0, y - y0);
         let (x0, y0) = (x0 as i64, y0 as i64);
-        let texel =
-            |i: i64, j: i64| plane[self.wrap_t.apply(j, self.height) * self.width + self.wrap_s.apply(i, self.width)];
         let top = texel(x0, y0) * (1.0 - fx) + texel(x0 + 1, y0) * fx;
         let bottom = texel(x0, y0 + 1) * (1.0 - fx) + texel(x0 + 1, y0 + 1) * fx;
         top * (1.0 - fy) + bottom * fy
@@ -94,6 +100,7 @@ mod tests {
             alpha: Vec::new(),
             wrap_s: wrap,
             wrap_t: Wrap::ClampToEdge,
+            nearest: false,
         }
     }
 
@@ -115,5 +122,16 @@ mod tests {
         assert_eq!(Wrap::MirroredRepeat.apply(-1, 4), 0);
         // Repeat blends the last texel with the first across the seam.
         assert_eq!(checker(Wrap::Repeat).sample(Vec2::new(1.0, 0.5)), Rgb::grey(0.5));
+    }
+
+    /// NEAREST takes the texel the coordinate falls in: black up to u = 0.5, white from
+    /// there, no blend; wrap modes still apply.
+    #[test]
+    fn nearest_filtering_takes_one_texel() {
+        let t = Texture { nearest: true, ..checker(Wrap::Repeat) };
+        assert_eq!(t.sample(Vec2::new(0.49, 0.5)), Rgb::BLACK);
+        assert_eq!(t.sample(Vec2::new(0.5, 0.5)), Rgb::WHITE);
+        assert_eq!(t.sample(Vec2::new(1.2, 0.5)), Rgb::BLACK);
+        assert_eq!(t.sample(Vec2::new(-0.2, 0.5)), Rgb::WHITE);
     }
 }

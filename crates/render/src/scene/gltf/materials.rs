@@ -7,7 +7,7 @@ use whitted_shading::{Material, Model, Reflectance, Rgb, Units};
 
 use super::Loader;
 use crate::error::LoadError;
-use crate::scene::{AlphaMode, Pbr, SceneMaterial, Texture, TextureBinding, Wrap};
+use crate::scene::{AlphaMode, Emission, Pbr, SceneMaterial, Texture, TextureBinding, Wrap};
 use crate::srgb::srgb_to_linear;
 
 /// The largest texture whitted decodes, per side.
@@ -40,9 +40,48 @@ impl Loader<'_> {
                 roughness: pbr.roughness_factor(),
                 metallic_roughness_texture: pbr.metallic_roughness_texture().map(|info| binding(&info)),
             });
-            // One UV set a material: the base color's where both textures are bound.
+            let strength = m.emissive_strength().unwrap_or(1.0);
+            if !strength.is_finite() || strength < 0.0 {
+                return Err(self.invalid(&what, format!("emissiveStrength {strength} is not a finite number >= 0")));
+            }
+            let emissive = Rgb::from_array(m.emissive_factor()) * strength;
+            if !emissive.is_finite() || emissive.to_array().iter().any(|c| *c < 0.0) {
+                return Err(self.invalid(&what, "emissiveFactor is negative or not finite"));
+            }
+            let mut emission = (!emissive.is_black()).then(|| Emission {
+                factor: emissive,
+                texture: m.emissive_texture().map(|info| binding(&info)),
+                vertex_colors: false,
+            });
+            let mut pbr = pbr;
+            if m.unlit() {
+                // KHR_materials_unlit: the base color is the surface's color as it stands,
+                // lit by nothing, reflecting nothing.
+                emission = Some(Emission { factor: base, texture: base_color_texture.clone(), vertex_colors: true });
+                let black = Reflectance { ka: Rgb::BLACK, kd: Rgb::BLACK, ks: Rgb::BLACK, ..material.reflectance };
+                (material.reflectance, material.kr, pbr) = (black, Rgb::BLACK, None);
+            }
+            let occlusion = m.occlusion_texture().filter(|_| !m.unlit()).map(|o| {
+                let binding =
+                    TextureBinding { texture: o.texture().index(), tex_coord: o.tex_coord(), transform: None };
+                (binding, o.strength().clamp(0.0, 1.0))
+            });
+            let normal_texture = m.normal_texture().filter(|_| !m.unlit()).map(|t| {
+                let binding =
+                    TextureBinding { texture: t.texture().index(), tex_coord: t.tex_coord(), transform: None };
+                (binding, t.scale())
+            });
+            if let Some((_, scale)) = &normal_texture
+                && !scale.is_finite()
+            {
+                return Err(self.invalid(&what, format!("normalTexture scale {scale} is not finite")));
+            }
+            // One UV set a material: the base color's where several textures are bound.
             let mr = pbr.as_ref().and_then(|p| p.metallic_roughness_texture.as_ref());
-            uv_sets.push(base_color_texture.as_ref().or(mr).map(|b| b.tex_coord));
+            let emitted = emission.as_ref().and_then(|e| e.texture.as_ref());
+            let occluded = occlusion.as_ref().map(|(b, _)| b);
+            let bumped = normal_texture.as_ref().map(|(b, _)| b);
+            uv_sets.push(base_color_texture.as_ref().or(mr).or(emitted).or(occluded).or(bumped).map(|b| b.tex_coord));
             let alpha_mode = match m.alpha_mode() {
                 gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
                 // glTF's default cutoff is 0.5.
@@ -64,19 +103,26 @@ impl Loader<'_> {
                 double_sided: m.double_sided(),
                 alpha_mode,
                 alpha,
+                emission,
+                occlusion,
+                normal_texture,
             });
         }
         uv_sets.push(None); // the default material
         Ok((out, uv_sets))
     }
 
-    /// Decodes the textures that materials use: base colors from sRGB at their glTF
+    /// Decodes the textures that materials use: base colors and emission from sRGB at their glTF
     /// index (unused indices hold a 1x1 white placeholder), with their alpha where a
     /// material that is not opaque reads it, metallic-roughness textures, whose values
     /// are linear, after them, their bindings' indices rewritten to point there.
     pub(super) fn textures(&self, materials: &mut [SceneMaterial]) -> Result<Vec<Texture>, LoadError> {
-        let used: std::collections::BTreeSet<usize> =
-            materials.iter().filter_map(|m| m.base_color_texture.as_ref()).map(|b| b.texture).collect();
+        let used: std::collections::BTreeSet<usize> = materials
+            .iter()
+            .flat_map(|m| [m.base_color_texture.as_ref(), m.emission.as_ref().and_then(|e| e.texture.as_ref())])
+            .flatten()
+            .map(|b| b.texture)
+            .collect();
         let with_alpha: std::collections::BTreeSet<usize> = materials
             .iter()
             .filter(|m| m.alpha_mode != AlphaMode::Opaque)
@@ -90,6 +136,7 @@ impl Loader<'_> {
             alpha: Vec::new(),
             wrap_s: Wrap::Repeat,
             wrap_t: Wrap::Repeat,
+            nearest: false,
         };
         let mut decoded = Vec::new();
         for texture in self.doc.textures() {
@@ -100,19 +147,25 @@ impl Loader<'_> {
                 placeholder()
             });
         }
+        // Linear textures (metallic-roughness, occlusion and normals; the first two often
+        // one image), once each.
         let mut linear = std::collections::BTreeMap::new();
         for m in materials.iter_mut() {
-            let Some(binding) = m.pbr.as_mut().and_then(|p| p.metallic_roughness_texture.as_mut()) else { continue };
-            let index = match linear.get(&binding.texture) {
-                Some(&index) => index,
-                None => {
-                    let texture = self.doc.textures().nth(binding.texture).expect("the parser checked the index");
-                    decoded.push(self.texture(&texture, false, false)?);
-                    linear.insert(binding.texture, decoded.len() - 1);
-                    decoded.len() - 1
-                }
-            };
-            binding.texture = index;
+            let mr = m.pbr.as_mut().and_then(|p| p.metallic_roughness_texture.as_mut());
+            let occlusion = m.occlusion.as_mut().map(|(b, _)| b);
+            let normal = m.normal_texture.as_mut().map(|(b, _)| b);
+            for binding in [mr, occlusion, normal].into_iter().flatten() {
+                let index = match linear.get(&binding.texture) {
+                    Some(&index) => index,
+                    None => {
+                        let texture = self.doc.textures().nth(binding.texture).expect("the parser checked the index");
+                        decoded.push(self.texture(&texture, false, false)?);
+                        linear.insert(binding.texture, decoded.len() - 1);
+                        decoded.len() - 1
+                    }
+                };
+                binding.texture = index;
+            }
         }
         Ok(decoded)
     }
@@ -159,6 +212,7 @@ impl Loader<'_> {
             alpha,
             wrap_s: wrap(sampler.wrap_s()),
             wrap_t: wrap(sampler.wrap_t()),
+            nearest: sampler.mag_filter() == Some(gltf::texture::MagFilter::Nearest),
         })
     }
 }
@@ -269,6 +323,28 @@ mod tests {
         // Without texture coordinates the factors alone: a white metal, glTF's default.
         let (plain, kr) = m.at(&scene.textures, None, None);
         assert_eq!((plain.kd, plain.ks, kr), (Rgb::BLACK, Rgb::WHITE, Rgb::BLACK));
+    }
+
+    /// The occlusion texture (red, linear) scales the ambient reflectance ka alone, by
+    /// `1 + strength (occlusion - 1)`: red 51/255 = 0.2 at strength 0.5 gives 0.6 of ka;
+    /// kd and ks are untouched. It shares its image with the metallic-roughness texture,
+    /// as ORM textures do, decoded once.
+    #[test]
+    fn occlusion_scales_the_ambient_term() {
+        use super::super::load_slice;
+        use super::super::test_files::triangle_file;
+        let extra = format!(
+            r#", "materials": [{{"pbrMetallicRoughness": {{"baseColorFactor": [0.5, 0.5, 0.5, 1], "metallicFactor": 0,
+                   "metallicRoughnessTexture": {{"index": 0}}}}, "occlusionTexture": {{"index": 0, "strength": 0.5}}}}],
+               "textures": [{{"source": 0}}], "images": [{{"uri": "{}"}}]"#,
+            png_uri(&[[51, 255, 0]])
+        );
+        let scene = load_slice(&triangle_file(r#"[{"mesh": 0}]"#, &extra), "t.gltf", None).unwrap();
+        let (r, _) = scene.materials[0].at(&scene.textures, Some(Vec2::new(0.5, 0.5)), None);
+        let want = 0.5 * (1.0 + 0.5 * (51.0 / 255.0 - 1.0));
+        assert!((r.ka.r - want).abs() < 1e-6, "{:?} against {want}", r.ka);
+        assert_eq!((r.kd, r.ks), (Rgb::grey(0.5), Rgb::grey(0.04)));
+        assert_eq!(scene.textures.len(), 2, "the glTF texture and its one linear copy");
     }
 
     #[test]

@@ -40,8 +40,14 @@ use crate::error::LoadError;
 
 /// The extensions whitted reads: a file may require them (any other required one is
 /// refused), and an optional one of them needs no note.
-const SUPPORTED_REQUIRED: &[&str] =
-    &["EXT_mesh_gpu_instancing", "KHR_lights_punctual", "KHR_mesh_quantization", "KHR_texture_transform"];
+const SUPPORTED_REQUIRED: &[&str] = &[
+    "EXT_mesh_gpu_instancing",
+    "KHR_lights_punctual",
+    "KHR_materials_emissive_strength",
+    "KHR_materials_unlit",
+    "KHR_mesh_quantization",
+    "KHR_texture_transform",
+];
 
 /// Loads a `.gltf` or `.glb` file.
 ///
@@ -186,16 +192,12 @@ impl<'a> Loader<'a> {
 
     /// What the file has that whitted's model does not render, as notes.
     fn not_rendered(&self) -> Option<String> {
-        let count = |f: &dyn Fn(&gltf::Material) -> bool| self.doc.materials().filter(|m| f(m)).count();
         let mut parts = Vec::new();
         let mut say = |n: usize, what: &str| {
             if n > 0 {
                 parts.push(format!("{what} ({n})"));
             }
         };
-        say(count(&|m| m.emissive_factor() != [0.0; 3] || m.emissive_texture().is_some()), "emission");
-        say(count(&|m| m.normal_texture().is_some()), "normal textures");
-        say(count(&|m| m.occlusion_texture().is_some()), "occlusion textures");
         say(self.doc.skins().count(), "skins, drawn in bind pose");
         say(self.doc.animations().count(), "animations, drawn at rest");
         say(
@@ -221,9 +223,7 @@ fn ignored_extension(ext: &str) -> Option<&'static str> {
     Some(match ext {
         // The default variant is the one drawn, as viewers do.
         "KHR_materials_variants" => return None,
-        "KHR_materials_unlit" => "unlit materials are lit",
         "KHR_materials_pbrSpecularGlossiness" => "the metallic-roughness fallback is used",
-        "KHR_materials_emissive_strength" => "no emission is rendered",
         "KHR_materials_clearcoat" => "no clear coat",
         "KHR_materials_sheen" => "no sheen",
         "KHR_materials_transmission" | "KHR_materials_volume" => "transmissive materials are opaque",
@@ -321,10 +321,7 @@ mod tests {
         );
         let scene = load_slice(&file, "t.gltf", None).unwrap();
         let note = scene.notes.iter().find(|n| n.starts_with("not rendered")).expect("a note");
-        assert_eq!(
-            note,
-            "not rendered: KHR_materials_unlit (unlit materials are lit), KHR_materials_clearcoat (no clear coat), VENDOR_thing (not read)"
-        );
+        assert_eq!(note, "not rendered: KHR_materials_clearcoat (no clear coat), VENDOR_thing (not read)");
     }
 
     /// KHR_mesh_quantization, required (gltfpack's default output): positions as

@@ -222,6 +222,14 @@ impl<'a> Loader<'a> {
         {
             let uvs = self.vec2s(&a, &format!("TEXCOORD_{set} of {what}"))?;
             mesh = mesh.with_uvs(uvs).map_err(|e| self.invalid(what, e.to_string()))?;
+            // Tangents only for a normal texture (without them, its frame comes from the
+            // texture coordinates at each hit).
+            if primitive.material().normal_texture().is_some()
+                && let Some(a) = primitive.get(&gltf::Semantic::Tangents)
+            {
+                let tangents = self.tangents(&a, &format!("TANGENT of {what}"))?;
+                mesh = mesh.with_tangents(tangents).map_err(|e| self.invalid(what, e.to_string()))?;
+            }
         }
         if let Some(a) = primitive.get(&gltf::Semantic::Colors(0)) {
             // RGB or RGBA (an RGB color's alpha is 1), linear; float or normalized
@@ -248,6 +256,24 @@ impl<'a> Loader<'a> {
             mesh = mesh.with_colors(colors).map_err(|e| self.invalid(&what, e.to_string()))?;
         }
         Ok(mesh)
+    }
+}
+
+impl Loader<'_> {
+    /// A TANGENT accessor's tangents (VEC4: xyz, and w the bitangent's sign, +1 or -1).
+    fn tangents(&self, a: &gltf::Accessor, what: &str) -> Result<Vec<glam::Vec4>, LoadError> {
+        if a.dimensions() != gltf::accessor::Dimensions::Vec4 {
+            return Err(self.invalid(
+                format!("accessor {} ({what})", a.index()),
+                format!("has type {:?}, expected VEC4", a.dimensions()),
+            ));
+        }
+        let values = self.components(a, 4, what, |v| v as f32)?;
+        let tangents: Vec<glam::Vec4> = values.chunks_exact(4).map(glam::Vec4::from_slice).collect();
+        if tangents.iter().any(|t| !t.is_finite()) {
+            return Err(self.invalid(format!("accessor {} ({what})", a.index()), "has a tangent that is not finite"));
+        }
+        Ok(tangents)
     }
 }
 
