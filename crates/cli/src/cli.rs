@@ -134,6 +134,13 @@ struct RenderArgs {
     #[arg(long, value_enum, value_name = "C", default_value_t = ExrCompression::default())]
     exr_compression: ExrCompression,
 
+    /// Pose the scene at this time in seconds: every animation in the file (node
+    /// translation, rotation, scale and morph weights, which move skins too) is sampled
+    /// at T, clamped to its first and last keys. Default: the rest pose, nothing
+    /// animated (docs/gltf-geometry.md).
+    #[arg(long, value_name = "T", value_parser = parse_time, allow_negative_numbers = true)]
+    time: Option<f64>,
+
     #[command(flatten)]
     options: RenderOptions,
 }
@@ -334,6 +341,7 @@ impl RenderOptions {
             width: view.width,
             height: view.height,
             camera: view.camera,
+            time: None,
             settings: Settings {
                 spp: self.spp,
                 sampler: self.sampler,
@@ -368,6 +376,14 @@ fn parse_color(text: &str) -> Result<Rgb, String> {
         [g] if ok(&g) => Ok(Rgb::grey(g)),
         [r, g, b] if [r, g, b].iter().all(ok) => Ok(Rgb::new(r, g, b)),
         _ => Err(format!("'{text}' needs one or three finite numbers >= 0")),
+    }
+}
+
+/// A finite number of seconds.
+fn parse_time(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(t) if t.is_finite() => Ok(t),
+        _ => Err(format!("'{text}' is not a finite number of seconds")),
     }
 }
 
@@ -407,6 +423,7 @@ pub fn run() -> anyhow::Result<()> {
             let outputs =
                 if r.outputs.is_empty() { vec![PathBuf::from(format!("{}.png", stem(&r.scene)))] } else { r.outputs };
             let mut job = r.options.job(SceneSource::File(r.scene), outputs, r.max_depth, &command_line);
+            job.time = r.time;
             job.exr = ExrOptions {
                 aovs: if r.aov.is_empty() { Aov::default_set() } else { r.aov.concat() },
                 half: r.half,

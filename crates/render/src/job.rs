@@ -39,6 +39,9 @@ pub struct Job {
     pub height: Option<u32>,
     /// Index of the camera among the scene's camera nodes.
     pub camera: usize,
+    /// The time in seconds at which the scene's animations pose it (`--time`); `None` is
+    /// the rest pose (see [`gltf::LoadOptions`]).
+    pub time: Option<f64>,
     /// How to trace.
     pub settings: Settings,
     /// The PNG tone map. Its `exposure` is not read: the one written is chosen by
@@ -69,6 +72,7 @@ impl Job {
             width: None,
             height: None,
             camera: 0,
+            time: None,
             settings: Settings::default(),
             display: Display::default(),
             exposure: Exposure::default(),
@@ -313,7 +317,7 @@ pub fn prepare(job: &Job) -> Result<Prepared, Error> {
             let bytes = gltf::read(path)?;
             let (loaded, hash) = std::thread::scope(|s| {
                 let hash = s.spawn(|| fnv1a64(&bytes));
-                let loaded = gltf::load_read(path, &bytes);
+                let loaded = gltf::load_read_with(path, &bytes, &gltf::LoadOptions { time: job.time });
                 (loaded, hash.join().unwrap_or(0))
             });
             (loaded?, hash)

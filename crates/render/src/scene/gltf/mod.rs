@@ -15,15 +15,18 @@
 //!
 //! This file holds the entry points and the order of the work; each part lives in its
 //! own file: [`buffers`] (URIs, path confinement, byte ranges, accessors), [`nodes`] (the
-//! node walk and primitives), [`materials`] (the Phong mapping and textures),
+//! node walk and primitives), [`animation`] (animations sampled at `--time`), [`pose`]
+//! (morph targets and skins), [`materials`] (the Phong mapping and textures),
 //! [`cameras`], [`lights`] and [`extras`] (the `extras` schema).
 
+mod animation;
 mod buffers;
 mod cameras;
 mod extras;
 mod lights;
 mod materials;
 mod nodes;
+mod pose;
 #[cfg(test)]
 mod test_files;
 
@@ -49,13 +52,30 @@ const SUPPORTED_REQUIRED: &[&str] = &[
     "KHR_texture_transform",
 ];
 
-/// Loads a `.gltf` or `.glb` file.
+/// How to load a file, beyond what the file says.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LoadOptions {
+    /// The time in seconds at which the file's animations pose its nodes, skins and morph
+    /// weights (`--time`), clamped to each animation's keys; `None` draws the rest pose
+    /// (the nodes' own transforms and weights) and reads no animation.
+    pub time: Option<f64>,
+}
+
+/// Loads a `.gltf` or `.glb` file in its rest pose.
 ///
 /// # Errors
 /// A [`LoadError`] naming the file and the problem; never panics on bad input.
 pub fn load(path: &Path) -> Result<Scene, LoadError> {
+    load_with(path, &LoadOptions::default())
+}
+
+/// Loads a `.gltf` or `.glb` file as `options` say.
+///
+/// # Errors
+/// A [`LoadError`] naming the file and the problem; never panics on bad input.
+pub fn load_with(path: &Path, options: &LoadOptions) -> Result<Scene, LoadError> {
     let bytes = read(path)?;
-    load_read(path, &bytes)
+    load_read_with(path, &bytes, options)
 }
 
 /// The bytes of the file at `path`, for [`load_read`].
@@ -72,8 +92,16 @@ pub fn read(path: &Path) -> Result<Vec<u8>, LoadError> {
 /// # Errors
 /// A [`LoadError`] naming the file and the problem; never panics on bad input.
 pub fn load_read(path: &Path, bytes: &[u8]) -> Result<Scene, LoadError> {
+    load_read_with(path, bytes, &LoadOptions::default())
+}
+
+/// [`load_read`] as `options` say.
+///
+/// # Errors
+/// A [`LoadError`] naming the file and the problem; never panics on bad input.
+pub fn load_read_with(path: &Path, bytes: &[u8], options: &LoadOptions) -> Result<Scene, LoadError> {
     let base = path.parent().map(|p| if p.as_os_str().is_empty() { Path::new(".") } else { p });
-    load_slice(bytes, &path.display().to_string(), base)
+    load_slice_with(bytes, &path.display().to_string(), base, options)
 }
 
 /// Loads glTF from memory. External URIs resolve against `base_dir`; without one, only
@@ -82,8 +110,22 @@ pub fn load_read(path: &Path, bytes: &[u8]) -> Result<Scene, LoadError> {
 /// # Errors
 /// A [`LoadError`] naming `name` and the problem.
 pub fn load_slice(bytes: &[u8], name: &str, base_dir: Option<&Path>) -> Result<Scene, LoadError> {
+    load_slice_with(bytes, name, base_dir, &LoadOptions::default())
+}
+
+/// [`load_slice`] as `options` say.
+///
+/// # Errors
+/// A [`LoadError`] naming `name` and the problem.
+pub fn load_slice_with(
+    bytes: &[u8],
+    name: &str,
+    base_dir: Option<&Path>,
+    options: &LoadOptions,
+) -> Result<Scene, LoadError> {
     // The gltf crate has panicked on crafted files before; never let that escape.
-    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| Loader::run(bytes, name, base_dir)));
+    let result =
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| Loader::run(bytes, name, base_dir, *options)));
     result.unwrap_or_else(|_| {
         Err(LoadError::Invalid {
             path: name.into(),
@@ -100,10 +142,11 @@ struct Loader<'a> {
     /// others read or decoded.
     buffers: Vec<Cow<'a, [u8]>>,
     base_dir: Option<PathBuf>,
+    options: LoadOptions,
 }
 
 impl<'a> Loader<'a> {
-    fn run(bytes: &[u8], name: &str, base_dir: Option<&Path>) -> Result<Scene, LoadError> {
+    fn run(bytes: &[u8], name: &str, base_dir: Option<&Path>, options: LoadOptions) -> Result<Scene, LoadError> {
         let parse_error = |e: gltf::Error| LoadError::Parse { path: name.into(), message: short_message(e) };
         // A GLB is split here, so that its binary chunk is borrowed from `bytes` rather
         // than copied (the gltf crate's own split copies it: 48 MB on big).
@@ -137,7 +180,7 @@ impl<'a> Loader<'a> {
             }
             None => None,
         };
-        let mut loader = Loader { doc: &document, name, buffers: Vec::new(), base_dir };
+        let mut loader = Loader { doc: &document, name, buffers: Vec::new(), base_dir, options };
         loader.buffers = loader.load_buffers(blob)?;
         loader.scene()
     }
@@ -193,17 +236,11 @@ impl<'a> Loader<'a> {
     /// What the file has that whitted's model does not render, as notes.
     fn not_rendered(&self) -> Option<String> {
         let mut parts = Vec::new();
-        let mut say = |n: usize, what: &str| {
-            if n > 0 {
-                parts.push(format!("{what} ({n})"));
-            }
-        };
-        say(self.doc.skins().count(), "skins, drawn in bind pose");
-        say(self.doc.animations().count(), "animations, drawn at rest");
-        say(
-            self.doc.meshes().flat_map(|m| m.primitives()).filter(|p| p.morph_targets().next().is_some()).count(),
-            "morph targets",
-        );
+        // Skins and morph targets are posed (pose.rs); animations only at a time.
+        let n_animations = self.doc.animations().count();
+        if self.options.time.is_none() && n_animations > 0 {
+            parts.push(format!("animations ({n_animations}), drawn at rest; --time T poses them"));
+        }
         // Optional extensions whitted does not read, with what will look different.
         for ext in self.doc.extensions_used() {
             if let Some(effect) = ignored_extension(ext) {

@@ -1,11 +1,15 @@
 //! The node graph: walked iteratively from the scene's roots, each node at most once and
 //! no deeper than [`MAX_DEPTH`], transforms composed in f64; each mesh primitive becomes
 //! one object-space mesh instance, cameras and lights keep their node's transform.
+//! Nodes are posed first (their own transforms, or the animations' at `--time`,
+//! `animation.rs`); primitives are morphed and skinned as they are read (`pose.rs`), with
+//! every node's world transform, inside the scene or not, for the skins' joints.
 
-use glam::{DMat4, DVec3, Mat4, Vec3};
+use glam::{DMat4, DVec3, Vec3};
 use whitted_geometry::Mesh;
 
 use super::Loader;
+use super::pose::Pose;
 use crate::error::LoadError;
 
 /// The deepest node hierarchy whitted walks.
@@ -42,6 +46,11 @@ impl<'a> Loader<'a> {
         notes: &mut Vec<String>,
     ) -> Result<Placed<'a>, LoadError> {
         let mut reached = vec![false; self.doc.nodes().len()];
+        let poses = self.node_poses(notes)?;
+        // Skins need every node's world transform (their joints may lie outside the
+        // scene); each skin's joint matrices are made once.
+        let worlds = if self.doc.skins().len() > 0 { self.node_worlds(&poses.locals) } else { Vec::new() };
+        let mut skins: Vec<Option<Vec<DMat4>>> = vec![None; self.doc.skins().len()];
         let mut meshes: Vec<(Mesh, DMat4)> = Vec::new();
         let mut cameras: Vec<(gltf::Camera, DMat4, String)> = Vec::new();
         let mut lights: Vec<(gltf::khr_lights_punctual::Light, DMat4, String)> = Vec::new();
@@ -59,15 +68,33 @@ impl<'a> Loader<'a> {
             if depth > MAX_DEPTH {
                 return Err(self.invalid(what, format!("is nested deeper than {MAX_DEPTH} levels")));
             }
-            let local = Mat4::from_cols_array_2d(&node.transform().matrix()).as_dmat4();
-            let world = parent * local;
+            let world = parent * poses.locals[node.index()];
             if !world.is_finite() || !world.as_mat4().is_finite() {
                 return Err(self.invalid(what, "has a transform that is not finite"));
             }
             if let Some(mesh) = node.mesh() {
+                // The morph weights: an animation's, else the node's, else the mesh's.
+                let weights = poses.weights[node.index()]
+                    .as_deref()
+                    .or_else(|| node.weights())
+                    .or_else(|| mesh.weights())
+                    .unwrap_or(&[]);
+                if let Some(skin) = node.skin()
+                    && skins[skin.index()].is_none()
+                {
+                    skins[skin.index()] = Some(self.joint_matrices(&skin, &worlds)?);
+                }
+                let joints = node.skin().and_then(|skin| skins[skin.index()].as_deref());
                 // EXT_mesh_gpu_instancing: the mesh once at each instance's transform
-                // (applied in the node's frame), flattened into copies.
+                // (applied in the node's frame), flattened into copies. A skinned mesh is
+                // placed by its joints alone.
                 let instances: Vec<DMat4> = match self.instances(&node, &what)? {
+                    Some(_) if joints.is_some() => {
+                        notes.push(format!(
+                            "{what}: EXT_mesh_gpu_instancing is not applied to a skinned mesh; it is drawn once"
+                        ));
+                        vec![world]
+                    }
                     Some(locals) => locals.into_iter().map(|l| world * l).collect(),
                     None => vec![world],
                 };
@@ -86,8 +113,13 @@ impl<'a> Loader<'a> {
                     }
                     let material = primitive.material().index().map_or(default_material, |i| i as u32);
                     let uv_set = uv_sets[material as usize];
-                    let m = self.primitive(&primitive, uv_set, &what, notes)?.with_ids(material, node.index() as u32);
-                    if let Some((last, rest)) = instances.split_last() {
+                    let pose = Pose { weights, joints };
+                    let (m, skinned) = self.primitive(&primitive, uv_set, &pose, &what, notes)?;
+                    let m = m.with_ids(material, node.index() as u32);
+                    if let Some(origin) = skinned {
+                        // Skinned vertices are in world space, relative to `origin`.
+                        meshes.push((m, DMat4::from_translation(origin)));
+                    } else if let Some((last, rest)) = instances.split_last() {
                         for placed in rest {
                             meshes.push((m.clone(), *placed));
                         }
@@ -114,6 +146,45 @@ impl<'a> Loader<'a> {
             notes.push(format!("skipped {n} point or line primitive{s} (whitted renders triangles): {shown}{more}"));
         }
         Ok(Placed { meshes, cameras, lights })
+    }
+
+    /// Every node's world transform from the file's hierarchy, whether the scene holds the
+    /// node or not (skin joints may lie outside it), composed from `locals` in f64. The
+    /// walk is iterative, from every node without a parent, each node at most once and no
+    /// deeper than [`MAX_DEPTH`]; where a node has no transform, `Err` says why in words
+    /// that follow "joint node N".
+    pub(super) fn node_worlds(&self, locals: &[DMat4]) -> Vec<Result<DMat4, &'static str>> {
+        let n = locals.len();
+        let mut parents = vec![0u32; n];
+        for node in self.doc.nodes() {
+            for child in node.children() {
+                parents[child.index()] = parents[child.index()].saturating_add(1);
+            }
+        }
+        let mut worlds: Vec<Result<DMat4, &'static str>> =
+            vec![Err("is not below a root node (it is in a cycle, or below a node with two parents)"); n];
+        let mut stack: Vec<(usize, DMat4, usize)> =
+            (0..n).filter(|&i| parents[i] == 0).map(|i| (i, DMat4::IDENTITY, 0)).collect();
+        let nodes: Vec<gltf::Node> = self.doc.nodes().collect();
+        while let Some((i, parent, depth)) = stack.pop() {
+            // A node with two parents is reached from each (at most twice each, as its
+            // parents are reached once): it has no single world transform.
+            if parents[i] > 1 {
+                worlds[i] = Err("has more than one parent");
+                continue;
+            }
+            // Below a node too deep or not finite, the children are too (and say so).
+            let world = parent * locals[i];
+            worlds[i] = if depth > MAX_DEPTH {
+                Err("is nested deeper than the walk goes")
+            } else if !world.is_finite() || !world.as_mat4().is_finite() {
+                Err("has a world transform that is not finite")
+            } else {
+                Ok(world)
+            };
+            stack.extend(nodes[i].children().map(|c| (c.index(), world, depth + 1)));
+        }
+        worlds
     }
 
     /// The instance transforms of `node`'s EXT_mesh_gpu_instancing (`T * R * S` each, from
@@ -160,14 +231,17 @@ impl<'a> Loader<'a> {
         ))
     }
 
-    /// One primitive as an object-space mesh; what had to be fixed goes to `notes`.
+    /// One primitive as a mesh, posed as `pose` says; what had to be fixed goes to
+    /// `notes`. The mesh is in object space, or for a skinned primitive in world space
+    /// relative to the returned origin.
     fn primitive(
         &self,
         primitive: &gltf::Primitive,
         uv_set: Option<u32>,
+        pose: &Pose,
         what: &str,
         notes: &mut Vec<String>,
-    ) -> Result<Mesh, LoadError> {
+    ) -> Result<(Mesh, Option<DVec3>), LoadError> {
         use gltf::mesh::Mode;
         let positions = primitive
             .get(&gltf::Semantic::Positions)
@@ -200,13 +274,35 @@ impl<'a> Loader<'a> {
                 unreachable!("the walk skips point and line primitives")
             }
         };
+        // The pose: morph targets at the node's weights, then its skin.
+        let mut positions = self.morphed(primitive, &gltf::Semantic::Positions, positions, pose.weights, what)?;
+        let mut normals = match primitive.get(&gltf::Semantic::Normals) {
+            Some(a) => {
+                // Zero and non-finite normals become zero (after the morph targets' sum
+                // and the skin, too) and the face normal is used where they would be
+                // interpolated.
+                let values = self.components(&a, 3, &format!("NORMAL of {what}"), |v| v as f32)?;
+                let raw = values.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2]));
+                let normals = if primitive.morph_targets().len() == 0 {
+                    raw.map(Vec3::normalize_or_zero).collect()
+                } else {
+                    let usable: Vec<bool> = raw.clone().map(|n| n.normalize_or_zero() != Vec3::ZERO).collect();
+                    let raw = raw.zip(&usable).map(|(n, &ok)| if ok { n } else { Vec3::ZERO }).collect();
+                    let mut normals = self.morphed(primitive, &gltf::Semantic::Normals, raw, pose.weights, what)?;
+                    for (n, ok) in normals.iter_mut().zip(usable) {
+                        *n = if ok { n.normalize_or_zero() } else { Vec3::ZERO };
+                    }
+                    normals
+                };
+                Some((a, normals))
+            }
+            None => None,
+        };
+        // Kept for the directions a skin also poses (`Skinning::directions`).
+        let skinning = pose.joints.map(|j| self.skinning(primitive, j, positions.len(), what, notes)).transpose()?;
+        let skinned = skinning.as_ref().map(|s| s.apply(&mut positions, normals.as_mut().map(|(_, n)| &mut n[..])));
         let mut mesh = Mesh::new(positions, triangles).map_err(|e| self.invalid(what, e.to_string()))?;
-        if let Some(a) = primitive.get(&gltf::Semantic::Normals) {
-            // Normals are normalized; zero and non-finite ones become zero here and the
-            // face normal is used where they would be interpolated.
-            let values = self.components(&a, 3, &format!("NORMAL of {what}"), |v| v as f32)?;
-            let normals: Vec<Vec3> =
-                values.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2]).normalize_or_zero()).collect();
+        if let Some((a, normals)) = normals {
             let unusable = normals.iter().filter(|n| **n == Vec3::ZERO).count();
             if unusable > 0 {
                 notes.push(format!(
@@ -255,7 +351,7 @@ impl<'a> Loader<'a> {
             }
             mesh = mesh.with_colors(colors).map_err(|e| self.invalid(&what, e.to_string()))?;
         }
-        Ok(mesh)
+        Ok((mesh, skinned))
     }
 }
 
