@@ -50,6 +50,16 @@ enum Command {
     /// triangle), primary and shadow rays per second, the frame's render time at each
     /// thread count and the EXR write, medians of several runs (docs/performance.md).
     Bench(BenchArgs),
+    /// Print what a glTF file holds and how whitted will read it: meshes, materials and
+    /// their Phong mapping, lights in the file's units and in watts, cameras, textures,
+    /// extensions honoured or ignored, the notes, and what a render adds (docs/info.md).
+    Info(InfoArgs),
+}
+
+#[derive(Args, Debug, Clone)]
+struct InfoArgs {
+    /// The scene: a .gltf or .glb file.
+    scene: PathBuf,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -444,6 +454,18 @@ pub fn run() -> anyhow::Result<()> {
         Some(Command::Study(a)) => study(a, &command_line),
         Some(Command::Diff(d)) => diff(&d),
         Some(Command::Bench(b)) => bench(&b),
+        Some(Command::Info(i)) => info(&i.scene),
+    }
+}
+
+/// `whitted info`: the report on stdout; a reader that stops early (`| head`) is no error.
+fn info(scene: &Path) -> anyhow::Result<()> {
+    use std::io::Write;
+    let report = whitted::info::describe(scene)?.to_string();
+    let mut out = std::io::stdout().lock();
+    match out.write_all(report.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        written => written.context("cannot write to stdout"),
     }
 }
 
