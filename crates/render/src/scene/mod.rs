@@ -50,6 +50,19 @@ pub struct SceneMaterial {
     pub occlusion: Option<(TextureBinding, f32)>,
     /// glTF's normal texture (tangent space, linear) and its scale.
     pub normal_texture: Option<(TextureBinding, f32)>,
+    /// KHR_materials_pbrSpecularGlossiness parameters, for a material mapped from them
+    /// (then `pbr` is `None`, and `base_color_texture` is the diffuse texture).
+    pub spec_gloss: Option<SpecGloss>,
+}
+
+/// The factors of KHR_materials_pbrSpecularGlossiness, and the texture whose RGB (sRGB)
+/// scales the specular color and whose alpha (linear) scales the glossiness.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpecGloss {
+    pub diffuse: Rgb,
+    pub specular: Rgb,
+    pub glossiness: f32,
+    pub texture: Option<TextureBinding>,
 }
 
 impl SceneMaterial {
@@ -104,6 +117,9 @@ pub struct Pbr {
     pub base: Rgb,
     pub metallic: f32,
     pub roughness: f32,
+    /// A dielectric's reflectance at normal incidence (0.04 unless KHR_materials_ior or
+    /// KHR_materials_specular say otherwise).
+    pub dielectric_f0: Rgb,
     pub metallic_roughness_texture: Option<TextureBinding>,
 }
 
@@ -130,6 +146,28 @@ impl SceneMaterial {
         let lookup = |binding: &TextureBinding, uv: Vec2| textures[binding.texture].sample(binding.uv(uv));
         let (mut r, kr) = (self.material.reflectance, self.material.kr);
         let vertex = color.map(|c| Rgb::new(c.x, c.y, c.z));
+        if let Some(sg) = &self.spec_gloss {
+            let textured = uv.is_some() && (self.base_color_texture.is_some() || sg.texture.is_some());
+            if !textured && vertex.is_none() {
+                return (r, kr);
+            }
+            let mut diffuse = match (&self.base_color_texture, uv) {
+                (Some(b), Some(uv)) => sg.diffuse * lookup(b, uv),
+                _ => sg.diffuse,
+            };
+            if let Some(v) = vertex {
+                diffuse *= v;
+            }
+            let (specular, glossiness) = match (&sg.texture, uv) {
+                (Some(b), Some(uv)) => {
+                    let texture = &textures[b.texture];
+                    (sg.specular * texture.sample(b.uv(uv)), sg.glossiness * texture.sample_alpha(b.uv(uv)))
+                }
+                _ => (sg.specular, sg.glossiness),
+            };
+            let mapped = gltf::material_from_spec_gloss(diffuse, specular, glossiness);
+            return (Reflectance { model: r.model, ..mapped.reflectance }, mapped.kr);
+        }
         if let Some(pbr) = &self.pbr {
             let textured =
                 uv.is_some() && (self.base_color_texture.is_some() || pbr.metallic_roughness_texture.is_some());
@@ -148,7 +186,7 @@ impl SceneMaterial {
                 }
                 _ => (pbr.metallic, pbr.roughness),
             };
-            let mapped = gltf::material_from_pbr(base, metallic, roughness);
+            let mapped = gltf::material_from_pbr_f0(base, metallic, roughness, pbr.dielectric_f0);
             return (Reflectance { model: r.model, ..mapped.reflectance }, mapped.kr);
         }
         if let (Some(binding), Some(uv)) = (&self.base_color_texture, uv) {
@@ -177,6 +215,7 @@ impl SceneMaterial {
             emission: None,
             occlusion: None,
             normal_texture: None,
+            spec_gloss: None,
         }
     }
 
@@ -292,7 +331,8 @@ impl Scene {
                 .pbr
                 .as_ref()
                 .is_some_and(|p| p.metallic_roughness_texture.is_some() && p.metallic > 0.0 && !p.base.is_black());
-            m.material.is_mirror() || textured_metal
+            let textured_specular = m.spec_gloss.as_ref().is_some_and(|sg| sg.texture.is_some() && sg.glossiness > 0.0);
+            m.material.is_mirror() || textured_metal || textured_specular
         })
     }
 

@@ -7,7 +7,7 @@ use whitted_shading::{Material, Model, Reflectance, Rgb, Units};
 
 use super::Loader;
 use crate::error::LoadError;
-use crate::scene::{AlphaMode, Emission, Pbr, SceneMaterial, Texture, TextureBinding, Wrap};
+use crate::scene::{AlphaMode, Emission, Pbr, SceneMaterial, SpecGloss, Texture, TextureBinding, Wrap};
 use crate::srgb::srgb_to_linear;
 
 /// The largest texture whitted decodes, per side.
@@ -25,19 +25,61 @@ impl Loader<'_> {
                 m.name().map(|n| format!(" '{n}'")).unwrap_or_default()
             );
             let pbr = m.pbr_metallic_roughness();
-            let [r, g, b, alpha] = pbr.base_color_factor();
+            let [r, g, b, mut alpha] = pbr.base_color_factor();
             let base = Rgb::new(r, g, b);
-            let mut material = material_from_pbr(base, pbr.metallic_factor(), pbr.roughness_factor());
+            // KHR_materials_ior and KHR_materials_specular set a dielectric's reflectance
+            // at normal incidence (glTF's 4% is ior 1.5's).
+            let ior = m.ior().unwrap_or(1.5);
+            if !ior.is_finite() || !(ior == 0.0 || ior >= 1.0) {
+                return Err(self.invalid(&what, format!("ior {ior} is not 0 or a finite number >= 1")));
+            }
+            // In f64, so that ior 1.5 gives 0.04 to the bit.
+            let ior = ior as f64;
+            let mut dielectric_f0 =
+                Rgb::grey(if ior == 0.0 { 1.0 } else { ((ior - 1.0) / (ior + 1.0)).powi(2) as f32 });
+            if let Some(specular) = m.specular() {
+                let color = Rgb::from_array(specular.specular_color_factor());
+                let factor = specular.specular_factor();
+                if !color.is_finite()
+                    || !factor.is_finite()
+                    || factor < 0.0
+                    || color.to_array().iter().any(|c| *c < 0.0)
+                {
+                    return Err(self.invalid(&what, "KHR_materials_specular factors must be finite and >= 0"));
+                }
+                let f0 = dielectric_f0 * color;
+                dielectric_f0 = Rgb::new(f0.r.min(1.0), f0.g.min(1.0), f0.b.min(1.0)) * factor;
+            }
+            let mut material = material_from_pbr_f0(base, pbr.metallic_factor(), pbr.roughness_factor(), dielectric_f0);
+            let mut base_color_texture = pbr.base_color_texture().map(|info| binding(&info));
+            // KHR_materials_pbrSpecularGlossiness, where the file gives it, in place of
+            // its metallic-roughness fallback; its diffuse texture takes the base color's
+            // place (sRGB, its alpha the material's).
+            let spec_gloss = m.pbr_specular_glossiness().map(|sg| {
+                let [r, g, b, a] = sg.diffuse_factor();
+                alpha = a;
+                base_color_texture = sg.diffuse_texture().map(|info| binding(&info));
+                SpecGloss {
+                    diffuse: Rgb::new(r, g, b),
+                    specular: Rgb::from_array(sg.specular_factor()),
+                    glossiness: sg.glossiness_factor(),
+                    texture: sg.specular_glossiness_texture().map(|info| binding(&info)),
+                }
+            });
+            if let Some(sg) = &spec_gloss {
+                material = material_from_spec_gloss(sg.diffuse, sg.specular, sg.glossiness);
+            }
             material.name = m.name().unwrap_or("unnamed").to_string();
             self.apply_phong_extras(m.extras(), &what, &mut material)?;
-            let base_color_texture = pbr.base_color_texture().map(|info| binding(&info));
-            // Mapped from metallic-roughness (not overridden by whitted_phong): mapped
-            // again per texel where a texture says more.
+            // Mapped from metallic-roughness or specular-glossiness (not overridden by
+            // whitted_phong): mapped again per texel where a texture says more.
             let mapped = material.reflectance.units == Units::Viewer;
-            let pbr = mapped.then(|| Pbr {
+            let mut spec_gloss = spec_gloss.filter(|_| mapped);
+            let pbr = (mapped && spec_gloss.is_none()).then(|| Pbr {
                 base,
                 metallic: pbr.metallic_factor(),
                 roughness: pbr.roughness_factor(),
+                dielectric_f0,
                 metallic_roughness_texture: pbr.metallic_roughness_texture().map(|info| binding(&info)),
             });
             let strength = m.emissive_strength().unwrap_or(1.0);
@@ -60,6 +102,7 @@ impl Loader<'_> {
                 emission = Some(Emission { factor: base, texture: base_color_texture.clone(), vertex_colors: true });
                 let black = Reflectance { ka: Rgb::BLACK, kd: Rgb::BLACK, ks: Rgb::BLACK, ..material.reflectance };
                 (material.reflectance, material.kr, pbr) = (black, Rgb::BLACK, None);
+                spec_gloss = None;
             }
             let occlusion = m.occlusion_texture().filter(|_| !m.unlit()).map(|o| {
                 let binding =
@@ -77,7 +120,10 @@ impl Loader<'_> {
                 return Err(self.invalid(&what, format!("normalTexture scale {scale} is not finite")));
             }
             // One UV set a material: the base color's where several textures are bound.
-            let mr = pbr.as_ref().and_then(|p| p.metallic_roughness_texture.as_ref());
+            let mr = pbr
+                .as_ref()
+                .and_then(|p| p.metallic_roughness_texture.as_ref())
+                .or(spec_gloss.as_ref().and_then(|sg| sg.texture.as_ref()));
             let emitted = emission.as_ref().and_then(|e| e.texture.as_ref());
             let occluded = occlusion.as_ref().map(|(b, _)| b);
             let bumped = normal_texture.as_ref().map(|(b, _)| b);
@@ -106,6 +152,7 @@ impl Loader<'_> {
                 emission,
                 occlusion,
                 normal_texture,
+                spec_gloss,
             });
         }
         uv_sets.push(None); // the default material
@@ -119,14 +166,23 @@ impl Loader<'_> {
     pub(super) fn textures(&self, materials: &mut [SceneMaterial]) -> Result<Vec<Texture>, LoadError> {
         let used: std::collections::BTreeSet<usize> = materials
             .iter()
-            .flat_map(|m| [m.base_color_texture.as_ref(), m.emission.as_ref().and_then(|e| e.texture.as_ref())])
+            .flat_map(|m| {
+                [
+                    m.base_color_texture.as_ref(),
+                    m.emission.as_ref().and_then(|e| e.texture.as_ref()),
+                    m.spec_gloss.as_ref().and_then(|sg| sg.texture.as_ref()),
+                ]
+            })
             .flatten()
             .map(|b| b.texture)
             .collect();
+        // Alpha where a material that is not opaque reads it, and the glossiness that a
+        // specular-glossiness texture keeps in its alpha.
         let with_alpha: std::collections::BTreeSet<usize> = materials
             .iter()
             .filter(|m| m.alpha_mode != AlphaMode::Opaque)
             .filter_map(|m| m.base_color_texture.as_ref())
+            .chain(materials.iter().filter_map(|m| m.spec_gloss.as_ref().and_then(|sg| sg.texture.as_ref())))
             .map(|b| b.texture)
             .collect();
         let placeholder = || Texture {
@@ -234,13 +290,38 @@ fn binding(info: &gltf::texture::Info) -> TextureBinding {
 /// `ka = kd`, lit in [`Units::Viewer`] (the Lambert `kd/π`, a normalised lobe, lights in
 /// watts) as glTF viewers light these parameters.
 pub fn material_from_pbr(base: Rgb, metallic: f32, roughness: f32) -> Material {
+    material_from_pbr_f0(base, metallic, roughness, Rgb::grey(0.04))
+}
+
+/// [`material_from_pbr`] with a dielectric's reflectance at normal incidence `f0` in
+/// place of glTF's 0.04 (`ks = mix(f0, base, metallic)`): `((ior - 1) / (ior + 1))²` from
+/// KHR_materials_ior, times KHR_materials_specular's color (clamped to 1) and factor.
+pub fn material_from_pbr_f0(base: Rgb, metallic: f32, roughness: f32, f0: Rgb) -> Material {
     let metallic = metallic.clamp(0.0, 1.0);
     let roughness = roughness.clamp(0.0, 1.0);
     let kd = base * (1.0 - metallic);
-    let ks = Rgb::grey(0.04) * (1.0 - metallic) + base * metallic;
+    let ks = f0 * (1.0 - metallic) + base * metallic;
     let alpha2 = (roughness * roughness).powi(2).max(1e-12);
     let shininess = (2.0 / alpha2 - 2.0).clamp(1.0, 10000.0);
     let kr = base * (metallic * (1.0 - roughness).powi(2));
+    let reflectance = Reflectance { ka: kd, kd, ks, shininess, model: Model::Phong, units: Units::Viewer };
+    Material { name: String::new(), reflectance, kr }
+}
+
+/// Phong parameters from KHR_materials_pbrSpecularGlossiness (docs/materials.md), in
+/// [`Units::Viewer`]: `ks = specular`, `kd = diffuse (1 - max(specular))` (the extension's
+/// `c_diff`), `n` from the roughness `1 - glossiness` as for metallic-roughness, and `kr =
+/// (specular - 0.04) / 0.96 × glossiness²` clamped at 0 (the share of the specular color
+/// above a dielectric's 4%, fading with roughness as for metallic-roughness, so that a
+/// file's two versions give the same mirrors at their end points), `ka = kd`.
+pub fn material_from_spec_gloss(diffuse: Rgb, specular: Rgb, glossiness: f32) -> Material {
+    let roughness = 1.0 - glossiness.clamp(0.0, 1.0);
+    let ks = Rgb::new(specular.r.clamp(0.0, 1.0), specular.g.clamp(0.0, 1.0), specular.b.clamp(0.0, 1.0));
+    let kd = diffuse * (1.0 - ks.max_component());
+    let alpha2 = (roughness * roughness).powi(2).max(1e-12);
+    let shininess = (2.0 / alpha2 - 2.0).clamp(1.0, 10000.0);
+    let above = |c: f32| ((c - 0.04) / 0.96).max(0.0);
+    let kr = Rgb::new(above(ks.r), above(ks.g), above(ks.b)) * (1.0 - roughness).powi(2);
     let reflectance = Reflectance { ka: kd, kd, ks, shininess, model: Model::Phong, units: Units::Viewer };
     Material { name: String::new(), reflectance, kr }
 }
@@ -345,6 +426,78 @@ mod tests {
         assert!((r.ka.r - want).abs() < 1e-6, "{:?} against {want}", r.ka);
         assert_eq!((r.kd, r.ks), (Rgb::grey(0.5), Rgb::grey(0.04)));
         assert_eq!(scene.textures.len(), 2, "the glTF texture and its one linear copy");
+    }
+
+    /// KHR_materials_pbrSpecularGlossiness: ks the specular color, kd the diffuse color
+    /// times `1 - max(specular)`, n from roughness `1 - glossiness`, kr the specular above
+    /// 4% times glossiness²; per texel, the texture's RGB (sRGB) scales the specular color
+    /// and its alpha (linear) the glossiness. A dielectric's 4% gives no mirror, like
+    /// metallic 0 in the metallic-roughness mapping, and a full specular color at
+    /// glossiness 1 the mirror that metallic 1, roughness 0 gives.
+    #[test]
+    fn specular_glossiness_maps_to_phong() {
+        let d = material_from_spec_gloss(Rgb::new(0.5, 0.4, 0.2), Rgb::grey(0.04), 0.5);
+        assert_eq!(d.reflectance.ks, Rgb::grey(0.04));
+        assert_eq!(d.reflectance.kd, Rgb::new(0.5, 0.4, 0.2) * 0.96);
+        assert_eq!(d.reflectance.shininess, 30.0);
+        assert_eq!(d.kr, Rgb::BLACK);
+        let gold = Rgb::new(1.0, 0.77, 0.34);
+        let mirror = material_from_spec_gloss(Rgb::BLACK, gold, 1.0);
+        let pbr = material_from_pbr(gold, 1.0, 0.0);
+        assert_eq!((mirror.reflectance.ks, mirror.reflectance.shininess), (gold, 10000.0));
+        assert!((mirror.kr.g - (0.77 - 0.04) / 0.96).abs() < 1e-6 && mirror.kr.r == 1.0, "{:?}", mirror.kr);
+        assert_eq!(pbr.kr.r, mirror.kr.r);
+
+        use super::super::load_slice;
+        use super::super::test_files::triangle_file;
+        let extra = format!(
+            r#", "extensionsUsed": ["KHR_materials_pbrSpecularGlossiness"],
+               "materials": [{{"extensions": {{"KHR_materials_pbrSpecularGlossiness": {{"diffuseFactor": [0.5, 0.5, 0.5, 1],
+                   "specularFactor": [1, 1, 1], "glossinessFactor": 1, "specularGlossinessTexture": {{"index": 0}}}}}}}}],
+               "textures": [{{"source": 0}}], "images": [{{"uri": "{}"}}]"#,
+            rgba_uri(&[[255, 128, 0, 51]])
+        );
+        let scene = load_slice(&triangle_file(r#"[{"mesh": 0}]"#, &extra), "t.gltf", None).unwrap();
+        let (r, _) = scene.materials[0].at(&scene.textures, Some(Vec2::new(0.5, 0.5)), None);
+        assert_eq!(r.ks, Rgb::new(1.0, srgb_to_linear(128.0 / 255.0), 0.0));
+        assert_eq!(r.kd, Rgb::BLACK, "max(specular) = 1 leaves no diffuse");
+        // Glossiness 51/255 = 0.2 (linear): roughness 0.8, n = 2 / 0.8^4 - 2.
+        let n = 2.0 / 0.8f64.powi(4) - 2.0;
+        assert!((r.shininess as f64 - n).abs() < 1e-3 * n, "{} against {n}", r.shininess);
+    }
+
+    /// KHR_materials_ior sets a dielectric's ks to `((ior - 1) / (ior + 1))²` (1/9 at ior
+    /// 2; glTF's 0.04 is ior 1.5's), and KHR_materials_specular scales it by its color and
+    /// factor; a metal's ks stays its base color.
+    #[test]
+    fn ior_and_specular_set_a_dielectrics_ks() {
+        use super::super::load_slice;
+        use super::super::test_files::triangle_file;
+        let ks = |extensions: &str, metallic: f32| {
+            let extra = format!(
+                r#", "materials": [{{"pbrMetallicRoughness": {{"baseColorFactor": [0.5, 0.5, 0.5, 1], "metallicFactor": {metallic}}},
+                   "extensions": {{{extensions}}}}}]"#
+            );
+            let scene = load_slice(&triangle_file(r#"[{"mesh": 0}]"#, &extra), "t.gltf", None).unwrap();
+            scene.materials[0].material.reflectance.ks
+        };
+        let close = |got: Rgb, want: [f32; 3]| {
+            assert!(got.to_array().iter().zip(want).all(|(g, w)| (g - w).abs() < 1e-6), "{got:?} against {want:?}")
+        };
+        close(ks("", 0.0), [0.04; 3]);
+        close(ks(r#""KHR_materials_ior": {"ior": 2}"#, 0.0), [1.0 / 9.0; 3]);
+        let both = r#""KHR_materials_ior": {"ior": 2}, "KHR_materials_specular": {"specularFactor": 0.5, "specularColorFactor": [1, 0.5, 0.5]}"#;
+        close(ks(both, 0.0), [0.5 / 9.0, 0.25 / 9.0, 0.25 / 9.0]);
+        close(ks(both, 1.0), [0.5; 3]);
+    }
+
+    /// An RGBA PNG of `texels` (one row) as a data URI.
+    fn rgba_uri(texels: &[[u8; 4]]) -> String {
+        use base64::Engine as _;
+        let img = image::RgbaImage::from_fn(texels.len() as u32, 1, |x, _| image::Rgba(texels[x as usize]));
+        let mut bytes = std::io::Cursor::new(Vec::new());
+        img.write_to(&mut bytes, image::ImageFormat::Png).unwrap();
+        format!("data:image/png;base64,{}", base64::engine::general_purpose::STANDARD.encode(bytes.into_inner()))
     }
 
     #[test]

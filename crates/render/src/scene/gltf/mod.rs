@@ -36,17 +36,20 @@ use std::path::{Path, PathBuf};
 use glam::DMat4;
 use whitted_shading::Material;
 
-pub use materials::material_from_pbr;
+pub use materials::{material_from_pbr, material_from_pbr_f0, material_from_spec_gloss};
 
 use super::{Scene, SceneMaterial};
 use crate::error::LoadError;
 
 /// The extensions whitted reads: a file may require them (any other required one is
 /// refused), and an optional one of them needs no note.
-const SUPPORTED_REQUIRED: &[&str] = &[
+pub const SUPPORTED_REQUIRED: &[&str] = &[
     "EXT_mesh_gpu_instancing",
     "KHR_lights_punctual",
     "KHR_materials_emissive_strength",
+    "KHR_materials_ior",
+    "KHR_materials_pbrSpecularGlossiness",
+    "KHR_materials_specular",
     "KHR_materials_unlit",
     "KHR_mesh_quantization",
     "KHR_texture_transform",
@@ -253,18 +256,16 @@ impl<'a> Loader<'a> {
 
 /// What a render will show differently for an optional extension whitted does not read,
 /// or `None` for one it reads (or one with nothing to show).
-fn ignored_extension(ext: &str) -> Option<&'static str> {
+pub fn ignored_extension(ext: &str) -> Option<&'static str> {
     if SUPPORTED_REQUIRED.contains(&ext) {
         return None;
     }
     Some(match ext {
         // The default variant is the one drawn, as viewers do.
         "KHR_materials_variants" => return None,
-        "KHR_materials_pbrSpecularGlossiness" => "the metallic-roughness fallback is used",
         "KHR_materials_clearcoat" => "no clear coat",
         "KHR_materials_sheen" => "no sheen",
         "KHR_materials_transmission" | "KHR_materials_volume" => "transmissive materials are opaque",
-        "KHR_materials_ior" | "KHR_materials_specular" => "the specular level is glTF's default",
         "KHR_materials_iridescence" => "no iridescence",
         "KHR_materials_anisotropy" => "highlights are not anisotropic",
         "KHR_texture_basisu" | "EXT_texture_webp" | "MSFT_texture_dds" => "those textures' fallbacks, or none",
