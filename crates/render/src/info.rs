@@ -1026,7 +1026,7 @@ impl fmt::Display for LightInfo {
 }
 
 impl fmt::Display for CameraInfo {
-    /// The file's projection, then where the camera stands in render space.
+    /// The file's projection, then where the camera stands (world space) and looks.
     fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
         write!(f, "camera {} (node {}): ", self.camera, self.node)?;
         let far = |zfar: Option<f32>| zfar.map_or_else(|| "infinite".to_string(), num);
@@ -1230,7 +1230,7 @@ impl fmt::Display for Info {
             writeln!(
                 f,
                 "analytic sphere: center {}, radius {} (the scene is this sphere alone)",
-                dvec3(s.center),
+                dvec3(s.center + self.render_origin),
                 num64(s.radius)
             )?;
         }
