@@ -42,7 +42,10 @@ fn the_cornell_box_is_described() {
     let report = info(&repo().join("scenes/cornell.gltf"));
     check(&report, "meshes: 7, 4426 triangles in the file, 4426 in the scene; 0 point or line primitives skipped");
     check(&report, "mesh 0 'floor': 1 primitive, 2 triangles; placed by 1 node, 2 triangles in the scene");
-    check(&report, "materials: 5 (5 whitted_phong in classic units, 0 metallic-roughness in viewer units)");
+    check(
+        &report,
+        "materials: 5 (5 whitted_phong in classic units, 0 metallic-roughness and 0 specular-glossiness in viewer units)",
+    );
     check(
         &report,
         "material 3 'mirror': whitted_phong (classic units): ka 0.03, kd 0.03, ks 0, n 100, kr 0.9; alpha OPAQUE; single-sided (invisible from behind); textures: none",
@@ -63,10 +66,11 @@ fn the_cornell_box_is_described() {
 }
 
 /// A triangle with a metallic-roughness material, a KHR point light of 683 cd, one image
-/// its base color reads and one no material reads, and a line primitive.
+/// its base color reads and one no material reads, and a line primitive; and a
+/// specular-glossiness material whose fallback's base-color texture is not read.
 const SMALL: &str = r#"{
   "asset": {"version": "2.0", "generator": "whitted info test"},
-  "extensionsUsed": ["KHR_lights_punctual", "KHR_materials_clearcoat"],
+  "extensionsUsed": ["KHR_lights_punctual", "KHR_materials_clearcoat", "KHR_materials_pbrSpecularGlossiness"],
   "extensions": {"KHR_lights_punctual": {"lights": [{"name": "lamp", "type": "point", "intensity": 683}]}},
   "scene": 0,
   "scenes": [{"nodes": [0, 1]}],
@@ -77,7 +81,10 @@ const SMALL: &str = r#"{
   "materials": [{"name": "leaf", "alphaMode": "MASK", "doubleSided": true,
                  "pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.6, 0.4, 1], "metallicFactor": 0,
                                           "roughnessFactor": 0.5, "baseColorTexture": {"index": 0}},
-                 "extensions": {"KHR_materials_clearcoat": {"clearcoatFactor": 1}}}],
+                 "extensions": {"KHR_materials_clearcoat": {"clearcoatFactor": 1}}},
+                {"name": "glossy", "pbrMetallicRoughness": {"baseColorTexture": {"index": 1}},
+                 "extensions": {"KHR_materials_pbrSpecularGlossiness": {
+                     "diffuseFactor": [0.5, 0.5, 0.5, 1], "specularFactor": [0.2, 0.2, 0.2], "glossinessFactor": 0.5}}}],
   "textures": [{"source": 0}, {"source": 1}],
   "images": [{"name": "white", "uri": "data:image/png;base64,iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAIAAACQd1PeAAAADElEQVR4nGP4//8/AAX+Av4N70a4AAAAAElFTkSuQmCC"},
              {"name": "unused", "uri": "unused.png"}],
@@ -117,6 +124,16 @@ fn a_small_file_says_its_units_mapping_and_unused_image() {
     );
     check(&report, "texture 0: image 0, 1x1, read by material 0 'leaf' (base color)");
     check(&report, "texture 1: image 1, not read by any material: not decoded");
+    let glossy = report.lines().find(|l| l.starts_with("material 1 ")).expect("a second material line");
+    assert!(
+        glossy.starts_with(
+            "material 1 'glossy': specular-glossiness (viewer units) from diffuse 0.5, specular 0.2, glossiness 0.5: ka "
+        ) && glossy.contains(
+            "; textures: base color (tex 1, TEXCOORD_0, not read: KHR_materials_pbrSpecularGlossiness replaces it)"
+        ),
+        "{glossy}"
+    );
+    check(&report, "extension KHR_materials_pbrSpecularGlossiness (used): honoured");
     check(&report, "image 0 'white': data URI, 1x1, decoded for texture 0");
     check(&report, "image 1 'unused': unused.png, not read by any material: not decoded");
     check(&report, "extension KHR_materials_clearcoat (used): ignored: no clear coat");

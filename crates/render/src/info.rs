@@ -110,8 +110,11 @@ pub enum Mapping {
     /// Explicit `extras.whitted_phong` parameters, lit in classic units.
     WhittedPhong,
     /// Mapped from glTF's metallic-roughness factors (docs/materials.md), lit in viewer
-    /// units; with textures, mapped again at every texel.
-    MetallicRoughness { base: Rgb, metallic: f32, roughness: f32 },
+    /// units; with textures, mapped again at every texel. `dielectric_f0` is 0.04 unless
+    /// KHR_materials_ior or KHR_materials_specular set it.
+    MetallicRoughness { base: Rgb, metallic: f32, roughness: f32, dielectric_f0: Rgb },
+    /// Mapped from KHR_materials_pbrSpecularGlossiness's factors, lit in viewer units.
+    SpecularGlossiness { diffuse: Rgb, specular: Rgb, glossiness: f32 },
 }
 
 /// A material slot that can bind a texture.
@@ -119,6 +122,10 @@ pub enum Mapping {
 pub enum Slot {
     BaseColor,
     MetallicRoughness,
+    /// KHR_materials_pbrSpecularGlossiness's diffuse texture, read in the base color's place.
+    Diffuse,
+    /// KHR_materials_pbrSpecularGlossiness's specular-glossiness texture.
+    SpecularGlossiness,
     Normal,
     Occlusion,
     Emissive,
@@ -130,6 +137,8 @@ impl Slot {
         match self {
             Slot::BaseColor => "base color",
             Slot::MetallicRoughness => "metallic-roughness",
+            Slot::Diffuse => "diffuse",
+            Slot::SpecularGlossiness => "specular-glossiness",
             Slot::Normal => "normal",
             Slot::Occlusion => "occlusion",
             Slot::Emissive => "emissive",
@@ -532,22 +541,34 @@ fn materials(doc: &gltf::Document, raw: &Value, scene: &Scene) -> Vec<MaterialIn
         .enumerate()
         .map(|(i, (m, sm))| {
             let pbr = m.pbr_metallic_roughness();
-            let mapping = if sm.material.reflectance.units == Units::Classic {
-                Mapping::WhittedPhong
-            } else {
-                let [r, g, b, _] = pbr.base_color_factor();
-                Mapping::MetallicRoughness {
-                    base: Rgb::new(r, g, b),
-                    metallic: pbr.metallic_factor(),
-                    roughness: pbr.roughness_factor(),
+            let spec_gloss = m.pbr_specular_glossiness();
+            let mapping = match (&sm.spec_gloss, &sm.pbr) {
+                _ if sm.material.reflectance.units == Units::Classic => Mapping::WhittedPhong,
+                (Some(sg), _) => Mapping::SpecularGlossiness {
+                    diffuse: sg.diffuse,
+                    specular: sg.specular,
+                    glossiness: sg.glossiness,
+                },
+                (None, p) => {
+                    let [r, g, b, _] = pbr.base_color_factor();
+                    Mapping::MetallicRoughness {
+                        base: Rgb::new(r, g, b),
+                        metallic: pbr.metallic_factor(),
+                        roughness: pbr.roughness_factor(),
+                        dielectric_f0: p.as_ref().map_or(Rgb::grey(0.04), |p| p.dielectric_f0),
+                    }
                 }
             };
             let unlit = m.unlit();
+            // Where the file gives KHR_materials_pbrSpecularGlossiness, its diffuse texture
+            // takes the base color's place and its fallback's textures are not read.
+            let replaced = spec_gloss.is_some().then_some("KHR_materials_pbrSpecularGlossiness replaces it");
             // The one TEXCOORD set the material reads, chosen as the loader chooses it.
             let read_set = sm
                 .base_color_texture
                 .as_ref()
                 .or(sm.pbr.as_ref().and_then(|p| p.metallic_roughness_texture.as_ref()))
+                .or(sm.spec_gloss.as_ref().and_then(|sg| sg.texture.as_ref()))
                 .or(sm.emission.as_ref().and_then(|e| e.texture.as_ref()))
                 .or(sm.occlusion.as_ref().map(|(b, _)| b))
                 .or(sm.normal_texture.as_ref().map(|(b, _)| b))
@@ -563,15 +584,29 @@ fn materials(doc: &gltf::Document, raw: &Value, scene: &Scene) -> Vec<MaterialIn
             };
             let mut uses = Vec::new();
             if let Some(info) = pbr.base_color_texture() {
-                uses.push(info_use(Slot::BaseColor, info, None));
+                uses.push(info_use(Slot::BaseColor, info, replaced));
             }
             if let Some(info) = pbr.metallic_roughness_texture() {
                 let not_read = match (unlit, mapping) {
                     (true, _) => Some("unlit"),
+                    _ if replaced.is_some() => replaced,
                     (false, Mapping::WhittedPhong) => Some("whitted_phong sets the parameters"),
                     _ => None,
                 };
                 uses.push(info_use(Slot::MetallicRoughness, info, not_read));
+            }
+            if let Some(sg) = &spec_gloss {
+                if let Some(info) = sg.diffuse_texture() {
+                    uses.push(info_use(Slot::Diffuse, info, None));
+                }
+                if let Some(info) = sg.specular_glossiness_texture() {
+                    let not_read = match (unlit, mapping) {
+                        (true, _) => Some("unlit"),
+                        (false, Mapping::WhittedPhong) => Some("whitted_phong sets the parameters"),
+                        _ => None,
+                    };
+                    uses.push(info_use(Slot::SpecularGlossiness, info, not_read));
+                }
             }
             if let Some(t) = m.normal_texture() {
                 let not_read = unlit.then_some("unlit");
@@ -641,7 +676,8 @@ fn textures_and_images(
     for (info, sm) in materials.iter().zip(&scene.materials) {
         for u in info.textures.iter().filter(|u| u.not_read.is_none()) {
             let binding = match u.slot {
-                Slot::BaseColor => sm.base_color_texture.as_ref(),
+                Slot::BaseColor | Slot::Diffuse => sm.base_color_texture.as_ref(),
+                Slot::SpecularGlossiness => sm.spec_gloss.as_ref().and_then(|sg| sg.texture.as_ref()),
                 Slot::Emissive => sm.emission.as_ref().and_then(|e| e.texture.as_ref()),
                 Slot::MetallicRoughness => sm.pbr.as_ref().and_then(|p| p.metallic_roughness_texture.as_ref()),
                 Slot::Normal => sm.normal_texture.as_ref().map(|(b, _)| b),
@@ -924,22 +960,38 @@ impl fmt::Display for MaterialInfo {
             (None, Mapping::WhittedPhong) => {
                 write!(f, "whitted_phong (classic units): {}", phong(&self.reflectance, self.kr))?;
             }
-            (None, Mapping::MetallicRoughness { base, metallic, roughness }) => {
-                // A base-color or metallic-roughness texture changes the mapping per texel.
-                let per_texel = self
-                    .textures
-                    .iter()
-                    .any(|u| u.not_read.is_none() && matches!(u.slot, Slot::BaseColor | Slot::MetallicRoughness));
+            (None, Mapping::MetallicRoughness { base, metallic, roughness, dielectric_f0 }) => {
                 write!(
                     f,
-                    "metallic-roughness (viewer units) from base {}, metallic {}, roughness {}: {}{}",
+                    "metallic-roughness (viewer units) from base {}, metallic {}, roughness {}",
                     rgb(base),
                     num(metallic),
-                    num(roughness),
-                    phong(&self.reflectance, self.kr),
-                    if per_texel { " (factors; mapped again at each texel)" } else { "" }
+                    num(roughness)
                 )?;
+                if dielectric_f0 != Rgb::grey(0.04) {
+                    write!(f, ", dielectric F0 {}", rgb(dielectric_f0))?;
+                }
+                write!(f, ": {}", phong(&self.reflectance, self.kr))?;
             }
+            (None, Mapping::SpecularGlossiness { diffuse, specular, glossiness }) => write!(
+                f,
+                "specular-glossiness (viewer units) from diffuse {}, specular {}, glossiness {}: {}",
+                rgb(diffuse),
+                rgb(specular),
+                num(glossiness),
+                phong(&self.reflectance, self.kr)
+            )?,
+        }
+        // A texture that the mapping reads changes it per texel.
+        let per_texel = self.textures.iter().any(|u| {
+            u.not_read.is_none()
+                && matches!(
+                    u.slot,
+                    Slot::BaseColor | Slot::MetallicRoughness | Slot::Diffuse | Slot::SpecularGlossiness
+                )
+        });
+        if self.unlit.is_none() && self.mapping != Mapping::WhittedPhong && per_texel {
+            write!(f, " (factors; mapped again at each texel)")?;
         }
         match self.alpha_mode {
             AlphaMode::Opaque => write!(f, "; alpha OPAQUE")?,
@@ -1126,12 +1178,14 @@ impl fmt::Display for Info {
         }
 
         writeln!(f, "\n[materials]")?;
-        let n_classic = self.materials.iter().filter(|m| m.mapping == Mapping::WhittedPhong).count();
+        let count = |f: &dyn Fn(&Mapping) -> bool| self.materials.iter().filter(|m| f(&m.mapping)).count();
         writeln!(
             f,
-            "materials: {} ({n_classic} whitted_phong in classic units, {} metallic-roughness in viewer units)",
+            "materials: {} ({} whitted_phong in classic units, {} metallic-roughness and {} specular-glossiness in viewer units)",
             self.materials.len(),
-            self.materials.len() - n_classic
+            count(&|m| *m == Mapping::WhittedPhong),
+            count(&|m| matches!(m, Mapping::MetallicRoughness { .. })),
+            count(&|m| matches!(m, Mapping::SpecularGlossiness { .. })),
         )?;
         for material in &self.materials {
             writeln!(f, "{material}")?;
