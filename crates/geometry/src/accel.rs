@@ -143,6 +143,8 @@ pub struct Hit {
     pub shading_normal: Vec3,
     /// Interpolated texture coordinate, when the mesh has them.
     pub uv: Option<Vec2>,
+    /// Interpolated second texture coordinate, when the mesh has a second set.
+    pub uv1: Option<Vec2>,
     /// Interpolated vertex color (RGBA), when the mesh has them.
     pub color: Option<Vec4>,
     /// Interpolated tangent (xyz not normalised; w the bitangent's sign of the first
@@ -398,6 +400,7 @@ impl Accel {
                 size_of_val(m.positions())
                     + m.normals().map_or(0, size_of_val)
                     + m.uvs().map_or(0, size_of_val)
+                    + m.uvs1().map_or(0, size_of_val)
                     + m.tangents().map_or(0, size_of_val)
                     + m.colors().map_or(0, size_of_val)
                     + size_of_val(m.indices())
@@ -651,6 +654,7 @@ impl Accel {
             .filter(|n| *n != Vec3::ZERO && n.is_finite())
             .unwrap_or(geometric_normal);
         let uv = mesh.uvs.as_ref().map(|uv| b0 * uv[i0] + b1 * uv[i1] + b2 * uv[i2]);
+        let uv1 = mesh.uvs1.as_ref().map(|uv| b0 * uv[i0] + b1 * uv[i1] + b2 * uv[i2]);
         let color = mesh.colors.as_ref().map(|c| b0 * c[i0] + b1 * c[i1] + b2 * c[i2]);
         let tangent = mesh.tangents.as_ref().map(|t| (b0 * t[i0] + b1 * t[i1] + b2 * t[i2]).truncate().extend(t[i0].w));
         Hit {
@@ -665,6 +669,7 @@ impl Accel {
             geometric_normal,
             shading_normal,
             uv,
+            uv1,
             color,
             tangent,
         }

@@ -17,6 +17,8 @@ pub struct Mesh {
     pub(crate) normals: Option<Vec<Vec3>>,
     /// Per-vertex texture coordinates; `None` when no material reads them.
     pub(crate) uvs: Option<Vec<Vec2>>,
+    /// A second set of texture coordinates, for textures bound to another TEXCOORD set.
+    pub(crate) uvs1: Option<Vec<Vec2>>,
     /// Per-vertex tangents (glTF's TANGENT: xyz along +u, w the bitangent's sign, so
     /// that `bitangent = w (normal × tangent)`), when a normal map needs them.
     pub(crate) tangents: Option<Vec<Vec4>>,
@@ -71,6 +73,16 @@ impl Mesh {
     pub fn with_uvs(mut self, uvs: Vec<Vec2>) -> Result<Self, MeshError> {
         self.check_len("TEXCOORD", uvs.len())?;
         self.uvs = Some(uvs);
+        Ok(self)
+    }
+
+    /// Adds a second set of per-vertex texture coordinates.
+    ///
+    /// # Errors
+    /// [`MeshError::AttributeLength`] when there is not one UV per position.
+    pub fn with_uvs1(mut self, uvs: Vec<Vec2>) -> Result<Self, MeshError> {
+        self.check_len("TEXCOORD", uvs.len())?;
+        self.uvs1 = Some(uvs);
         Ok(self)
     }
 
@@ -163,17 +175,23 @@ impl Mesh {
         self.uvs.as_deref()
     }
 
+    /// The second set of texture coordinates, if the mesh has one.
+    pub fn uvs1(&self) -> Option<&[Vec2]> {
+        self.uvs1.as_deref()
+    }
+
     /// The per-vertex tangents, if the mesh has them.
     pub fn tangents(&self) -> Option<&[Vec4]> {
         self.tangents.as_deref()
     }
 
-    /// The directions in which triangle `tri`'s texture coordinates `u` and `v` grow
-    /// (`dP/du`, `dP/dv`, not normalised), or `None` without texture coordinates or
+    /// The directions in which triangle `tri`'s texture coordinates `u` and `v` (of its
+    /// first set, `set` 0, or its second)
+    /// grow (`dP/du`, `dP/dv`, not normalised), or `None` without texture coordinates or
     /// where they are degenerate (the triangle's UVs on one line). A normal map's
     /// tangent frame where the file gives no tangents.
-    pub fn uv_derivatives(&self, tri: usize) -> Option<(Vec3, Vec3)> {
-        let uvs = self.uvs.as_ref()?;
+    pub fn uv_derivatives(&self, tri: usize, set: usize) -> Option<(Vec3, Vec3)> {
+        let uvs = if set == 0 { self.uvs.as_ref()? } else { self.uvs1.as_ref()? };
         let [a, b, c] = self.indices[tri].map(|i| i as usize);
         let (e1, e2) = (self.positions[b] - self.positions[a], self.positions[c] - self.positions[a]);
         let (d1, d2) = (uvs[b] - uvs[a], uvs[c] - uvs[a]);

@@ -391,7 +391,8 @@ impl ShadowRays<'_> {
             let Some(hit) = self.accel.closest_hit_counted(&ray, &mut self.too_close) else {
                 return share;
             };
-            share *= 1.0 - scene.materials[hit.material as usize].coverage(&scene.textures, hit.uv, hit.color);
+            share *=
+                1.0 - scene.materials[hit.material as usize].coverage(&scene.textures, &[hit.uv, hit.uv1], hit.color);
             if share <= 0.0 {
                 return 0.0;
             }
@@ -637,7 +638,7 @@ impl Tracer<'_> {
             let h = hit?;
             let material = &scene.materials[h.material as usize];
             if material.double_sided || h.geometric_normal.dot(ray.direction) <= 0.0 {
-                let coverage = material.coverage(&scene.textures, h.uv, h.color);
+                let coverage = material.coverage(&scene.textures, &[h.uv, h.uv1], h.color);
                 if coverage > 0.0 {
                     return Some((h, coverage));
                 }
@@ -826,11 +827,12 @@ impl Tracer<'_> {
         if normal.dot(to_viewer) <= 0.0 {
             normal = geometric_normal;
         }
-        let (mut reflectance, kr) = material.at(&self.scene.textures, hit.uv, hit.color);
+        let uvs = [hit.uv, hit.uv1];
+        let (mut reflectance, kr) = material.at(&self.scene.textures, &uvs, hit.color);
         if let Some(model) = self.settings.model {
             reflectance.model = model;
         }
-        let emission = material.emission_at(&self.scene.textures, hit.uv, hit.color);
+        let emission = material.emission_at(&self.scene.textures, &uvs, hit.color);
         Shaded { hit, to_viewer, geometric_normal, normal, sign, reflectance, kr, emission }
     }
 
@@ -840,16 +842,19 @@ impl Tracer<'_> {
     /// the bitangent the one in which its v falls (glTF's v runs down the image, and a
     /// normal texture's green points up it; docs/materials.md).
     fn bumped_normal(&self, hit: &Hit, material: &crate::scene::SceneMaterial) -> Option<Vec3> {
-        material.normal_texture.as_ref()?;
-        let uv = hit.uv?;
+        let (binding, _) = material.normal_texture.as_ref()?;
         let n = hit.shading_normal;
+        let uvs = [hit.uv, hit.uv1];
+        // The frame follows the normal texture's own coordinates.
+        binding.uv(&uvs)?;
         let tangent = hit.tangent.or_else(|| {
-            let (du, dv) = self.accel.meshes()[hit.mesh as usize].uv_derivatives(hit.triangle as usize)?;
+            let (du, dv) =
+                self.accel.meshes()[hit.mesh as usize].uv_derivatives(hit.triangle as usize, binding.slot)?;
             // w such that w (n × du) points along -dv.
             let w = if n.cross(du).dot(dv) > 0.0 { -1.0 } else { 1.0 };
             Some(du.extend(w))
         })?;
-        material.mapped_normal(&self.scene.textures, uv, n, tangent)
+        material.mapped_normal(&self.scene.textures, &uvs, n, tangent)
     }
 
     /// The local terms at `s` with their shadow rays, times `share` (the part of the

@@ -19,8 +19,11 @@ use crate::camera::Camera;
 pub struct TextureBinding {
     /// Index into [`Scene::textures`].
     pub texture: usize,
-    /// Which TEXCOORD_n set the material reads.
+    /// Which TEXCOORD_n set the binding reads, in the file.
     pub tex_coord: u32,
+    /// Which of the mesh's texture coordinates that is: 0 for the material's first set,
+    /// 1 for its second ([`Uvs`]).
+    pub slot: usize,
     /// KHR_texture_transform: the texture coordinate is `transform.transform_point2(uv)`
     /// for the mesh's `uv`.
     pub transform: Option<Affine2>,
@@ -66,14 +69,14 @@ pub struct SpecGloss {
 }
 
 impl SceneMaterial {
-    /// The shading normal at texture coordinate `uv` bent by the normal texture (glTF:
+    /// The shading normal at texture coordinates `uvs` bent by the normal texture (glTF:
     /// the texel `2 c - 1`, its x and y times the scale, in the frame of the unit tangent
     /// `t`, bitangent `sign (n × t)` and normal `n`), or `None` without a normal texture
     /// or where the frame or the result is degenerate. `tangent` is the tangent (xyz,
     /// not unit) with the bitangent's sign in w; `n` the unit shading normal.
-    pub fn mapped_normal(&self, textures: &[Texture], uv: Vec2, n: Vec3, tangent: Vec4) -> Option<Vec3> {
+    pub fn mapped_normal(&self, textures: &[Texture], uvs: &Uvs, n: Vec3, tangent: Vec4) -> Option<Vec3> {
         let (binding, scale) = self.normal_texture.as_ref()?;
-        let c = textures[binding.texture].sample(binding.uv(uv));
+        let c = textures[binding.texture].sample(binding.uv(uvs)?);
         let local = Vec3::new((2.0 * c.r - 1.0) * scale, (2.0 * c.g - 1.0) * scale, 2.0 * c.b - 1.0);
         // Gram-Schmidt: the tangent made perpendicular to the interpolated normal.
         let t = (tangent.truncate() - n * n.dot(tangent.truncate())).try_normalize()?;
@@ -124,7 +127,7 @@ pub struct Pbr {
 }
 
 impl SceneMaterial {
-    /// The reflectance and mirror reflectivity at texture coordinate `uv`, with the
+    /// The reflectance and mirror reflectivity at texture coordinates `uvs`, with the
     /// interpolated vertex color `color` (glTF's COLOR_0). A material mapped from
     /// metallic-roughness is mapped again from the point's base color (factor × texture
     /// × vertex color), metallic and roughness (factors × the metallic-roughness
@@ -132,65 +135,62 @@ impl SceneMaterial {
     /// derives from it (ks and kr of metals too); for one with explicit parameters, the
     /// base-color texture and the vertex color multiply ka and kd. The occlusion texture
     /// then scales ka (glTF: `1 + strength (occlusion - 1)`).
-    pub fn at(&self, textures: &[Texture], uv: Option<Vec2>, color: Option<Vec4>) -> (Reflectance, Rgb) {
-        let (mut r, kr) = self.unoccluded(textures, uv, color);
-        if let (Some((binding, strength)), Some(uv)) = (&self.occlusion, uv) {
-            let occlusion = textures[binding.texture].sample(binding.uv(uv)).r;
+    pub fn at(&self, textures: &[Texture], uvs: &Uvs, color: Option<Vec4>) -> (Reflectance, Rgb) {
+        let (mut r, kr) = self.unoccluded(textures, uvs, color);
+        if let Some((binding, strength)) = &self.occlusion
+            && let Some(uv) = binding.uv(uvs)
+        {
+            let occlusion = textures[binding.texture].sample(uv).r;
             r.ka = r.ka * (1.0 + strength * (occlusion - 1.0));
         }
         (r, kr)
     }
 
     /// [`SceneMaterial::at`] before the occlusion texture.
-    fn unoccluded(&self, textures: &[Texture], uv: Option<Vec2>, color: Option<Vec4>) -> (Reflectance, Rgb) {
-        let lookup = |binding: &TextureBinding, uv: Vec2| textures[binding.texture].sample(binding.uv(uv));
+    fn unoccluded(&self, textures: &[Texture], uvs: &Uvs, color: Option<Vec4>) -> (Reflectance, Rgb) {
+        // The texel a binding reads here, or None without a binding or coordinates.
+        let lookup = |binding: &Option<TextureBinding>| {
+            let b = binding.as_ref()?;
+            Some(textures[b.texture].sample(b.uv(uvs)?))
+        };
         let (mut r, kr) = (self.material.reflectance, self.material.kr);
         let vertex = color.map(|c| Rgb::new(c.x, c.y, c.z));
         if let Some(sg) = &self.spec_gloss {
-            let textured = uv.is_some() && (self.base_color_texture.is_some() || sg.texture.is_some());
+            let textured =
+                uvs.iter().any(Option::is_some) && (self.base_color_texture.is_some() || sg.texture.is_some());
             if !textured && vertex.is_none() {
                 return (r, kr);
             }
-            let mut diffuse = match (&self.base_color_texture, uv) {
-                (Some(b), Some(uv)) => sg.diffuse * lookup(b, uv),
-                _ => sg.diffuse,
-            };
+            let mut diffuse = lookup(&self.base_color_texture).map_or(sg.diffuse, |t| sg.diffuse * t);
             if let Some(v) = vertex {
                 diffuse *= v;
             }
-            let (specular, glossiness) = match (&sg.texture, uv) {
-                (Some(b), Some(uv)) => {
+            let (specular, glossiness) = match sg.texture.as_ref().and_then(|b| Some((b, b.uv(uvs)?))) {
+                Some((b, uv)) => {
                     let texture = &textures[b.texture];
-                    (sg.specular * texture.sample(b.uv(uv)), sg.glossiness * texture.sample_alpha(b.uv(uv)))
+                    (sg.specular * texture.sample(uv), sg.glossiness * texture.sample_alpha(uv))
                 }
-                _ => (sg.specular, sg.glossiness),
+                None => (sg.specular, sg.glossiness),
             };
             let mapped = gltf::material_from_spec_gloss(diffuse, specular, glossiness);
             return (Reflectance { model: r.model, ..mapped.reflectance }, mapped.kr);
         }
         if let Some(pbr) = &self.pbr {
-            let textured =
-                uv.is_some() && (self.base_color_texture.is_some() || pbr.metallic_roughness_texture.is_some());
+            let textured = uvs.iter().any(Option::is_some)
+                && (self.base_color_texture.is_some() || pbr.metallic_roughness_texture.is_some());
             if !textured && vertex.is_none() {
                 return (r, kr);
             }
-            let base_texel = match (&self.base_color_texture, uv) {
-                (Some(b), Some(uv)) => pbr.base * lookup(b, uv),
-                _ => pbr.base,
-            };
+            let base_texel = lookup(&self.base_color_texture).map_or(pbr.base, |t| pbr.base * t);
             let base = vertex.map_or(base_texel, |v| base_texel * v);
-            let (metallic, roughness) = match (&pbr.metallic_roughness_texture, uv) {
-                (Some(b), Some(uv)) => {
-                    let texel = lookup(b, uv);
-                    (pbr.metallic * texel.b, pbr.roughness * texel.g)
-                }
-                _ => (pbr.metallic, pbr.roughness),
+            let (metallic, roughness) = match lookup(&pbr.metallic_roughness_texture) {
+                Some(texel) => (pbr.metallic * texel.b, pbr.roughness * texel.g),
+                None => (pbr.metallic, pbr.roughness),
             };
             let mapped = gltf::material_from_pbr_f0(base, metallic, roughness, pbr.dielectric_f0);
             return (Reflectance { model: r.model, ..mapped.reflectance }, mapped.kr);
         }
-        if let (Some(binding), Some(uv)) = (&self.base_color_texture, uv) {
-            let color = lookup(binding, uv);
+        if let Some(color) = lookup(&self.base_color_texture) {
             r.ka *= color;
             r.kd *= color;
         }
@@ -219,13 +219,15 @@ impl SceneMaterial {
         }
     }
 
-    /// The radiance the surface emits at texture coordinate `uv` with vertex color
+    /// The radiance the surface emits at texture coordinates `uvs` with vertex color
     /// `color` (black for most materials).
-    pub fn emission_at(&self, textures: &[Texture], uv: Option<Vec2>, color: Option<Vec4>) -> Rgb {
+    pub fn emission_at(&self, textures: &[Texture], uvs: &Uvs, color: Option<Vec4>) -> Rgb {
         let Some(e) = &self.emission else { return Rgb::BLACK };
         let mut light = e.factor;
-        if let (Some(binding), Some(uv)) = (&e.texture, uv) {
-            light *= textures[binding.texture].sample(binding.uv(uv));
+        if let Some(binding) = &e.texture
+            && let Some(uv) = binding.uv(uvs)
+        {
+            light *= textures[binding.texture].sample(uv);
         }
         if let (true, Some(c)) = (e.vertex_colors, color) {
             light *= Rgb::new(c.x, c.y, c.z);
@@ -233,17 +235,19 @@ impl SceneMaterial {
         light
     }
 
-    /// How much of what lies behind the surface it covers at texture coordinate `uv`
+    /// How much of what lies behind the surface it covers at texture coordinates `uvs`
     /// with vertex color `color`: 1 for an opaque material; for MASK 1 where the alpha
     /// (factor × base-color texture × COLOR_0) reaches the cutoff and 0 below it; for
     /// BLEND the alpha, clamped to [0, 1].
-    pub fn coverage(&self, textures: &[Texture], uv: Option<Vec2>, color: Option<Vec4>) -> f32 {
+    pub fn coverage(&self, textures: &[Texture], uvs: &Uvs, color: Option<Vec4>) -> f32 {
         if self.alpha_mode == AlphaMode::Opaque {
             return 1.0;
         }
         let mut alpha = self.alpha;
-        if let (Some(binding), Some(uv)) = (&self.base_color_texture, uv) {
-            alpha *= textures[binding.texture].sample_alpha(binding.uv(uv));
+        if let Some(binding) = &self.base_color_texture
+            && let Some(uv) = binding.uv(uvs)
+        {
+            alpha *= textures[binding.texture].sample_alpha(uv);
         }
         if let Some(c) = color {
             alpha *= c.w;
@@ -262,10 +266,15 @@ impl SceneMaterial {
     }
 }
 
+/// A hit's texture coordinates: the material's first TEXCOORD set and its second.
+pub type Uvs = [Option<Vec2>; 2];
+
 impl TextureBinding {
-    /// The texture coordinate this binding reads for the mesh's `uv`.
-    pub fn uv(&self, uv: Vec2) -> Vec2 {
-        self.transform.map_or(uv, |t| t.transform_point2(uv))
+    /// The texture coordinate this binding reads at a point with coordinates `uvs`, or
+    /// `None` where the mesh has none of its set.
+    pub fn uv(&self, uvs: &Uvs) -> Option<Vec2> {
+        let uv = uvs[self.slot]?;
+        Some(self.transform.map_or(uv, |t| t.transform_point2(uv)))
     }
 }
 

@@ -10,12 +10,17 @@ use crate::error::LoadError;
 use crate::scene::{AlphaMode, Emission, Pbr, SceneMaterial, SpecGloss, Texture, TextureBinding, Wrap};
 use crate::srgb::srgb_to_linear;
 
+/// The TEXCOORD sets a material's textures read: the mesh's first and second texture
+/// coordinates.
+pub(super) type UvSets = [Option<u32>; 2];
+
 /// The largest texture whitted decodes, per side.
 const MAX_TEXTURE_SIDE: u32 = 16384;
 
 impl Loader<'_> {
-    /// The materials, and for each the UV set its texture reads (None: no UVs needed).
-    pub(super) fn materials(&self) -> Result<(Vec<SceneMaterial>, Vec<Option<u32>>), LoadError> {
+    /// The materials, and for each the TEXCOORD sets its textures read: the mesh's first
+    /// and second texture coordinates (None: not needed).
+    pub(super) fn materials(&self) -> Result<(Vec<SceneMaterial>, Vec<UvSets>), LoadError> {
         let mut out = Vec::new();
         let mut uv_sets = Vec::new();
         for m in self.doc.materials() {
@@ -106,12 +111,12 @@ impl Loader<'_> {
             }
             let occlusion = m.occlusion_texture().filter(|_| !m.unlit()).map(|o| {
                 let binding =
-                    TextureBinding { texture: o.texture().index(), tex_coord: o.tex_coord(), transform: None };
+                    TextureBinding { texture: o.texture().index(), tex_coord: o.tex_coord(), slot: 0, transform: None };
                 (binding, o.strength().clamp(0.0, 1.0))
             });
             let normal_texture = m.normal_texture().filter(|_| !m.unlit()).map(|t| {
                 let binding =
-                    TextureBinding { texture: t.texture().index(), tex_coord: t.tex_coord(), transform: None };
+                    TextureBinding { texture: t.texture().index(), tex_coord: t.tex_coord(), slot: 0, transform: None };
                 (binding, t.scale())
             });
             if let Some((_, scale)) = &normal_texture
@@ -119,15 +124,26 @@ impl Loader<'_> {
             {
                 return Err(self.invalid(&what, format!("normalTexture scale {scale} is not finite")));
             }
-            // One UV set a material: the base color's where several textures are bound.
-            let mr = pbr
-                .as_ref()
-                .and_then(|p| p.metallic_roughness_texture.as_ref())
-                .or(spec_gloss.as_ref().and_then(|sg| sg.texture.as_ref()));
-            let emitted = emission.as_ref().and_then(|e| e.texture.as_ref());
-            let occluded = occlusion.as_ref().map(|(b, _)| b);
-            let bumped = normal_texture.as_ref().map(|(b, _)| b);
-            uv_sets.push(base_color_texture.as_ref().or(mr).or(emitted).or(occluded).or(bumped).map(|b| b.tex_coord));
+            // The material's TEXCOORD sets, the base color's first: each binding reads the
+            // mesh's first or second coordinates. A third set is read from the first.
+            let (mut occlusion, mut normal_texture) = (occlusion, normal_texture);
+            let mut sets: Vec<u32> = Vec::new();
+            let bindings = [
+                base_color_texture.as_mut(),
+                pbr.as_mut().and_then(|p| p.metallic_roughness_texture.as_mut()),
+                spec_gloss.as_mut().and_then(|sg| sg.texture.as_mut()),
+                emission.as_mut().and_then(|e| e.texture.as_mut()),
+                occlusion.as_mut().map(|(b, _)| b),
+                normal_texture.as_mut().map(|(b, _)| b),
+            ];
+            for b in bindings.into_iter().flatten() {
+                let slot = sets.iter().position(|&s| s == b.tex_coord).unwrap_or_else(|| {
+                    sets.push(b.tex_coord);
+                    sets.len() - 1
+                });
+                b.slot = if slot < 2 { slot } else { 0 };
+            }
+            uv_sets.push([sets.first().copied(), sets.get(1).copied()]);
             let alpha_mode = match m.alpha_mode() {
                 gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
                 // glTF's default cutoff is 0.5.
@@ -155,7 +171,7 @@ impl Loader<'_> {
                 spec_gloss,
             });
         }
-        uv_sets.push(None); // the default material
+        uv_sets.push([None, None]); // the default material
         Ok((out, uv_sets))
     }
 
@@ -280,6 +296,7 @@ fn binding(info: &gltf::texture::Info) -> TextureBinding {
     TextureBinding {
         texture: info.texture().index(),
         tex_coord,
+        slot: 0,
         transform: transform.map(|t| texture_transform(t.offset(), t.rotation(), t.scale())),
     }
 }
@@ -287,7 +304,7 @@ fn binding(info: &gltf::texture::Info) -> TextureBinding {
 /// Phong parameters from glTF's metallic-roughness (docs/materials.md):
 /// `kd = base (1 - metallic)`, `ks = mix(0.04, base, metallic)`,
 /// `n = 2 / roughness^4 - 2` clamped to [1, 10000], `kr = base metallic (1 - roughness)^2`,
-/// `ka = kd`, lit in [`Units::Viewer`] (the Lambert `kd/π`, a normalised lobe, lights in
+/// `ka = kd + (ks - kr)` ([`ambient_reflectance`]), lit in [`Units::Viewer`] (the Lambert `kd/π`, a normalised lobe, lights in
 /// watts) as glTF viewers light these parameters.
 pub fn material_from_pbr(base: Rgb, metallic: f32, roughness: f32) -> Material {
     material_from_pbr_f0(base, metallic, roughness, Rgb::grey(0.04))
@@ -304,7 +321,14 @@ pub fn material_from_pbr_f0(base: Rgb, metallic: f32, roughness: f32, f0: Rgb) -
     let alpha2 = (roughness * roughness).powi(2).max(1e-12);
     let shininess = (2.0 / alpha2 - 2.0).clamp(1.0, 10000.0);
     let kr = base * (metallic * (1.0 - roughness).powi(2));
-    let reflectance = Reflectance { ka: kd, kd, ks, shininess, model: Model::Phong, units: Units::Viewer };
+    let reflectance = Reflectance {
+        ka: ambient_reflectance(kd, ks, kr),
+        kd,
+        ks,
+        shininess,
+        model: Model::Phong,
+        units: Units::Viewer,
+    };
     Material { name: String::new(), reflectance, kr }
 }
 
@@ -313,7 +337,7 @@ pub fn material_from_pbr_f0(base: Rgb, metallic: f32, roughness: f32, f0: Rgb) -
 /// `c_diff`), `n` from the roughness `1 - glossiness` as for metallic-roughness, and `kr =
 /// (specular - 0.04) / 0.96 × glossiness²` clamped at 0 (the share of the specular color
 /// above a dielectric's 4%, fading with roughness as for metallic-roughness, so that a
-/// file's two versions give the same mirrors at their end points), `ka = kd`.
+/// file's two versions give the same mirrors at their end points), `ka = kd + (ks - kr)`.
 pub fn material_from_spec_gloss(diffuse: Rgb, specular: Rgb, glossiness: f32) -> Material {
     let roughness = 1.0 - glossiness.clamp(0.0, 1.0);
     let ks = Rgb::new(specular.r.clamp(0.0, 1.0), specular.g.clamp(0.0, 1.0), specular.b.clamp(0.0, 1.0));
@@ -322,8 +346,25 @@ pub fn material_from_spec_gloss(diffuse: Rgb, specular: Rgb, glossiness: f32) ->
     let shininess = (2.0 / alpha2 - 2.0).clamp(1.0, 10000.0);
     let above = |c: f32| ((c - 0.04) / 0.96).max(0.0);
     let kr = Rgb::new(above(ks.r), above(ks.g), above(ks.b)) * (1.0 - roughness).powi(2);
-    let reflectance = Reflectance { ka: kd, kd, ks, shininess, model: Model::Phong, units: Units::Viewer };
+    let reflectance = Reflectance {
+        ka: ambient_reflectance(kd, ks, kr),
+        kd,
+        ks,
+        shininess,
+        model: Model::Phong,
+        units: Units::Viewer,
+    };
     Material { name: String::new(), reflectance, kr }
+}
+
+/// `ka` of a mapped material: what it reflects of light from all around, `kd + (ks -
+/// kr)`: its diffuse reflectance and the specular reflectance that mirror rays do not
+/// already trace (clamped at 0). A rough metal (kd 0, kr 0) then shows its color under
+/// the ambient light, as it shows it under a viewer's uniform environment, where `ka = kd`
+/// left it black; a smooth one (kr = ks) gets its color from the mirror term alone.
+fn ambient_reflectance(kd: Rgb, ks: Rgb, kr: Rgb) -> Rgb {
+    let rest = |s: f32, r: f32| (s - r).max(0.0);
+    kd + Rgb::new(rest(ks.r, kr.r), rest(ks.g, kr.g), rest(ks.b, kr.b))
 }
 
 /// KHR_texture_transform: `T(offset) R(rotation) S(scale)`, `rotation` in radians.
@@ -391,18 +432,21 @@ mod tests {
         let scene = load_slice(&triangle_file(r#"[{"mesh": 0}]"#, &extra), "t.gltf", None).unwrap();
         let m = &scene.materials[0];
         let base = Rgb::new(1.0, srgb_to_linear(128.0 / 255.0), 0.0);
-        let (metal, kr) = m.at(&scene.textures, Some(Vec2::new(0.5 / 3.0, 0.5)), None);
+        let (metal, kr) = m.at(&scene.textures, &[Some(Vec2::new(0.5 / 3.0, 0.5)), None], None);
         assert_eq!((metal.kd, metal.ks, metal.shininess, kr), (Rgb::BLACK, base, 10000.0, base));
-        let (rough, kr) = m.at(&scene.textures, Some(Vec2::new(1.5 / 3.0, 0.5)), None);
-        assert_eq!((rough.kd, rough.ka, rough.ks, rough.shininess, kr), (base, base, Rgb::grey(0.04), 1.0, Rgb::BLACK));
+        let (rough, kr) = m.at(&scene.textures, &[Some(Vec2::new(1.5 / 3.0, 0.5)), None], None);
+        assert_eq!((rough.kd, rough.ks, rough.shininess, kr), (base, Rgb::grey(0.04), 1.0, Rgb::BLACK));
+        // ka = kd + (ks - kr): the rough dielectric's 4% specular joins its diffuse.
+        assert_eq!(rough.ka, base + Rgb::grey(0.04));
+        assert_eq!(metal.ka, Rgb::BLACK, "a mirror metal's color comes from the mirror term");
         assert_eq!(rough.units, Units::Viewer);
         // Roughness 128/255 as it stands (linear, not sRGB): n = 2 / r^4 - 2 = 29.50.
-        let (half, _) = m.at(&scene.textures, Some(Vec2::new(2.5 / 3.0, 0.5)), None);
+        let (half, _) = m.at(&scene.textures, &[Some(Vec2::new(2.5 / 3.0, 0.5)), None], None);
         let r = 128.0f64 / 255.0;
         let n = 2.0 / r.powi(4) - 2.0;
         assert!((half.shininess as f64 - n).abs() < 1e-3 * n, "{} against {n}", half.shininess);
         // Without texture coordinates the factors alone: a white metal, glTF's default.
-        let (plain, kr) = m.at(&scene.textures, None, None);
+        let (plain, kr) = m.at(&scene.textures, &[None, None], None);
         assert_eq!((plain.kd, plain.ks, kr), (Rgb::BLACK, Rgb::WHITE, Rgb::BLACK));
     }
 
@@ -421,8 +465,9 @@ mod tests {
             png_uri(&[[51, 255, 0]])
         );
         let scene = load_slice(&triangle_file(r#"[{"mesh": 0}]"#, &extra), "t.gltf", None).unwrap();
-        let (r, _) = scene.materials[0].at(&scene.textures, Some(Vec2::new(0.5, 0.5)), None);
-        let want = 0.5 * (1.0 + 0.5 * (51.0 / 255.0 - 1.0));
+        let (r, _) = scene.materials[0].at(&scene.textures, &[Some(Vec2::new(0.5, 0.5)), None], None);
+        // ka = kd + ks = 0.54 (a rough dielectric), times the occlusion.
+        let want = 0.54 * (1.0 + 0.5 * (51.0 / 255.0 - 1.0));
         assert!((r.ka.r - want).abs() < 1e-6, "{:?} against {want}", r.ka);
         assert_eq!((r.kd, r.ks), (Rgb::grey(0.5), Rgb::grey(0.04)));
         assert_eq!(scene.textures.len(), 2, "the glTF texture and its one linear copy");
@@ -458,7 +503,7 @@ mod tests {
             rgba_uri(&[[255, 128, 0, 51]])
         );
         let scene = load_slice(&triangle_file(r#"[{"mesh": 0}]"#, &extra), "t.gltf", None).unwrap();
-        let (r, _) = scene.materials[0].at(&scene.textures, Some(Vec2::new(0.5, 0.5)), None);
+        let (r, _) = scene.materials[0].at(&scene.textures, &[Some(Vec2::new(0.5, 0.5)), None], None);
         assert_eq!(r.ks, Rgb::new(1.0, srgb_to_linear(128.0 / 255.0), 0.0));
         assert_eq!(r.kd, Rgb::BLACK, "max(specular) = 1 leaves no diffuse");
         // Glossiness 51/255 = 0.2 (linear): roughness 0.8, n = 2 / 0.8^4 - 2.
@@ -489,6 +534,31 @@ mod tests {
         let both = r#""KHR_materials_ior": {"ior": 2}, "KHR_materials_specular": {"specularFactor": 0.5, "specularColorFactor": [1, 0.5, 0.5]}"#;
         close(ks(both, 0.0), [0.5 / 9.0, 0.25 / 9.0, 0.25 / 9.0]);
         close(ks(both, 1.0), [0.5; 3]);
+    }
+
+    /// Each binding reads the material's first or second TEXCOORD set, the base color's
+    /// first: an emissive texture on TEXCOORD_1 (as Khronos' MultiUVTest has it) reads
+    /// the mesh's second coordinates, and the walk reads both sets.
+    #[test]
+    fn textures_on_two_uv_sets_read_their_own() {
+        use super::super::load_slice;
+        use super::super::test_files::triangle_file;
+        let extra = format!(
+            r#", "materials": [{{"emissiveFactor": [1, 1, 1], "emissiveTexture": {{"index": 0, "texCoord": 1}},
+                   "pbrMetallicRoughness": {{"baseColorTexture": {{"index": 0}}}},
+                   "occlusionTexture": {{"index": 0, "texCoord": 1}}}}],
+               "textures": [{{"source": 0}}], "images": [{{"uri": "{}"}}]"#,
+            png_uri(&[[255, 255, 255]])
+        );
+        let scene = load_slice(&triangle_file(r#"[{"mesh": 0}]"#, &extra), "t.gltf", None).unwrap();
+        let m = &scene.materials[0];
+        assert_eq!(m.base_color_texture.as_ref().map(|b| b.slot), Some(0));
+        assert_eq!(m.emission.as_ref().and_then(|e| e.texture.as_ref()).map(|b| b.slot), Some(1));
+        assert_eq!(m.occlusion.as_ref().map(|(b, _)| (b.tex_coord, b.slot)), Some((1, 1)));
+        // A lookup on slot 1 with only slot 0's coordinates finds none.
+        let binding = m.emission.as_ref().unwrap().texture.as_ref().unwrap();
+        assert_eq!(binding.uv(&[Some(Vec2::ZERO), None]), None);
+        assert_eq!(binding.uv(&[None, Some(Vec2::ONE)]), Some(Vec2::ONE));
     }
 
     /// An RGBA PNG of `texels` (one row) as a data URI.

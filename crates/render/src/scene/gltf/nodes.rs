@@ -36,12 +36,12 @@ fn not_triangles(mode: gltf::mesh::Mode) -> Option<&'static str> {
 }
 
 impl<'a> Loader<'a> {
-    /// Walks the node graph of `gscene`; `uv_sets[material]` is the TEXCOORD set each
-    /// material reads, `default_material` the index primitives without one get.
+    /// Walks the node graph of `gscene`; `uv_sets[material]` are the TEXCOORD sets each
+    /// material reads (first and second), `default_material` the index primitives without one get.
     pub(super) fn walk(
         &self,
         gscene: &gltf::Scene<'a>,
-        uv_sets: &[Option<u32>],
+        uv_sets: &[super::materials::UvSets],
         default_material: u32,
         notes: &mut Vec<String>,
     ) -> Result<Placed<'a>, LoadError> {
@@ -237,7 +237,7 @@ impl<'a> Loader<'a> {
     fn primitive(
         &self,
         primitive: &gltf::Primitive,
-        uv_set: Option<u32>,
+        uv_sets: super::materials::UvSets,
         pose: &Pose,
         what: &str,
         notes: &mut Vec<String>,
@@ -313,7 +313,13 @@ impl<'a> Loader<'a> {
             }
             mesh = mesh.with_normals(normals).map_err(|e| self.invalid(what, e.to_string()))?;
         }
-        if let Some(set) = uv_set
+        if let Some(set) = uv_sets[1]
+            && let Some(a) = primitive.get(&gltf::Semantic::TexCoords(set))
+        {
+            let uvs = self.vec2s(&a, &format!("TEXCOORD_{set} of {what}"))?;
+            mesh = mesh.with_uvs1(uvs).map_err(|e| self.invalid(what, e.to_string()))?;
+        }
+        if let Some(set) = uv_sets[0]
             && let Some(a) = primitive.get(&gltf::Semantic::TexCoords(set))
         {
             let uvs = self.vec2s(&a, &format!("TEXCOORD_{set} of {what}"))?;
@@ -324,6 +330,14 @@ impl<'a> Loader<'a> {
                 && let Some(a) = primitive.get(&gltf::Semantic::Tangents)
             {
                 let tangents = self.tangents(&a, &format!("TANGENT of {what}"))?;
+                // Morph targets and skins move tangents as they move the surface (w, the
+                // bitangent's sign, stays).
+                let xyz = tangents.iter().map(|t| t.truncate()).collect();
+                let mut xyz = self.morphed(primitive, &gltf::Semantic::Tangents, xyz, pose.weights, what)?;
+                if let Some(skinning) = &skinning {
+                    skinning.directions(&mut xyz);
+                }
+                let tangents = xyz.iter().zip(&tangents).map(|(v, t)| v.extend(t.w)).collect();
                 mesh = mesh.with_tangents(tangents).map_err(|e| self.invalid(what, e.to_string()))?;
             }
         }

@@ -78,7 +78,6 @@ impl Skinning<'_> {
     }
 
     /// Poses direction vectors (tangents) by each vertex's blended matrix, normalized.
-    #[cfg_attr(not(test), expect(dead_code, reason = "for TANGENT, which the loader does not read yet"))]
     pub fn directions(&self, vectors: &mut [Vec3]) {
         for (i, v) in vectors.iter_mut().enumerate() {
             *v = DMat3::from_mat4(self.matrix(i)).mul_vec3(v.as_dvec3()).normalize_or_zero().as_vec3();
