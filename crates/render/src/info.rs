@@ -563,20 +563,31 @@ fn materials(doc: &gltf::Document, raw: &Value, scene: &Scene) -> Vec<MaterialIn
             // Where the file gives KHR_materials_pbrSpecularGlossiness, its diffuse texture
             // takes the base color's place and its fallback's textures are not read.
             let replaced = spec_gloss.is_some().then_some("KHR_materials_pbrSpecularGlossiness replaces it");
-            // The one TEXCOORD set the material reads, chosen as the loader chooses it.
-            let read_set = sm
-                .base_color_texture
-                .as_ref()
-                .or(sm.pbr.as_ref().and_then(|p| p.metallic_roughness_texture.as_ref()))
-                .or(sm.spec_gloss.as_ref().and_then(|sg| sg.texture.as_ref()))
-                .or(sm.emission.as_ref().and_then(|e| e.texture.as_ref()))
-                .or(sm.occlusion.as_ref().map(|(b, _)| b))
-                .or(sm.normal_texture.as_ref().map(|(b, _)| b))
-                .map(|b| b.tex_coord);
+            // The TEXCOORD sets the loader keeps for the material (two at most; a binding on
+            // a third is read with the first).
+            let kept: Vec<u32> = [
+                sm.base_color_texture.as_ref(),
+                sm.pbr.as_ref().and_then(|p| p.metallic_roughness_texture.as_ref()),
+                sm.spec_gloss.as_ref().and_then(|sg| sg.texture.as_ref()),
+                sm.emission.as_ref().and_then(|e| e.texture.as_ref()),
+                sm.occlusion.as_ref().map(|(b, _)| b),
+                sm.normal_texture.as_ref().map(|(b, _)| b),
+            ]
+            .into_iter()
+            .flatten()
+            .fold(Vec::new(), |mut sets, b| {
+                if !sets.contains(&b.tex_coord) {
+                    sets.push(b.tex_coord);
+                }
+                sets
+            });
+            let read_set =
+                |tex_coord: u32| kept.iter().take(2).all(|&s| s != tex_coord).then(|| kept.first().copied()).flatten();
             let raw_material = &raw["materials"][i];
-            // KHR_texture_transform on a binding the gltf crate does not type.
+            // KHR_texture_transform on a binding the gltf crate does not type (the loader
+            // reads it from the JSON).
             let raw_transform =
-                |key: &str| raw_material[key]["extensions"].get("KHR_texture_transform").is_some().then_some(false);
+                |key: &str| raw_material[key]["extensions"].get("KHR_texture_transform").is_some().then_some(!unlit);
             let info_use = |slot, info: gltf::texture::Info, not_read: Option<&'static str>| {
                 let transform = info.texture_transform();
                 let tex_coord = transform.as_ref().and_then(|t| t.tex_coord()).unwrap_or(info.tex_coord());
@@ -634,7 +645,7 @@ fn materials(doc: &gltf::Document, raw: &Value, scene: &Scene) -> Vec<MaterialIn
                     texture,
                     tex_coord,
                     not_read,
-                    read_with: read_set.filter(|&set| not_read.is_none() && set != tex_coord),
+                    read_with: read_set(tex_coord).filter(|_| not_read.is_none()),
                     transform,
                 })
                 .collect();

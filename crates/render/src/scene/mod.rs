@@ -123,6 +123,8 @@ pub struct Pbr {
     /// A dielectric's reflectance at normal incidence (0.04 unless KHR_materials_ior or
     /// KHR_materials_specular say otherwise).
     pub dielectric_f0: Rgb,
+    /// KHR_materials_transmission's factor (0 without it).
+    pub transmission: f32,
     pub metallic_roughness_texture: Option<TextureBinding>,
 }
 
@@ -187,7 +189,10 @@ impl SceneMaterial {
                 Some(texel) => (pbr.metallic * texel.b, pbr.roughness * texel.g),
                 None => (pbr.metallic, pbr.roughness),
             };
-            let mapped = gltf::material_from_pbr_f0(base, metallic, roughness, pbr.dielectric_f0);
+            let mapped = gltf::transmissive(
+                gltf::material_from_pbr_f0(base, metallic, roughness, pbr.dielectric_f0),
+                pbr.transmission,
+            );
             return (Reflectance { model: r.model, ..mapped.reflectance }, mapped.kr);
         }
         if let Some(color) = lookup(&self.base_color_texture) {

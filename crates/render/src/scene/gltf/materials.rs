@@ -55,7 +55,16 @@ impl Loader<'_> {
                 let f0 = dielectric_f0 * color;
                 dielectric_f0 = Rgb::new(f0.r.min(1.0), f0.g.min(1.0), f0.b.min(1.0)) * factor;
             }
-            let mut material = material_from_pbr_f0(base, pbr.metallic_factor(), pbr.roughness_factor(), dielectric_f0);
+            // KHR_materials_transmission without refraction (issue 13 refracts): the light
+            // it transmits is not reflected diffusely.
+            let transmission = m.transmission().map_or(0.0, |t| t.transmission_factor());
+            if !(0.0..=1.0).contains(&transmission) {
+                return Err(self.invalid(&what, format!("transmissionFactor {transmission} is not in [0, 1]")));
+            }
+            let mut material = transmissive(
+                material_from_pbr_f0(base, pbr.metallic_factor(), pbr.roughness_factor(), dielectric_f0),
+                transmission,
+            );
             let mut base_color_texture = pbr.base_color_texture().map(|info| binding(&info));
             // KHR_materials_pbrSpecularGlossiness, where the file gives it, in place of
             // its metallic-roughness fallback; its diffuse texture takes the base color's
@@ -85,6 +94,7 @@ impl Loader<'_> {
                 metallic: pbr.metallic_factor(),
                 roughness: pbr.roughness_factor(),
                 dielectric_f0,
+                transmission,
                 metallic_roughness_texture: pbr.metallic_roughness_texture().map(|info| binding(&info)),
             });
             let strength = m.emissive_strength().unwrap_or(1.0);
@@ -111,12 +121,12 @@ impl Loader<'_> {
             }
             let occlusion = m.occlusion_texture().filter(|_| !m.unlit()).map(|o| {
                 let binding =
-                    TextureBinding { texture: o.texture().index(), tex_coord: o.tex_coord(), slot: 0, transform: None };
+                    raw_binding(o.texture().index(), o.tex_coord(), o.extension_value("KHR_texture_transform"));
                 (binding, o.strength().clamp(0.0, 1.0))
             });
             let normal_texture = m.normal_texture().filter(|_| !m.unlit()).map(|t| {
                 let binding =
-                    TextureBinding { texture: t.texture().index(), tex_coord: t.tex_coord(), slot: 0, transform: None };
+                    raw_binding(t.texture().index(), t.tex_coord(), t.extension_value("KHR_texture_transform"));
                 (binding, t.scale())
             });
             if let Some((_, scale)) = &normal_texture
@@ -301,6 +311,29 @@ fn binding(info: &gltf::texture::Info) -> TextureBinding {
     }
 }
 
+/// A binding of the normal or occlusion texture, whose KHR_texture_transform the gltf
+/// crate leaves untyped: read from its JSON (`offset`, `rotation`, `scale`, `texCoord`,
+/// each optional, defaults as the extension gives them; values of the wrong type are
+/// taken as absent).
+fn raw_binding(texture: usize, tex_coord: u32, transform: Option<&gltf::json::Value>) -> TextureBinding {
+    let Some(t) = transform else { return TextureBinding { texture, tex_coord, slot: 0, transform: None } };
+    let pair = |key: &str, default: [f32; 2]| -> [f32; 2] {
+        let v = t.get(key).and_then(|v| v.as_array());
+        match v.map(|a| a.iter().map(|x| x.as_f64()).collect::<Vec<_>>()).as_deref() {
+            Some([Some(a), Some(b)]) => [*a as f32, *b as f32],
+            _ => default,
+        }
+    };
+    let rotation = t.get("rotation").and_then(|v| v.as_f64()).unwrap_or(0.0) as f32;
+    let tex_coord = t.get("texCoord").and_then(|v| v.as_u64()).map_or(tex_coord, |v| v as u32);
+    TextureBinding {
+        texture,
+        tex_coord,
+        slot: 0,
+        transform: Some(texture_transform(pair("offset", [0.0, 0.0]), rotation, pair("scale", [1.0, 1.0]))),
+    }
+}
+
 /// Phong parameters from glTF's metallic-roughness (docs/materials.md):
 /// `kd = base (1 - metallic)`, `ks = mix(0.04, base, metallic)`,
 /// `n = 2 / roughness^4 - 2` clamped to [1, 10000], `kr = base metallic (1 - roughness)^2`,
@@ -365,6 +398,20 @@ pub fn material_from_spec_gloss(diffuse: Rgb, specular: Rgb, glossiness: f32) ->
 fn ambient_reflectance(kd: Rgb, ks: Rgb, kr: Rgb) -> Rgb {
     let rest = |s: f32, r: f32| (s - r).max(0.0);
     kd + Rgb::new(rest(ks.r, kr.r), rest(ks.g, kr.g), rest(ks.b, kr.b))
+}
+
+/// `material` with `transmission` (KHR_materials_transmission's factor, in [0, 1]) of
+/// its dielectric part transmitted: the diffuse reflectance is scaled by `1 -
+/// transmission` (the extension's mix of diffuse and transmission), the specular and
+/// mirror terms kept. What it transmits is not traced (no refraction yet: the surface
+/// shows nothing of what lies behind it), so glass is drawn as its reflections alone.
+pub fn transmissive(mut material: Material, transmission: f32) -> Material {
+    if transmission > 0.0 {
+        let r = &mut material.reflectance;
+        r.kd = r.kd * (1.0 - transmission);
+        r.ka = ambient_reflectance(r.kd, r.ks, material.kr);
+    }
+    material
 }
 
 /// KHR_texture_transform: `T(offset) R(rotation) S(scale)`, `rotation` in radians.
@@ -559,6 +606,38 @@ mod tests {
         let binding = m.emission.as_ref().unwrap().texture.as_ref().unwrap();
         assert_eq!(binding.uv(&[Some(Vec2::ZERO), None]), None);
         assert_eq!(binding.uv(&[None, Some(Vec2::ONE)]), Some(Vec2::ONE));
+    }
+
+    /// KHR_materials_transmission, not refracted yet: the transmitted share of a
+    /// dielectric is not reflected diffusely (Blender's exported glass was a white diffuse
+    /// ball where Cycles has no diffuse light at all); its specular and mirror terms stay.
+    #[test]
+    fn transmission_removes_the_diffuse_it_replaces() {
+        use super::super::load_slice;
+        use super::super::test_files::triangle_file;
+        let material = |factor: f32| {
+            let extra = format!(
+                r#", "materials": [{{"pbrMetallicRoughness": {{"baseColorFactor": [0.9, 0.9, 1, 1], "metallicFactor": 0, "roughnessFactor": 0}},
+                   "extensions": {{"KHR_materials_transmission": {{"transmissionFactor": {factor}}}}}}}]"#
+            );
+            load_slice(&triangle_file(r#"[{"mesh": 0}]"#, &extra), "t.gltf", None).unwrap().materials[0]
+                .material
+                .clone()
+        };
+        let glass = material(1.0);
+        assert_eq!(glass.reflectance.kd, Rgb::BLACK);
+        assert_eq!((glass.reflectance.ks, glass.reflectance.ka), (Rgb::grey(0.04), Rgb::grey(0.04)));
+        let half = material(0.25);
+        assert_eq!(half.reflectance.kd, Rgb::new(0.9, 0.9, 1.0) * 0.75);
+        let err = load_slice(
+            &triangle_file(
+                r#"[{"mesh": 0}]"#,
+                r#", "materials": [{"extensions": {"KHR_materials_transmission": {"transmissionFactor": 2}}}]"#,
+            ),
+            "t.gltf",
+            None,
+        );
+        assert!(err.is_err());
     }
 
     /// An RGBA PNG of `texels` (one row) as a data URI.

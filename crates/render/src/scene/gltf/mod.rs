@@ -36,7 +36,7 @@ use std::path::{Path, PathBuf};
 use glam::DMat4;
 use whitted_shading::Material;
 
-pub use materials::{material_from_pbr, material_from_pbr_f0, material_from_spec_gloss};
+pub use materials::{material_from_pbr, material_from_pbr_f0, material_from_spec_gloss, transmissive};
 
 use super::{Scene, SceneMaterial};
 use crate::error::LoadError;
@@ -265,7 +265,10 @@ pub fn ignored_extension(ext: &str) -> Option<&'static str> {
         "KHR_materials_variants" => return None,
         "KHR_materials_clearcoat" => "no clear coat",
         "KHR_materials_sheen" => "no sheen",
-        "KHR_materials_transmission" | "KHR_materials_volume" => "transmissive materials are opaque",
+        "KHR_materials_transmission" => {
+            "no refraction: transmissive surfaces lose their diffuse light but show nothing behind them"
+        }
+        "KHR_materials_volume" => "no refraction or absorption",
         "KHR_materials_iridescence" => "no iridescence",
         "KHR_materials_anisotropy" => "highlights are not anisotropic",
         "KHR_texture_basisu" | "EXT_texture_webp" | "MSFT_texture_dds" => "those textures' fallbacks, or none",
