@@ -130,7 +130,8 @@ struct RenderArgs {
     /// EXR layers besides beauty R G B A, comma-separated: Z, N, P, albedo, ambient,
     /// diffuse, specular, reflection, bounce (bounce1..bounceK, one per mirror bounce),
     /// light (light0.ambient/diffuse/specular, ... one set per light), background,
-    /// local, material_id, instance_id, shadow (share of lights visible), dropped
+    /// emission (glTF's emissive and unlit colors), local, material_id, instance_id,
+    /// shadow (share of lights visible), dropped
     /// (recursion cut); or `all`. Default: all but P, the ids and light.
     #[arg(long, value_name = "LIST", value_delimiter = ',', value_parser = parse_aov)]
     aov: Vec<Vec<Aov>>,
