@@ -632,6 +632,7 @@ impl Tracer<'_> {
     /// surface (its winding's front faces away from the ray) and a cut-out's hole.
     /// Shadow rays do not pass single-sided backs: such a wall still blocks light from
     /// both sides, so no light leaks.
+    #[inline(always)]
     fn seen_hit(&self, ray: &Ray, mut hit: Option<Hit>, counters: &mut Counters) -> Option<(Hit, f32)> {
         let scene = self.scene;
         for _ in 0..MAX_LAYERS {
@@ -674,62 +675,104 @@ impl Tracer<'_> {
     ) -> Rgb {
         let scene = self.scene;
         // A camera ray leaves no surface: its search has no self-hit to count.
-        let mut hit = self.accel.closest_hit(ray);
-        // What is left of the ray's light after the surfaces it has seen.
-        let mut weight = 1.0f32;
+        let Some((h, coverage)) = self.seen_hit(ray, self.accel.closest_hit(ray), counters) else {
+            record.background = scene.background;
+            return scene.background;
+        };
+        let s = self.shaded(h, ray);
+        let mut first = FirstHit {
+            depth: (s.hit.point - self.camera.position).dot(self.camera.forward),
+            normal: s.normal,
+            albedo: s.reflectance.kd,
+            position: (s.hit.point.as_dvec3() + scene.render_origin).as_vec3(),
+            material: s.hit.material,
+            instance: s.hit.instance,
+            ..FirstHit::default()
+        };
+        let (mut radiance, visible) = self.surface_light(&s, coverage, &mut first, sample, counters, record, path);
+        first.lit = if scene.lights.is_empty() { 0.0 } else { visible / scene.lights.len() as f32 };
+        record.coverage = coverage;
+        if coverage < 1.0 {
+            radiance += self.behind_blend(ray, s.hit, 1.0 - coverage, &mut first, sample, counters, record, path);
+        }
+        record.first = Some(first);
+        radiance
+    }
+
+    /// The light a camera ray's surface `s` gives, times `share` (1 for an opaque
+    /// surface), added to the first hit's additive layers in `first`: its local terms,
+    /// emission and mirror chain. Returns it and the shares of the lights found
+    /// unblocked.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn surface_light(
+        &self,
+        s: &Shaded,
+        share: f32,
+        first: &mut FirstHit,
+        sample: (u32, u32, u32),
+        counters: &mut Counters,
+        record: &mut SampleRecord,
+        path: &mut Vec<Bounce>,
+    ) -> (Rgb, f32) {
+        let (terms, visible) = self.local_terms(s, share, record.lights, counters);
+        first.terms.ambient += terms.ambient;
+        first.terms.diffuse += terms.diffuse;
+        first.terms.specular += terms.specular;
+        let emitted = s.emission * share;
+        first.emission += emitted;
+        let local = terms.total() + emitted;
+        let radiance = match self.next_bounce(s, 0, Rgb::grey(share), sample, counters) {
+            None => local,
+            Some(next) => {
+                let reflection =
+                    next.factor * self.mirror_chain(next.ray, next.throughput, sample, counters, record, path) * share;
+                first.reflection += reflection;
+                local + reflection
+            }
+        };
+        (radiance, visible)
+    }
+
+    /// What a camera ray sees behind the BLEND surface at `hit` with `weight` of its
+    /// light left: the surfaces beyond, each giving its coverage's share of what is
+    /// left ([`Self::surface_light`]), then the background, up to [`MAX_LAYERS`]
+    /// surfaces or until less than the throughput cutoff is left.
+    #[allow(clippy::too_many_arguments)]
+    #[cold]
+    fn behind_blend(
+        &self,
+        ray: &Ray,
+        mut hit: Hit,
+        mut weight: f32,
+        first: &mut FirstHit,
+        sample: (u32, u32, u32),
+        counters: &mut Counters,
+        record: &mut SampleRecord,
+        path: &mut Vec<Bounce>,
+    ) -> Rgb {
         let mut radiance = Rgb::BLACK;
-        let mut first: Option<FirstHit> = None;
-        for _ in 0..MAX_LAYERS {
-            let Some((h, coverage)) = self.seen_hit(ray, hit, counters) else {
-                record.background = scene.background * weight;
-                radiance += record.background;
-                break;
+        for _ in 1..MAX_LAYERS {
+            if weight < self.settings.min_throughput {
+                counters.throughput_cut += 1;
+                counters.dropped_throughput += weight as f64;
+                return radiance;
+            }
+            let beyond = self.beyond(&hit, ray, counters);
+            let Some((h, coverage)) = self.seen_hit(ray, beyond, counters) else {
+                record.background = self.scene.background * weight;
+                return radiance + record.background;
             };
             let s = self.shaded(h, ray);
             let share = weight * coverage;
-            let is_first = first.is_none();
-            let f = first.get_or_insert_with(|| FirstHit {
-                depth: (s.hit.point - self.camera.position).dot(self.camera.forward),
-                normal: s.normal,
-                albedo: s.reflectance.kd,
-                position: (s.hit.point.as_dvec3() + scene.render_origin).as_vec3(),
-                material: s.hit.material,
-                instance: s.hit.instance,
-                ..FirstHit::default()
-            });
-            let (terms, visible) = self.local_terms(&s, share, record.lights, counters);
-            if is_first {
-                f.lit = if scene.lights.is_empty() { 0.0 } else { visible / scene.lights.len() as f32 };
-            }
-            f.terms.ambient += terms.ambient;
-            f.terms.diffuse += terms.diffuse;
-            f.terms.specular += terms.specular;
-            let emitted = s.emission * share;
-            f.emission += emitted;
-            let local = terms.total() + emitted;
-            radiance += match self.next_bounce(&s, 0, Rgb::grey(share), sample, counters) {
-                None => local,
-                Some(next) => {
-                    let reflection = next.factor
-                        * self.mirror_chain(next.ray, next.throughput, sample, counters, record, path)
-                        * share;
-                    f.reflection += reflection;
-                    local + reflection
-                }
-            };
+            radiance += self.surface_light(&s, share, first, sample, counters, record, path).0;
             record.coverage += share;
             weight -= share;
             if coverage >= 1.0 {
                 break;
             }
-            if weight < self.settings.min_throughput {
-                counters.throughput_cut += 1;
-                counters.dropped_throughput += weight as f64;
-                break;
-            }
-            hit = self.beyond(&s.hit, ray, counters);
+            hit = s.hit;
         }
-        record.first = first;
         radiance
     }
 
@@ -808,6 +851,7 @@ impl Tracer<'_> {
     }
 
     /// `hit` as seen along `ray`, with its material.
+    #[inline(always)]
     fn shaded(&self, hit: Hit, ray: &Ray) -> Shaded {
         let to_viewer = -ray.direction.normalize();
         // The file's normals say which side is out, even where the winding disagrees: the
@@ -823,7 +867,8 @@ impl Tracer<'_> {
         let sign = if geometric_normal.dot(to_viewer) < 0.0 { -1.0 } else { 1.0 };
         let geometric_normal = geometric_normal * sign;
         let material = &self.scene.materials[hit.material as usize];
-        let mut normal = self.bumped_normal(&hit, material).unwrap_or(hit.shading_normal) * sign;
+        let bumped = if material.normal_texture.is_some() { self.bumped_normal(&hit, material) } else { None };
+        let mut normal = bumped.unwrap_or(hit.shading_normal) * sign;
         if normal.dot(to_viewer) <= 0.0 {
             normal = geometric_normal;
         }
@@ -832,7 +877,10 @@ impl Tracer<'_> {
         if let Some(model) = self.settings.model {
             reflectance.model = model;
         }
-        let emission = material.emission_at(&self.scene.textures, &uvs, hit.color);
+        let emission = match material.emission {
+            Some(_) => material.emission_at(&self.scene.textures, &uvs, hit.color),
+            None => Rgb::BLACK,
+        };
         Shaded { hit, to_viewer, geometric_normal, normal, sign, reflectance, kr, emission }
     }
 
@@ -861,6 +909,7 @@ impl Tracer<'_> {
     /// ray's light the surface gives: 1, or less behind or on a BLEND surface), and the
     /// shares of the lights found unblocked, summed. When `lights` is not empty (the
     /// first hit's light layers), each light's terms times `share` are added to it.
+    #[inline(always)]
     fn local_terms(
         &self,
         s: &Shaded,
@@ -891,7 +940,7 @@ impl Tracer<'_> {
             let mut terms = LocalTerms { ambient: scene.ambient * reflectance.ka, ..LocalTerms::default() };
             for (i, light) in scene.lights.iter().enumerate() {
                 let t = light_contribution(&surface, reflectance, i, light, &mut shadows);
-                lights[i] += scaled(t, share);
+                lights[i] += if share == 1.0 { t } else { scaled(t, share) };
                 terms += t;
             }
             counters.clamped_terms += terms.n_clamped as u64;
@@ -901,7 +950,7 @@ impl Tracer<'_> {
             counters.clamped_terms += terms.n_clamped as u64;
             terms
         };
-        let terms = scaled(terms, share);
+        let terms = if share == 1.0 { terms } else { scaled(terms, share) };
         counters.shadow_rays += shadows.rays;
         counters.below_surface += shadows.below_surface;
         counters.self_hits_avoided += shadows.too_close as u64;
