@@ -175,6 +175,112 @@ impl Mesh {
         self.uvs.as_deref()
     }
 
+    /// Generates per-vertex tangents with MikkTSpace (Mikkelsen 2008, the algorithm
+    /// Blender and glTF tools bake normal maps with) from the positions, the normals (the
+    /// face's where the mesh has none) and texture coordinate set `uv_set` (0 or 1), as
+    /// they are: w is the sign for which `w (normal × tangent)` points along +v. Where
+    /// the triangles sharing a vertex want different tangents the vertex is split.
+    /// Returns false, leaving the mesh as it was, without that UV set or where
+    /// MikkTSpace fails.
+    pub fn generate_tangents(&mut self, uv_set: usize) -> bool {
+        let Some(uvs) = (if uv_set == 0 { self.uvs.as_ref() } else { self.uvs1.as_ref() }) else { return false };
+        struct Corners<'a> {
+            mesh: &'a Mesh,
+            uvs: &'a [Vec2],
+            tangents: Vec<[f32; 4]>,
+        }
+        impl bevy_mikktspace::Geometry for Corners<'_> {
+            fn num_faces(&self) -> usize {
+                self.mesh.indices.len()
+            }
+            fn num_vertices_of_face(&self, _face: usize) -> usize {
+                3
+            }
+            fn position(&self, face: usize, vert: usize) -> [f32; 3] {
+                self.mesh.positions[self.mesh.indices[face][vert] as usize].to_array()
+            }
+            fn normal(&self, face: usize, vert: usize) -> [f32; 3] {
+                match &self.mesh.normals {
+                    Some(n) => n[self.mesh.indices[face][vert] as usize].to_array(),
+                    None => {
+                        let [a, b, c] = self.mesh.triangle(face);
+                        (b - a).cross(c - a).normalize_or_zero().to_array()
+                    }
+                }
+            }
+            fn tex_coord(&self, face: usize, vert: usize) -> [f32; 2] {
+                self.uvs[self.mesh.indices[face][vert] as usize].to_array()
+            }
+            fn set_tangent_encoded(&mut self, tangent: [f32; 4], face: usize, vert: usize) {
+                self.tangents[3 * face + vert] = tangent;
+            }
+        }
+        let mut corners = Corners { mesh: self, uvs, tangents: vec![[0.0; 4]; 3 * self.indices.len()] };
+        // The port has unsafe code and asserts; a failure leaves the mesh as it was.
+        let ok =
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| bevy_mikktspace::generate_tangents(&mut corners)))
+                .unwrap_or(false);
+        if !ok || corners.tangents.iter().flatten().any(|v| !v.is_finite()) {
+            return false;
+        }
+        let corner_tangents = corners.tangents;
+        // One tangent a vertex: the first corner's; a corner that wants another gets a
+        // copy of its vertex (positions, normals, both UV sets, colors).
+        let n = self.positions.len();
+        let mut tangents: Vec<Option<Vec4>> = vec![None; n];
+        let mut copies: Vec<(u32, Vec4, u32)> = Vec::new();
+        for (c, t) in corner_tangents.iter().enumerate() {
+            let t = Vec4::from_array(*t);
+            let (face, vert) = (c / 3, c % 3);
+            let v = self.indices[face][vert];
+            match tangents[v as usize] {
+                None => tangents[v as usize] = Some(t),
+                Some(first) if first.abs_diff_eq(t, 1e-4) => {}
+                Some(_) => {
+                    let copy = match copies.iter().find(|(orig, ct, _)| *orig == v && ct.abs_diff_eq(t, 1e-4)) {
+                        Some(&(_, _, copy)) => copy,
+                        None => {
+                            let copy = (n + copies.len()) as u32;
+                            copies.push((v, t, copy));
+                            copy
+                        }
+                    };
+                    self.indices[face][vert] = copy;
+                }
+            }
+        }
+        let mut all: Vec<Vec4> = tangents.into_iter().map(|t| t.unwrap_or(Vec4::ZERO)).collect();
+        for &(orig, t, _) in &copies {
+            let o = orig as usize;
+            self.positions.push(self.positions[o]);
+            if let Some(v) = &mut self.normals {
+                v.push(v[o]);
+            }
+            if let Some(v) = &mut self.uvs {
+                v.push(v[o]);
+            }
+            if let Some(v) = &mut self.uvs1 {
+                v.push(v[o]);
+            }
+            if let Some(v) = &mut self.colors {
+                v.push(v[o]);
+            }
+            all.push(t);
+        }
+        self.tangents = Some(all);
+        true
+    }
+
+    /// Turns every tangent's bitangent sign (w), for a file whose texture v runs the
+    /// other way from the one the tangents were made in (glTF's runs down the image).
+    pub fn flip_bitangents(&mut self) {
+        if let Some(tangents) = &mut self.tangents {
+            for t in tangents.iter_mut() {
+                t.w = -t.w;
+            }
+        }
+    }
+
     /// The second set of texture coordinates, if the mesh has one.
     pub fn uvs1(&self) -> Option<&[Vec2]> {
         self.uvs1.as_deref()
@@ -232,6 +338,57 @@ impl Mesh {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// MikkTSpace on a flat quad (u along +x, v along +y, normal +z): every tangent is +x,
+    /// and w = +1, the sign for which w (n × t) = +y runs along +v. A second pair of
+    /// triangles beside it, its u mirrored (growing toward -x) and sharing the edge's two
+    /// vertices, wants tangents along -x there: those vertices are split, each copy
+    /// keeping its position, normal and UV.
+    #[test]
+    fn mikktspace_tangents_follow_u_and_split_mirrored_seams() {
+        let positions = vec![
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+        ];
+        let uvs = vec![Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0), Vec2::new(0.0, 1.0)];
+        let mut quad = Mesh::new(positions.clone(), vec![[0, 1, 2], [0, 2, 3]])
+            .unwrap()
+            .with_normals(vec![Vec3::Z; 4])
+            .unwrap()
+            .with_uvs(uvs.clone())
+            .unwrap();
+        assert!(quad.generate_tangents(0));
+        for t in quad.tangents().unwrap() {
+            assert!(t.abs_diff_eq(Vec4::new(1.0, 0.0, 0.0, 1.0), 1e-5), "{t}");
+        }
+        assert!(!quad.clone().generate_tangents(1), "no second UV set");
+
+        // Vertices 4 and 5 at x = -1; the left quad's u grows toward -x from the shared
+        // edge (vertices 0 and 3, at u = 0).
+        let mut positions = positions;
+        positions.extend([Vec3::new(-1.0, 0.0, 0.0), Vec3::new(-1.0, 1.0, 0.0)]);
+        let mut uvs = uvs;
+        uvs.extend([Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0)]);
+        let mut seam = Mesh::new(positions, vec![[0, 1, 2], [0, 2, 3], [0, 3, 5], [0, 5, 4]])
+            .unwrap()
+            .with_normals(vec![Vec3::Z; 6])
+            .unwrap()
+            .with_uvs(uvs)
+            .unwrap();
+        assert!(seam.generate_tangents(0));
+        assert_eq!(seam.positions().len(), 8, "vertices 0 and 3 split");
+        let tangents = seam.tangents().unwrap();
+        for (tri, want_x) in [(0, 1.0), (1, 1.0), (2, -1.0), (3, -1.0)] {
+            for v in seam.indices()[tri] {
+                let t = tangents[v as usize];
+                assert!((t.x - want_x).abs() < 1e-5 && t.y.abs() < 1e-5, "triangle {tri}: {t}");
+            }
+        }
+        let copies = &seam.positions()[6..];
+        assert!(copies.contains(&Vec3::ZERO) && copies.contains(&Vec3::new(0.0, 1.0, 0.0)));
+    }
 
     #[test]
     fn index_out_of_range_is_an_error() {

@@ -324,22 +324,6 @@ impl<'a> Loader<'a> {
         {
             let uvs = self.vec2s(&a, &format!("TEXCOORD_{set} of {what}"))?;
             mesh = mesh.with_uvs(uvs).map_err(|e| self.invalid(what, e.to_string()))?;
-            // Tangents only for a normal texture (without them, its frame comes from the
-            // texture coordinates at each hit).
-            if primitive.material().normal_texture().is_some()
-                && let Some(a) = primitive.get(&gltf::Semantic::Tangents)
-            {
-                let tangents = self.tangents(&a, &format!("TANGENT of {what}"))?;
-                // Morph targets and skins move tangents as they move the surface (w, the
-                // bitangent's sign, stays).
-                let xyz = tangents.iter().map(|t| t.truncate()).collect();
-                let mut xyz = self.morphed(primitive, &gltf::Semantic::Tangents, xyz, pose.weights, what)?;
-                if let Some(skinning) = &skinning {
-                    skinning.directions(&mut xyz);
-                }
-                let tangents = xyz.iter().zip(&tangents).map(|(v, t)| v.extend(t.w)).collect();
-                mesh = mesh.with_tangents(tangents).map_err(|e| self.invalid(what, e.to_string()))?;
-            }
         }
         if let Some(a) = primitive.get(&gltf::Semantic::Colors(0)) {
             // RGB or RGBA (an RGB color's alpha is 1), linear; float or normalized
@@ -364,6 +348,31 @@ impl<'a> Loader<'a> {
                 ));
             }
             mesh = mesh.with_colors(colors).map_err(|e| self.invalid(&what, e.to_string()))?;
+        }
+        // Tangents only for a normal texture: the file's, posed by morph targets and skins
+        // like the surface (w, the bitangent's sign, stays), else MikkTSpace's, as glTF
+        // asks (without either, the hit's triangle gives the frame).
+        if let Some(normal) = primitive.material().normal_texture() {
+            if let Some(a) = primitive.get(&gltf::Semantic::Tangents) {
+                let tangents = self.tangents(&a, &format!("TANGENT of {what}"))?;
+                let xyz = tangents.iter().map(|t| t.truncate()).collect();
+                let mut xyz = self.morphed(primitive, &gltf::Semantic::Tangents, xyz, pose.weights, what)?;
+                if let Some(skinning) = &skinning {
+                    skinning.directions(&mut xyz);
+                }
+                let tangents = xyz.iter().zip(&tangents).map(|(v, t)| v.extend(t.w)).collect();
+                mesh = mesh.with_tangents(tangents).map_err(|e| self.invalid(what, e.to_string()))?;
+            } else {
+                let set = usize::from(uv_sets[0] != Some(normal.tex_coord()));
+                // MikkTSpace's w makes the bitangent run along +v; glTF's runs the other
+                // way (its v runs down the image, a normal texture's green up it).
+                if mesh.generate_tangents(set) {
+                    mesh.flip_bitangents();
+                } else {
+                    notes
+                        .push(format!("{what}: MikkTSpace could not make tangents; each triangle's own frame is used"));
+                }
+            }
         }
         Ok((mesh, skinned))
     }
