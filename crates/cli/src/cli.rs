@@ -17,7 +17,7 @@ use whitted::output::{
 use whitted::sampler::Sampler;
 use whitted_analysis::{compare, diff, study};
 use whitted_geometry::BvhQuality;
-use whitted_shading::{Model, Rgb};
+use whitted_shading::{Cone, Falloff, Model, Rgb};
 
 use crate::progress::Terminal;
 
@@ -302,6 +302,19 @@ struct RenderOptions {
     #[arg(long, value_name = "R,G,B", value_parser = parse_color)]
     background: Option<Rgb>,
 
+    /// How point and spot lights fall off with distance: khr (KHR_lights_punctual's
+    /// 1/d² windowed to zero at the light's range), inverse-square (1/d², range
+    /// ignored: Mitsuba, Cycles) or none (no falloff: the notes' simplest model,
+    /// POV-Ray's default). docs/materials.md.
+    #[arg(long, value_enum, default_value_t = Falloff::Khr, value_name = "F")]
+    falloff: Falloff,
+
+    /// How a spot light's cone fades between its inner and outer angles: khr (t²,
+    /// KHR_lights_punctual), smoothstep (t²(3-2t), three.js) or povray (POV-Ray's
+    /// spotlight at tightness 0, the same curve), t linear in the angle's cosine.
+    #[arg(long = "spot", value_enum, default_value_t = Cone::Khr, value_name = "S")]
+    cone: Cone,
+
     /// PNG tone map: clamp shows values up to 1 exactly and clips the rest; reinhard
     /// maps x to x/(1+x) and keeps highlight detail.
     #[arg(long, value_enum, default_value_t = ToneMap::Clamp, value_name = "MAP")]
@@ -365,6 +378,8 @@ impl RenderOptions {
             display: Display { tone_map: self.tonemap, ..Display::default() },
             exposure: self.exposure,
             background: self.background,
+            falloff: self.falloff,
+            cone: self.cone,
             exr: ExrOptions::default(),
             threads: view.threads,
             bvh: self.bvh,

@@ -821,3 +821,34 @@ fn exr_compressions_are_lossless_and_read_by_openexr() {
         }
     }
 }
+
+/// `--falloff` and `--spot` reach every light and are recorded in the EXR header:
+/// scenes/lights.gltf (a point, a spot and a directional light) changes under `--falloff
+/// none` and under `--spot smoothstep`, and `--spot povray` is smoothstep's curve.
+#[test]
+fn light_model_switches_reach_the_lights() {
+    let dir = scratch("light_model_switches_reach_the_lights");
+    let scene = scene_path("lights");
+    // The render's R channel and its header attribute `whitted/{key}`.
+    let run = |name: &str, extra: &[&str], key: &str| -> (Vec<f32>, String) {
+        let out = dir.join(name);
+        let args =
+            ["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--width", "32", "--height", "24", "-q"];
+        assert_success(&whitted(&[&args[..], extra].concat(), &dir));
+        let meta = exr::meta::MetaData::read_from_file(&out, false).unwrap();
+        let header = &meta.headers[0].own_attributes.other;
+        let value = header.iter().find(|(k, _)| k.to_string() == format!("whitted/{key}")).unwrap().1;
+        let exr::meta::attribute::AttributeValue::Text(text) = value else { panic!("whitted/{key}: {value:?}") };
+        (channel(&read_exr(&out).2, "R").to_vec(), text.to_string())
+    };
+    let (base, falloff) = run("khr.exr", &[], "falloff");
+    assert_eq!(falloff, "khr");
+    let (flat, falloff) = run("none.exr", &["--falloff", "none"], "falloff");
+    assert_eq!(falloff, "none");
+    assert_ne!(flat, base);
+    let (smooth, _) = run("smooth.exr", &["--spot", "smoothstep"], "spot");
+    let (pov, spot) = run("povray.exr", &["--spot", "povray"], "spot");
+    assert_eq!(spot, "povray");
+    assert_ne!(smooth, base);
+    assert_eq!(smooth, pov);
+}

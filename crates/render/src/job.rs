@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 
 use glam::Vec3;
 use whitted_geometry::{Accel, BuildStats, BvhQuality};
-use whitted_shading::{Light, Model, Rgb};
+use whitted_shading::{Cone, Falloff, Light, Model, Rgb};
 
 use crate::camera::{Camera, Projection};
 use crate::error::Error;
@@ -51,6 +51,10 @@ pub struct Job {
     pub exposure: Exposure,
     /// The color of rays that hit nothing, instead of the scene's.
     pub background: Option<Rgb>,
+    /// Every light's falloff with distance (`--falloff`; default KHR_lights_punctual's).
+    pub falloff: Falloff,
+    /// Every spot light's cone edge (`--spot`; default KHR_lights_punctual's).
+    pub cone: Cone,
     /// Which layers EXR outputs carry, and in what precision.
     pub exr: ExrOptions,
     /// Worker threads; 0 uses every core.
@@ -77,6 +81,8 @@ impl Job {
             display: Display::default(),
             exposure: Exposure::default(),
             background: None,
+            falloff: Falloff::default(),
+            cone: Cone::default(),
             exr: ExrOptions::default(),
             threads: 0,
             bvh: BvhQuality::default(),
@@ -328,6 +334,9 @@ pub fn prepare(job: &Job) -> Result<Prepared, Error> {
     if let Some(background) = job.background {
         (scene.background, scene.background_given) = (background, true);
     }
+    for light in &mut scene.lights {
+        (light.falloff, light.cone) = (job.falloff, job.cone);
+    }
     let file_aspect = scene.cameras.get(job.camera).and_then(|c| c.aspect_ratio);
     let n_file_cameras = scene.cameras.len();
     let (width, height) = resolution(job.width, job.height, &scene, file_aspect)?;
@@ -517,6 +526,8 @@ fn provenance(job: &Job, scene_hash: u64, s: &Summary, camera: &Camera) -> Prove
     p.push("maxDepth", s.max_depth.to_string());
     p.push("seed", settings.seed.to_string());
     p.push("model", model);
+    p.push("falloff", job.falloff.name());
+    p.push("spot", job.cone.name());
     p.push("camera", format!("{} ({projection})", camera.name));
     p.push("bvhBuildSeconds", format!("{:.6}", s.bvh.build_time.as_secs_f64()));
     p.push("renderSeconds", format!("{:.6}", s.render_time.as_secs_f64()));

@@ -29,7 +29,7 @@ pub mod phong;
 mod visibility;
 
 pub use color::Rgb;
-pub use light::{Emitter, Light, LightSample, PHOTOMETRIC};
+pub use light::{Cone, Emitter, Falloff, Light, LightSample, PHOTOMETRIC};
 pub use local::{LocalTerms, MAX_TERM, SurfacePoint, light_contribution, local_illumination};
 pub use material::{Material, Model, Reflectance, Units};
 pub use visibility::{Unoccluded, Visibility};

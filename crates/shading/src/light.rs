@@ -21,6 +21,60 @@ pub enum Emitter {
     Spot { position: Vec3, direction: Vec3, cos_inner: f32, cos_outer: f32, range: Option<f32> },
 }
 
+/// How a point or spot light falls off with distance (`--falloff`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum Falloff {
+    /// KHR_lights_punctual: `1/d²`, windowed to zero at the light's `range` by
+    /// `clamp(1 - (d/range)⁴, 0, 1)`.
+    #[default]
+    Khr,
+    /// The physical `1/d²`, the light's `range` ignored (Mitsuba, Cycles).
+    InverseSquare,
+    /// No falloff at all, `range` ignored: the notes' simplest model and POV-Ray's
+    /// default (a `light_source` without `fade_power`).
+    None,
+}
+
+impl Falloff {
+    /// The name `--falloff` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Falloff::Khr => "khr",
+            Falloff::InverseSquare => "inverse-square",
+            Falloff::None => "none",
+        }
+    }
+}
+
+impl Cone {
+    /// The name `--spot` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Cone::Khr => "khr",
+            Cone::Smoothstep => "smoothstep",
+            Cone::Povray => "povray",
+        }
+    }
+}
+
+/// How a spot light's cone fades from its inner to its outer angle (`--spot`), with
+/// `t` linear in the cosine of the angle from the axis, 0 at the outer angle and 1 at
+/// the inner.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum Cone {
+    /// KHR_lights_punctual: `t²`.
+    #[default]
+    Khr,
+    /// `t² (3 - 2t)` (three.js; RenderMan's `spotlight` shader).
+    Smoothstep,
+    /// POV-Ray's `spotlight` at its default `tightness 0`: the same `t² (3 - 2t)`
+    /// (`cubic_spline` in its `lightsource.cpp`), between `falloff` (outer) and
+    /// `radius` (inner).
+    Povray,
+}
+
 /// A light with its three emitted colors.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Light {
@@ -35,6 +89,10 @@ pub struct Light {
     /// [`PHOTOMETRIC`] for a KHR_lights_punctual light (candela, lux), 1 for a light
     /// given in watts already (whitted's default light). Classic surfaces ignore it.
     pub watts_per_unit: f32,
+    /// Its falloff with distance.
+    pub falloff: Falloff,
+    /// Its cone's edge, for a spot light.
+    pub cone: Cone,
 }
 
 /// Watts per lumen: 1/683, the luminous efficacy that defines the candela (555 nm), and
@@ -77,7 +135,15 @@ impl Light {
 
     /// A light emitting `color` for diffuse and specular and no ambient.
     pub fn from_emitter(emitter: Emitter, color: Rgb) -> Self {
-        Self { emitter, ambient: Rgb::BLACK, diffuse: color, specular: color, watts_per_unit: 1.0 }
+        Self {
+            emitter,
+            ambient: Rgb::BLACK,
+            diffuse: color,
+            specular: color,
+            watts_per_unit: 1.0,
+            falloff: Falloff::Khr,
+            cone: Cone::Khr,
+        }
     }
 
     /// The light as seen from `point`, or `None` where it contributes nothing: outside
@@ -89,18 +155,32 @@ impl Light {
             }
             Emitter::Point { position, range } => {
                 let (to_light, distance) = toward(point, position)?;
-                let attenuation = distance_falloff(distance, range)?;
+                let attenuation = self.distance_falloff(distance, range)?;
                 Some(LightSample { to_light, distance, attenuation })
             }
             Emitter::Spot { position, direction, cos_inner, cos_outer, range } => {
                 let (to_light, distance) = toward(point, position)?;
-                let cone = spot_falloff(direction.dot(-to_light), cos_inner, cos_outer);
+                let cos_angle = direction.dot(-to_light);
+                let cone = match self.cone {
+                    Cone::Khr => spot_falloff(cos_angle, cos_inner, cos_outer),
+                    Cone::Smoothstep | Cone::Povray => spot_smoothstep(cos_angle, cos_inner, cos_outer),
+                };
                 if cone <= 0.0 {
                     return None;
                 }
-                let attenuation = distance_falloff(distance, range)? * cone;
+                let attenuation = self.distance_falloff(distance, range)? * cone;
                 Some(LightSample { to_light, distance, attenuation })
             }
+        }
+    }
+
+    /// The falloff at `distance` by [`Light::falloff`], or `None` where the light
+    /// gives nothing (at or beyond `range` under [`Falloff::Khr`]).
+    fn distance_falloff(&self, distance: f32, range: Option<f32>) -> Option<f32> {
+        match self.falloff {
+            Falloff::Khr => distance_falloff(distance, range),
+            Falloff::InverseSquare => distance_falloff(distance, None),
+            Falloff::None => Some(1.0),
         }
     }
 
@@ -145,9 +225,52 @@ pub fn spot_falloff(cos_angle: f32, cos_inner: f32, cos_outer: f32) -> f32 {
     t * t
 }
 
+/// The smoothstep cone: `t² (3 - 2t)` with `t` linear in the cosine from `cos_outer`
+/// (0) to `cos_inner` (1), their difference clamped to at least 0.001 as for the KHR
+/// form.
+pub fn spot_smoothstep(cos_angle: f32, cos_inner: f32, cos_outer: f32) -> f32 {
+    let t = ((cos_angle - cos_outer) / (cos_inner - cos_outer).max(0.001)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `--falloff`: at 4 m from a light of range 5, KHR's window (1 - (4/5)⁴)/16, the
+    /// plain 1/16, or 1; beyond the range KHR gives nothing and the others go on.
+    #[test]
+    fn falloff_models() {
+        let mut light = Light::from_emitter(Emitter::Point { position: Vec3::ZERO, range: Some(5.0) }, Rgb::WHITE);
+        let at = |light: &Light, d: f32| light.sample(Vec3::new(d, 0.0, 0.0)).map(|s| s.attenuation);
+        let window = 1.0 - (4.0f32 / 5.0).powi(4);
+        assert_eq!(at(&light, 4.0), Some(window / 16.0));
+        assert_eq!(at(&light, 6.0), None);
+        light.falloff = Falloff::InverseSquare;
+        assert_eq!((at(&light, 4.0), at(&light, 6.0)), (Some(1.0 / 16.0), Some(1.0 / 36.0)));
+        light.falloff = Falloff::None;
+        assert_eq!((at(&light, 4.0), at(&light, 60.0)), (Some(1.0), Some(1.0)));
+    }
+
+    /// `--spot`: halfway in cosine between the outer and inner angles (t = 1/2), KHR's
+    /// t² = 1/4, smoothstep's t² (3 - 2t) = 1/2 (POV-Ray's the same); full inside the
+    /// inner angle and nothing outside the outer for all.
+    #[test]
+    fn spot_cone_models() {
+        let (inner, outer) = (0.2f32, 0.6f32);
+        let mut light = Light::spot(Vec3::ZERO, Vec3::NEG_Z, inner, outer, Rgb::WHITE);
+        let cos_mid = 0.5 * (inner.cos() + outer.cos());
+        let mid = Vec3::new((1.0 - cos_mid * cos_mid).sqrt(), 0.0, -cos_mid);
+        let at = |light: &Light, p: Vec3| light.sample(p).map(|s| s.attenuation);
+        let close = |got: Option<f32>, want: f32| assert!((got.unwrap() - want).abs() < 1e-4, "{got:?} against {want}");
+        close(at(&light, mid), 0.25);
+        for cone in [Cone::Smoothstep, Cone::Povray] {
+            light.cone = cone;
+            close(at(&light, mid), 0.5);
+            close(at(&light, Vec3::NEG_Z), 1.0);
+            assert_eq!(at(&light, Vec3::new(1.0, 0.0, -1.0)), None, "outside 0.6 rad");
+        }
+    }
 
     #[test]
     fn point_light_falls_off_with_inverse_square() {
