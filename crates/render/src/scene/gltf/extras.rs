@@ -218,6 +218,23 @@ impl TryFrom<f64> for Shininess {
     }
 }
 
+/// The notes' Blinn-Phong roughness `r`: the exponent is `1/r` (finite and > 0).
+#[derive(Debug, Deserialize)]
+#[serde(try_from = "f64")]
+struct Roughness(f32);
+
+impl TryFrom<f64> for Roughness {
+    type Error = &'static str;
+
+    fn try_from(r: f64) -> Result<Self, Self::Error> {
+        if r > 0.0 && r.is_finite() && (1.0 / r).is_finite() {
+            Ok(Roughness(r as f32))
+        } else {
+            Err("not a number > 0")
+        }
+    }
+}
+
 /// `"phong"`, or `"blinn"` (also spelled `"blinn-phong"`).
 #[derive(Debug, Deserialize)]
 #[serde(try_from = "String")]
@@ -308,6 +325,9 @@ struct PhongExtras {
     ks: Field<Color>,
     kr: Field<Color>,
     shininess: Field<Shininess>,
+    /// The notes' form `I_s = k_s (h·n)^(1/r)`: the exponent `1/r`, Blinn-Phong unless
+    /// `model` says otherwise.
+    roughness: Field<Roughness>,
     model: Field<ModelName>,
 }
 
@@ -315,14 +335,19 @@ impl PhongExtras {
     /// Overrides `material`'s fields; `ka` follows the final `kd` unless given.
     ///
     /// # Errors
-    /// The first bad field in the order ka, kd, ks, kr, shininess, model.
+    /// The first bad field in the order ka, kd, ks, kr, shininess, roughness, model;
+    /// shininess and roughness together.
     fn apply(self, material: &mut Material) -> Result<(), String> {
         let ka = color(self.ka, "ka")?;
         let kd = color(self.kd, "kd")?;
         let ks = color(self.ks, "ks")?;
         let kr = color(self.kr, "kr")?;
         let shininess = self.shininess.check(|json| format!("shininess must be a number >= 0, not {json}"))?;
+        let roughness = self.roughness.check(|json| format!("roughness must be a number > 0, not {json}"))?;
         let model = self.model.check(|json| format!("model must be \"phong\" or \"blinn\", not {json}"))?;
+        if shininess.is_some() && roughness.is_some() {
+            return Err("give shininess or roughness (the exponent is 1/roughness), not both".into());
+        }
         let r = &mut material.reflectance;
         if let Some(kd) = kd {
             r.kd = kd;
@@ -339,6 +364,10 @@ impl PhongExtras {
         }
         if let Some(Shininess(n)) = shininess {
             r.shininess = n;
+        }
+        if let Some(Roughness(roughness)) = roughness {
+            r.shininess = (1.0 / roughness as f64) as f32;
+            r.model = Model::Blinn;
         }
         if let Some(ModelName(model)) = model {
             r.model = model;
@@ -543,6 +572,14 @@ mod tests {
             &format!("{phong} model must be \"phong\" or \"blinn\", not [\"blinn\"]"),
         );
         check_material(
+            r#"{"whitted_phong": {"roughness": 0}}"#,
+            &format!("{phong} roughness must be a number > 0, not 0"),
+        );
+        check_material(
+            r#"{"whitted_phong": {"roughness": 0.25, "shininess": 4}}"#,
+            &format!("{phong} give shininess or roughness (the exponent is 1/roughness), not both"),
+        );
+        check_material(
             r#"{"whitted_phong": {"kd": true}}"#,
             &format!("{phong} kd must be a number or [r, g, b] of numbers >= 0, not true"),
         );
@@ -566,6 +603,24 @@ mod tests {
         ] {
             check_material(ok, "ok");
         }
+    }
+
+    /// The notes' Blinn-Phong form `k_s (h·n)^(1/r)`: roughness 0.25 is exponent 4 with
+    /// the halfway vector; an explicit model still wins.
+    #[test]
+    fn roughness_is_the_notes_blinn_phong_form() {
+        use super::super::load_slice;
+        use super::super::test_files::triangle_file;
+        let reflectance = |phong: &str| {
+            let extra = format!(r#", "materials": [{{"extras": {{"whitted_phong": {phong}}}}}]"#);
+            load_slice(&triangle_file(r#"[{"mesh": 0}]"#, &extra), "t.gltf", None).unwrap().materials[0]
+                .material
+                .reflectance
+        };
+        let r = reflectance(r#"{"roughness": 0.25}"#);
+        assert_eq!((r.shininess, r.model), (4.0, Model::Blinn));
+        let r = reflectance(r#"{"roughness": 0.1, "model": "phong"}"#);
+        assert_eq!((r.shininess, r.model), (10.0, Model::Phong));
     }
 
     #[test]
