@@ -653,6 +653,27 @@ def shininess():
     g.write(ambient=0.05, background=[0.02, 0.02, 0.03], width=960, height=320)
 
 
+def shading():
+    """What `--shading pixel|vertex|face` changes: a coarse sphere (12 x 6) and a fine one
+    (48 x 24), both shiny, over a floor of two triangles, under a point light close
+    above the floor. Vertex (Gouraud) shading loses the light pool on the floor, whose
+    four corners are far from the light, and the highlights inside the coarse sphere's
+    large triangles; face (flat) shading shows its facets."""
+    g = Gltf("shading")
+    floor_mat = g.material("grey_floor", kd=0.6, double_sided=True)
+    g.node("floor", mesh=g.mesh("floor", g.geometry(quad((0.0, 0.0, 0.0), Y, X, 4.0, 3.0)), floor_mat))
+    radius = 0.8
+    mat = g.material("shiny_blue", kd=[0.2, 0.35, 0.8], ks=0.6, shininess=60.0)
+    for name, x, segments, rings in [("coarse_sphere", -1.1, 12, 6), ("fine_sphere", 1.1, 48, 24)]:
+        c = (x, radius, 0.0)
+        sphere = g.geometry(uv_sphere(radius, segments=segments, rings=rings))
+        g.node(name, mesh=g.mesh(name, sphere, mat), translation=c)
+        g.must_see(name + " top", add(c, (0, radius, 0)))
+    g.point_light("lamp", (0.0, 1.9, 1.6), 1.0, 6.0)
+    g.camera("camera", eye=(0.0, 2.6, 6.0), target=(0.0, 0.6, 0.0), yfov_deg=32.0, width=640, height=360)
+    g.write(ambient=0.03, background=[0.02, 0.02, 0.03], width=640, height=360)
+
+
 COLOR_LIGHTS = [
     ("white", [1.0, 1.0, 1.0]),
     ("blue", [0.0, 0.0, 1.0]),
@@ -897,7 +918,7 @@ def analytic_sphere():
 
 
 def main():
-    for build in (cornell, shininess, colors, lights, mirrors, mirror_box, analytic_sphere):
+    for build in (cornell, shininess, colors, lights, mirrors, mirror_box, analytic_sphere, shading):
         if VERBOSE:
             print("%s:" % build.__name__)
         build()

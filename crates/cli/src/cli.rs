@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
-use whitted::integrator::{MAX_DEPTH, MIN_THROUGHPUT, Settings};
+use whitted::integrator::{Frequency, MAX_DEPTH, MIN_THROUGHPUT, Settings};
 use whitted::job::{self, Job, SceneSource};
 use whitted::output::{
     Display, Exposure,
@@ -338,6 +338,12 @@ struct RenderOptions {
     #[arg(long, value_name = "D")]
     roulette: Option<u32>,
 
+    /// How often the lighting is evaluated: pixel (at every hit, Phong shading), vertex
+    /// (at the triangle's vertices, interpolated: Gouraud) or face (once per triangle,
+    /// at its centroid with its flat normal). Mirrors and textures stay per pixel.
+    #[arg(long, value_enum, default_value_t = Frequency::Pixel, value_name = "F")]
+    shading: Frequency,
+
     /// Fail (exit 1, no output written) when the stability audit counts anything:
     /// non-finite samples, light terms clamped to stay finite, shadow rays blocked by
     /// their own triangle.
@@ -374,6 +380,7 @@ impl RenderOptions {
                 model: self.model,
                 min_throughput: self.min_throughput,
                 roulette_from: self.roulette,
+                shading: self.shading,
             },
             display: Display { tone_map: self.tonemap, ..Display::default() },
             exposure: self.exposure,

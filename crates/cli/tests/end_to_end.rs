@@ -7,7 +7,7 @@ use std::process::{Command, Output};
 
 use exr::prelude::FlatSamples;
 
-const SCENES: &[&str] = &["cornell", "shininess", "colors", "lights", "mirrors", "mirror_box"];
+const SCENES: &[&str] = &["cornell", "shininess", "colors", "lights", "mirrors", "mirror_box", "shading"];
 
 fn repo() -> PathBuf {
     PathBuf::from(env!("WHITTED_ROOT"))

@@ -640,6 +640,16 @@ impl Accel {
 
     fn make_hit(&self, leaf_id: usize, t: f32, barycentrics: [f32; 3]) -> Hit {
         let (mesh_idx, tri) = self.leaf_refs[leaf_id];
+        self.hit_at(mesh_idx, tri, t, barycentrics)
+    }
+
+    /// The hit on triangle `tri` of mesh `mesh_idx` at `barycentrics` (weights of its three
+    /// vertices), as a ray meeting it at parameter `t` would find it: for shading a
+    /// triangle at a point of its own choosing (its centroid, its vertices).
+    ///
+    /// # Panics
+    /// When the mesh or the triangle does not exist.
+    pub fn hit_at(&self, mesh_idx: u32, tri: u32, t: f32, barycentrics: [f32; 3]) -> Hit {
         let mesh = &self.meshes[mesh_idx as usize];
         let [i0, i1, i2] = mesh.indices[tri as usize].map(|i| i as usize);
         let [p0, p1, p2] = [mesh.positions[i0], mesh.positions[i1], mesh.positions[i2]];

@@ -52,6 +52,25 @@ pub struct Settings {
     /// where deep bounces matter; for mirrors that absorb nothing (kr = 1) it is what
     /// stops paths early. `None` (the default) keeps the exact sum.
     pub roulette_from: Option<u32>,
+    /// How often the local lighting is evaluated (`--shading`).
+    pub shading: Frequency,
+}
+
+/// How often the lighting model is evaluated (`--shading`): the notes' question of
+/// shading frequency. Mirror rays and textures look as at every pixel in all three;
+/// only the local terms (ambient, diffuse, specular, with their shadow rays) move.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum Frequency {
+    /// At every hit (Phong shading): the default.
+    #[default]
+    Pixel,
+    /// At the hit triangle's three vertices, with their normals, seen from the ray's
+    /// origin, and interpolated across the triangle by the hit's barycentric weights
+    /// (Gouraud shading).
+    Vertex,
+    /// Once per triangle, at its centroid with its geometric normal (flat shading).
+    Face,
 }
 
 impl Default for Settings {
@@ -66,6 +85,7 @@ impl Default for Settings {
             model: None,
             min_throughput: MIN_THROUGHPUT,
             roulette_from: None,
+            shading: Frequency::Pixel,
         }
     }
 }
@@ -443,6 +463,8 @@ struct Shaded {
     kr: Rgb,
     /// The light the surface emits itself.
     emission: Rgb,
+    /// Where the ray that found the hit started (the viewer of vertex and face shading).
+    origin: Vec3,
 }
 
 /// A mirror bounce a path follows: the local light at its hit and what the hit passes on
@@ -715,7 +737,7 @@ impl Tracer<'_> {
         record: &mut SampleRecord,
         path: &mut Vec<Bounce>,
     ) -> (Rgb, f32) {
-        let (terms, visible) = self.local_terms(s, share, record.lights, counters);
+        let (terms, visible) = self.local_at(s, share, record.lights, counters);
         first.terms.ambient += terms.ambient;
         first.terms.diffuse += terms.diffuse;
         first.terms.specular += terms.specular;
@@ -810,7 +832,7 @@ impl Tracer<'_> {
                 break self.scene.background;
             };
             let s = self.shaded(hit, &ray);
-            let (terms, _) = self.local_terms(&s, 1.0, &mut [], counters);
+            let (terms, _) = self.local_at(&s, 1.0, &mut [], counters);
             let mut local = terms.total() + s.emission;
             if coverage < 1.0 {
                 local = local * coverage + self.local_behind(&s.hit, &ray, counters) * (1.0 - coverage);
@@ -840,7 +862,7 @@ impl Tracer<'_> {
             };
             let s = self.shaded(h, ray);
             let share = weight * coverage;
-            light += self.local_terms(&s, share, &mut [], counters).0.total() + s.emission * share;
+            light += self.local_at(&s, share, &mut [], counters).0.total() + s.emission * share;
             weight -= share;
             if coverage >= 1.0 || weight < self.settings.min_throughput {
                 break;
@@ -881,7 +903,48 @@ impl Tracer<'_> {
             Some(_) => material.emission_at(&self.scene.textures, &uvs, hit.color),
             None => Rgb::BLACK,
         };
-        Shaded { hit, to_viewer, geometric_normal, normal, sign, reflectance, kr, emission }
+        Shaded { hit, to_viewer, geometric_normal, normal, sign, reflectance, kr, emission, origin: ray.origin }
+    }
+
+    /// [`Self::local_terms`] at the frequency `--shading` asks: at `s` itself (pixel),
+    /// at its triangle's three vertices weighted by its barycentrics (vertex: Gouraud),
+    /// or at its triangle's centroid with the geometric normal (face: flat). Each point
+    /// is seen from the ray's origin; the shares of the lights found unblocked are
+    /// weighted the same way.
+    #[inline(always)]
+    fn local_at(
+        &self,
+        s: &Shaded,
+        share: f32,
+        lights: &mut [LocalTerms],
+        counters: &mut Counters,
+    ) -> (LocalTerms, f32) {
+        match self.settings.shading {
+            Frequency::Pixel => self.local_terms(s, share, lights, counters),
+            Frequency::Face => {
+                let third = 1.0 / 3.0;
+                let mut c = self.accel.hit_at(s.hit.mesh, s.hit.triangle, s.hit.t, [third; 3]);
+                c.shading_normal = c.geometric_normal;
+                let at = self.shaded(c, &Ray::new(s.origin, c.point - s.origin));
+                self.local_terms(&at, share, lights, counters)
+            }
+            Frequency::Vertex => {
+                let (mut terms, mut visible) = (LocalTerms::default(), 0.0);
+                for (k, &w) in s.hit.barycentrics.iter().enumerate() {
+                    if w == 0.0 {
+                        continue;
+                    }
+                    let mut corner = [0.0; 3];
+                    corner[k] = 1.0;
+                    let v = self.accel.hit_at(s.hit.mesh, s.hit.triangle, s.hit.t, corner);
+                    let at = self.shaded(v, &Ray::new(s.origin, v.point - s.origin));
+                    let (t, seen) = self.local_terms(&at, share * w, lights, counters);
+                    terms += t;
+                    visible += seen * w;
+                }
+                (terms, visible)
+            }
+        }
     }
 
     /// The shading normal at `hit` bent by its material's normal texture, in the file's
