@@ -921,6 +921,23 @@ impl Tracer<'_> {
     ) -> (LocalTerms, f32) {
         match self.settings.shading {
             Frequency::Pixel => self.local_terms(s, share, lights, counters),
+            other => self.local_elsewhere(other, s, share, lights, counters),
+        }
+    }
+
+    /// [`Self::local_at`] for vertex and face shading, out of the per-pixel path.
+    #[cold]
+    #[inline(never)]
+    fn local_elsewhere(
+        &self,
+        frequency: Frequency,
+        s: &Shaded,
+        share: f32,
+        lights: &mut [LocalTerms],
+        counters: &mut Counters,
+    ) -> (LocalTerms, f32) {
+        match frequency {
+            Frequency::Pixel => self.local_terms(s, share, lights, counters),
             Frequency::Face => {
                 let third = 1.0 / 3.0;
                 let mut c = self.accel.hit_at(s.hit.mesh, s.hit.triangle, s.hit.t, [third; 3]);
