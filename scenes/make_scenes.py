@@ -484,8 +484,12 @@ class Gltf:
         self.lights.append(light)
         self.node(name, translation=translation, rotation=rotation, light=len(self.lights) - 1)
 
-    def point_light(self, name, position, color, intensity):
+    def point_light(self, name, position, color, intensity, terms=None):
         light = {"type": "point", "color": color3(color), "intensity": clean(intensity)}
+        if terms is not None:
+            # whitted_light: multipliers of color x intensity per term (ambient, diffuse,
+            # specular; defaults 0, 1, 1).
+            light["extras"] = {"whitted_light": terms}
         self._light(name, light, position, None)
 
     def spot_light(self, name, position, direction, color, intensity, inner_deg, outer_deg):
@@ -672,6 +676,32 @@ def shading():
     g.point_light("lamp", (0.0, 1.9, 1.6), 1.0, 6.0)
     g.camera("camera", eye=(0.0, 2.6, 6.0), target=(0.0, 0.6, 0.0), yfov_deg=32.0, width=640, height=360)
     g.write(ambient=0.03, background=[0.02, 0.02, 0.03], width=640, height=360)
+
+
+def light_terms():
+    """The notes' separate light terms (every light emits ambient, diffuse and specular
+    light of its own): three lights over three grey Phong spheres and a floor, one
+    emitting only ambient light (a flat tint, never shadowed), one only diffuse (warm:
+    shading and shadows, no highlights), one only specular (cool: highlights alone)."""
+    g = Gltf("light_terms")
+    floor_mat = g.material("grey_floor", kd=0.5, ks=0.3, shininess=20.0, double_sided=True)
+    g.node("floor", mesh=g.mesh("floor", g.geometry(quad((0.0, 0.0, 0.0), Y, X, 4.0, 3.0)), floor_mat))
+    radius = 0.5
+    sphere = g.geometry(uv_sphere(radius))
+    mat = g.material("grey_phong", kd=0.6, ks=0.6, shininess=40.0)
+    for i, x in enumerate([-1.3, 0.0, 1.3]):
+        c = (x, radius, 0.0)
+        name = "sphere_%d" % i
+        g.node(name, mesh=g.mesh(name, sphere, mat), translation=c)
+        g.must_see(name + " top", add(c, (0, radius, 0)))
+    g.point_light("ambient_only", (0.0, 3.0, 3.0), [0.3, 0.5, 0.3], 1.0,
+                  terms={"ambient": 1, "diffuse": 0, "specular": 0})
+    g.point_light("diffuse_only", (-2.0, 3.0, 2.0), [1.0, 0.7, 0.4], 12.0,
+                  terms={"ambient": 0, "diffuse": 1, "specular": 0})
+    g.point_light("specular_only", (2.5, 2.5, 2.5), [0.5, 0.7, 1.0], 12.0,
+                  terms={"ambient": 0, "diffuse": 0, "specular": 1})
+    g.camera("camera", eye=(0.0, 2.2, 5.5), target=(0.0, 0.45, 0.0), yfov_deg=30.0, width=640, height=360)
+    g.write(ambient=0.0, background=[0.02, 0.02, 0.03], width=640, height=360)
 
 
 COLOR_LIGHTS = [
@@ -918,7 +948,7 @@ def analytic_sphere():
 
 
 def main():
-    for build in (cornell, shininess, colors, lights, mirrors, mirror_box, analytic_sphere, shading):
+    for build in (cornell, shininess, colors, lights, mirrors, mirror_box, analytic_sphere, shading, light_terms):
         if VERBOSE:
             print("%s:" % build.__name__)
         build()

@@ -7,7 +7,8 @@ use std::process::{Command, Output};
 
 use exr::prelude::FlatSamples;
 
-const SCENES: &[&str] = &["cornell", "shininess", "colors", "lights", "mirrors", "mirror_box", "shading"];
+const SCENES: &[&str] =
+    &["cornell", "shininess", "colors", "lights", "mirrors", "mirror_box", "shading", "light_terms"];
 
 fn repo() -> PathBuf {
     PathBuf::from(env!("WHITTED_ROOT"))
@@ -851,4 +852,38 @@ fn light_model_switches_reach_the_lights() {
     assert_eq!(spot, "povray");
     assert_ne!(smooth, base);
     assert_eq!(smooth, pov);
+}
+
+/// scenes/light_terms.gltf's three lights each emit one term (whitted_light): in the
+/// per-light layers light0 gives only ambient light, light1 only diffuse, light2 only
+/// specular, each non-zero somewhere, and the three sum with the scene's (zero) ambient
+/// light to the ambient, diffuse and specular layers.
+#[test]
+fn separate_light_terms_stay_separate() {
+    let dir = scratch("separate_light_terms_stay_separate");
+    let out = dir.join("terms.exr");
+    let scene = scene_path("light_terms");
+    let args = ["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap()];
+    assert_success(&whitted(
+        &[&args[..], &["--width", "64", "--height", "36", "--aov", "light,ambient,diffuse,specular", "-q"]].concat(),
+        &dir,
+    ));
+    let (_, _, channels) = read_exr(&out);
+    let sum = |name: &str| channel(&channels, name).iter().map(|v| *v as f64).sum::<f64>();
+    for (light, term) in [(0, "ambient"), (1, "diffuse"), (2, "specular")] {
+        for other in ["ambient", "diffuse", "specular"] {
+            let total = sum(&format!("light{light}.{other}.R"));
+            if other == term {
+                assert!(total > 0.0, "light{light}.{other} is empty");
+            } else {
+                assert_eq!(total, 0.0, "light{light}.{other}");
+            }
+        }
+        let layer = channel(&channels, &format!("{term}.G"));
+        let own = channel(&channels, &format!("light{light}.{term}.G"));
+        assert!(
+            layer.iter().zip(own).all(|(a, b)| (a - b).abs() <= 1e-5 * a.abs().max(1e-3)),
+            "{term} is light{light}'s"
+        );
+    }
 }
