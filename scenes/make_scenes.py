@@ -383,7 +383,7 @@ class Gltf:
 
     # -- materials, meshes, nodes
 
-    def material(self, name, kd, ks=0.0, shininess=1.0, kr=0.0, ka=None, double_sided=False):
+    def material(self, name, kd, ks=0.0, shininess=1.0, kr=0.0, ka=None, double_sided=False, model="phong"):
         """Phong material.  ka defaults to kd.  The PBR block is an approximation of
         the same intent for other viewers: mirrors are metallic 1 roughness 0 with
         base = kr; otherwise base = kd, metallic 0 and roughness from the Phong
@@ -407,7 +407,7 @@ class Gltf:
             "doubleSided": double_sided,
             "extras": {
                 "whitted_phong": {
-                    "model": "phong",
+                    "model": model,
                     "ka": phong_value(ka),
                     "kd": phong_value(kd),
                     "ks": phong_value(ks),
@@ -676,6 +676,28 @@ def shading():
     g.point_light("lamp", (0.0, 1.9, 1.6), 1.0, 6.0)
     g.camera("camera", eye=(0.0, 2.6, 6.0), target=(0.0, 0.6, 0.0), yfov_deg=32.0, width=640, height=360)
     g.write(ambient=0.03, background=[0.02, 0.02, 0.03], width=640, height=360)
+
+
+def blinn():
+    """Phong against Blinn-Phong: three identical spheres under one light, seen at an
+    angle so that the halfway and mirror directions differ: Phong n = 30, Blinn-Phong
+    with the same n = 30 (a much broader highlight: the angle between N and H is about
+    half that between R and V), and Blinn-Phong n = 120, four times the exponent, whose
+    highlight is close to Phong's in size."""
+    g = Gltf("blinn")
+    floor_mat = g.material("dark_floor", kd=0.2, double_sided=True)
+    g.node("floor", mesh=g.mesh("floor", g.geometry(quad((0.0, 0.0, 0.0), Y, X, 4.0, 3.0)), floor_mat))
+    radius = 0.5
+    sphere = g.geometry(uv_sphere(radius))
+    for name, x, model, n in [("phong_n30", -1.3, "phong", 30.0), ("blinn_n30", 0.0, "blinn", 30.0),
+                              ("blinn_n120", 1.3, "blinn", 120.0)]:
+        mat = g.material(name, kd=[0.5, 0.15, 0.1], ks=0.6, shininess=n, model=model)
+        c = (x, radius, 0.0)
+        g.node(name, mesh=g.mesh(name, sphere, mat), translation=c)
+        g.must_see(name + " top", add(c, (0, radius, 0)))
+    g.point_light("lamp", (-3.0, 4.0, 1.0), 1.0, 30.0)
+    g.camera("camera", eye=(0.0, 1.2, 5.0), target=(0.0, 0.5, 0.0), yfov_deg=26.0, width=640, height=300)
+    g.write(ambient=0.03, background=[0.02, 0.02, 0.03], width=640, height=300)
 
 
 def light_terms():
@@ -948,7 +970,7 @@ def analytic_sphere():
 
 
 def main():
-    for build in (cornell, shininess, colors, lights, mirrors, mirror_box, analytic_sphere, shading, light_terms):
+    for build in (cornell, shininess, colors, lights, mirrors, mirror_box, analytic_sphere, shading, light_terms, blinn):
         if VERBOSE:
             print("%s:" % build.__name__)
         build()

@@ -8,7 +8,7 @@ use std::process::{Command, Output};
 use exr::prelude::FlatSamples;
 
 const SCENES: &[&str] =
-    &["cornell", "shininess", "colors", "lights", "mirrors", "mirror_box", "shading", "light_terms"];
+    &["cornell", "shininess", "colors", "lights", "mirrors", "mirror_box", "shading", "light_terms", "blinn"];
 
 fn repo() -> PathBuf {
     PathBuf::from(env!("WHITTED_ROOT"))
