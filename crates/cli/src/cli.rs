@@ -344,6 +344,13 @@ struct RenderOptions {
     #[arg(long, value_enum, default_value_t = Frequency::Pixel, value_name = "F")]
     shading: Frequency,
 
+    /// Read the notes' classic materials (whitted_phong) as BRDFs: the Lambert kd/π and
+    /// the energy-normalised lobe, ks (n+2)/(2π) cos^n (Phong) or (n+8)/(8π) (Blinn),
+    /// times N.L, with the lights as they stand. Materials mapped from glTF's PBR
+    /// parameters are lit that way already (docs/materials.md).
+    #[arg(long)]
+    brdf: bool,
+
     /// Fail (exit 1, no output written) when the stability audit counts anything:
     /// non-finite samples, light terms clamped to stay finite, shadow rays blocked by
     /// their own triangle.
@@ -381,6 +388,7 @@ impl RenderOptions {
                 min_throughput: self.min_throughput,
                 roulette_from: self.roulette,
                 shading: self.shading,
+                brdf: self.brdf,
             },
             display: Display { tone_map: self.tonemap, ..Display::default() },
             exposure: self.exposure,

@@ -54,6 +54,9 @@ pub struct Settings {
     pub roulette_from: Option<u32>,
     /// How often the local lighting is evaluated (`--shading`).
     pub shading: Frequency,
+    /// Reads classic materials (`whitted_phong`) as BRDFs: the Lambert `kd/π` and the
+    /// energy-normalised lobe ([`whitted_shading::Units::Normalised`], `--brdf`).
+    pub brdf: bool,
 }
 
 /// How often the lighting model is evaluated (`--shading`): the notes' question of
@@ -86,6 +89,7 @@ impl Default for Settings {
             min_throughput: MIN_THROUGHPUT,
             roulette_from: None,
             shading: Frequency::Pixel,
+            brdf: false,
         }
     }
 }
@@ -898,6 +902,9 @@ impl Tracer<'_> {
         let (mut reflectance, kr) = material.at(&self.scene.textures, &uvs, hit.color);
         if let Some(model) = self.settings.model {
             reflectance.model = model;
+        }
+        if self.settings.brdf && reflectance.units == whitted_shading::Units::Classic {
+            reflectance.units = whitted_shading::Units::Normalised;
         }
         let emission = match material.emission {
             Some(_) => material.emission_at(&self.scene.textures, &uvs, hit.color),

@@ -527,6 +527,7 @@ fn provenance(job: &Job, scene_hash: u64, s: &Summary, camera: &Camera) -> Prove
     p.push("seed", settings.seed.to_string());
     p.push("model", model);
     p.push("shading", format!("{:?}", settings.shading).to_lowercase());
+    p.push("brdf", if settings.brdf { "classic materials normalised" } else { "as each material says" });
     p.push("falloff", job.falloff.name());
     p.push("spot", job.cone.name());
     p.push("camera", format!("{} ({projection})", camera.name));

@@ -280,3 +280,28 @@ fn unlit_materials_show_their_base_color() {
     let base = Rgb::from_array(BASE);
     assert_eq!((color, emission), (base, base));
 }
+
+/// `--brdf` reads a classic material as a BRDF: the Lambert `kd/π` and the
+/// energy-normalised Phong lobe `ks (n+2)/(2π)` (R = V = N = L here), times the light as
+/// it stands (`I/h²`, no 683): the notes' Phong seen as viewers see a BRDF. Without it,
+/// the classic `kd + ks` times `I/h²`.
+#[test]
+fn brdf_switch_normalises_classic_materials() {
+    let material = format!(
+        r#"{{"extras": {{"whitted_phong": {{"kd": [{}, {}, {}], "ks": 0.5, "shininess": 10}}}}}}"#,
+        BASE[0], BASE[1], BASE[2]
+    );
+    let render_with = |brdf: bool| {
+        let mut scene = load_slice(&plane_file(&material), "plane.gltf", None).unwrap();
+        fill_in_defaults(&mut scene, 1.0);
+        let camera = scene.cameras[0].clone();
+        let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
+        let settings = Settings { brdf, ..Settings::with_depth(0) };
+        render(&scene, &accel, &camera, &FilmSpec::new(33, 33), &settings, &|_, _| {}).film.color(16, 16)
+    };
+    let irradiance = CANDELA as f64 / (HEIGHT as f64 * HEIGHT as f64);
+    let pi = std::f64::consts::PI;
+    let lobe = 0.5 * 12.0 / (2.0 * pi);
+    assert_close(render_with(true), std::array::from_fn(|c| (BASE[c] as f64 / pi + lobe) * irradiance), "--brdf");
+    assert_close(render_with(false), std::array::from_fn(|c| (BASE[c] as f64 + 0.5) * irradiance), "classic");
+}

@@ -75,9 +75,10 @@ pub fn light_contribution(
     let Some(sample) = light.sample(surface.position) else {
         return terms;
     };
-    let viewer = reflectance.units == Units::Viewer;
-    // Viewer units: the light in watts.
-    let att = sample.attenuation as f64 * if viewer { light.watts_per_unit as f64 } else { 1.0 };
+    // Viewer units: the light in watts; normalised ones (viewer units too) as it stands.
+    let viewer = reflectance.units != Units::Classic;
+    let watts = if reflectance.units == Units::Viewer { light.watts_per_unit as f64 } else { 1.0 };
+    let att = sample.attenuation as f64 * watts;
     terms.ambient = scaled(light.ambient * reflectance.ka, att, &mut terms.n_clamped);
 
     let (n, l, v) = (surface.normal, sample.to_light, surface.to_viewer);

@@ -29,6 +29,10 @@ pub enum Units {
     /// irradiance, and the specular lobe energy-normalised as a BRDF times `N.L`:
     /// `ks (n+2)/(2π) max(R.V,0)^n` (Phong) or `ks (n+8)/(8π) max(N.H,0)^n` (Blinn).
     Viewer,
+    /// The notes' Phong read as a BRDF (`--brdf`): the Lambert `kd/π` and the
+    /// energy-normalised lobe times `N.L` as in [`Units::Viewer`], with the light's
+    /// color × intensity as it stands (no conversion to watts).
+    Normalised,
 }
 
 /// What local illumination needs of a surface at one point (after texturing).
