@@ -928,47 +928,45 @@ impl Tracer<'_> {
     ) -> (LocalTerms, f32) {
         match self.settings.shading {
             Frequency::Pixel => self.local_terms(s, share, lights, counters),
-            other => self.local_elsewhere(other, s, share, lights, counters),
+            Frequency::Vertex => self.local_elsewhere(false, s, share, lights, counters),
+            Frequency::Face => self.local_elsewhere(true, s, share, lights, counters),
         }
     }
 
-    /// [`Self::local_at`] for vertex and face shading, out of the per-pixel path.
+    /// [`Self::local_at`] for vertex and face shading, out of the per-pixel path: the
+    /// local terms at points of the hit's triangle, each seen from the ray's origin and
+    /// weighted (with `share`): its three vertices by the hit's barycentrics, or its
+    /// centroid, with the flat normal, by 1.
     #[cold]
     #[inline(never)]
     fn local_elsewhere(
         &self,
-        frequency: Frequency,
+        flat: bool,
         s: &Shaded,
         share: f32,
         lights: &mut [LocalTerms],
         counters: &mut Counters,
     ) -> (LocalTerms, f32) {
-        match frequency {
-            Frequency::Pixel => self.local_terms(s, share, lights, counters),
-            Frequency::Face => {
-                let third = 1.0 / 3.0;
-                let mut c = self.accel.hit_at(s.hit.mesh, s.hit.triangle, s.hit.t, [third; 3]);
-                c.shading_normal = c.geometric_normal;
-                let at = self.shaded(c, &Ray::new(s.origin, c.point - s.origin));
-                self.local_terms(&at, share, lights, counters)
+        // The points and their weights: the centroid alone, or the three vertices.
+        let point = |k: usize| -> ([f32; 3], f32) {
+            if flat {
+                ([1.0 / 3.0; 3], 1.0)
+            } else {
+                (std::array::from_fn(|i| if i == k { 1.0 } else { 0.0 }), s.hit.barycentrics[k])
             }
-            Frequency::Vertex => {
-                let (mut terms, mut visible) = (LocalTerms::default(), 0.0);
-                for (k, &w) in s.hit.barycentrics.iter().enumerate() {
-                    if w == 0.0 {
-                        continue;
-                    }
-                    let mut corner = [0.0; 3];
-                    corner[k] = 1.0;
-                    let v = self.accel.hit_at(s.hit.mesh, s.hit.triangle, s.hit.t, corner);
-                    let at = self.shaded(v, &Ray::new(s.origin, v.point - s.origin));
-                    let (t, seen) = self.local_terms(&at, share * w, lights, counters);
-                    terms += t;
-                    visible += seen * w;
-                }
-                (terms, visible)
+        };
+        let (mut terms, mut visible) = (LocalTerms::default(), 0.0);
+        for (barycentrics, w) in (0..if flat { 1 } else { 3 }).map(point).filter(|&(_, w)| w != 0.0) {
+            let mut p = self.accel.hit_at(s.hit.mesh, s.hit.triangle, s.hit.t, barycentrics);
+            if flat {
+                p.shading_normal = p.geometric_normal;
             }
+            let at = self.shaded(p, &Ray::new(s.origin, p.point - s.origin));
+            let (t, seen) = self.local_terms(&at, share * w, lights, counters);
+            terms += t;
+            visible += seen * w;
         }
+        (terms, visible)
     }
 
     /// The shading normal at `hit` bent by its material's normal texture, in the file's

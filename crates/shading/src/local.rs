@@ -170,10 +170,10 @@ mod tests {
     /// ambient light is not shadowed); a share of 1 is the unblocked light to the bit.
     #[test]
     fn a_light_share_scales_the_shadowed_terms() {
-        let light = Light::point(Vec3::new(0.3, 0.2, 1.0), Rgb::grey(2.0));
+        let light = Light { ambient: Rgb::grey(0.3), ..Light::point(Vec3::new(0.3, 0.2, 1.0), Rgb::grey(2.0)) };
         let lights = std::slice::from_ref(&light);
         let full = local_illumination(&up_surface(), &plastic(), lights, Rgb::BLACK, &mut Unoccluded);
-        assert!(!full.diffuse.is_black() && !full.specular.is_black());
+        assert!(!full.diffuse.is_black() && !full.specular.is_black() && !full.ambient.is_black());
         let quarter = local_illumination(&up_surface(), &plastic(), lights, Rgb::BLACK, &mut Share(0.25));
         assert_eq!(quarter.diffuse, full.diffuse * 0.25);
         assert_eq!(quarter.specular, full.specular * 0.25);

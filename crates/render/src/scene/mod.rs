@@ -328,8 +328,6 @@ impl Scene {
         self.meshes.iter().map(Mesh::n_triangles).sum()
     }
 
-    /// True when some material reflects (kr non-black): only then are reflection rays
-    /// worth tracing.
     /// True when some material is lit in viewer units (mapped from glTF's PBR
     /// parameters rather than written for whitted).
     pub fn has_viewer_units(&self) -> bool {

@@ -351,17 +351,22 @@ pub fn material_from_pbr_f0(base: Rgb, metallic: f32, roughness: f32, f0: Rgb) -
     let roughness = roughness.clamp(0.0, 1.0);
     let kd = base * (1.0 - metallic);
     let ks = f0 * (1.0 - metallic) + base * metallic;
-    let alpha2 = (roughness * roughness).powi(2).max(1e-12);
-    let shininess = (2.0 / alpha2 - 2.0).clamp(1.0, 10000.0);
     let kr = base * (metallic * (1.0 - roughness).powi(2));
-    let reflectance = Reflectance {
-        ka: ambient_reflectance(kd, ks, kr),
-        kd,
-        ks,
-        shininess,
-        model: Model::Phong,
-        units: Units::Viewer,
-    };
+    viewer_material(kd, ks, phong_exponent(roughness), kr)
+}
+
+/// The Phong exponent with the highlight width of glTF's roughness `r` (in [0, 1]):
+/// `2 / alpha² - 2` with `alpha = r²` (Walter et al. 2007, eq. 33), clamped to [1, 10000].
+fn phong_exponent(roughness: f32) -> f32 {
+    let alpha2 = (roughness * roughness).powi(2).max(1e-12);
+    (2.0 / alpha2 - 2.0).clamp(1.0, 10000.0)
+}
+
+/// A Phong material lit in [`Units::Viewer`], with the mapped `ka`
+/// ([`ambient_reflectance`]).
+fn viewer_material(kd: Rgb, ks: Rgb, shininess: f32, kr: Rgb) -> Material {
+    let ka = ambient_reflectance(kd, ks, kr);
+    let reflectance = Reflectance { ka, kd, ks, shininess, model: Model::Phong, units: Units::Viewer };
     Material { name: String::new(), reflectance, kr }
 }
 
@@ -375,19 +380,9 @@ pub fn material_from_spec_gloss(diffuse: Rgb, specular: Rgb, glossiness: f32) ->
     let roughness = 1.0 - glossiness.clamp(0.0, 1.0);
     let ks = Rgb::new(specular.r.clamp(0.0, 1.0), specular.g.clamp(0.0, 1.0), specular.b.clamp(0.0, 1.0));
     let kd = diffuse * (1.0 - ks.max_component());
-    let alpha2 = (roughness * roughness).powi(2).max(1e-12);
-    let shininess = (2.0 / alpha2 - 2.0).clamp(1.0, 10000.0);
     let above = |c: f32| ((c - 0.04) / 0.96).max(0.0);
     let kr = Rgb::new(above(ks.r), above(ks.g), above(ks.b)) * (1.0 - roughness).powi(2);
-    let reflectance = Reflectance {
-        ka: ambient_reflectance(kd, ks, kr),
-        kd,
-        ks,
-        shininess,
-        model: Model::Phong,
-        units: Units::Viewer,
-    };
-    Material { name: String::new(), reflectance, kr }
+    viewer_material(kd, ks, phong_exponent(roughness), kr)
 }
 
 /// `ka` of a mapped material: what it reflects of light from all around, `kd + (ks -
@@ -637,7 +632,8 @@ mod tests {
             "t.gltf",
             None,
         );
-        assert!(err.is_err());
+        let err = err.map(|_| ()).unwrap_err().to_string();
+        assert!(err.contains("transmissionFactor 2 is not in [0, 1]"), "{err}");
     }
 
     /// An RGBA PNG of `texels` (one row) as a data URI.
