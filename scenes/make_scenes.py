@@ -146,6 +146,16 @@ def quat_axis_angle(axis, degrees):
     return (a[0] * s, a[1] * s, a[2] * s, math.cos(h))
 
 
+def quat_mul(a, b):
+    """The rotation `a` after `b` (Hamilton product, (x, y, z, w))."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+            aw * bw - ax * bx - ay * by - az * bz)
+
+
 def look_rotation(forward, up=Y):
     """Rotation that maps local -Z to `forward` and local +Y as close as possible to `up`."""
     f = normalize(forward)
@@ -332,6 +342,7 @@ class Gltf:
         self.accessors = []
         self.meshes = []
         self.materials = []
+        self.extensions_used = ["KHR_lights_punctual"]
         self.nodes = []
         self.cameras = []
         self.lights = []
@@ -383,7 +394,8 @@ class Gltf:
 
     # -- materials, meshes, nodes
 
-    def material(self, name, kd, ks=0.0, shininess=1.0, kr=0.0, ka=None, double_sided=False, model="phong"):
+    def material(self, name, kd, ks=0.0, shininess=1.0, kr=0.0, ka=None, double_sided=False, model="phong",
+                 kt=0.0, ior=1.5, thickness=0.0):
         """Phong material.  ka defaults to kd.  The PBR block is an approximation of
         the same intent for other viewers: mirrors are metallic 1 roughness 0 with
         base = kr; otherwise base = kd, metallic 0 and roughness from the Phong
@@ -416,6 +428,21 @@ class Gltf:
                 }
             },
         }
+        if kt > 0.0:
+            # glass: kt and ior for whitted, and the glTF extensions that say the same to
+            # other viewers (a solid when it has a thickness, else a thin wall)
+            mat["extras"]["whitted_phong"]["kt"] = phong_value(kt)
+            mat["extras"]["whitted_phong"]["ior"] = clean(ior)
+            mat["pbrMetallicRoughness"]["roughnessFactor"] = 0.0
+            mat["extensions"] = {
+                "KHR_materials_transmission": {"transmissionFactor": clean(max(color3(kt)))},
+                "KHR_materials_ior": {"ior": clean(ior)},
+            }
+            if thickness > 0.0:
+                mat["extensions"]["KHR_materials_volume"] = {"thicknessFactor": clean(thickness)}
+            for ext in mat["extensions"]:
+                if ext not in self.extensions_used:
+                    self.extensions_used.append(ext)
         self.materials.append(mat)
         return len(self.materials) - 1
 
@@ -548,7 +575,7 @@ class Gltf:
         self.check_frame()
         doc = {
             "asset": {"version": "2.0", "generator": GENERATOR},
-            "extensionsUsed": ["KHR_lights_punctual"],
+            "extensionsUsed": self.extensions_used,
             "scene": 0,
             "scenes": [
                 {
@@ -698,6 +725,43 @@ def blinn():
     g.point_light("lamp", (-3.0, 4.0, 1.0), 1.0, 30.0)
     g.camera("camera", eye=(0.0, 1.2, 5.0), target=(0.0, 0.5, 0.0), yfov_deg=26.0, width=640, height=300)
     g.write(ambient=0.03, background=[0.02, 0.02, 0.03], width=640, height=300)
+
+
+def glass():
+    """Whitted's refraction: a glass sphere (n 1.5, r 0.6) in front of a checkered
+    wall whose upper half is red and white and lower half blue and white, so that the
+    sphere, a ball lens with its focus 0.9 m behind its centre and the wall 5 m behind
+    it, shows the wall upside down (blue above, red below); beside it a glass cube turned
+    about two axes, whose faces seen from inside reflect totally past the critical angle
+    (41.8°)."""
+    g = Gltf("glass")
+    white = g.material("white_tile", kd=0.8, double_sided=True)
+    red = g.material("red_tile", kd=[0.8, 0.1, 0.08], double_sided=True)
+    blue = g.material("blue_tile", kd=[0.08, 0.15, 0.8], double_sided=True)
+    glass_mat = g.material("glass", kd=0.0, ka=0.0, ks=0.8, shininess=400.0, kt=1.0, ior=1.5, thickness=1.2)
+    wall_z, tile, split = -5.0, 0.5, 1.0
+    tiles = {white: [], red: [], blue: []}
+    for i in range(-11, 11):
+        for j in range(-7, 7):
+            c = ((i + 0.5) * tile, split + (j + 0.5) * tile, wall_z)
+            colored = red if c[1] > split else blue
+            tiles[white if (i + j) % 2 == 0 else colored].append(quad(c, Z, X, tile / 2.0, tile / 2.0))
+    for mat, name in ((white, "wall_white"), (red, "wall_red"), (blue, "wall_blue")):
+        g.node(name, mesh=g.mesh(name, g.geometry(merge(*tiles[mat])), mat))
+    r, sc = 0.6, (-0.45, 1.0, 0.0)
+    sphere = uv_sphere(r, segments=128, rings=64)
+    assert check_closed(sphere) > 0.0
+    g.node("glass_sphere", mesh=g.mesh("glass_sphere", g.geometry(sphere), glass_mat), translation=sc)
+    h, cc = 0.3, (0.95, 1.0, 0.2)
+    cube = box(h)
+    assert check_closed(cube) > 0.0
+    tilt = quat_mul(quat_axis_angle(Y, 35.0), quat_axis_angle(X, 25.0))
+    g.node("glass_cube", mesh=g.mesh("glass_cube", g.geometry(cube), glass_mat), translation=cc, rotation=tilt)
+    g.point_light("lamp", (1.5, 3.0, 2.5), 1.0, 40.0)
+    g.camera("camera", eye=(0.0, 1.0, 3.2), target=(0.2, 1.0, 0.0), yfov_deg=40.0, width=640, height=400)
+    g.must_see("glass_sphere centre", sc)
+    g.must_see("glass_cube centre", cc)
+    g.write(ambient=0.05, background=[0.1, 0.12, 0.18], width=640, height=400)
 
 
 def light_terms():
@@ -970,7 +1034,8 @@ def analytic_sphere():
 
 
 def main():
-    for build in (cornell, shininess, colors, lights, mirrors, mirror_box, analytic_sphere, shading, light_terms, blinn):
+    for build in (cornell, shininess, colors, lights, mirrors, mirror_box, analytic_sphere, shading, light_terms, blinn,
+                  glass):
         if VERBOSE:
             print("%s:" % build.__name__)
         build()

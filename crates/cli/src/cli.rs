@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
-use whitted::integrator::{Frequency, MAX_DEPTH, MIN_THROUGHPUT, Settings};
+use whitted::integrator::{Frequency, MAX_DEPTH, MIN_THROUGHPUT, Settings, ShadowRule};
 use whitted::job::{self, Job, SceneSource};
 use whitted::output::{
     Display, Exposure,
@@ -122,8 +122,9 @@ struct RenderArgs {
     #[arg(short, long = "output", value_name = "OUT")]
     outputs: Vec<PathBuf>,
 
-    /// Mirror bounces. 0 is local illumination only (Phong with shadows); each bounce
-    /// adds kr times the light seen in the mirror direction.
+    /// Mirror and refraction bounces. 0 is local illumination only (Phong with shadows);
+    /// each bounce adds kr times the light seen in the mirror direction and, through
+    /// glass, the light refracted (docs/refraction.md).
     #[arg(long, default_value_t = MAX_DEPTH, value_name = "D")]
     max_depth: u32,
 
@@ -351,6 +352,12 @@ struct RenderOptions {
     #[arg(long)]
     brdf: bool,
 
+    /// What transmissive surfaces (glass) do to shadow rays, which are never bent:
+    /// attenuate (Whitted's rule: the light is multiplied by each surface's kt, so
+    /// glass casts a light, tinted shadow) or block (a full shadow). docs/refraction.md.
+    #[arg(long, value_enum, default_value_t = ShadowRule::Attenuate, value_name = "RULE")]
+    glass_shadows: ShadowRule,
+
     /// Fail (exit 1, no output written) when the stability audit counts anything:
     /// non-finite samples, light terms clamped to stay finite, shadow rays blocked by
     /// their own triangle.
@@ -389,6 +396,7 @@ impl RenderOptions {
                 roulette_from: self.roulette,
                 shading: self.shading,
                 brdf: self.brdf,
+                shadow_rule: self.glass_shadows,
             },
             display: Display { tone_map: self.tonemap, ..Display::default() },
             exposure: self.exposure,

@@ -8,7 +8,7 @@ use std::process::{Command, Output};
 use exr::prelude::FlatSamples;
 
 const SCENES: &[&str] =
-    &["cornell", "shininess", "colors", "lights", "mirrors", "mirror_box", "shading", "light_terms", "blinn"];
+    &["cornell", "shininess", "colors", "lights", "mirrors", "mirror_box", "shading", "light_terms", "blinn", "glass"];
 
 fn repo() -> PathBuf {
     PathBuf::from(env!("WHITTED_ROOT"))
@@ -416,57 +416,82 @@ fn diff_measures_like_idiff() {
 #[test]
 fn additive_layers_sum_to_beauty() {
     let dir = scratch("layers");
-    let scene = scene_path("cornell");
-    let (deep, flat) = (dir.join("deep.exr"), dir.join("flat.exr"));
+    // The glass scene's transmitted light is its own layer.
+    let (_, transmitting) = sums_of_layers(&dir, "glass");
+    assert!(transmitting > 1000, "the glass must transmit: {transmitting}");
+    let (reflecting, _) = sums_of_layers(&dir, "cornell");
+    assert!(reflecting > 100, "the mirror sphere must add reflection: {reflecting}");
+    let (_, _, d) = read_exr(&dir.join("cornell-deep.exr"));
+    let (_, _, f) = read_exr(&dir.join("cornell-flat.exr"));
+    shadow_and_dropped_layers(&dir, &d, &f);
+}
+
+/// Renders `scenes/NAME.gltf` at depth 5 and 0 into `dir` and checks that the additive
+/// layers of the first sum to its beauty and that its local layer is the second's
+/// beauty; returns how many channel values the reflection and transmission layers lift
+/// above 1e-3.
+fn sums_of_layers(dir: &Path, name: &str) -> (usize, usize) {
+    let scene = scene_path(name);
+    let (deep, flat) = (dir.join(format!("{name}-deep.exr")), dir.join(format!("{name}-flat.exr")));
     for (out, depth) in [(&deep, "5"), (&flat, "0")] {
         let args = ["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--width", "80", "--height", "60"];
-        assert_success(&whitted(&[&args[..], &["--spp", "4", "--max-depth", depth, "-q"]].concat(), &dir));
+        assert_success(&whitted(&[&args[..], &["--spp", "4", "--max-depth", depth, "-q"]].concat(), dir));
     }
     let (_, _, d) = read_exr(&deep);
     let (_, _, f) = read_exr(&flat);
-    let mut reflecting = 0;
+    let (mut reflecting, mut transmitting) = (0, 0);
     for c in ["R", "G", "B"] {
         let beauty = channel(&d, c);
         let layer = |name: &str| channel(&d, &format!("{name}.{c}")).to_vec();
-        let (a, di, s, r, b, e, l) = (
+        let (a, di, s, r, t, b, e, l) = (
             layer("ambient"),
             layer("diffuse"),
             layer("specular"),
             layer("reflection"),
+            layer("transmission"),
             layer("background"),
             layer("emission"),
             layer("local"),
         );
         for p in 0..beauty.len() {
-            let sum = a[p] + di[p] + s[p] + r[p] + b[p] + e[p];
+            let sum = a[p] + di[p] + s[p] + r[p] + t[p] + b[p] + e[p];
             assert!(
                 (beauty[p] - sum).abs() <= 1e-5 * beauty[p].abs().max(1e-3),
                 "{c} pixel {p}: {} against {sum}",
                 beauty[p]
             );
             // The local layer of the deep render is the beauty of the depth-0 render.
-            assert!((l[p] - channel(&f, c)[p]).abs() <= 1e-5 * l[p].abs().max(1e-3), "{c} pixel {p}: local layer");
+            assert!(
+                (l[p] - channel(&f, c)[p]).abs() <= 1e-5 * l[p].abs().max(1e-3),
+                "{name} {c} pixel {p}: local layer"
+            );
             reflecting += usize::from(r[p] > 1e-3);
+            transmitting += usize::from(t[p] > 1e-3);
         }
     }
-    assert!(reflecting > 100, "the mirror sphere must add reflection: {reflecting}");
+    (reflecting, transmitting)
+}
+
+/// The shadow and dropped layers of the Cornell box at depth 5 (`d`) and 0 (`f`), and
+/// the dropped layer of the facing mirrors cut at depth 2 (rendered into `dir`).
+fn shadow_and_dropped_layers(dir: &Path, d: &[(String, Vec<f32>)], f: &[(String, Vec<f32>)]) {
     // One light: the shadow layer lies in [0, 1] and takes both end values; the
     // recursion mask is zero at depth 0 (nothing recursed, nothing cut).
-    assert!(channel(&d, "shadow").iter().all(|v| (0.0..=1.0).contains(v)));
-    assert!(channel(&d, "shadow").contains(&0.0) && channel(&d, "shadow").contains(&1.0));
-    assert!(channel(&f, "dropped").iter().all(|&v| v == 0.0));
+    assert!(channel(d, "shadow").iter().all(|v| (0.0..=1.0).contains(v)));
+    assert!(channel(d, "shadow").contains(&0.0) && channel(d, "shadow").contains(&1.0));
+    assert!(channel(f, "dropped").iter().all(|&v| v == 0.0));
     // Between the facing mirrors of mirrors.gltf, depth 2 cuts paths: the mask shows them.
     let cut = dir.join("cut.exr");
     let mirrors = scene_path("mirrors");
     let args = ["render", mirrors.to_str().unwrap(), "-o", cut.to_str().unwrap(), "--width", "64", "--height", "48"];
-    assert_success(&whitted(&[&args[..], &["--max-depth", "2", "-q"]].concat(), &dir));
+    assert_success(&whitted(&[&args[..], &["--max-depth", "2", "-q"]].concat(), dir));
     let (_, _, m) = read_exr(&cut);
     let masked = channel(&m, "dropped").iter().filter(|&&v| v > 0.0).count();
     assert!(masked > 100, "only {masked} pixels are marked as cut at depth 2");
 }
 
-/// The bounce layers split `reflection` by bounce (bounce1..bounce16, then
-/// bounce_rest), and the light layers split the first hit's terms by light; recording
+/// The bounce layers split `reflection` (and, through glass, `transmission`) by bounce
+/// (bounce1..bounce16, then bounce_rest), and the light layers split the first hit's terms by light; recording
 /// them changes no other value.
 #[test]
 fn bounce_and_light_layers_split_their_sums() {
@@ -501,6 +526,19 @@ fn bounce_and_light_layers_split_their_sums() {
         assert!(layers[0].iter().any(|&v| v > 1e-2), "the first bounce brings light");
     }
     assert!(deep_pixels > 50, "only {deep_pixels} pixel values see a third bounce");
+
+    // Through glass the bounces split the reflected and the transmitted light together.
+    let g = render("glass", "glass.exr", &["--aov", "reflection,transmission,bounce"]);
+    for c in ["R", "G", "B"] {
+        let (reflection, transmission) =
+            (channel(&g, &format!("reflection.{c}")), channel(&g, &format!("transmission.{c}")));
+        let layers: Vec<&[f32]> = (1..=5).map(|k| channel(&g, &format!("bounce{k}.{c}"))).collect();
+        for p in 0..reflection.len() {
+            let sum: f32 = layers.iter().map(|l| l[p]).sum();
+            let secondary = reflection[p] + transmission[p];
+            assert!(close(sum, secondary), "glass {c} pixel {p}: bounces sum to {sum}, secondary light {secondary}");
+        }
+    }
 
     // Three lights: their terms sum to the diffuse and specular layers; the ambient
     // layer adds the scene's own ambient light (0.05 times ka) to theirs.
@@ -657,9 +695,9 @@ fn aov_selects_layers_and_half_halves_them() {
     let only = run("only.exr", &["--aov", "Z,N"]);
     assert_eq!(names(&only), ["A", "B", "G", "N.X", "N.Y", "N.Z", "R", "Z"]);
     let all = run("all.exr", &["--aov", "all"]);
-    // 39 fixed channels (emission among them), bounce1..5 (the default depth) and one
-    // light's nine.
-    assert_eq!(names(&all).len(), 39 + 5 * 3 + 9);
+    // 42 fixed channels (emission and transmission among them), bounce1..5 (the default
+    // depth) and one light's nine.
+    assert_eq!(names(&all).len(), 42 + 5 * 3 + 9);
     assert!(names(&all).iter().any(|n| n == "P.X") && names(&all).iter().any(|n| n == "material_id"));
     let half = run("half.exr", &["--aov", "all", "--half"]);
     for c in &half.layer_data[0].channel_data.list {

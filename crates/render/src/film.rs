@@ -48,6 +48,9 @@ pub struct PixelValue {
     /// The light the surfaces seen emit themselves (glTF's emissive), means over all
     /// samples like `color`.
     pub emission: Rgb,
+    /// Everything the rays transmitted at the first hit added (refracted, or through
+    /// a thin wall, all depths), means over all samples like `color`.
+    pub transmission: Rgb,
 }
 
 // The layout `PixelValue::floats` relies on: only f32, no padding.
@@ -57,7 +60,7 @@ const _: () = assert!(
 
 impl PixelValue {
     /// How many f32 a pixel holds.
-    pub const FLOATS: usize = 36;
+    pub const FLOATS: usize = 39;
 
     /// The pixel's values in the order of its fields (`offset_of!(PixelValue, normal.y) /
     /// 4` is the index of the normal's y).

@@ -171,6 +171,8 @@ pub struct MaterialInfo {
     /// The Phong parameters of its factors (before any texture).
     pub reflectance: Reflectance,
     pub kr: Rgb,
+    /// What it transmits (refraction, docs/refraction.md), if anything.
+    pub transmission: Option<whitted_shading::Transmission>,
     pub alpha_mode: AlphaMode,
     /// The base color factor's alpha.
     pub alpha: f32,
@@ -658,6 +660,7 @@ fn materials(doc: &gltf::Document, raw: &Value, scene: &Scene) -> Vec<MaterialIn
                 mapping,
                 reflectance: sm.material.reflectance,
                 kr: sm.material.kr,
+                transmission: sm.material.transmission,
                 alpha_mode: sm.alpha_mode,
                 alpha: sm.alpha,
                 double_sided: sm.double_sided,
@@ -1004,12 +1007,29 @@ impl fmt::Display for MaterialInfo {
         if self.unlit.is_none() && self.mapping != Mapping::WhittedPhong && per_texel {
             write!(f, " (factors; mapped again at each texel)")?;
         }
+        if let Some(t) = &self.transmission {
+            write!(f, "; transmits {} tinted {}, ior {}", num(t.factor), rgb(t.tint), num(t.ior))?;
+            if t.thin {
+                write!(f, ", a thin wall")?;
+            } else {
+                write!(f, ", a solid")?;
+                if t.attenuation_distance.is_finite() {
+                    let (c, d) = (rgb(t.attenuation_color), num(t.attenuation_distance));
+                    write!(f, " absorbing to {c} over {d} m")?;
+                }
+            }
+        }
         match self.alpha_mode {
             AlphaMode::Opaque => write!(f, "; alpha OPAQUE")?,
             AlphaMode::Mask { cutoff } => write!(f, "; alpha MASK cutoff {}, factor {}", num(cutoff), num(self.alpha))?,
             AlphaMode::Blend => write!(f, "; alpha BLEND, factor {}", num(self.alpha))?,
         }
-        write!(f, "; {}", if self.double_sided { "double-sided" } else { "single-sided (invisible from behind)" })?;
+        let sides = match (self.double_sided, self.transmission.is_some_and(|t| !t.thin)) {
+            (true, _) => "double-sided",
+            (false, true) => "single-sided (a solid: its inside is seen from within)",
+            (false, false) => "single-sided (invisible from behind)",
+        };
+        write!(f, "; {sides}")?;
         if self.textures.is_empty() {
             write!(f, "; textures: none")?;
         } else {

@@ -11,8 +11,8 @@ use glam::Vec3;
 use rayon::prelude::*;
 use whitted_geometry::{Accel, Hit, Ray, SpawnPoint};
 use whitted_shading::{
-    LightSample, LocalTerms, Model, Reflectance, Rgb, SurfacePoint, Visibility, light_contribution, local_illumination,
-    phong,
+    LightSample, LocalTerms, Model, Reflectance, Rgb, SurfacePoint, Visibility, dielectric, light_contribution,
+    local_illumination, phong,
 };
 
 use crate::camera::{Camera, PrimaryRays};
@@ -57,6 +57,22 @@ pub struct Settings {
     /// Reads classic materials (`whitted_phong`) as BRDFs: the Lambert `kd/π` and the
     /// energy-normalised lobe ([`whitted_shading::Units::Normalised`], `--brdf`).
     pub brdf: bool,
+    /// What transmissive surfaces do to shadow rays (`--glass-shadows`).
+    pub shadow_rule: ShadowRule,
+}
+
+/// What a transmissive surface does to a shadow ray that crosses it
+/// (`--glass-shadows`; docs/refraction.md). Either way the ray is not bent: the light
+/// it finds is the one a straight line reaches.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum ShadowRule {
+    /// Whitted's rule: the light is multiplied by the surface's kt (its transmission
+    /// times its tint) at each surface crossed, so glass casts a light, tinted shadow.
+    #[default]
+    Attenuate,
+    /// Transmissive surfaces block light like opaque ones: glass casts a full shadow.
+    Block,
 }
 
 /// How often the lighting model is evaluated (`--shading`): the notes' question of
@@ -90,6 +106,7 @@ impl Default for Settings {
             roulette_from: None,
             shading: Frequency::Pixel,
             brdf: false,
+            shadow_rule: ShadowRule::Attenuate,
         }
     }
 }
@@ -108,6 +125,12 @@ pub struct Counters {
     pub primary_rays: u64,
     pub shadow_rays: u64,
     pub reflection_rays: u64,
+    /// Rays transmitted through a transmissive surface (refracted, or straight on
+    /// through a thin one).
+    pub refraction_rays: u64,
+    /// Hits on a transmissive solid from inside past the critical angle: everything
+    /// reflected, no refracted ray.
+    pub total_internal_reflections: u64,
     /// Camera and mirror rays continued past the back of a single-sided surface (glTF's
     /// `doubleSided: false`, invisible from behind as viewers draw it).
     pub pass_through_rays: u64,
@@ -145,6 +168,8 @@ impl std::ops::AddAssign for Counters {
         self.primary_rays += o.primary_rays;
         self.shadow_rays += o.shadow_rays;
         self.reflection_rays += o.reflection_rays;
+        self.refraction_rays += o.refraction_rays;
+        self.total_internal_reflections += o.total_internal_reflections;
         self.pass_through_rays += o.pass_through_rays;
         self.non_finite_samples += o.non_finite_samples;
         self.depth_limited += o.depth_limited;
@@ -160,7 +185,7 @@ impl std::ops::AddAssign for Counters {
 
 impl Counters {
     pub fn total_rays(&self) -> u64 {
-        self.primary_rays + self.shadow_rays + self.reflection_rays + self.pass_through_rays
+        self.primary_rays + self.shadow_rays + self.reflection_rays + self.refraction_rays + self.pass_through_rays
     }
 }
 
@@ -184,7 +209,8 @@ pub fn render(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Rendered {
     let start = Instant::now();
-    let max_depth = if scene.has_mirrors() { settings.max_depth } else { 0 };
+    let refractive = scene.has_transmission();
+    let max_depth = if scene.has_mirrors() || refractive { settings.max_depth } else { 0 };
     let bounce_names = bounce_names(spec.bounce_layers, max_depth);
     let n_lights = if spec.light_layers { scene.lights.len() } else { 0 };
     let (width, height) = (spec.width, spec.height);
@@ -199,7 +225,8 @@ pub fn render(
         rays: camera.rays(width as f32 / height as f32),
         n_bounce_slots: bounce_names.len(),
         n_light_slots: n_lights,
-        transparent: scene.has_transparency(),
+        transparent: scene.has_transparency() || (refractive && settings.shadow_rule == ShadowRule::Attenuate),
+        refractive,
     };
     let n_tiles = n_tiles(width, height);
     let done = std::sync::atomic::AtomicUsize::new(0);
@@ -298,8 +325,17 @@ struct BandScratch {
     counters: Counters,
     bounces: Vec<Rgb>,
     lights: Vec<LocalTerms>,
-    /// Scratch space for [`Tracer::mirror_chain`], reused by the band's samples.
-    path: Vec<Bounce>,
+    /// Scratch space for the samples' secondary rays, reused.
+    paths: Paths,
+}
+
+/// Scratch space for secondary rays: the followed bounces of a mirror chain
+/// ([`Tracer::mirror_chain`]) and the rays still to trace of a ray tree
+/// ([`Tracer::ray_tree`]).
+#[derive(Default)]
+struct Paths {
+    chain: Vec<Bounce>,
+    tree: Vec<Node>,
 }
 
 /// The most surfaces a ray is continued through: single-sided back faces and cut-outs'
@@ -335,8 +371,12 @@ struct Tracer<'a> {
     /// How many bounce and light layers the film records.
     n_bounce_slots: usize,
     n_light_slots: usize,
-    /// True when some material lets light through ([`Scene::has_transparency`]).
+    /// True when shadow rays may pass surfaces: some material lets light through
+    /// ([`Scene::has_transparency`]), or transmits it under [`ShadowRule::Attenuate`].
     transparent: bool,
+    /// True when some material transmits ([`Scene::has_transmission`]): secondary rays
+    /// then branch ([`Tracer::ray_tree`]) instead of following one mirror chain.
+    refractive: bool,
 }
 
 /// Shadow rays from one shaded point, over the BVH's occlusion query.
@@ -347,9 +387,12 @@ struct ShadowRays<'a> {
     from: SpawnPoint,
     lights: &'a [whitted_shading::Light],
     hit: &'a Hit,
-    /// The scene, when some material lets light through (alpha MASK or BLEND): shadow
-    /// rays then walk from surface to surface ([`ShadowRays::through`]).
+    /// The scene, when some material lets light through (alpha MASK or BLEND, or
+    /// transmission under [`ShadowRule::Attenuate`]): shadow rays then walk from surface
+    /// to surface ([`ShadowRays::through`]).
     transparent: Option<&'a Scene>,
+    /// True when transmissive surfaces pass their kt ([`ShadowRule::Attenuate`]).
+    glass_passes: bool,
     rays: u64,
     /// The shares of the lights found unblocked, summed (each 1 when unblocked).
     visible: f32,
@@ -359,7 +402,7 @@ struct ShadowRays<'a> {
 }
 
 impl Visibility for ShadowRays<'_> {
-    fn light_share(&mut self, light_idx: usize, sample: &LightSample) -> f32 {
+    fn light_share(&mut self, light_idx: usize, sample: &LightSample) -> Rgb {
         let light = &self.lights[light_idx];
         let geometric_normal = self.from.geometric_normal;
         // The shading normal may see a light that the facet itself faces away from. The
@@ -376,7 +419,7 @@ impl Visibility for ShadowRays<'_> {
                 None => sample.to_light,
             };
             if self.accel.crosses_own_triangle(self.hit, self.from.point, toward) {
-                return 0.0;
+                return Rgb::BLACK;
             }
         }
         self.rays += 1;
@@ -388,18 +431,23 @@ impl Visibility for ShadowRays<'_> {
             Some(position) => self.from.spawn_ray_to(side, position),
             None => self.from.spawn_ray_from_side(side, sample.to_light),
         };
-        let share = match self.transparent {
-            Some(scene) => self.through(scene, ray, light.position()),
+        match self.transparent {
+            Some(scene) => {
+                let share = self.through(scene, ray, light.position());
+                self.visible += share.mean();
+                share
+            }
             None => match self.accel.occluder(&ray, &mut self.too_close) {
-                None => 1.0,
+                None => {
+                    self.visible += 1.0;
+                    Rgb::WHITE
+                }
                 Some(blocker) => {
                     self.own_surface += u64::from(!behind && blocker == (self.hit.mesh, self.hit.triangle));
-                    0.0
+                    Rgb::BLACK
                 }
             },
-        };
-        self.visible += share;
-        share
+        }
     }
 }
 
@@ -408,17 +456,28 @@ impl ShadowRays<'_> {
     /// light at `position`, or, without one, a directional light) in a scene with
     /// materials that let light through: the ray goes from surface to surface, each
     /// passing `1 - coverage` of the light (a cut-out's hole all of it, a BLEND
-    /// surface `1 - alpha`), up to [`MAX_LAYERS`] of them.
-    fn through(&mut self, scene: &Scene, mut ray: Ray, position: Option<Vec3>) -> f32 {
-        let mut share = 1.0f32;
+    /// surface `1 - alpha`) and, where it covers, its kt (Whitted's rule for
+    /// transmissive surfaces: attenuated, not bent; none with
+    /// [`ShadowRule::Block`]), up to [`MAX_LAYERS`] of them.
+    fn through(&mut self, scene: &Scene, mut ray: Ray, position: Option<Vec3>) -> Rgb {
+        let mut share = Rgb::WHITE;
         for _ in 0..MAX_LAYERS {
             let Some(hit) = self.accel.closest_hit_counted(&ray, &mut self.too_close) else {
                 return share;
             };
-            share *=
-                1.0 - scene.materials[hit.material as usize].coverage(&scene.textures, &[hit.uv, hit.uv1], hit.color);
-            if share <= 0.0 {
-                return 0.0;
+            let material = &scene.materials[hit.material as usize];
+            let uvs = [hit.uv, hit.uv1];
+            let coverage = material.coverage(&scene.textures, &uvs, hit.color);
+            let passed = match (self.glass_passes, coverage > 0.0) {
+                (true, true) => material.transmission_at(&scene.textures, &uvs, hit.color).map(|t| t.kt()),
+                _ => None,
+            };
+            share = match passed {
+                Some(kt) => share * (Rgb::grey(1.0 - coverage) + kt * coverage),
+                None => share * (1.0 - coverage),
+            };
+            if share.is_black() {
+                return Rgb::BLACK;
             }
             self.rays += 1;
             // On from the far side of the surface, toward the same light.
@@ -428,7 +487,7 @@ impl ShadowRays<'_> {
                 None => from.spawn_ray(ray.direction),
             };
         }
-        0.0
+        Rgb::BLACK
     }
 }
 
@@ -446,6 +505,8 @@ struct FirstHit {
     terms: LocalTerms,
     /// Everything the mirror bounces from the first hit added.
     reflection: Rgb,
+    /// Everything the rays transmitted at the first hit added.
+    transmission: Rgb,
     /// The light the surfaces seen emit.
     emission: Rgb,
     /// Share of the scene's lights that reach the first hit unblocked.
@@ -477,6 +538,64 @@ struct Shaded {
 struct Bounce {
     local: Rgb,
     factor: Rgb,
+}
+
+/// A secondary ray of a ray tree still to trace ([`Tracer::ray_tree`]).
+#[derive(Clone, Copy)]
+struct Node {
+    ray: Ray,
+    /// What the light the ray brings is multiplied by on its way to the camera.
+    throughput: Rgb,
+    /// The bounce the ray's hit will be (1 for a ray leaving the first hit).
+    depth: u32,
+    /// The solids the ray travels inside.
+    media: Media,
+}
+
+/// The most nested solids a ray keeps track of; entering one more forgets the
+/// outermost.
+const MAX_MEDIA: usize = 4;
+
+/// The transmissive solids a ray is inside, innermost last, by material: the nested
+/// media of docs/refraction.md in their simple form. Entering a solid pushes its
+/// material; leaving one removes the innermost entry of its material (or nothing, for
+/// a ray that never entered it: a camera inside glass). The index outside a solid is
+/// that of the medium below it, or 1.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Media {
+    n: u8,
+    inside: [u32; MAX_MEDIA],
+}
+
+impl Media {
+    fn innermost(&self) -> Option<u32> {
+        self.n.checked_sub(1).map(|i| self.inside[i as usize])
+    }
+
+    fn entering(mut self, material: u32) -> Media {
+        if self.n as usize == MAX_MEDIA {
+            self.inside.copy_within(1.., 0);
+            self.n -= 1;
+        }
+        self.inside[self.n as usize] = material;
+        self.n += 1;
+        self
+    }
+
+    fn leaving(mut self, material: u32) -> Media {
+        if let Some(i) = self.inside[..self.n as usize].iter().rposition(|&m| m == material) {
+            self.inside.copy_within(i + 1..self.n as usize, i);
+            self.n -= 1;
+        }
+        self
+    }
+}
+
+/// The mirror direction at `s`: about the shading normal, or, where that sends the ray
+/// into the surface, about the geometric normal.
+fn mirror_direction(s: &Shaded) -> Vec3 {
+    let direction = phong::reflect(s.to_viewer, s.normal);
+    if direction.dot(s.geometric_normal) <= 0.0 { phong::reflect(s.to_viewer, s.geometric_normal) } else { direction }
 }
 
 /// Where a path goes after a mirror hit.
@@ -524,7 +643,7 @@ impl Tracer<'_> {
                     counters: Counters::default(),
                     bounces: Vec::with_capacity(bo.len()),
                     lights: Vec::with_capacity(li.len()),
-                    path: Vec::new(),
+                    paths: Paths::default(),
                 };
                 let y0 = b * BAND_ROWS as usize;
                 for (r, row) in rows.chunks_mut(width.max(1)).enumerate() {
@@ -585,7 +704,7 @@ impl Tracer<'_> {
                 coverage: 0.0,
             };
             let dropped_before = counters.dropped_throughput;
-            let radiance = self.trace(&ray, (x, y, i), counters, &mut record, &mut scratch.path);
+            let radiance = self.trace(&ray, (x, y, i), counters, &mut record, &mut scratch.paths);
             value.dropped += (counters.dropped_throughput - dropped_before) as f32;
             if !radiance.is_finite() {
                 // The sample counts as black in every layer.
@@ -613,6 +732,7 @@ impl Tracer<'_> {
                 value.diffuse += f.terms.diffuse;
                 value.specular += f.terms.specular;
                 value.reflection += f.reflection;
+                value.transmission += f.transmission;
                 value.emission += f.emission;
                 value.shadow += f.lit;
             }
@@ -628,6 +748,7 @@ impl Tracer<'_> {
         value.diffuse = value.diffuse * inv;
         value.specular = value.specular * inv;
         value.reflection = value.reflection * inv;
+        value.transmission = value.transmission * inv;
         value.emission = value.emission * inv;
         value.background = value.background * inv;
         value.dropped *= inv;
@@ -657,14 +778,19 @@ impl Tracer<'_> {
     /// [`MAX_LAYERS`] surfaces (past them it sees nothing): the back of a single-sided
     /// surface (its winding's front faces away from the ray) and a cut-out's hole.
     /// Shadow rays do not pass single-sided backs: such a wall still blocks light from
-    /// both sides, so no light leaks.
+    /// both sides, so no light leaks. A transmissive solid's inside is always seen.
     #[inline(always)]
     fn seen_hit(&self, ray: &Ray, mut hit: Option<Hit>, counters: &mut Counters) -> Option<(Hit, f32)> {
         let scene = self.scene;
         for _ in 0..MAX_LAYERS {
             let h = hit?;
             let material = &scene.materials[h.material as usize];
-            if material.double_sided || h.geometric_normal.dot(ray.direction) <= 0.0 {
+            // The inside of a solid that transmits is seen from within, whatever its
+            // winding says: it is where rays leave it.
+            if material.double_sided
+                || h.geometric_normal.dot(ray.direction) <= 0.0
+                || material.material.transmission.is_some_and(|t| !t.thin)
+            {
                 let coverage = material.coverage(&scene.textures, &[h.uv, h.uv1], h.color);
                 if coverage > 0.0 {
                     return Some((h, coverage));
@@ -690,14 +816,14 @@ impl Tracer<'_> {
     /// surface of alpha `a`, `1 - a` of what lies behind it, traced the same way (its
     /// light added to the same additive layers, so that they still sum to the beauty).
     /// `sample` is `(x, y, sample index)`, the key of the path's roulette decisions;
-    /// `path` is scratch space for the chain.
+    /// `paths` is scratch space for the secondary rays.
     fn trace(
         &self,
         ray: &Ray,
         sample: (u32, u32, u32),
         counters: &mut Counters,
         record: &mut SampleRecord,
-        path: &mut Vec<Bounce>,
+        paths: &mut Paths,
     ) -> Rgb {
         let scene = self.scene;
         // A camera ray leaves no surface: its search has no self-hit to count.
@@ -715,11 +841,11 @@ impl Tracer<'_> {
             instance: s.hit.instance,
             ..FirstHit::default()
         };
-        let (mut radiance, visible) = self.surface_light(&s, coverage, &mut first, sample, counters, record, path);
+        let (mut radiance, visible) = self.surface_light(&s, coverage, &mut first, sample, counters, record, paths);
         first.lit = if scene.lights.is_empty() { 0.0 } else { visible / scene.lights.len() as f32 };
         record.coverage = coverage;
         if coverage < 1.0 {
-            radiance += self.behind_blend(ray, s.hit, 1.0 - coverage, &mut first, sample, counters, record, path);
+            radiance += self.behind_blend(ray, s.hit, 1.0 - coverage, &mut first, sample, counters, record, paths);
         }
         record.first = Some(first);
         radiance
@@ -739,7 +865,7 @@ impl Tracer<'_> {
         sample: (u32, u32, u32),
         counters: &mut Counters,
         record: &mut SampleRecord,
-        path: &mut Vec<Bounce>,
+        paths: &mut Paths,
     ) -> (Rgb, f32) {
         let (terms, visible) = self.local_at(s, share, record.lights, counters);
         first.terms.ambient += terms.ambient;
@@ -748,11 +874,14 @@ impl Tracer<'_> {
         let emitted = s.emission * share;
         first.emission += emitted;
         let local = terms.total() + emitted;
+        if self.refractive {
+            return (local + self.first_branches(s, share, first, sample, counters, record, paths), visible);
+        }
         let radiance = match self.next_bounce(s, 0, Rgb::grey(share), sample, counters) {
             None => local,
             Some(next) => {
                 let reflection =
-                    next.factor * self.mirror_chain(next.ray, next.throughput, sample, counters, record, path) * share;
+                    next.factor * self.mirror_chain(next.ray, next.throughput, sample, counters, record, paths) * share;
                 first.reflection += reflection;
                 local + reflection
             }
@@ -775,7 +904,7 @@ impl Tracer<'_> {
         sample: (u32, u32, u32),
         counters: &mut Counters,
         record: &mut SampleRecord,
-        path: &mut Vec<Bounce>,
+        paths: &mut Paths,
     ) -> Rgb {
         let mut radiance = Rgb::BLACK;
         for _ in 1..MAX_LAYERS {
@@ -791,7 +920,7 @@ impl Tracer<'_> {
             };
             let s = self.shaded(h, ray);
             let share = weight * coverage;
-            radiance += self.surface_light(&s, share, first, sample, counters, record, path).0;
+            radiance += self.surface_light(&s, share, first, sample, counters, record, paths).0;
             record.coverage += share;
             weight -= share;
             if coverage >= 1.0 {
@@ -808,7 +937,7 @@ impl Tracer<'_> {
     /// The recursion this replaces summed a path from its far end, `radiance = local +
     /// (kr * weight) * radiance_of_next_ray`; a forward sum `L += throughput * local`
     /// would round differently and change pixels. So the walk records each followed
-    /// bounce's `(local, kr * weight)` in `path` (a heap buffer the scratch reuses: 24
+    /// bounce's `(local, kr * weight)` in `paths.chain` (a heap buffer the scratch reuses: 24
     /// bytes a bounce) and then folds it from the far end, in the same operations.
     ///
     /// A BLEND surface of alpha `a` met by a mirror ray gives `a` of its own light and
@@ -823,8 +952,9 @@ impl Tracer<'_> {
         sample: (u32, u32, u32),
         counters: &mut Counters,
         record: &mut SampleRecord,
-        path: &mut Vec<Bounce>,
+        paths: &mut Paths,
     ) -> Rgb {
+        let path = &mut paths.chain;
         path.clear();
         let mut depth = 1;
         let far_end = loop {
@@ -1012,6 +1142,7 @@ impl Tracer<'_> {
             lights: &scene.lights,
             hit: &s.hit,
             transparent: self.transparent.then_some(scene),
+            glass_passes: self.settings.shadow_rule == ShadowRule::Attenuate,
             rays: 0,
             visible: 0.0,
             below_surface: 0,
@@ -1051,13 +1182,28 @@ impl Tracer<'_> {
         s: &Shaded,
         depth: u32,
         throughput: Rgb,
-        (x, y, i): (u32, u32, u32),
+        sample: (u32, u32, u32),
         counters: &mut Counters,
     ) -> Option<Next> {
         if s.kr.is_black() {
             return None;
         }
         let next = throughput * s.kr;
+        let weight = self.continues(next, depth, sample, counters)?;
+        counters.reflection_rays += 1;
+        Some(Next {
+            ray: s.hit.spawn_point(s.geometric_normal).spawn_ray(mirror_direction(s)),
+            factor: s.kr * weight,
+            throughput: next * weight,
+        })
+    }
+
+    /// The roulette weight of a secondary ray with throughput `next` leaving a hit at
+    /// bounce `depth` (1, or `1/q` past [`Settings::roulette_from`]), or `None` where
+    /// the path ends: the depth limit, the throughput cutoff or the roulette (each
+    /// counted, with the throughput dropped).
+    #[inline(always)]
+    fn continues(&self, next: Rgb, depth: u32, (x, y, i): (u32, u32, u32), counters: &mut Counters) -> Option<f32> {
         if depth >= self.max_depth {
             if self.max_depth > 0 {
                 counters.depth_limited += 1;
@@ -1070,29 +1216,170 @@ impl Tracer<'_> {
             counters.dropped_throughput += next.max_component() as f64;
             return None;
         }
-        let weight = match self.settings.roulette_from {
+        match self.settings.roulette_from {
             Some(from) if depth >= from => {
                 let q = next.max_component().clamp(0.05, 0.8);
                 if path_random(x, y, i, depth, self.settings.seed) >= q {
                     counters.roulette_stopped += 1;
                     return None;
                 }
-                1.0 / q
+                Some(1.0 / q)
             }
-            _ => 1.0,
-        };
-        // Mirror about the shading normal; if that sends the ray into the surface,
-        // mirror about the geometric normal instead.
-        let mut direction = phong::reflect(s.to_viewer, s.normal);
-        if direction.dot(s.geometric_normal) <= 0.0 {
-            direction = phong::reflect(s.to_viewer, s.geometric_normal);
+            _ => Some(1.0),
         }
-        counters.reflection_rays += 1;
-        Some(Next {
-            ray: s.hit.spawn_point(s.geometric_normal).spawn_ray(direction),
-            factor: s.kr * weight,
-            throughput: next * weight,
-        })
+    }
+
+    /// The secondary light of a camera ray's surface `s` in a scene with transmission,
+    /// times `share`: its reflected and transmitted rays' trees ([`Self::ray_tree`]),
+    /// added to the first hit's `reflection` and `transmission` layers.
+    #[allow(clippy::too_many_arguments)]
+    #[cold]
+    #[inline(never)]
+    fn first_branches(
+        &self,
+        s: &Shaded,
+        share: f32,
+        first: &mut FirstHit,
+        sample: (u32, u32, u32),
+        counters: &mut Counters,
+        record: &mut SampleRecord,
+        paths: &mut Paths,
+    ) -> Rgb {
+        let [reflected, transmitted] = self.branches(s, 0, Rgb::grey(share), Media::default(), sample, counters);
+        let reflection = reflected.map_or(Rgb::BLACK, |node| self.ray_tree(node, sample, counters, record, paths));
+        let transmission = transmitted.map_or(Rgb::BLACK, |node| self.ray_tree(node, sample, counters, record, paths));
+        first.reflection += reflection;
+        first.transmission += transmission;
+        reflection + transmission
+    }
+
+    /// The rays that leave `s`, met at bounce `depth` by a ray with `throughput` inside
+    /// `media`: the reflected one, of weight `kr + factor F`, and the transmitted one,
+    /// `factor (1 - F) tint` (a material's [`whitted_shading::Transmission`]), each with its throughput
+    /// (the roulette's weight included), or `None` where it is not followed
+    /// ([`Self::continues`]; at total internal reflection there is no transmitted ray).
+    ///
+    /// A solid is entered where the ray meets the side its normals face (and its medium
+    /// pushed on the ray's [`Media`]), left on the other side; a thin wall passes the
+    /// ray straight on, in the same medium. The indices either side are the ray's
+    /// innermost medium's (1 outside every solid) and the material's.
+    fn branches(
+        &self,
+        s: &Shaded,
+        depth: u32,
+        throughput: Rgb,
+        media: Media,
+        sample: (u32, u32, u32),
+        counters: &mut Counters,
+    ) -> [Option<Node>; 2] {
+        let scene = self.scene;
+        let material = &scene.materials[s.hit.material as usize];
+        let mut reflect = s.kr;
+        let mut transmitted = None;
+        if let Some(t) = material.transmission_at(&scene.textures, &[s.hit.uv, s.hit.uv1], s.hit.color) {
+            let (n1, n2, inside) = if t.thin {
+                (1.0, t.ior, media)
+            } else if s.sign > 0.0 {
+                (self.ior(media.innermost()), t.ior, media.entering(s.hit.material))
+            } else {
+                let outside = media.leaving(s.hit.material);
+                (t.ior, self.ior(outside.innermost()), outside)
+            };
+            // About the shading normal, unless that sends the ray back to the viewer's
+            // side; then about the geometric one.
+            let mut r = dielectric::refract(s.to_viewer, s.normal, n1, n2);
+            if r.direction.is_some_and(|d| d.dot(s.geometric_normal) >= 0.0) {
+                r = dielectric::refract(s.to_viewer, s.geometric_normal, n1, n2);
+            }
+            reflect += Rgb::grey(t.factor * r.reflectance);
+            match r.direction {
+                None => counters.total_internal_reflections += 1,
+                Some(refracted) => {
+                    let direction = if t.thin { -s.to_viewer } else { refracted };
+                    transmitted = Some((direction, t.kt() * (1.0 - r.reflectance), inside));
+                }
+            }
+        }
+        let spawn = s.hit.spawn_point(s.geometric_normal);
+        let follow = |weight: Rgb, counters: &mut Counters| -> Option<Rgb> {
+            if weight.is_black() {
+                return None;
+            }
+            let next = throughput * weight;
+            Some(next * self.continues(next, depth, sample, counters)?)
+        };
+        let reflected = follow(reflect, counters).map(|throughput| {
+            counters.reflection_rays += 1;
+            Node { ray: spawn.spawn_ray(mirror_direction(s)), throughput, depth: depth + 1, media }
+        });
+        let transmitted = transmitted.and_then(|(direction, weight, inside)| {
+            let throughput = follow(weight, counters)?;
+            counters.refraction_rays += 1;
+            Some(Node { ray: spawn.spawn_ray(direction), throughput, depth: depth + 1, media: inside })
+        });
+        [reflected, transmitted]
+    }
+
+    /// The index of refraction of the medium of material `inside` (1 outside every
+    /// solid).
+    fn ior(&self, inside: Option<u32>) -> f32 {
+        inside.and_then(|m| self.scene.materials[m as usize].material.transmission).map_or(1.0, |t| t.ior)
+    }
+
+    /// The light the secondary ray of `root` brings, its throughput included, in a scene
+    /// with transmission: Whitted's ray tree. Each hit adds its local light and
+    /// branches into a reflected and a transmitted ray ([`Self::branches`]); light that
+    /// travels inside an absorbing solid loses its Beer-Lambert share; a BLEND surface
+    /// passes `1 - alpha` of the ray on, at the same bounce. The tree is walked depth
+    /// first from an explicit stack (`paths.tree`), so any depth runs in constant call
+    /// stack, and each hit's light is added forward (`L += throughput × local`).
+    fn ray_tree(
+        &self,
+        root: Node,
+        sample: (u32, u32, u32),
+        counters: &mut Counters,
+        record: &mut SampleRecord,
+        paths: &mut Paths,
+    ) -> Rgb {
+        let stack = &mut paths.tree;
+        stack.clear();
+        stack.push(root);
+        let mut radiance = Rgb::BLACK;
+        while let Some(Node { ray, mut throughput, depth, media }) = stack.pop() {
+            let mut too_close = 0;
+            let hit = self.accel.closest_hit_counted(&ray, &mut too_close);
+            counters.self_hits_avoided += too_close as u64;
+            let seen = self.seen_hit(&ray, hit, counters);
+            if let Some(t) = media.innermost().and_then(|m| self.scene.materials[m as usize].material.transmission) {
+                let distance = seen.as_ref().map_or(f32::INFINITY, |(h, _)| (h.point - ray.origin).length());
+                throughput *= t.absorbed(distance);
+            }
+            let Some((hit, coverage)) = seen else {
+                let light = throughput * self.scene.background;
+                self.record_bounce(record, depth, light);
+                radiance += light;
+                continue;
+            };
+            let s = self.shaded(hit, &ray);
+            if coverage < 1.0 {
+                let behind = throughput * (1.0 - coverage);
+                if behind.max_component() < self.settings.min_throughput {
+                    counters.throughput_cut += 1;
+                    counters.dropped_throughput += behind.max_component() as f64;
+                } else {
+                    counters.pass_through_rays += 1;
+                    let ray = s.hit.spawn_point(s.hit.geometric_normal).spawn_ray(ray.direction);
+                    stack.push(Node { ray, throughput: behind, depth, media });
+                }
+                throughput = throughput * coverage;
+            }
+            let (terms, _) = self.local_at(&s, 1.0, &mut [], counters);
+            let local = throughput * (terms.total() + s.emission);
+            self.record_bounce(record, depth, local);
+            radiance += local;
+            stack.extend(self.branches(&s, depth, throughput, media, sample, counters).into_iter().flatten());
+        }
+        radiance
     }
 
     /// Adds what bounce `depth` brought to the sample's bounce layers (the first hit is

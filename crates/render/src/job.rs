@@ -145,7 +145,7 @@ impl Summary {
         let rate = if secs > 0.0 { c.total_rays() as f64 / secs / 1e6 } else { 0.0 };
         let outputs: Vec<String> = self.outputs.iter().map(|p| p.display().to_string()).collect();
         format!(
-            "{}: {}x{}, {} spp, max depth {}; {} triangles, {} light{}; BVH {:.1} ms; render {:.3} s; rays: {} primary, {} shadow, {} reflection ({:.2} Mrays/s) -> {}",
+            "{}: {}x{}, {} spp, max depth {}; {} triangles, {} light{}; BVH {:.1} ms; render {:.3} s; rays: {} primary, {} shadow, {} reflection{} ({:.2} Mrays/s) -> {}",
             self.scene,
             self.width,
             self.height,
@@ -159,6 +159,7 @@ impl Summary {
             c.primary_rays,
             c.shadow_rays,
             c.reflection_rays,
+            if c.refraction_rays > 0 { format!(", {} refraction", c.refraction_rays) } else { String::new() },
             rate,
             outputs.join(", ")
         ) + &self.exposure.map(|(ev, from)| format!(" (PNG exposure {ev:+.2} EV, {from})")).unwrap_or_default()
@@ -489,9 +490,9 @@ pub fn audit(c: &Counters) -> Vec<(&'static str, u64)> {
 /// What the scene lets the renderer skip, for the notes.
 pub fn left_out(scene: &Scene, settings: &Settings) -> Vec<String> {
     let mut out = Vec::new();
-    if !scene.has_mirrors() && settings.max_depth > 0 {
+    if !scene.has_mirrors() && !scene.has_transmission() && settings.max_depth > 0 {
         out.push(format!(
-            "reflection rays (no material reflects; --max-depth {} has nothing to do)",
+            "reflection rays (no material reflects or transmits; --max-depth {} has nothing to do)",
             settings.max_depth
         ));
     }
@@ -528,6 +529,7 @@ fn provenance(job: &Job, scene_hash: u64, s: &Summary, camera: &Camera) -> Prove
     p.push("model", model);
     p.push("shading", format!("{:?}", settings.shading).to_lowercase());
     p.push("brdf", if settings.brdf { "classic materials normalised" } else { "as each material says" });
+    p.push("glassShadows", format!("{:?}", settings.shadow_rule).to_lowercase());
     p.push("falloff", job.falloff.name());
     p.push("spot", job.cone.name());
     p.push("camera", format!("{} ({projection})", camera.name));
@@ -536,6 +538,8 @@ fn provenance(job: &Job, scene_hash: u64, s: &Summary, camera: &Camera) -> Prove
     p.push("primaryRays", c.primary_rays.to_string());
     p.push("shadowRays", c.shadow_rays.to_string());
     p.push("reflectionRays", c.reflection_rays.to_string());
+    p.push("refractionRays", c.refraction_rays.to_string());
+    p.push("totalInternalReflections", c.total_internal_reflections.to_string());
     p.push("passThroughRays", c.pass_through_rays.to_string());
     p.push("nonFiniteSamples", c.non_finite_samples.to_string());
     p.push("clampedLightTerms", c.clamped_terms.to_string());

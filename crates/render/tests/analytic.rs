@@ -153,7 +153,7 @@ fn region(px: u32, py: u32, to_light: DVec3) -> Region {
 }
 
 fn sphere_scene(reflectance: Reflectance, light_dir: Vec3, inverted: bool) -> Scene {
-    let material = Material { name: "analytic".into(), reflectance, kr: Rgb::BLACK };
+    let material = Material { name: "analytic".into(), reflectance, kr: Rgb::BLACK, transmission: None };
     let camera = Camera::look_at(
         "ortho".into(),
         Vec3::new(0.0, 0.0, 5.0),
@@ -348,7 +348,12 @@ fn half_mirror_shows_half_the_wall() {
     };
     let (mirror, wall) = (0.2f32, 0.6f32);
     let material = |name: &str, k: f32, kr: f32| {
-        SceneMaterial::plain(Material { name: name.into(), reflectance: diffuse(k), kr: Rgb::grey(kr) })
+        SceneMaterial::plain(Material {
+            name: name.into(),
+            reflectance: diffuse(k),
+            kr: Rgb::grey(kr),
+            transmission: None,
+        })
     };
     let camera = Camera::look_at(
         "ortho".into(),

@@ -37,7 +37,12 @@ fn scene() -> Scene {
         units: Units::Classic,
     };
     let material = |name: &str, k: f32, kr: f32| {
-        SceneMaterial::plain(Material { name: name.into(), reflectance: diffuse(k), kr: Rgb::grey(kr) })
+        SceneMaterial::plain(Material {
+            name: name.into(),
+            reflectance: diffuse(k),
+            kr: Rgb::grey(kr),
+            transmission: None,
+        })
     };
     let camera = Camera::look_at(
         "ortho".into(),

@@ -141,7 +141,7 @@ fn material(kd: f32, ks: f32, shininess: f32, kr: f32) -> SceneMaterial {
         model: Model::Phong,
         units: Units::Classic,
     };
-    SceneMaterial::plain(Material { name: "m".into(), reflectance, kr: Rgb::grey(kr) })
+    SceneMaterial::plain(Material { name: "m".into(), reflectance, kr: Rgb::grey(kr), transmission: None })
 }
 
 fn cuboid(lo: Vec3, hi: Vec3, inward: bool, material: u32) -> Mesh {

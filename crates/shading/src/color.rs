@@ -45,6 +45,11 @@ impl Rgb {
         self.r.max(self.g).max(self.b)
     }
 
+    /// The mean of the three channels (1 for white, exactly).
+    pub fn mean(self) -> f32 {
+        (self.r + self.g + self.b) / 3.0
+    }
+
     /// Rec. 709 luminance of a linear color.
     pub fn luminance(self) -> f32 {
         0.2126 * self.r + 0.7152 * self.g + 0.0722 * self.b

@@ -22,6 +22,7 @@
 //! ```
 
 mod color;
+pub mod dielectric;
 mod light;
 mod local;
 mod material;
@@ -31,5 +32,5 @@ mod visibility;
 pub use color::Rgb;
 pub use light::{Cone, Emitter, Falloff, Light, LightSample, PHOTOMETRIC};
 pub use local::{LocalTerms, MAX_TERM, SurfacePoint, light_contribution, local_illumination};
-pub use material::{Material, Model, Reflectance, Units};
+pub use material::{Material, Model, Reflectance, Transmission, Units};
 pub use visibility::{Unoccluded, Visibility};

@@ -99,7 +99,7 @@ pub fn light_contribution(
         return terms;
     }
     let share = visibility.light_share(light_idx, &sample);
-    if share <= 0.0 {
+    if share.is_black() {
         return terms;
     }
     // A share of 1 (an unblocked light) leaves the terms' bits as they are.
@@ -150,36 +150,40 @@ mod tests {
     }
 
     impl Visibility for CountingBlocker {
-        fn light_share(&mut self, _: usize, _: &LightSample) -> f32 {
+        fn light_share(&mut self, _: usize, _: &LightSample) -> Rgb {
             self.asked += 1;
-            0.0
+            Rgb::BLACK
         }
     }
 
     /// Passes a fixed share of every light.
-    struct Share(f32);
+    struct Share(Rgb);
 
     impl Visibility for Share {
-        fn light_share(&mut self, _: usize, _: &LightSample) -> f32 {
+        fn light_share(&mut self, _: usize, _: &LightSample) -> Rgb {
             self.0
         }
     }
 
-    /// A light seen through surfaces that pass a share of it (glTF's BLEND) gives that
-    /// share of its diffuse and specular terms, and all of its ambient term (a light's
-    /// ambient light is not shadowed); a share of 1 is the unblocked light to the bit.
+    /// A light seen through surfaces that pass a share of it (glTF's BLEND, tinted glass)
+    /// gives that share of its diffuse and specular terms, channel by channel, and all of
+    /// its ambient term (a light's ambient light is not shadowed); a share of 1 is the
+    /// unblocked light to the bit.
     #[test]
     fn a_light_share_scales_the_shadowed_terms() {
         let light = Light { ambient: Rgb::grey(0.3), ..Light::point(Vec3::new(0.3, 0.2, 1.0), Rgb::grey(2.0)) };
         let lights = std::slice::from_ref(&light);
         let full = local_illumination(&up_surface(), &plastic(), lights, Rgb::BLACK, &mut Unoccluded);
         assert!(!full.diffuse.is_black() && !full.specular.is_black() && !full.ambient.is_black());
-        let quarter = local_illumination(&up_surface(), &plastic(), lights, Rgb::BLACK, &mut Share(0.25));
+        let quarter = local_illumination(&up_surface(), &plastic(), lights, Rgb::BLACK, &mut Share(Rgb::grey(0.25)));
         assert_eq!(quarter.diffuse, full.diffuse * 0.25);
         assert_eq!(quarter.specular, full.specular * 0.25);
         assert_eq!(quarter.ambient, full.ambient);
-        assert_eq!(local_illumination(&up_surface(), &plastic(), lights, Rgb::BLACK, &mut Share(1.0)), full);
-        let none = local_illumination(&up_surface(), &plastic(), lights, Rgb::BLACK, &mut Share(0.0));
+        let tint = Rgb::new(1.0, 0.5, 0.0);
+        let tinted = local_illumination(&up_surface(), &plastic(), lights, Rgb::BLACK, &mut Share(tint));
+        assert_eq!(tinted.diffuse, Rgb::new(full.diffuse.r, full.diffuse.g * 0.5, 0.0));
+        assert_eq!(local_illumination(&up_surface(), &plastic(), lights, Rgb::BLACK, &mut Share(Rgb::WHITE)), full);
+        let none = local_illumination(&up_surface(), &plastic(), lights, Rgb::BLACK, &mut Share(Rgb::BLACK));
         assert_eq!((none.diffuse, none.specular), (Rgb::BLACK, Rgb::BLACK));
     }
 

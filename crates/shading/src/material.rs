@@ -62,18 +62,75 @@ impl Reflectance {
     }
 }
 
-/// A material: local reflectances plus mirror reflectivity.
+/// A material: local reflectances plus mirror reflectivity, and what it transmits.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Material {
     pub name: String,
     pub reflectance: Reflectance,
     /// Mirror reflectivity kr: the share of the reflected ray's radiance added.
     pub kr: Rgb,
+    /// The smooth dielectric the material is, in part or whole, or `None` for an opaque
+    /// one.
+    pub transmission: Option<Transmission>,
 }
 
 impl Material {
     pub fn is_mirror(&self) -> bool {
         !self.kr.is_black()
+    }
+}
+
+/// The smooth dielectric part of a material (docs/refraction.md): `factor` of the light
+/// that meets the surface meets a dielectric interface of index `ior`, which reflects
+/// the Fresnel share `F` of it and transmits the rest, tinted: the reflected ray's
+/// weight is `kr + factor F`, the transmitted ray's `factor (1 - F) tint` (Whitted's
+/// kt, split by Fresnel).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transmission {
+    /// The dielectric's share of the surface, in (0, 1]: glTF's transmissionFactor.
+    pub factor: f32,
+    /// The color the transmitted light takes on crossing the surface (glTF: the base
+    /// color).
+    pub tint: Rgb,
+    /// The index of refraction inside (>= 1); the outside is what the ray is in.
+    pub ior: f32,
+    /// A thin wall (glTF without KHR_materials_volume): rays pass straight through it,
+    /// unbent, and enter no medium.
+    pub thin: bool,
+    /// Beer-Lambert absorption inside a solid (KHR_materials_volume): light that travels
+    /// `d` inside is multiplied by `attenuation_color^(d / attenuation_distance)`.
+    pub attenuation_color: Rgb,
+    /// Infinite for no absorption.
+    pub attenuation_distance: f32,
+}
+
+impl Transmission {
+    /// Clear glass of index `ior`, all of the surface, no absorption.
+    pub fn glass(ior: f32) -> Self {
+        Self {
+            factor: 1.0,
+            tint: Rgb::WHITE,
+            ior,
+            thin: false,
+            attenuation_color: Rgb::WHITE,
+            attenuation_distance: f32::INFINITY,
+        }
+    }
+
+    /// Whitted's kt: what the surface passes of the light that crosses it, before
+    /// Fresnel (`factor × tint`).
+    pub fn kt(&self) -> Rgb {
+        self.tint * self.factor
+    }
+
+    /// What travelling `distance` inside the medium leaves of light: `attenuation_color
+    /// ^ (distance / attenuation_distance)` per channel (1 without absorption).
+    pub fn absorbed(&self, distance: f32) -> Rgb {
+        if self.attenuation_distance == f32::INFINITY || self.attenuation_color == Rgb::WHITE {
+            return Rgb::WHITE;
+        }
+        let e = distance / self.attenuation_distance;
+        self.attenuation_color.map(|c| c.powf(e))
     }
 }
 
@@ -91,6 +148,7 @@ impl Default for Material {
                 units: Units::Classic,
             },
             kr: Rgb::BLACK,
+            transmission: None,
         }
     }
 }

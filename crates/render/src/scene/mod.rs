@@ -8,7 +8,7 @@ mod texture;
 
 use glam::{Affine2, DVec3, Vec2, Vec3, Vec4};
 use whitted_geometry::Mesh;
-use whitted_shading::{Light, Material, Reflectance, Rgb};
+use whitted_shading::{Light, Material, Reflectance, Rgb, Transmission};
 
 pub use texture::{Texture, Wrap};
 
@@ -224,6 +224,25 @@ impl SceneMaterial {
         }
     }
 
+    /// The material's transmission at texture coordinates `uvs` with vertex color
+    /// `color`, or `None` for an opaque material: for one mapped from metallic-roughness,
+    /// tinted by the point's base color (factor × texture × COLOR_0), as
+    /// KHR_materials_transmission tints it.
+    pub fn transmission_at(&self, textures: &[Texture], uvs: &Uvs, color: Option<Vec4>) -> Option<Transmission> {
+        let mut t = self.material.transmission?;
+        if let Some(pbr) = &self.pbr {
+            if let Some(b) = &self.base_color_texture
+                && let Some(uv) = b.uv(uvs)
+            {
+                t.tint = pbr.base * textures[b.texture].sample(uv);
+            }
+            if let Some(c) = color {
+                t.tint *= Rgb::new(c.x, c.y, c.z);
+            }
+        }
+        Some(t)
+    }
+
     /// The radiance the surface emits at texture coordinates `uvs` with vertex color
     /// `color` (black for most materials).
     pub fn emission_at(&self, textures: &[Texture], uvs: &Uvs, color: Option<Vec4>) -> Rgb {
@@ -346,6 +365,12 @@ impl Scene {
             let textured_specular = m.spec_gloss.as_ref().is_some_and(|sg| sg.texture.is_some() && sg.glossiness > 0.0);
             m.material.is_mirror() || textured_metal || textured_specular
         })
+    }
+
+    /// True when some material transmits light (refracts it, or passes it through a thin
+    /// wall): only then do secondary rays branch.
+    pub fn has_transmission(&self) -> bool {
+        self.materials.iter().any(|m| m.material.transmission.is_some())
     }
 
     /// True when some material lets light through (alphaMode MASK or BLEND): only then

@@ -20,7 +20,7 @@ use glam::DVec3;
 use serde::Deserialize;
 use serde::de::{DeserializeOwned, Deserializer, Error as _};
 use serde_json::Value;
-use whitted_shading::{Light, Material, Model, Rgb, Units};
+use whitted_shading::{Light, Material, Model, Rgb, Transmission, Units};
 
 use super::Loader;
 use crate::error::LoadError;
@@ -329,14 +329,35 @@ struct PhongExtras {
     /// `model` says otherwise.
     roughness: Field<Roughness>,
     model: Field<ModelName>,
+    /// Whitted's kt: what the material transmits of the light that crosses it, before
+    /// Fresnel ([`Transmission`]); its largest channel is the dielectric's share, the
+    /// rest its tint.
+    kt: Field<Color>,
+    /// The index of refraction of a transmissive material (>= 1; 1.5 unless given).
+    ior: Field<Ior>,
+    /// A thin wall: rays pass straight through, unbent.
+    thin: Field<bool>,
+}
+
+/// An index of refraction: finite and >= 1.
+#[derive(Debug, Deserialize)]
+#[serde(try_from = "f64")]
+struct Ior(f32);
+
+impl TryFrom<f64> for Ior {
+    type Error = &'static str;
+
+    fn try_from(n: f64) -> Result<Self, Self::Error> {
+        if n >= 1.0 && n.is_finite() { Ok(Ior(n as f32)) } else { Err("not a number >= 1") }
+    }
 }
 
 impl PhongExtras {
     /// Overrides `material`'s fields; `ka` follows the final `kd` unless given.
     ///
     /// # Errors
-    /// The first bad field in the order ka, kd, ks, kr, shininess, roughness, model;
-    /// shininess and roughness together.
+    /// The first bad field in the order ka, kd, ks, kr, shininess, roughness, model,
+    /// kt, ior, thin; shininess and roughness together.
     fn apply(self, material: &mut Material) -> Result<(), String> {
         let ka = color(self.ka, "ka")?;
         let kd = color(self.kd, "kd")?;
@@ -345,6 +366,9 @@ impl PhongExtras {
         let shininess = self.shininess.check(|json| format!("shininess must be a number >= 0, not {json}"))?;
         let roughness = self.roughness.check(|json| format!("roughness must be a number > 0, not {json}"))?;
         let model = self.model.check(|json| format!("model must be \"phong\" or \"blinn\", not {json}"))?;
+        let kt = color(self.kt, "kt")?;
+        let ior = self.ior.check(|json| format!("ior must be a number >= 1, not {json}"))?;
+        let thin = self.thin.check(|json| format!("thin must be true or false, not {json}"))?;
         if shininess.is_some() && roughness.is_some() {
             return Err("give shininess or roughness (the exponent is 1/roughness), not both".into());
         }
@@ -371,6 +395,24 @@ impl PhongExtras {
         }
         if let Some(ModelName(model)) = model {
             r.model = model;
+        }
+        // kt makes (or, black, unmakes) the dielectric; ior and thin change the one there
+        // (a file's KHR_materials_transmission, or this kt).
+        if let Some(kt) = kt {
+            let factor = kt.max_component().min(1.0);
+            material.transmission = (factor > 0.0).then(|| Transmission {
+                factor,
+                tint: kt * (1.0 / kt.max_component()),
+                ..material.transmission.unwrap_or(Transmission::glass(1.5))
+            });
+        }
+        if let Some(t) = &mut material.transmission {
+            if let Some(Ior(ior)) = ior {
+                t.ior = ior;
+            }
+            if let Some(thin) = thin {
+                t.thin = thin;
+            }
         }
         Ok(())
     }

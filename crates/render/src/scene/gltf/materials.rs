@@ -3,7 +3,7 @@
 //! sampler's wrap modes, and KHR_texture_transform.
 
 use glam::{Affine2, Mat2, Vec2};
-use whitted_shading::{Material, Model, Reflectance, Rgb, Units};
+use whitted_shading::{Material, Model, Reflectance, Rgb, Transmission, Units};
 
 use super::Loader;
 use crate::error::LoadError;
@@ -55,12 +55,13 @@ impl Loader<'_> {
                 let f0 = dielectric_f0 * color;
                 dielectric_f0 = Rgb::new(f0.r.min(1.0), f0.g.min(1.0), f0.b.min(1.0)) * factor;
             }
-            // KHR_materials_transmission without refraction (issue 13 refracts): the light
-            // it transmits is not reflected diffusely.
+            // KHR_materials_transmission: the light it transmits is not reflected diffusely,
+            // but refracted (or, without KHR_materials_volume, passed through a thin wall).
             let transmission = m.transmission().map_or(0.0, |t| t.transmission_factor());
             if !(0.0..=1.0).contains(&transmission) {
                 return Err(self.invalid(&what, format!("transmissionFactor {transmission} is not in [0, 1]")));
             }
+            let dielectric = self.dielectric(&m, &what, base, transmission, ior as f32)?;
             let mut material = transmissive(
                 material_from_pbr_f0(base, pbr.metallic_factor(), pbr.roughness_factor(), dielectric_f0),
                 transmission,
@@ -83,6 +84,12 @@ impl Loader<'_> {
             if let Some(sg) = &spec_gloss {
                 material = material_from_spec_gloss(sg.diffuse, sg.specular, sg.glossiness);
             }
+            material.transmission = dielectric.map(|mut t| {
+                // The metal part transmits nothing.
+                t.factor *= 1.0 - pbr.metallic_factor().clamp(0.0, 1.0);
+                t
+            });
+            material.transmission = material.transmission.filter(|t| t.factor > 0.0);
             material.name = m.name().unwrap_or("unnamed").to_string();
             self.apply_phong_extras(m.extras(), &what, &mut material)?;
             // Mapped from metallic-roughness or specular-glossiness (not overridden by
@@ -117,6 +124,7 @@ impl Loader<'_> {
                 emission = Some(Emission { factor: base, texture: base_color_texture.clone(), vertex_colors: true });
                 let black = Reflectance { ka: Rgb::BLACK, kd: Rgb::BLACK, ks: Rgb::BLACK, ..material.reflectance };
                 (material.reflectance, material.kr, pbr) = (black, Rgb::BLACK, None);
+                material.transmission = None;
                 spec_gloss = None;
             }
             let occlusion = m.occlusion_texture().filter(|_| !m.unlit()).map(|o| {
@@ -183,6 +191,42 @@ impl Loader<'_> {
         }
         uv_sets.push([None, None]); // the default material
         Ok((out, uv_sets))
+    }
+
+    /// The dielectric of a material with KHR_materials_transmission's `factor` (none
+    /// at 0), tinted by `base`, of index `ior` (KHR_materials_ior; an ior of 0, which
+    /// the extension allows for a surface that reflects everything, transmits
+    /// nothing): a solid with KHR_materials_volume's absorption where the extension
+    /// gives a thickness above 0, else a thin wall, as the extensions define them.
+    fn dielectric(
+        &self,
+        m: &gltf::Material,
+        what: &str,
+        base: Rgb,
+        factor: f32,
+        ior: f32,
+    ) -> Result<Option<Transmission>, LoadError> {
+        if factor == 0.0 || ior == 0.0 {
+            return Ok(None);
+        }
+        let mut t = Transmission { factor, tint: base, thin: true, ..Transmission::glass(ior) };
+        if let Some(volume) = m.volume()
+            && volume.thickness_factor() != 0.0
+        {
+            let (thickness, distance) = (volume.thickness_factor(), volume.attenuation_distance());
+            let color = Rgb::from_array(volume.attenuation_color());
+            if !(thickness.is_finite() && thickness > 0.0) {
+                return Err(self.invalid(what, format!("thicknessFactor {thickness} is not a finite number >= 0")));
+            }
+            if distance.is_nan() || distance <= 0.0 {
+                return Err(self.invalid(what, format!("attenuationDistance {distance} is not a number > 0")));
+            }
+            if !color.is_finite() || color.to_array().iter().any(|c| !(0.0..=1.0).contains(c)) {
+                return Err(self.invalid(what, "attenuationColor must be three numbers in [0, 1]"));
+            }
+            (t.thin, t.attenuation_color, t.attenuation_distance) = (false, color, distance);
+        }
+        Ok(Some(t))
     }
 
     /// Decodes the textures that materials use: base colors and emission from sRGB at their glTF
@@ -367,7 +411,7 @@ fn phong_exponent(roughness: f32) -> f32 {
 fn viewer_material(kd: Rgb, ks: Rgb, shininess: f32, kr: Rgb) -> Material {
     let ka = ambient_reflectance(kd, ks, kr);
     let reflectance = Reflectance { ka, kd, ks, shininess, model: Model::Phong, units: Units::Viewer };
-    Material { name: String::new(), reflectance, kr }
+    Material { name: String::new(), reflectance, kr, transmission: None }
 }
 
 /// Phong parameters from KHR_materials_pbrSpecularGlossiness (docs/materials.md), in
@@ -398,8 +442,8 @@ fn ambient_reflectance(kd: Rgb, ks: Rgb, kr: Rgb) -> Rgb {
 /// `material` with `transmission` (KHR_materials_transmission's factor, in [0, 1]) of
 /// its dielectric part transmitted: the diffuse reflectance is scaled by `1 -
 /// transmission` (the extension's mix of diffuse and transmission), the specular and
-/// mirror terms kept. What it transmits is not traced (no refraction yet: the surface
-/// shows nothing of what lies behind it), so glass is drawn as its reflections alone.
+/// mirror terms kept. What it transmits is traced as the material's
+/// [`Transmission`] says.
 pub fn transmissive(mut material: Material, transmission: f32) -> Material {
     if transmission > 0.0 {
         let r = &mut material.reflectance;
@@ -603,9 +647,9 @@ mod tests {
         assert_eq!(binding.uv(&[None, Some(Vec2::ONE)]), Some(Vec2::ONE));
     }
 
-    /// KHR_materials_transmission, not refracted yet: the transmitted share of a
-    /// dielectric is not reflected diffusely (Blender's exported glass was a white diffuse
-    /// ball where Cycles has no diffuse light at all); its specular and mirror terms stay.
+    /// KHR_materials_transmission: the transmitted share of a dielectric is not
+    /// reflected diffusely (Blender's exported glass was a white diffuse ball where
+    /// Cycles has no diffuse light at all); its specular and mirror terms stay.
     #[test]
     fn transmission_removes_the_diffuse_it_replaces() {
         use super::super::load_slice;
@@ -634,6 +678,50 @@ mod tests {
         );
         let err = err.map(|_| ()).unwrap_err().to_string();
         assert!(err.contains("transmissionFactor 2 is not in [0, 1]"), "{err}");
+    }
+
+    /// The dielectric each way of writing glass makes: KHR_materials_transmission alone
+    /// a thin wall tinted by the base color (its metal part transmitting nothing), with
+    /// KHR_materials_ior its index, with KHR_materials_volume's thickness a solid with
+    /// its absorption; whitted_phong's kt the share (its largest channel) and tint, ior
+    /// and thin overriding; kt 0 opaque.
+    #[test]
+    fn glass_from_extensions_and_extras() {
+        use super::super::load_slice;
+        use super::super::test_files::triangle_file;
+        let load = |pbr: &str, extensions: &str, extras: &str| {
+            let extra = format!(
+                r#", "materials": [{{"pbrMetallicRoughness": {{"baseColorFactor": [0.5, 1, 1, 1], {pbr}}},
+                   "extensions": {{{extensions}}}, "extras": {{{extras}}}}}]"#
+            );
+            let file = triangle_file(r#"[{"mesh": 0}]"#, &extra);
+            load_slice(&file, "g.gltf", None).map(|s| s.materials[0].material.transmission).map_err(|e| e.to_string())
+        };
+        let transmission = r#""KHR_materials_transmission": {"transmissionFactor": 0.8}"#;
+        let thin = load(r#""metallicFactor": 0.25"#, transmission, "").unwrap().unwrap();
+        assert_eq!((thin.factor, thin.tint, thin.ior, thin.thin), (0.8 * 0.75, Rgb::new(0.5, 1.0, 1.0), 1.5, true));
+        let volume = r#", "KHR_materials_ior": {"ior": 1.33}, "KHR_materials_volume": {"thicknessFactor": 0.1, "attenuationDistance": 2, "attenuationColor": [1, 0.5, 0.25]}"#;
+        let solid = load(r#""metallicFactor": 0"#, &format!("{transmission}{volume}"), "").unwrap().unwrap();
+        assert_eq!((solid.factor, solid.ior, solid.thin), (0.8, 1.33, false));
+        assert_eq!((solid.attenuation_color, solid.attenuation_distance), (Rgb::new(1.0, 0.5, 0.25), 2.0));
+        // Absorbed over 4 m = 2 attenuation distances: the color squared.
+        assert_eq!(solid.absorbed(4.0), Rgb::new(1.0, 0.25, 0.0625));
+        assert_eq!(load(r#""metallicFactor": 0"#, "", "").unwrap(), None);
+        let phong = r#""whitted_phong": {"kt": [0.9, 0.45, 0.9], "ior": 2.4}"#;
+        let kt = load(r#""metallicFactor": 0"#, "", phong).unwrap().unwrap();
+        assert_eq!((kt.factor, kt.tint, kt.ior, kt.thin), (0.9, Rgb::new(1.0, 0.5, 1.0), 2.4, false));
+        let thin_phong = r#""whitted_phong": {"thin": true}"#;
+        assert!(load(r#""metallicFactor": 0"#, transmission, thin_phong).unwrap().unwrap().thin);
+        assert_eq!(load(r#""metallicFactor": 0"#, transmission, r#""whitted_phong": {"kt": 0}"#).unwrap(), None);
+        let bad = |extensions: &str, extras: &str| load(r#""metallicFactor": 0"#, extensions, extras).unwrap_err();
+        let volume = |v: &str| format!(r#"{transmission}, "KHR_materials_volume": {{"thicknessFactor": 1, {v}}}"#);
+        assert!(bad(&volume(r#""attenuationDistance": 0"#), "").ends_with("attenuationDistance 0 is not a number > 0"));
+        assert!(
+            bad(&volume(r#""attenuationColor": [2, 1, 1]"#), "")
+                .ends_with("attenuationColor must be three numbers in [0, 1]")
+        );
+        assert!(bad("", r#""whitted_phong": {"ior": 0.5}"#).ends_with("ior must be a number >= 1, not 0.5"));
+        assert!(bad("", r#""whitted_phong": {"thin": 1}"#).ends_with("thin must be true or false, not 1"));
     }
 
     /// An RGBA PNG of `texels` (one row) as a data URI.

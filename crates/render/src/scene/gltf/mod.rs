@@ -50,7 +50,9 @@ pub const SUPPORTED_REQUIRED: &[&str] = &[
     "KHR_materials_ior",
     "KHR_materials_pbrSpecularGlossiness",
     "KHR_materials_specular",
+    "KHR_materials_transmission",
     "KHR_materials_unlit",
+    "KHR_materials_volume",
     "KHR_mesh_quantization",
     "KHR_texture_transform",
 ];
@@ -265,10 +267,6 @@ pub fn ignored_extension(ext: &str) -> Option<&'static str> {
         "KHR_materials_variants" => return None,
         "KHR_materials_clearcoat" => "no clear coat",
         "KHR_materials_sheen" => "no sheen",
-        "KHR_materials_transmission" => {
-            "no refraction: transmissive surfaces lose their diffuse light but show nothing behind them"
-        }
-        "KHR_materials_volume" => "no refraction or absorption",
         "KHR_materials_iridescence" => "no iridescence",
         "KHR_materials_anisotropy" => "highlights are not anisotropic",
         "KHR_texture_basisu" | "EXT_texture_webp" | "MSFT_texture_dds" => "those textures' fallbacks, or none",
