@@ -225,16 +225,24 @@ impl SceneMaterial {
     }
 
     /// The material's transmission at texture coordinates `uvs` with vertex color
-    /// `color`, or `None` for an opaque material: for one mapped from metallic-roughness,
-    /// tinted by the point's base color (factor × texture × COLOR_0), as
-    /// KHR_materials_transmission tints it.
+    /// `color`, or `None` where it transmits nothing. For a material mapped from
+    /// metallic-roughness, KHR_materials_transmission's factor times `1 - metallic` at
+    /// the point (metallicFactor × the texture's blue: the metal part transmits
+    /// nothing), tinted by the point's base color (factor × texture × COLOR_0).
     pub fn transmission_at(&self, textures: &[Texture], uvs: &Uvs, color: Option<Vec4>) -> Option<Transmission> {
         let mut t = self.material.transmission?;
         if let Some(pbr) = &self.pbr {
-            if let Some(b) = &self.base_color_texture
-                && let Some(uv) = b.uv(uvs)
-            {
-                t.tint = pbr.base * textures[b.texture].sample(uv);
+            let sample = |binding: &Option<TextureBinding>| {
+                let b = binding.as_ref()?;
+                Some(textures[b.texture].sample(b.uv(uvs)?))
+            };
+            let metallic = sample(&pbr.metallic_roughness_texture).map_or(pbr.metallic, |texel| pbr.metallic * texel.b);
+            t.factor *= 1.0 - metallic.clamp(0.0, 1.0);
+            if t.factor <= 0.0 {
+                return None;
+            }
+            if let Some(texel) = sample(&self.base_color_texture) {
+                t.tint = pbr.base * texel;
             }
             if let Some(c) = color {
                 t.tint *= Rgb::new(c.x, c.y, c.z);

@@ -84,12 +84,12 @@ impl Loader<'_> {
             if let Some(sg) = &spec_gloss {
                 material = material_from_spec_gloss(sg.diffuse, sg.specular, sg.glossiness);
             }
-            material.transmission = dielectric.map(|mut t| {
-                // The metal part transmits nothing.
-                t.factor *= 1.0 - pbr.metallic_factor().clamp(0.0, 1.0);
-                t
-            });
-            material.transmission = material.transmission.filter(|t| t.factor > 0.0);
+            // The metal part transmits nothing: `SceneMaterial::transmission_at` takes
+            // the metallic at each point away (a metallicFactor of 1 is often the texture's
+            // scale, its blue channel 0 on the glass); only a metal without a texture to
+            // say otherwise loses its dielectric here.
+            let all_metal = pbr.metallic_factor() >= 1.0 && pbr.metallic_roughness_texture().is_none();
+            material.transmission = dielectric.filter(|_| !all_metal);
             material.name = m.name().unwrap_or("unnamed").to_string();
             self.apply_phong_extras(m.extras(), &what, &mut material)?;
             // Mapped from metallic-roughness or specular-glossiness (not overridden by
@@ -681,7 +681,9 @@ mod tests {
     }
 
     /// The dielectric each way of writing glass makes: KHR_materials_transmission alone
-    /// a thin wall tinted by the base color (its metal part transmitting nothing), with
+    /// a thin wall tinted by the base color (its metal part transmitting nothing, the
+    /// metallic texture's blue channel included: Khronos' glass samples give
+    /// metallicFactor 1 and blue 0 on the glass, which was drawn black), with
     /// KHR_materials_ior its index, with KHR_materials_volume's thickness a solid with
     /// its absorption; whitted_phong's kt the share (its largest channel) and tint, ior
     /// and thin overriding; kt 0 opaque.
@@ -689,17 +691,33 @@ mod tests {
     fn glass_from_extensions_and_extras() {
         use super::super::load_slice;
         use super::super::test_files::triangle_file;
-        let load = |pbr: &str, extensions: &str, extras: &str| {
+        let load_with = |pbr: &str, extensions: &str, extras: &str, top: &str| {
             let extra = format!(
                 r#", "materials": [{{"pbrMetallicRoughness": {{"baseColorFactor": [0.5, 1, 1, 1], {pbr}}},
-                   "extensions": {{{extensions}}}, "extras": {{{extras}}}}}]"#
+                   "extensions": {{{extensions}}}, "extras": {{{extras}}}}}]{top}"#
             );
             let file = triangle_file(r#"[{"mesh": 0}]"#, &extra);
-            load_slice(&file, "g.gltf", None).map(|s| s.materials[0].material.transmission).map_err(|e| e.to_string())
+            let uvs = [Some(Vec2::new(0.5, 0.5)), None];
+            load_slice(&file, "g.gltf", None)
+                .map(|s| s.materials[0].transmission_at(&s.textures, &uvs, None))
+                .map_err(|e| e.to_string())
         };
+        let load = |pbr: &str, extensions: &str, extras: &str| load_with(pbr, extensions, extras, "");
         let transmission = r#""KHR_materials_transmission": {"transmissionFactor": 0.8}"#;
         let thin = load(r#""metallicFactor": 0.25"#, transmission, "").unwrap().unwrap();
         assert_eq!((thin.factor, thin.tint, thin.ior, thin.thin), (0.8 * 0.75, Rgb::new(0.5, 1.0, 1.0), 1.5, true));
+        // metallicFactor 1 scales the texture's blue: 0 (glass) transmits, 1 (metal) not.
+        let textured = |blue: u8| {
+            let images = format!(
+                r#", "textures": [{{"source": 0}}], "images": [{{"uri": "{}"}}]"#,
+                rgba_uri(&[[0, 0, blue, 255]])
+            );
+            let pbr = r#""metallicFactor": 1, "metallicRoughnessTexture": {"index": 0}"#;
+            load_with(pbr, transmission, "", &images).unwrap()
+        };
+        assert_eq!(textured(0).map(|t| t.factor), Some(0.8));
+        assert_eq!(textured(255), None);
+        assert_eq!(load(r#""metallicFactor": 1"#, transmission, "").unwrap(), None);
         let volume = r#", "KHR_materials_ior": {"ior": 1.33}, "KHR_materials_volume": {"thicknessFactor": 0.1, "attenuationDistance": 2, "attenuationColor": [1, 0.5, 0.25]}"#;
         let solid = load(r#""metallicFactor": 0"#, &format!("{transmission}{volume}"), "").unwrap().unwrap();
         assert_eq!((solid.factor, solid.ior, solid.thin), (0.8, 1.33, false));
