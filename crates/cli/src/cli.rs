@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
-use whitted::integrator::{Frequency, MAX_DEPTH, MIN_THROUGHPUT, Settings, ShadowRule};
+use whitted::integrator::{Ambient, DEFAULT_AO_SAMPLES, Frequency, MAX_DEPTH, MIN_THROUGHPUT, Settings, ShadowRule};
 use whitted::job::{self, Job, SceneSource};
 use whitted::output::{
     Display, Exposure,
@@ -358,6 +358,22 @@ struct RenderOptions {
     #[arg(long, value_enum, default_value_t = ShadowRule::Attenuate, value_name = "RULE")]
     glass_shadows: ShadowRule,
 
+    /// The ambient term: constant (the notes' Ia ka, the same everywhere) or occlusion
+    /// (times the ambient occlusion at each shaded point: the share of cosine-weighted
+    /// directions that reach --ao-distance unblocked; adds the EXR layer occlusion).
+    /// docs/models.md.
+    #[arg(long, value_enum, default_value_t = Ambient::Constant, value_name = "A")]
+    ambient: Ambient,
+
+    /// Occlusion rays per shaded point, for --ambient occlusion and the occlusion layer.
+    #[arg(long, default_value_t = DEFAULT_AO_SAMPLES, value_name = "N")]
+    ao_samples: u32,
+
+    /// How far occlusion rays look, in scene units. Default: a tenth of the diagonal of
+    /// the scene's bounding box.
+    #[arg(long, value_name = "D")]
+    ao_distance: Option<f32>,
+
     /// Fail (exit 1, no output written) when the stability audit counts anything:
     /// non-finite samples, light terms clamped to stay finite, shadow rays blocked by
     /// their own triangle.
@@ -397,6 +413,9 @@ impl RenderOptions {
                 shading: self.shading,
                 brdf: self.brdf,
                 shadow_rule: self.glass_shadows,
+                ambient: self.ambient,
+                ao_samples: self.ao_samples,
+                ao_distance: self.ao_distance,
             },
             display: Display { tone_map: self.tonemap, ..Display::default() },
             exposure: self.exposure,
@@ -473,11 +492,12 @@ pub fn run() -> anyhow::Result<()> {
                 if r.outputs.is_empty() { vec![PathBuf::from(format!("{}.png", stem(&r.scene)))] } else { r.outputs };
             let mut job = r.options.job(SceneSource::File(r.scene), outputs, r.max_depth, &command_line);
             job.time = r.time;
-            job.exr = ExrOptions {
-                aovs: if r.aov.is_empty() { Aov::default_set() } else { r.aov.concat() },
-                half: r.half,
-                compression: r.exr_compression,
-            };
+            let mut aovs = if r.aov.is_empty() { Aov::default_set() } else { r.aov.concat() };
+            // The occlusion that --ambient occlusion measures anyway is in the default set.
+            if r.aov.is_empty() && r.options.ambient == Ambient::Occlusion {
+                aovs.push(Aov::Occlusion);
+            }
+            job.exr = ExrOptions { aovs, half: r.half, compression: r.exr_compression };
             render(&job, r.options.view.quiet)
         }
         Some(Command::Compare(c)) => {

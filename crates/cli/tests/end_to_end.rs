@@ -695,9 +695,9 @@ fn aov_selects_layers_and_half_halves_them() {
     let only = run("only.exr", &["--aov", "Z,N"]);
     assert_eq!(names(&only), ["A", "B", "G", "N.X", "N.Y", "N.Z", "R", "Z"]);
     let all = run("all.exr", &["--aov", "all"]);
-    // 42 fixed channels (emission and transmission among them), bounce1..5 (the default
-    // depth) and one light's nine.
-    assert_eq!(names(&all).len(), 42 + 5 * 3 + 9);
+    // 43 fixed channels (emission, transmission and occlusion among them), bounce1..5
+    // (the default depth) and one light's nine.
+    assert_eq!(names(&all).len(), 43 + 5 * 3 + 9);
     assert!(names(&all).iter().any(|n| n == "P.X") && names(&all).iter().any(|n| n == "material_id"));
     let half = run("half.exr", &["--aov", "all", "--half"]);
     for c in &half.layer_data[0].channel_data.list {
@@ -923,5 +923,26 @@ fn separate_light_terms_stay_separate() {
             layer.iter().zip(own).all(|(a, b)| (a - b).abs() <= 1e-5 * a.abs().max(1e-3)),
             "{term} is light{light}'s"
         );
+    }
+}
+
+/// Ambient occlusion's options are refused when they cannot mean anything: no rays, a
+/// distance that is not a number > 0 (one line, exit 1, nothing written).
+#[test]
+fn occlusion_options_are_checked() {
+    let dir = scratch("occlusion_options");
+    let scene = scene_path("cornell");
+    for (option, value, message) in [
+        ("--ao-samples", "0", "--ao-samples must be at least 1"),
+        ("--ao-distance", "0", "--ao-distance must be a finite number > 0"),
+        ("--ao-distance", "NaN", "--ao-distance must be a finite number > 0"),
+        ("--ao-distance", "inf", "--ao-distance must be a finite number > 0"),
+    ] {
+        let out = dir.join("never.png");
+        let args = ["render", scene.to_str().unwrap(), "--ambient", "occlusion", option, value, "-o"];
+        let bad = whitted(&[&args[..], &[out.to_str().unwrap(), "-q"]].concat(), &dir);
+        assert_eq!(bad.status.code(), Some(1), "{option} {value}");
+        assert_eq!(String::from_utf8_lossy(&bad.stderr).trim(), format!("whitted: {message}"), "{option} {value}");
+        assert!(!out.exists());
     }
 }

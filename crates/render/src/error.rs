@@ -55,6 +55,9 @@ pub enum Error {
     /// A render needs at least one sample per pixel.
     #[error("--spp must be at least 1")]
     NoSamples,
+    /// Ambient occlusion needs at least one ray and a distance that is a number > 0.
+    #[error("{0}")]
+    Occlusion(&'static str),
     /// `--strict` and the stability audit counted something; nothing was written.
     #[error("{scene}: --strict: the stability audit counted {audit}; no output was written")]
     Strict { scene: String, audit: String },

@@ -51,6 +51,9 @@ pub struct PixelValue {
     /// Everything the rays transmitted at the first hit added (refracted, or through
     /// a thin wall, all depths), means over all samples like `color`.
     pub transmission: Rgb,
+    /// The first hit's ambient occlusion (the share of its cosine-weighted hemisphere
+    /// open to the occlusion distance), averaged over the hits; 0 where not measured.
+    pub occlusion: f32,
 }
 
 // The layout `PixelValue::floats` relies on: only f32, no padding.
@@ -60,7 +63,7 @@ const _: () = assert!(
 
 impl PixelValue {
     /// How many f32 a pixel holds.
-    pub const FLOATS: usize = 39;
+    pub const FLOATS: usize = 40;
 
     /// The pixel's values in the order of its fields (`offset_of!(PixelValue, normal.y) /
     /// 4` is the index of the normal's y).
@@ -90,6 +93,9 @@ pub struct FilmSpec {
     pub bounce_layers: u32,
     /// Record each light's local terms at the first hit (layers `light0`, `light1`, ...).
     pub light_layers: bool,
+    /// Measure and record the first hit's ambient occlusion ([`PixelValue::occlusion`]:
+    /// [`crate::integrator::Settings::ao_samples`] rays a hit).
+    pub occlusion: bool,
     /// Record the fixed analysis layers of [`PixelValue`] (depth, normals, the local
     /// terms, ...). Without them the film holds the beauty only (color and alpha, 16
     /// bytes a pixel instead of 132): enough for PNG output and for studies.
@@ -99,7 +105,7 @@ pub struct FilmSpec {
 impl FilmSpec {
     /// `width x height` pixels with the fixed layers only.
     pub fn new(width: u32, height: u32) -> Self {
-        Self { width, height, bounce_layers: 0, light_layers: false, analysis: true }
+        Self { width, height, bounce_layers: 0, light_layers: false, occlusion: false, analysis: true }
     }
 }
 

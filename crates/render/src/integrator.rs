@@ -59,6 +59,28 @@ pub struct Settings {
     pub brdf: bool,
     /// What transmissive surfaces do to shadow rays (`--glass-shadows`).
     pub shadow_rule: ShadowRule,
+    /// The ambient term as it stands, or times the ambient occlusion (`--ambient`).
+    pub ambient: Ambient,
+    /// Occlusion rays per shaded point ([`DEFAULT_AO_SAMPLES`] unless asked).
+    pub ao_samples: u32,
+    /// How far occlusion rays look; `None`: a tenth of the scene's bounding-box diagonal.
+    pub ao_distance: Option<f32>,
+}
+
+/// The default of [`Settings::ao_samples`].
+pub const DEFAULT_AO_SAMPLES: u32 = 16;
+
+/// What the ambient term is (`--ambient`; docs/models.md).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum Ambient {
+    /// The notes' constant `Ia ka` (and each light's ambient term), the same everywhere.
+    #[default]
+    Constant,
+    /// The ambient term times the ambient occlusion at the point: the share of
+    /// cosine-weighted directions over the normal that reach [`Settings::ao_distance`]
+    /// unblocked, from [`Settings::ao_samples`] rays.
+    Occlusion,
 }
 
 /// What a transmissive surface does to a shadow ray that crosses it
@@ -107,6 +129,9 @@ impl Default for Settings {
             shading: Frequency::Pixel,
             brdf: false,
             shadow_rule: ShadowRule::Attenuate,
+            ambient: Ambient::Constant,
+            ao_samples: DEFAULT_AO_SAMPLES,
+            ao_distance: None,
         }
     }
 }
@@ -128,6 +153,8 @@ pub struct Counters {
     /// Rays transmitted through a transmissive surface (refracted, or straight on
     /// through a thin one).
     pub refraction_rays: u64,
+    /// Rays that measured ambient occlusion.
+    pub occlusion_rays: u64,
     /// Hits on a transmissive solid from inside past the critical angle: everything
     /// reflected, no refracted ray.
     pub total_internal_reflections: u64,
@@ -169,6 +196,7 @@ impl std::ops::AddAssign for Counters {
         self.shadow_rays += o.shadow_rays;
         self.reflection_rays += o.reflection_rays;
         self.refraction_rays += o.refraction_rays;
+        self.occlusion_rays += o.occlusion_rays;
         self.total_internal_reflections += o.total_internal_reflections;
         self.pass_through_rays += o.pass_through_rays;
         self.non_finite_samples += o.non_finite_samples;
@@ -185,7 +213,12 @@ impl std::ops::AddAssign for Counters {
 
 impl Counters {
     pub fn total_rays(&self) -> u64 {
-        self.primary_rays + self.shadow_rays + self.reflection_rays + self.refraction_rays + self.pass_through_rays
+        self.primary_rays
+            + self.shadow_rays
+            + self.reflection_rays
+            + self.refraction_rays
+            + self.occlusion_rays
+            + self.pass_through_rays
     }
 }
 
@@ -227,6 +260,13 @@ pub fn render(
         n_light_slots: n_lights,
         transparent: scene.has_transparency() || (refractive && settings.shadow_rule == ShadowRule::Attenuate),
         refractive,
+        occlusion_layer: spec.occlusion,
+        // Only what measures occlusion needs its distance (the default reads every vertex).
+        ao_distance: match (spec.occlusion || settings.ambient == Ambient::Occlusion, settings.ao_distance) {
+            (false, _) => 0.0,
+            (true, Some(d)) => d,
+            (true, None) => default_ao_distance(accel),
+        },
     };
     let n_tiles = n_tiles(width, height);
     let done = std::sync::atomic::AtomicUsize::new(0);
@@ -377,6 +417,20 @@ struct Tracer<'a> {
     /// True when some material transmits ([`Scene::has_transmission`]): secondary rays
     /// then branch ([`Tracer::ray_tree`]) instead of following one mirror chain.
     refractive: bool,
+    /// True when the film records the first hit's ambient occlusion.
+    occlusion_layer: bool,
+    /// How far occlusion rays look (resolved [`Settings::ao_distance`]).
+    ao_distance: f32,
+}
+
+/// A tenth of the diagonal of the bounding box of `accel`'s vertices (1 for an empty or
+/// flat-as-a-point scene).
+fn default_ao_distance(accel: &Accel) -> f32 {
+    let mut points = accel.meshes().iter().flat_map(|m| m.positions().iter().copied()).filter(|p| p.is_finite());
+    let Some(first) = points.next() else { return 1.0 };
+    let (lo, hi) = points.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p)));
+    let d = (hi - lo).length() * 0.1;
+    if d > 0.0 && d.is_finite() { d } else { 1.0 }
 }
 
 /// Shadow rays from one shaded point, over the BVH's occlusion query.
@@ -501,8 +555,12 @@ struct FirstHit {
     position: Vec3,
     material: u32,
     instance: u32,
-    /// The local terms at the first hit.
-    terms: LocalTerms,
+    /// The local terms at the first hit (three colors, not a `LocalTerms`: with its
+    /// clamp count the record outgrows the 128 bytes that are copied inline, and a
+    /// `memcpy` call per sample cost 0.15% of a render's instructions).
+    ambient: Rgb,
+    diffuse: Rgb,
+    specular: Rgb,
     /// Everything the mirror bounces from the first hit added.
     reflection: Rgb,
     /// Everything the rays transmitted at the first hit added.
@@ -511,6 +569,8 @@ struct FirstHit {
     emission: Rgb,
     /// Share of the scene's lights that reach the first hit unblocked.
     lit: f32,
+    /// The first hit's ambient occlusion, when measured.
+    occlusion: f32,
 }
 
 /// A hit as the ray that found it sees it: normals on the viewer's side, and the
@@ -728,13 +788,14 @@ impl Tracer<'_> {
                 value.normal += f.normal;
                 value.albedo += f.albedo;
                 value.position += f.position;
-                value.ambient += f.terms.ambient;
-                value.diffuse += f.terms.diffuse;
-                value.specular += f.terms.specular;
+                value.ambient += f.ambient;
+                value.diffuse += f.diffuse;
+                value.specular += f.specular;
                 value.reflection += f.reflection;
                 value.transmission += f.transmission;
                 value.emission += f.emission;
                 value.shadow += f.lit;
+                value.occlusion += f.occlusion;
             }
             value.background += record.background;
             coverage += record.coverage;
@@ -766,6 +827,7 @@ impl Tracer<'_> {
             value.albedo = value.albedo * inv_hits;
             value.position *= inv_hits;
             value.shadow *= inv_hits;
+            value.occlusion *= inv_hits;
         } else {
             (value.material_id, value.instance_id) = (-1.0, -1.0);
         }
@@ -867,10 +929,15 @@ impl Tracer<'_> {
         record: &mut SampleRecord,
         paths: &mut Paths,
     ) -> (Rgb, f32) {
-        let (terms, visible) = self.local_at(s, share, record.lights, counters);
-        first.terms.ambient += terms.ambient;
-        first.terms.diffuse += terms.diffuse;
-        first.terms.specular += terms.specular;
+        let occlusion =
+            (self.occlusion_layer || self.settings.ambient == Ambient::Occlusion).then(|| self.occlusion(s, counters));
+        if let Some(ao) = occlusion {
+            first.occlusion += ao * share;
+        }
+        let (terms, visible) = self.local_at(s, share, record.lights, counters, occlusion);
+        first.ambient += terms.ambient;
+        first.diffuse += terms.diffuse;
+        first.specular += terms.specular;
         let emitted = s.emission * share;
         first.emission += emitted;
         let local = terms.total() + emitted;
@@ -966,7 +1033,7 @@ impl Tracer<'_> {
                 break self.scene.background;
             };
             let s = self.shaded(hit, &ray);
-            let (terms, _) = self.local_at(&s, 1.0, &mut [], counters);
+            let (terms, _) = self.local_at(&s, 1.0, &mut [], counters, None);
             let mut local = terms.total() + s.emission;
             if coverage < 1.0 {
                 local = local * coverage + self.local_behind(&s.hit, &ray, counters) * (1.0 - coverage);
@@ -996,7 +1063,7 @@ impl Tracer<'_> {
             };
             let s = self.shaded(h, ray);
             let share = weight * coverage;
-            light += self.local_at(&s, share, &mut [], counters).0.total() + s.emission * share;
+            light += self.local_at(&s, share, &mut [], counters, None).0.total() + s.emission * share;
             weight -= share;
             if coverage >= 1.0 || weight < self.settings.min_throughput {
                 break;
@@ -1055,9 +1122,10 @@ impl Tracer<'_> {
         share: f32,
         lights: &mut [LocalTerms],
         counters: &mut Counters,
+        occlusion: Option<f32>,
     ) -> (LocalTerms, f32) {
         match self.settings.shading {
-            Frequency::Pixel => self.local_terms(s, share, lights, counters),
+            Frequency::Pixel => self.local_terms(s, share, lights, counters, occlusion),
             Frequency::Vertex => self.local_elsewhere(false, s, share, lights, counters),
             Frequency::Face => self.local_elsewhere(true, s, share, lights, counters),
         }
@@ -1092,7 +1160,7 @@ impl Tracer<'_> {
                 p.shading_normal = p.geometric_normal;
             }
             let at = self.shaded(p, &Ray::new(s.origin, p.point - s.origin));
-            let (t, seen) = self.local_terms(&at, share * w, lights, counters);
+            let (t, seen) = self.local_terms(&at, share * w, lights, counters, None);
             terms += t;
             visible += seen * w;
         }
@@ -1131,9 +1199,16 @@ impl Tracer<'_> {
         share: f32,
         lights: &mut [LocalTerms],
         counters: &mut Counters,
+        occlusion: Option<f32>,
     ) -> (LocalTerms, f32) {
         let scene = self.scene;
         let reflectance = &s.reflectance;
+        // `--ambient occlusion`: every ambient term times the occlusion here (measured
+        // by the caller at the first hit, else now).
+        let ao = match self.settings.ambient {
+            Ambient::Constant => None,
+            Ambient::Occlusion => Some(occlusion.unwrap_or_else(|| self.occlusion(s, counters))),
+        };
         let surface = SurfacePoint { position: s.hit.point, normal: s.normal, to_viewer: s.to_viewer };
         let (point, error) = self.accel.shadow_point(&s.hit, s.sign);
         let mut shadows = ShadowRays {
@@ -1149,15 +1224,19 @@ impl Tracer<'_> {
             too_close: 0,
             own_surface: 0,
         };
-        let terms = if reflectance.is_black() {
+        let mut terms = if reflectance.is_black() {
             LocalTerms { ambient: scene.ambient * reflectance.ka, ..LocalTerms::default() }
         } else if !lights.is_empty() {
-            // The sum of `local_illumination`, in its order, keeping each light's share.
+            // The sum of `local_illumination`, in its order, keeping each light's share
+            // (its ambient term occluded as the total's).
             let mut terms = LocalTerms { ambient: scene.ambient * reflectance.ka, ..LocalTerms::default() };
             for (i, light) in scene.lights.iter().enumerate() {
-                let t = light_contribution(&surface, reflectance, i, light, &mut shadows);
-                lights[i] += if share == 1.0 { t } else { scaled(t, share) };
+                let mut t = light_contribution(&surface, reflectance, i, light, &mut shadows);
                 terms += t;
+                if let Some(ao) = ao {
+                    t.ambient = t.ambient * ao;
+                }
+                lights[i] += if share == 1.0 { t } else { scaled(t, share) };
             }
             counters.clamped_terms += terms.n_clamped as u64;
             terms
@@ -1166,12 +1245,55 @@ impl Tracer<'_> {
             counters.clamped_terms += terms.n_clamped as u64;
             terms
         };
+        if let Some(ao) = ao {
+            terms.ambient = terms.ambient * ao;
+        }
         let terms = if share == 1.0 { terms } else { scaled(terms, share) };
         counters.shadow_rays += shadows.rays;
         counters.below_surface += shadows.below_surface;
         counters.self_hits_avoided += shadows.too_close as u64;
         counters.own_surface_shadows += shadows.own_surface;
         (terms, shadows.visible)
+    }
+
+    /// The ambient occlusion at `s`: the share of [`Settings::ao_samples`]
+    /// cosine-weighted directions about the shading normal whose rays reach
+    /// `ao_distance` unblocked (a direction below the geometric surface counts as
+    /// blocked; every surface blocks, glass and cut-outs included). The directions are
+    /// a Fibonacci lattice (`u = (k + ½)/N`, `v = k/φ`) rotated by a hash of the hit
+    /// (its point's bits and triangle, and the seed): a function of the ray alone, so
+    /// deterministic, and different from pixel to pixel.
+    #[cold]
+    #[inline(never)]
+    fn occlusion(&self, s: &Shaded, counters: &mut Counters) -> f32 {
+        let n = self.settings.ao_samples.max(1);
+        let (point, error) = self.accel.shadow_point(&s.hit, s.sign);
+        let from = SpawnPoint { point, error, geometric_normal: s.geometric_normal };
+        let p = s.hit.point;
+        let key = (p.x.to_bits(), p.y.to_bits(), p.z.to_bits() ^ s.hit.triangle.rotate_left(16) ^ s.hit.mesh);
+        let seed = self.settings.seed;
+        let (r1, r2) = (path_random(key.0, key.1, key.2, 0, seed), path_random(key.0, key.1, key.2, 1, seed));
+        let (tangent, bitangent) = s.normal.any_orthonormal_pair();
+        let inv_golden = 0.618_034f32;
+        let mut open = 0u32;
+        for k in 0..n {
+            let u = ((k as f32 + 0.5) / n as f32 + r1).fract();
+            let v = (k as f32 * inv_golden + r2).fract();
+            let (sin_theta, cos_theta) = (u.sqrt(), (1.0 - u).max(0.0).sqrt());
+            let (sin_phi, cos_phi) = (std::f32::consts::TAU * v).sin_cos();
+            let direction = tangent * (sin_theta * cos_phi) + bitangent * (sin_theta * sin_phi) + s.normal * cos_theta;
+            if direction.dot(s.geometric_normal) <= 0.0 {
+                continue;
+            }
+            counters.occlusion_rays += 1;
+            let ray = from.spawn_ray_to(direction, point + direction * self.ao_distance);
+            let mut too_close = 0;
+            if self.accel.occluder(&ray, &mut too_close).is_none() {
+                open += 1;
+            }
+            counters.self_hits_avoided += too_close as u64;
+        }
+        open as f32 / n as f32
     }
 
     /// The mirror ray from `s`, hit at bounce `depth` by a path with `throughput`, or
@@ -1373,7 +1495,7 @@ impl Tracer<'_> {
                 }
                 throughput = throughput * coverage;
             }
-            let (terms, _) = self.local_at(&s, 1.0, &mut [], counters);
+            let (terms, _) = self.local_at(&s, 1.0, &mut [], counters, None);
             let local = throughput * (terms.total() + s.emission);
             self.record_bounce(record, depth, local);
             radiance += local;

@@ -159,7 +159,11 @@ impl Summary {
             c.primary_rays,
             c.shadow_rays,
             c.reflection_rays,
-            if c.refraction_rays > 0 { format!(", {} refraction", c.refraction_rays) } else { String::new() },
+            [(c.refraction_rays, "refraction"), (c.occlusion_rays, "occlusion")]
+                .iter()
+                .filter(|(n, _)| *n > 0)
+                .map(|(n, what)| format!(", {n} {what}"))
+                .collect::<String>(),
             rate,
             outputs.join(", ")
         ) + &self.exposure.map(|(ev, from)| format!(" (PNG exposure {ev:+.2} EV, {from})")).unwrap_or_default()
@@ -353,6 +357,12 @@ pub fn prepare(job: &Job) -> Result<Prepared, Error> {
     if job.settings.spp == 0 {
         return Err(Error::NoSamples);
     }
+    if job.settings.ao_samples == 0 {
+        return Err(Error::Occlusion("--ao-samples must be at least 1"));
+    }
+    if job.settings.ao_distance.is_some_and(|d| !(d.is_finite() && d > 0.0)) {
+        return Err(Error::Occlusion("--ao-distance must be a finite number > 0"));
+    }
     let writes_exr = job.outputs.iter().any(|p| output::Format::from_path(p).is_ok_and(|f| f == output::Format::Exr));
     let film = FilmSpec {
         width,
@@ -365,6 +375,8 @@ pub fn prepare(job: &Job) -> Result<Prepared, Error> {
             0
         },
         light_layers: writes_exr && job.exr.aovs.contains(&Aov::Lights),
+        // Occlusion rays are measured for the layer only when an EXR asks for it.
+        occlusion: writes_exr && job.exr.aovs.contains(&Aov::Occlusion),
         // PNG needs the beauty only; the EXR's beauty layer is written with its others.
         analysis: writes_exr,
     };
@@ -530,6 +542,9 @@ fn provenance(job: &Job, scene_hash: u64, s: &Summary, camera: &Camera) -> Prove
     p.push("shading", format!("{:?}", settings.shading).to_lowercase());
     p.push("brdf", if settings.brdf { "classic materials normalised" } else { "as each material says" });
     p.push("glassShadows", format!("{:?}", settings.shadow_rule).to_lowercase());
+    p.push("ambient", format!("{:?}", settings.ambient).to_lowercase());
+    p.push("aoSamples", settings.ao_samples.to_string());
+    p.push("aoDistance", settings.ao_distance.map_or("a tenth of the scene's diagonal".into(), |d| d.to_string()));
     p.push("falloff", job.falloff.name());
     p.push("spot", job.cone.name());
     p.push("camera", format!("{} ({projection})", camera.name));
@@ -540,6 +555,7 @@ fn provenance(job: &Job, scene_hash: u64, s: &Summary, camera: &Camera) -> Prove
     p.push("reflectionRays", c.reflection_rays.to_string());
     p.push("refractionRays", c.refraction_rays.to_string());
     p.push("totalInternalReflections", c.total_internal_reflections.to_string());
+    p.push("occlusionRays", c.occlusion_rays.to_string());
     p.push("passThroughRays", c.pass_through_rays.to_string());
     p.push("nonFiniteSamples", c.non_finite_samples.to_string());
     p.push("clampedLightTerms", c.clamped_terms.to_string());

@@ -53,6 +53,7 @@ pub enum Aov {
     MaterialId,
     InstanceId,
     Shadow,
+    Occlusion,
     Dropped,
 }
 
@@ -86,16 +87,17 @@ impl Aov {
         Aov::MaterialId,
         Aov::InstanceId,
         Aov::Shadow,
+        Aov::Occlusion,
         Aov::Dropped,
     ];
 
-    /// What `--aov` writes by default: everything but positions, ids and the per-light
-    /// layers (nine channels a light).
+    /// What `--aov` writes by default: everything but positions, ids, the per-light
+    /// layers (nine channels a light) and the ambient occlusion (rays to trace).
     pub fn default_set() -> Vec<Aov> {
         Aov::ALL
             .iter()
             .copied()
-            .filter(|a| !matches!(a, Aov::Position | Aov::MaterialId | Aov::InstanceId | Aov::Lights))
+            .filter(|a| !matches!(a, Aov::Position | Aov::MaterialId | Aov::InstanceId | Aov::Lights | Aov::Occlusion))
             .collect()
     }
 
@@ -119,6 +121,7 @@ impl Aov {
             Aov::MaterialId => "material_id",
             Aov::InstanceId => "instance_id",
             Aov::Shadow => "shadow",
+            Aov::Occlusion => "occlusion",
             Aov::Dropped => "dropped",
         }
     }
@@ -219,6 +222,7 @@ impl Aov {
             Aov::MaterialId => vec![("material_id", Field::At(at!(material_id)))],
             Aov::InstanceId => vec![("instance_id", Field::At(at!(instance_id)))],
             Aov::Shadow => vec![("shadow", Field::At(at!(shadow)))],
+            Aov::Occlusion => vec![("occlusion", Field::At(at!(occlusion)))],
             Aov::Dropped => vec![("dropped", Field::At(at!(dropped)))],
             Aov::Bounces | Aov::Lights => Vec::new(),
         }
@@ -466,6 +470,7 @@ mod tests {
                 instance_id: v(32),
                 emission: rgb(33),
                 transmission: rgb(36),
+                occlusion: v(39),
             };
         }
         type Getter = fn(&PixelValue) -> f32;
@@ -509,6 +514,7 @@ mod tests {
             ("local.G", |p| p.ambient.g + p.diffuse.g + p.specular.g + p.background.g + p.emission.g),
             ("local.B", |p| p.ambient.b + p.diffuse.b + p.specular.b + p.background.b + p.emission.b),
             ("shadow", |p| p.shadow),
+            ("occlusion", |p| p.occlusion),
             ("dropped", |p| p.dropped),
             ("material_id", |p| p.material_id),
             ("instance_id", |p| p.instance_id),
