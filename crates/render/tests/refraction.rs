@@ -33,6 +33,14 @@ fn fresnel(theta_i: f64, n: f64) -> f64 {
     0.5 * (s + p)
 }
 
+/// [`fresnel`] from index `n1` to `n2` (with `n1 sin θi = n2 sin θt`).
+fn fresnel_between(theta_i: f64, n1: f64, n2: f64) -> f64 {
+    let theta_t = (n1 * theta_i.sin() / n2).asin();
+    let s = ((theta_i - theta_t).sin() / (theta_i + theta_t).sin()).powi(2);
+    let p = ((theta_i - theta_t).tan() / (theta_i + theta_t).tan()).powi(2);
+    0.5 * (s + p)
+}
+
 fn glass(ior: f32) -> SceneMaterial {
     let reflectance = Reflectance { ks: Rgb::BLACK, ..Reflectance::diffuse(Rgb::BLACK) };
     SceneMaterial::plain(Material {
@@ -328,4 +336,56 @@ fn shadow_rays_pass_kt_through_glass_or_are_blocked() {
     let mut clear = scene.clone();
     clear.meshes.pop();
     close(rendered(&clear, 3, 3, &Settings::default()).film.get(1, 1).diffuse, Rgb::grey(0.5), 1e-6, "no sheet");
+}
+
+/// Nested media: a glass slab (n 1.5, z in [-1.5, -0.5]) inside a water slab (n 1.33,
+/// z in [-2, 0]), seen at 60°. The ray enters the water (F1, air to water), meets the
+/// glass from the water (F2, 1.33 to 1.5 at the angle in water), leaves the glass back
+/// into water (F2 again: the media stack says the outside is water, not air) and leaves
+/// the water (F1). The only path out at bounce 4 is the one through all four: bounce 4
+/// is `(1 - F1)² (1 - F2)² B` (0.8765 of B; with every solid taken to be in air, as
+/// without the media stack, the renderer gives 0.8054).
+#[test]
+fn nested_media_take_the_index_of_the_medium_around() {
+    let theta = 60f64.to_radians();
+    let toward = Vec3::new(theta.sin() as f32, 0.0, -theta.cos() as f32);
+    let camera =
+        Camera::look_at("c".into(), -toward * 2.0, Vec3::ZERO, Vec3::Y, Projection::Orthographic { ymag: 0.02 })
+            .unwrap();
+    let water = shapes::cuboid(Vec3::new(-500.0, -500.0, -2.0), Vec3::new(500.0, 500.0, 0.0), false);
+    let glass_slab =
+        shapes::cuboid(Vec3::new(-500.0, -500.0, -1.5), Vec3::new(500.0, 500.0, -0.5), false).with_ids(1, 1);
+    let mut scene = glass_scene(vec![water, glass_slab], 1.33, camera);
+    scene.materials.push(glass(1.5));
+    let out = rendered(&scene, 4, 4, &Settings { min_throughput: 0.0, ..Settings::with_depth(6) });
+    let f1 = fresnel_between(theta, 1.0, 1.33);
+    let theta_water = (theta.sin() / 1.33).asin();
+    let f2 = fresnel_between(theta_water, 1.33, 1.5);
+    let want = B * (((1.0 - f1) * (1.0 - f2)).powi(2) as f32);
+    let bounce4 = out.film.bounce_plane(3).nth(9).unwrap();
+    close(bounce4, want, 1e-6, "bounce 4");
+    close(out.film.get(1, 2).reflection, B * f1 as f32, 1e-6, "reflection");
+}
+
+/// Beer-Lambert inside a solid: head on through the 1 m slab with attenuation color c
+/// over 0.5 m, at bounce limit 2 (in and out, nothing else), the transmitted light is
+/// `(1 - F0)² c^(1 / 0.5) B = 0.96² c² B`.
+#[test]
+fn absorption_follows_the_distance_travelled_inside() {
+    let camera = Camera::look_at(
+        "c".into(),
+        Vec3::new(0.0, 0.0, 2.0),
+        Vec3::ZERO,
+        Vec3::Y,
+        Projection::Orthographic { ymag: 0.02 },
+    )
+    .unwrap();
+    let slab = shapes::cuboid(Vec3::new(-50.0, -50.0, -1.0), Vec3::new(50.0, 50.0, 0.0), false);
+    let mut scene = glass_scene(vec![slab], 1.5, camera);
+    let c = Rgb::new(1.0, 0.8, 0.5);
+    scene.materials[0].material.transmission =
+        Some(Transmission { attenuation_color: c, attenuation_distance: 0.5, ..Transmission::glass(1.5) });
+    let out = rendered(&scene, 4, 4, &Settings::with_depth(2));
+    let want = B * (c * c) * (0.96f32 * 0.96);
+    close(out.film.get(2, 2).transmission, want, 1e-6, "absorbed");
 }
