@@ -434,6 +434,8 @@ class Gltf:
             mat["extras"]["whitted_phong"]["kt"] = phong_value(kt)
             mat["extras"]["whitted_phong"]["ior"] = clean(ior)
             mat["pbrMetallicRoughness"]["roughnessFactor"] = 0.0
+            # glTF tints the transmitted light by the base color
+            mat["pbrMetallicRoughness"]["baseColorFactor"] = [clean(c / max(color3(kt))) for c in color3(kt)] + [1.0]
             mat["extensions"] = {
                 "KHR_materials_transmission": {"transmissionFactor": clean(max(color3(kt)))},
                 "KHR_materials_ior": {"ior": clean(ior)},

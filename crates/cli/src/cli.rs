@@ -493,6 +493,15 @@ pub fn run() -> anyhow::Result<()> {
             let mut job = r.options.job(SceneSource::File(r.scene), outputs, r.max_depth, &command_line);
             job.time = r.time;
             let mut aovs = if r.aov.is_empty() { Aov::default_set() } else { r.aov.concat() };
+            // A layer named twice is written once (twice made a file OpenEXR cannot read).
+            let mut seen = Vec::new();
+            aovs.retain(|a| {
+                let first = !seen.contains(a);
+                if first {
+                    seen.push(*a);
+                }
+                first
+            });
             // The occlusion that --ambient occlusion measures anyway is in the default set.
             if r.aov.is_empty() && r.options.ambient == Ambient::Occlusion {
                 aovs.push(Aov::Occlusion);

@@ -229,6 +229,8 @@ pub struct Rendered {
     pub render_time: Duration,
     /// The bounce limit actually used (0 when nothing reflects).
     pub max_depth: u32,
+    /// How far occlusion rays looked ([`Settings::ao_distance`] resolved), when any did.
+    pub ao_distance: Option<f32>,
 }
 
 /// Renders `scene` through `camera`. `progress` is called after each finished band of rows
@@ -293,7 +295,8 @@ pub fn render(
         sum += c;
         sum
     });
-    Rendered { film, counters, render_time: start.elapsed(), max_depth }
+    let ao_distance = (counters.occlusion_rays > 0).then_some(tracer.ao_distance);
+    Rendered { film, counters, render_time: start.elapsed(), max_depth, ao_distance }
 }
 
 /// Asks the kernel to map the pages under `slice` (memory about to be written) in one
@@ -512,9 +515,12 @@ impl ShadowRays<'_> {
     /// passing `1 - coverage` of the light (a cut-out's hole all of it, a BLEND
     /// surface `1 - alpha`) and, where it covers, its kt (Whitted's rule for
     /// transmissive surfaces: attenuated, not bent; none with
-    /// [`ShadowRule::Block`]), up to [`MAX_LAYERS`] of them.
+    /// [`ShadowRule::Block`]), up to [`MAX_LAYERS`] of them. Leaving an absorbing solid
+    /// (through the side its normals face), the light also loses what the segment
+    /// since the previous surface (or the ray's start) absorbs.
     fn through(&mut self, scene: &Scene, mut ray: Ray, position: Option<Vec3>) -> Rgb {
         let mut share = Rgb::WHITE;
+        let mut segment_start = ray.origin;
         for _ in 0..MAX_LAYERS {
             let Some(hit) = self.accel.closest_hit_counted(&ray, &mut self.too_close) else {
                 return share;
@@ -523,9 +529,19 @@ impl ShadowRays<'_> {
             let uvs = [hit.uv, hit.uv1];
             let coverage = material.coverage(&scene.textures, &uvs, hit.color);
             let passed = match (self.glass_passes, coverage > 0.0) {
-                (true, true) => material.transmission_at(&scene.textures, &uvs, hit.color).map(|t| t.kt()),
+                (true, true) => material.transmission_at(&scene.textures, &uvs, hit.color).map(|t| {
+                    // The file's outward side: the geometric normal turned to the shading one's.
+                    let outward = if hit.geometric_normal.dot(hit.shading_normal) < 0.0 {
+                        -hit.geometric_normal
+                    } else {
+                        hit.geometric_normal
+                    };
+                    let leaving = !t.thin && outward.dot(ray.direction) > 0.0;
+                    if leaving { t.kt() * t.absorbed((hit.point - segment_start).length()) } else { t.kt() }
+                }),
                 _ => None,
             };
+            segment_start = hit.point;
             share = match passed {
                 Some(kt) => share * (Rgb::grey(1.0 - coverage) + kt * coverage),
                 None => share * (1.0 - coverage),
@@ -569,7 +585,7 @@ struct FirstHit {
     emission: Rgb,
     /// Share of the scene's lights that reach the first hit unblocked.
     lit: f32,
-    /// The first hit's ambient occlusion, when measured.
+    /// The first hit's ambient occlusion, when measured (-1 until it is).
     occlusion: f32,
 }
 
@@ -795,7 +811,7 @@ impl Tracer<'_> {
                 value.transmission += f.transmission;
                 value.emission += f.emission;
                 value.shadow += f.lit;
-                value.occlusion += f.occlusion;
+                value.occlusion += f.occlusion.max(0.0);
             }
             value.background += record.background;
             coverage += record.coverage;
@@ -901,6 +917,8 @@ impl Tracer<'_> {
             position: (s.hit.point.as_dvec3() + scene.render_origin).as_vec3(),
             material: s.hit.material,
             instance: s.hit.instance,
+            // Not measured yet (see `surface_light`).
+            occlusion: -1.0,
             ..FirstHit::default()
         };
         let (mut radiance, visible) = self.surface_light(&s, coverage, &mut first, sample, counters, record, paths);
@@ -931,8 +949,11 @@ impl Tracer<'_> {
     ) -> (Rgb, f32) {
         let occlusion =
             (self.occlusion_layer || self.settings.ambient == Ambient::Occlusion).then(|| self.occlusion(s, counters));
-        if let Some(ao) = occlusion {
-            first.occlusion += ao * share;
+        // The front surface's own (as the shadow layer), not the BLEND layers' behind it.
+        if let Some(ao) = occlusion
+            && first.occlusion < 0.0
+        {
+            first.occlusion = ao;
         }
         let (terms, visible) = self.local_at(s, share, record.lights, counters, occlusion);
         first.ambient += terms.ambient;
@@ -1256,13 +1277,13 @@ impl Tracer<'_> {
         (terms, shadows.visible)
     }
 
-    /// The ambient occlusion at `s`: the share of [`Settings::ao_samples`]
-    /// cosine-weighted directions about the shading normal whose rays reach
-    /// `ao_distance` unblocked (a direction below the geometric surface counts as
-    /// blocked; every surface blocks, glass and cut-outs included). The directions are
-    /// a Fibonacci lattice (`u = (k + ½)/N`, `v = k/φ`) rotated by a hash of the hit
-    /// (its point's bits and triangle, and the seed): a function of the ray alone, so
-    /// deterministic, and different from pixel to pixel.
+    /// The ambient occlusion at `s`: of [`Settings::ao_samples`] cosine-weighted
+    /// directions about the shading normal, those above the geometric surface (the
+    /// others are left out, so that a smooth coarse mesh in the open is open), the share
+    /// whose rays reach `ao_distance` unblocked (every surface blocks, glass and
+    /// cut-outs included). The directions are a Fibonacci lattice (`u = (k + ½)/N`, `v =
+    /// k/φ`) rotated by a hash of the point's bits and the seed: a function of the ray
+    /// alone, so deterministic, and different from pixel to pixel.
     #[cold]
     #[inline(never)]
     fn occlusion(&self, s: &Shaded, counters: &mut Counters) -> f32 {
@@ -1270,12 +1291,14 @@ impl Tracer<'_> {
         let (point, error) = self.accel.shadow_point(&s.hit, s.sign);
         let from = SpawnPoint { point, error, geometric_normal: s.geometric_normal };
         let p = s.hit.point;
-        let key = (p.x.to_bits(), p.y.to_bits(), p.z.to_bits() ^ s.hit.triangle.rotate_left(16) ^ s.hit.mesh);
+        // The point alone: a vertex shared by triangles gets one estimate (no seams under
+        // --shading vertex).
+        let key = (p.x.to_bits(), p.y.to_bits(), p.z.to_bits());
         let seed = self.settings.seed;
         let (r1, r2) = (path_random(key.0, key.1, key.2, 0, seed), path_random(key.0, key.1, key.2, 1, seed));
         let (tangent, bitangent) = s.normal.any_orthonormal_pair();
         let inv_golden = 0.618_034f32;
-        let mut open = 0u32;
+        let (mut open, mut above) = (0u32, 0u32);
         for k in 0..n {
             let u = ((k as f32 + 0.5) / n as f32 + r1).fract();
             let v = (k as f32 * inv_golden + r2).fract();
@@ -1285,6 +1308,7 @@ impl Tracer<'_> {
             if direction.dot(s.geometric_normal) <= 0.0 {
                 continue;
             }
+            above += 1;
             counters.occlusion_rays += 1;
             let ray = from.spawn_ray_to(direction, point + direction * self.ao_distance);
             let mut too_close = 0;
@@ -1293,7 +1317,7 @@ impl Tracer<'_> {
             }
             counters.self_hits_avoided += too_close as u64;
         }
-        open as f32 / n as f32
+        if above == 0 { 1.0 } else { open as f32 / above as f32 }
     }
 
     /// The mirror ray from `s`, hit at bounce `depth` by a path with `throughput`, or
@@ -1399,13 +1423,18 @@ impl Tracer<'_> {
         let mut reflect = s.kr;
         let mut transmitted = None;
         if let Some(t) = material.transmission_at(&scene.textures, &[s.hit.uv, s.hit.uv1], s.hit.color) {
+            let here = self.ior(media.innermost());
             let (n1, n2, inside) = if t.thin {
-                (1.0, t.ior, media)
+                (here, t.ior, media)
             } else if s.sign > 0.0 {
-                (self.ior(media.innermost()), t.ior, media.entering(s.hit.material))
+                (here, t.ior, media.entering(s.hit.material))
             } else {
+                // Inside the solid by the stack, the ray is in its innermost medium (the
+                // one entered last counts); not in it by the stack (a camera inside
+                // glass), in the solid itself.
                 let outside = media.leaving(s.hit.material);
-                (t.ior, self.ior(outside.innermost()), outside)
+                let n1 = if outside == media { t.ior } else { here };
+                (n1, self.ior(outside.innermost()), outside)
             };
             // About the shading normal, unless that sends the ray back to the viewer's
             // side; then about the geometric one.

@@ -121,6 +121,8 @@ pub struct Summary {
     pub height: u32,
     pub spp: u32,
     pub max_depth: u32,
+    /// How far occlusion rays looked, when any did.
+    pub ao_distance: Option<f32>,
     pub n_triangles: usize,
     pub n_lights: usize,
     pub load_time: Duration,
@@ -448,6 +450,7 @@ pub fn finish(
         height: prepared.film.height,
         spp: prepared.settings.spp,
         max_depth: rendered.max_depth,
+        ao_distance: rendered.ao_distance,
         n_triangles: bvh.n_triangles,
         n_lights: scene.lights.len(),
         load_time: prepared.load_time,
@@ -544,7 +547,7 @@ fn provenance(job: &Job, scene_hash: u64, s: &Summary, camera: &Camera) -> Prove
     p.push("glassShadows", format!("{:?}", settings.shadow_rule).to_lowercase());
     p.push("ambient", format!("{:?}", settings.ambient).to_lowercase());
     p.push("aoSamples", settings.ao_samples.to_string());
-    p.push("aoDistance", settings.ao_distance.map_or("a tenth of the scene's diagonal".into(), |d| d.to_string()));
+    p.push("aoDistance", s.ao_distance.map_or("none (no occlusion measured)".into(), |d| d.to_string()));
     p.push("falloff", job.falloff.name());
     p.push("spot", job.cone.name());
     p.push("camera", format!("{} ({projection})", camera.name));

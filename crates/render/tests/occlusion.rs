@@ -72,6 +72,10 @@ fn occlusion_beside_a_wall_matches_the_segment_of_the_disk() {
     assert!(worst < 0.02, "largest column error {worst}");
     // Far from the wall nothing is in reach: exactly 1.
     assert_eq!(out.film.get(0, 0).occlusion, 1.0);
+    // Each point's lattice is rotated by its own hash: along a column beside the wall
+    // (where the geometry is the same from pixel to pixel) the estimates differ.
+    let column: Vec<f32> = (0..h).map(|py| out.film.get(w - 8, py).occlusion).collect();
+    assert!(column.iter().any(|&v| v != column[0]), "every pixel of the column has the same lattice");
     assert!(out.counters.occlusion_rays > 0);
 }
 
@@ -100,4 +104,34 @@ fn occluded_ambient_is_the_constant_one_times_the_layer() {
     let one = pool(1).install(|| rendered(&scene, spec, &occluded));
     let two = pool(2).install(|| rendered(&scene, spec, &occluded));
     assert!(one.film == two.film && one.film == out.film, "occlusion depends on the threads or the run");
+}
+
+/// A coarse smooth sphere alone in the open is open everywhere: the directions that the
+/// smooth normal finds but that go below a facet are left out, not counted as blocked.
+#[test]
+fn a_smooth_coarse_sphere_in_the_open_is_unoccluded() {
+    let camera = Camera::look_at(
+        "c".into(),
+        Vec3::new(0.0, 0.0, 4.0),
+        Vec3::ZERO,
+        Vec3::Y,
+        Projection::Perspective { yfov: 0.7 },
+    )
+    .unwrap();
+    let sphere = shapes::uv_sphere(Vec3::ZERO, 1.0, 8, 4, false);
+    let grey =
+        SceneMaterial::plain(Material { reflectance: Reflectance::diffuse(Rgb::grey(0.5)), ..Material::default() });
+    let scene = Scene {
+        name: "coarse sphere".into(),
+        meshes: vec![sphere],
+        materials: vec![grey],
+        cameras: vec![camera],
+        ambient: Rgb::WHITE,
+        ..Scene::default()
+    };
+    let settings = Settings { ao_distance: Some(10.0), ..Settings::default() };
+    let out = rendered(&scene, FilmSpec { occlusion: true, ..FilmSpec::new(32, 32) }, &settings);
+    let hits: Vec<f32> = out.film.pixels.iter().filter(|p| p.material_id == 0.0).map(|p| p.occlusion).collect();
+    assert!(hits.len() > 200, "{}", hits.len());
+    assert!(hits.iter().all(|&v| v == 1.0), "occluded: {:?}", hits.iter().filter(|&&v| v < 1.0).count());
 }

@@ -389,3 +389,89 @@ fn absorption_follows_the_distance_travelled_inside() {
     let want = B * (c * c) * (0.96f32 * 0.96);
     close(out.film.get(2, 2).transmission, want, 1e-6, "absorbed");
 }
+
+/// A thin wall passes the ray on unbent: head on, a thin sheet (n 1.5) in front of the
+/// background reflects F0 = 0.04 of it and transmits the rest times its tint, at 60° F
+/// and 1 - F; and a second sheet behind the first takes its own share again.
+#[test]
+fn a_thin_wall_reflects_f_and_passes_the_rest_straight_on() {
+    let tint = Rgb::new(1.0, 0.5, 0.25);
+    let sheet =
+        |z: f32| shapes::quad(Vec3::new(-50.0, -50.0, z), Vec3::new(100.0, 0.0, 0.0), Vec3::new(0.0, 100.0, 0.0));
+    for degrees in [0.0f64, 60.0] {
+        let theta = degrees.to_radians();
+        let toward = Vec3::new(theta.sin() as f32, 0.0, -theta.cos() as f32);
+        let camera =
+            Camera::look_at("c".into(), -toward * 2.0, Vec3::ZERO, Vec3::Y, Projection::Orthographic { ymag: 0.02 })
+                .unwrap();
+        let mut scene = glass_scene(vec![sheet(0.0)], 1.5, camera);
+        scene.materials[0].material.transmission = Some(Transmission { tint, thin: true, ..Transmission::glass(1.5) });
+        let f = fresnel(theta, 1.5) as f32;
+        let one = rendered(&scene, 4, 4, &Settings::with_depth(1));
+        close(one.film.get(1, 1).reflection, B * f, 1e-6, &format!("{degrees}°: reflection"));
+        close(one.film.get(1, 1).transmission, B * tint * (1.0 - f), 1e-6, &format!("{degrees}°: transmission"));
+        if degrees > 0.0 {
+            // Unbent: from near the origin the ray meets the plane z = -1 at x = tan 60° =
+            // 1.73 (refracted into glass it would meet it at 0.71), so a black wall over
+            // x > 1.2 there takes all of the transmitted light.
+            let mut walled = scene.clone();
+            let black = Material { reflectance: Reflectance::diffuse(Rgb::BLACK), ..Material::default() };
+            walled.materials.push(SceneMaterial::plain(black));
+            walled.meshes.push(
+                shapes::quad(Vec3::new(1.2, -50.0, -1.0), Vec3::new(50.0, 0.0, 0.0), Vec3::new(0.0, 100.0, 0.0))
+                    .with_ids(1, 1),
+            );
+            let blocked = rendered(&walled, 4, 4, &Settings::with_depth(1));
+            assert_eq!(blocked.film.get(1, 1).transmission, Rgb::BLACK, "the thin wall bent the ray");
+        }
+        // Two sheets 1 m apart, at bounce limit 2: through both, (1 - F)² tint², and the
+        // first bounce back from the second sheet, F (1 - F) tint, comes out through the
+        // first only at bounce 3, so it is not there.
+        scene.meshes.push(sheet(-1.0));
+        let two = rendered(&scene, 4, 4, &Settings::with_depth(2));
+        let want = B * tint * tint * ((1.0 - f) * (1.0 - f));
+        close(two.film.get(1, 1).transmission, want, 1e-6, &format!("{degrees}°: two sheets"));
+    }
+}
+
+/// Shadow rays through glass: two thin sheets of tint kt pass kt² (each crossing
+/// counts), and a solid slab 0.5 m thick of attenuation color c over 0.5 m passes c
+/// (clear kt 1 at both faces, and the segment inside absorbed), so the plane's diffuse
+/// term under them, 0.5 without them (kd I / d² = 0.5 × 4 / 4), is 0.5 kt² and 0.5 c.
+#[test]
+fn shadow_rays_take_every_crossing_and_the_absorption_inside() {
+    let camera = Camera::look_at(
+        "c".into(),
+        Vec3::new(2.0, 0.0, 2.0),
+        Vec3::ZERO,
+        Vec3::Y,
+        Projection::Orthographic { ymag: 0.01 },
+    )
+    .unwrap();
+    let plane = shapes::quad(Vec3::new(-1.0, -1.0, 0.0), Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.0, 2.0, 0.0));
+    let sheet = |z: f32| {
+        shapes::quad(Vec3::new(-0.1, -0.1, z), Vec3::new(0.2, 0.0, 0.0), Vec3::new(0.0, 0.2, 0.0)).with_ids(1, 1)
+    };
+    let kt = Rgb::new(1.0, 0.5, 0.25);
+    let diffuse = Reflectance { ka: Rgb::BLACK, ..Reflectance::diffuse(Rgb::grey(0.5)) };
+    let scene = |meshes: Vec<Mesh>, t: Transmission| {
+        let mut glassy = glass(1.5);
+        glassy.material.transmission = Some(t);
+        Scene {
+            name: "shadows through glass".into(),
+            meshes,
+            materials: vec![SceneMaterial::plain(Material { reflectance: diffuse, ..Material::default() }), glassy],
+            lights: vec![Light::point(Vec3::new(0.0, 0.0, 2.0), Rgb::grey(4.0))],
+            cameras: vec![camera.clone()],
+            ..Scene::default()
+        }
+    };
+    let thin = Transmission { tint: kt, thin: true, ..Transmission::glass(1.5) };
+    let two = scene(vec![plane.clone(), sheet(1.0), sheet(1.2)], thin);
+    close(rendered(&two, 3, 3, &Settings::default()).film.get(1, 1).diffuse, kt * kt * 0.5, 1e-6, "two sheets");
+    let c = Rgb::new(1.0, 0.5, 0.25);
+    let absorbing = Transmission { attenuation_color: c, attenuation_distance: 0.5, ..Transmission::glass(1.5) };
+    let slab = shapes::cuboid(Vec3::new(-0.1, -0.1, 0.5), Vec3::new(0.1, 0.1, 1.0), false).with_ids(1, 1);
+    let solid = scene(vec![plane, slab], absorbing);
+    close(rendered(&solid, 3, 3, &Settings::default()).film.get(1, 1).diffuse, c * 0.5, 1e-6, "absorbing slab");
+}

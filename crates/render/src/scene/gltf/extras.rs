@@ -399,20 +399,29 @@ impl PhongExtras {
         // kt makes (or, black, unmakes) the dielectric; ior and thin change the one there
         // (a file's KHR_materials_transmission, or this kt).
         if let Some(kt) = kt {
-            let factor = kt.max_component().min(1.0);
+            if kt.max_component() > 1.0 {
+                return Err("kt must be at most 1 in every channel (it is what the surface passes)".into());
+            }
+            let factor = kt.max_component();
             material.transmission = (factor > 0.0).then(|| Transmission {
                 factor,
                 tint: kt * (1.0 / kt.max_component()),
                 ..material.transmission.unwrap_or(Transmission::glass(1.5))
             });
         }
-        if let Some(t) = &mut material.transmission {
-            if let Some(Ior(ior)) = ior {
-                t.ior = ior;
+        match &mut material.transmission {
+            Some(t) => {
+                if let Some(Ior(ior)) = ior {
+                    t.ior = ior;
+                }
+                if let Some(thin) = thin {
+                    t.thin = thin;
+                }
             }
-            if let Some(thin) = thin {
-                t.thin = thin;
+            None if ior.is_some() || thin.is_some() => {
+                return Err("ior and thin need a transmissive material: kt > 0, or KHR_materials_transmission".into());
             }
+            None => {}
         }
         Ok(())
     }
@@ -604,6 +613,16 @@ mod tests {
             r#"{"whitted_phong": {"model": "Phong"}}"#,
             &format!("{phong} model must be \"phong\" or \"blinn\", not \"Phong\""),
         );
+        check_material(
+            r#"{"whitted_phong": {"kt": [1, 1.5, 1]}}"#,
+            &format!("{phong} kt must be at most 1 in every channel (it is what the surface passes)"),
+        );
+        for orphan in [r#"{"ior": 1.5}"#, r#"{"thin": true}"#, r#"{"kt": 0, "ior": 1.3}"#] {
+            check_material(
+                &format!(r#"{{"whitted_phong": {orphan}}}"#),
+                &format!("{phong} ior and thin need a transmissive material: kt > 0, or KHR_materials_transmission"),
+            );
+        }
         // serde would read a one-key object as an enum and a struct from an array; neither is accepted.
         check_material(
             r#"{"whitted_phong": {"model": {"phong": null}}}"#,

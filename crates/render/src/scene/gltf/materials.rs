@@ -442,13 +442,15 @@ fn ambient_reflectance(kd: Rgb, ks: Rgb, kr: Rgb) -> Rgb {
 /// `material` with `transmission` (KHR_materials_transmission's factor, in [0, 1]) of
 /// its dielectric part transmitted: the diffuse reflectance is scaled by `1 -
 /// transmission` (the extension's mix of diffuse and transmission), the specular and
-/// mirror terms kept. What it transmits is traced as the material's
-/// [`Transmission`] says.
+/// mirror terms kept, and the ambient reflectance takes only the opaque share's
+/// specular part. What it transmits is traced as the material's [`Transmission`] says.
 pub fn transmissive(mut material: Material, transmission: f32) -> Material {
     if transmission > 0.0 {
         let r = &mut material.reflectance;
         r.kd = r.kd * (1.0 - transmission);
-        r.ka = ambient_reflectance(r.kd, r.ks, material.kr);
+        // The transmitted share's specular reflection is traced (the Fresnel ray of
+        // docs/refraction.md): its ambient part would count it twice.
+        r.ka = ambient_reflectance(r.kd, r.ks * (1.0 - transmission), material.kr);
     }
     material
 }
@@ -649,7 +651,8 @@ mod tests {
 
     /// KHR_materials_transmission: the transmitted share of a dielectric is not
     /// reflected diffusely (Blender's exported glass was a white diffuse ball where
-    /// Cycles has no diffuse light at all); its specular and mirror terms stay.
+    /// Cycles has no diffuse light at all); its specular and mirror terms stay, and its
+    /// ambient term keeps only the opaque share's specular part.
     #[test]
     fn transmission_removes_the_diffuse_it_replaces() {
         use super::super::load_slice;
@@ -665,9 +668,12 @@ mod tests {
         };
         let glass = material(1.0);
         assert_eq!(glass.reflectance.kd, Rgb::BLACK);
-        assert_eq!((glass.reflectance.ks, glass.reflectance.ka), (Rgb::grey(0.04), Rgb::grey(0.04)));
+        // The highlight stays; the ambient term loses the specular part that the traced
+        // Fresnel ray brings.
+        assert_eq!((glass.reflectance.ks, glass.reflectance.ka), (Rgb::grey(0.04), Rgb::BLACK));
         let half = material(0.25);
         assert_eq!(half.reflectance.kd, Rgb::new(0.9, 0.9, 1.0) * 0.75);
+        assert_eq!(half.reflectance.ka, Rgb::new(0.9, 0.9, 1.0) * 0.75 + Rgb::grey(0.04 * 0.75));
         let err = load_slice(
             &triangle_file(
                 r#"[{"mesh": 0}]"#,
