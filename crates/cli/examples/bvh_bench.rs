@@ -88,7 +88,7 @@ fn main() -> anyhow::Result<()> {
     anyhow::ensure!(args.width > 0 && args.height > 0 && args.runs > 0 && args.threads > 0, "sizes must be positive");
     let mut scene = whitted::scene::gltf::load(&args.file)?;
     let aspect = args.width as f32 / args.height as f32;
-    whitted::job::fill_in_defaults(&mut scene, aspect);
+    whitted::job::fill_in_defaults(&mut scene, aspect)?;
     let camera = scene.cameras[0].clone();
     let light = scene.lights.iter().find(|l| l.position().is_some()).unwrap_or(&scene.lights[0]).clone();
     let meshes = std::mem::take(&mut scene.meshes);

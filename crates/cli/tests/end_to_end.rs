@@ -946,3 +946,33 @@ fn occlusion_options_are_checked() {
         assert!(!out.exists());
     }
 }
+
+/// Issue 14, defect 1: a scene without a camera whose extent is 1e19 or more (finite f32
+/// node scales) panicked in the framing camera. Now 1e19 and 1e30 render (exit 0, no
+/// panic), and an extent beyond what any finite camera frames (3e38) is a one-line error.
+#[test]
+fn huge_scenes_without_a_camera_are_framed_or_refused() {
+    let dir = scratch("huge");
+    let scaled = |scale: &str| {
+        let path = dir.join(format!("scale{scale}.gltf"));
+        let json = format!(
+            r#"{{"asset":{{"version":"2.0"}},"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0,"scale":[{scale},{scale},{scale}]}}],
+            "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}}}}]}}],
+            "accessors":[{{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}}],
+            "bufferViews":[{{"buffer":0,"byteLength":36}}],
+            "buffers":[{{"byteLength":36,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}}]}}"#
+        );
+        std::fs::write(&path, json).unwrap();
+        path.to_str().unwrap().to_string()
+    };
+    for scale in ["1e19", "1e30"] {
+        let out = dir.join(format!("{scale}.png"));
+        let run = whitted(
+            &["render", &scaled(scale), "--width", "32", "--height", "24", "-o", out.to_str().unwrap(), "-q"],
+            &dir,
+        );
+        assert_success(&run);
+        assert!(out.exists(), "{scale}");
+    }
+    assert_clean_failure(&["render", &scaled("3e38"), "-q"], &dir, "too large to frame one: add a camera");
+}

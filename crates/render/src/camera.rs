@@ -55,9 +55,12 @@ impl Camera {
         })
     }
 
-    /// A camera at `eye` looking at `target`.
+    /// A camera at `eye` looking at `target` (any finite distance apart: the direction
+    /// is scaled before it is normalized, so that its squared length cannot overflow).
     pub fn look_at(name: String, eye: Vec3, target: Vec3, up: Vec3, projection: Projection) -> Option<Self> {
-        let forward = (target - eye).normalize_or_zero();
+        let toward = target - eye;
+        let scale = toward.abs().max_element();
+        let forward = if scale > 0.0 && scale.is_finite() { (toward / scale).normalize_or_zero() } else { Vec3::ZERO };
         let right = forward.cross(up).normalize_or_zero();
         let up = right.cross(forward);
         (eye.is_finite() && forward != Vec3::ZERO && right != Vec3::ZERO).then_some(Self {
@@ -72,14 +75,19 @@ impl Camera {
     }
 
     /// A perspective camera that frames the box `lo..hi` from the front (+Z side),
-    /// slightly above, with a 40 degree vertical field of view.
-    pub fn framing(lo: Vec3, hi: Vec3, aspect: f32) -> Self {
-        let center = (lo + hi) * 0.5;
-        let radius = ((hi - lo).length() * 0.5).max(1e-6);
+    /// slightly above, with a 40 degree vertical field of view, or `None` where the box
+    /// is too large for its eye to be a finite point (extents near f32's largest).
+    pub fn framing(lo: Vec3, hi: Vec3, aspect: f32) -> Option<Self> {
+        // Halves first, so that the center and the extent of a box near f32's largest
+        // stay finite; the diagonal's length scaled so that its square cannot overflow.
+        let center = lo * 0.5 + hi * 0.5;
+        let half = hi * 0.5 - lo * 0.5;
+        let scale = half.abs().max_element();
+        let radius = if scale > 0.0 { (scale * (half / scale).length()).max(1e-6) } else { 1e-6 };
         let yfov = 40f32.to_radians();
         // Fit the bounding sphere in the narrower of the two fields of view.
-        let half = (yfov * 0.5).tan().min((yfov * 0.5).tan() * aspect).atan();
-        let distance = radius / half.sin() * 1.05;
+        let half_fov = (yfov * 0.5).tan().min((yfov * 0.5).tan() * aspect).atan();
+        let distance = radius / half_fov.sin() * 1.05;
         let dir = Vec3::new(0.0, 0.25, 1.0).normalize();
         Self::look_at(
             "framing camera".into(),
@@ -88,7 +96,6 @@ impl Camera {
             Vec3::Y,
             Projection::Perspective { yfov },
         )
-        .expect("a finite framing camera")
     }
 
     /// The primary ray through film position `(x, y)`, both in `[0, 1]` with `(0, 0)` the
@@ -166,9 +173,24 @@ mod tests {
 
     #[test]
     fn framing_camera_sees_the_box_center() {
-        let cam = Camera::framing(Vec3::splat(-1.0), Vec3::splat(1.0), 1.0);
+        let cam = Camera::framing(Vec3::splat(-1.0), Vec3::splat(1.0), 1.0).unwrap();
         let ray = cam.ray(0.5, 0.5, 1.0);
         let to_center = (Vec3::ZERO - ray.origin).normalize();
         assert!(ray.direction.dot(to_center) > 0.9999);
+    }
+
+    /// Issue 14: a box of 1e19 and more (finite f32) panicked ("a finite framing
+    /// camera"); now it is framed up to extents where the eye itself would overflow,
+    /// and refused beyond.
+    #[test]
+    fn framing_huge_boxes_is_finite_or_refused() {
+        for extent in [1e18f32, 1e19, 1e30, 1e36] {
+            let cam = Camera::framing(Vec3::splat(-extent), Vec3::splat(extent), 1.0).expect("framed");
+            let ray = cam.ray(0.5, 0.5, 1.0);
+            assert!(ray.origin.is_finite() && ray.direction.is_finite(), "{extent:e}");
+            let to_center = (-ray.origin / extent).normalize();
+            assert!(ray.direction.dot(to_center) > 0.999, "{extent:e}");
+        }
+        assert!(Camera::framing(Vec3::splat(-f32::MAX), Vec3::splat(f32::MAX), 1.0).is_none());
     }
 }

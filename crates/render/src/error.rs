@@ -52,6 +52,9 @@ pub enum Error {
     /// The camera index names no camera; `cameras` says which there are.
     #[error("{scene}: --camera {index} is out of range ({cameras})")]
     CameraOutOfRange { scene: String, index: usize, cameras: String },
+    /// A scene without a camera so large that no finite camera frames it.
+    #[error("{scene}: the scene has no camera, and its extent ({extent:e}) is too large to frame one: add a camera")]
+    Unframeable { scene: String, extent: f32 },
     /// A render needs at least one sample per pixel.
     #[error("--spp must be at least 1")]
     NoSamples,

@@ -824,7 +824,22 @@ fn render_defaults(scene: &mut Scene) -> RenderDefaults {
     let (n_cameras, n_lights, ambient, background) =
         (scene.cameras.len(), scene.lights.len(), scene.ambient, scene.background);
     let aspect = size.as_ref().map_or(4.0 / 3.0, |&(w, h)| w as f32 / h as f32);
-    job::fill_in_defaults(scene, aspect);
+    if let Err(e) = job::fill_in_defaults(scene, aspect) {
+        // What `whitted render` would say; the rest is described from a camera at the
+        // origin (not derived from the file).
+        scene.notes.push(format!("whitted render refuses this file: {e}"));
+        let origin = crate::camera::Camera::look_at(
+            "none".into(),
+            glam::Vec3::ZERO,
+            glam::Vec3::NEG_Z,
+            glam::Vec3::Y,
+            crate::camera::Projection::Perspective { yfov: 40f32.to_radians() },
+        );
+        scene.cameras.extend(origin);
+        if scene.lights.is_empty() {
+            let _ = job::fill_in_defaults(scene, aspect);
+        }
+    }
     let ambient_from = if scene.ambient != ambient {
         "added with the default light"
     } else if ambient.is_black() {

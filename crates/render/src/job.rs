@@ -194,10 +194,15 @@ pub fn load(source: &SceneSource) -> Result<Scene, Error> {
 
 /// Adds a framing camera to a scene without one, and a light (with a little ambient
 /// light, unless the scene sets its own) to a scene without lights. Says so in `notes`.
-pub fn fill_in_defaults(scene: &mut Scene, aspect: f32) {
+///
+/// # Errors
+/// [`Error::Unframeable`] for a scene without a camera too large to frame one.
+pub fn fill_in_defaults(scene: &mut Scene, aspect: f32) -> Result<(), Error> {
     if scene.cameras.is_empty() {
         let (lo, hi) = scene.bounds().unwrap_or((Vec3::splat(-1.0), Vec3::splat(1.0)));
-        scene.cameras.push(Camera::framing(lo, hi, aspect));
+        let camera = Camera::framing(lo, hi, aspect)
+            .ok_or_else(|| Error::Unframeable { scene: scene.name.clone(), extent: (hi - lo).abs().max_element() })?;
+        scene.cameras.push(camera);
         scene.notes.push("the scene has no camera: added one that frames its bounds from the front".into());
     }
     if scene.lights.is_empty() {
@@ -223,6 +228,7 @@ pub fn fill_in_defaults(scene: &mut Scene, aspect: f32) {
             ));
         }
     }
+    Ok(())
 }
 
 /// The grey a scene in viewer units gets for a background when it sets none: half the
@@ -347,7 +353,7 @@ pub fn prepare(job: &Job) -> Result<Prepared, Error> {
     let file_aspect = scene.cameras.get(job.camera).and_then(|c| c.aspect_ratio);
     let n_file_cameras = scene.cameras.len();
     let (width, height) = resolution(job.width, job.height, &scene, file_aspect)?;
-    fill_in_defaults(&mut scene, width as f32 / height as f32);
+    fill_in_defaults(&mut scene, width as f32 / height as f32)?;
     let Some(camera) = scene.cameras.get(job.camera).cloned() else {
         let cameras = match n_file_cameras {
             0 => "the scene has no camera; whitted frames one as --camera 0".to_string(),

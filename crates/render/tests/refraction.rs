@@ -229,7 +229,7 @@ fn glass_of_index_one_is_invisible() {
 fn glass_gltf() -> (Scene, Camera, Accel) {
     let path = PathBuf::from(env!("WHITTED_ROOT")).join("scenes/glass.gltf");
     let mut scene = load(&SceneSource::File(path)).unwrap();
-    fill_in_defaults(&mut scene, 1.6);
+    fill_in_defaults(&mut scene, 1.6).unwrap();
     let camera = scene.cameras[0].clone();
     let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
     (scene, camera, accel)

@@ -14,7 +14,7 @@ use whitted_geometry::{Accel, BvhQuality};
 /// its BVH.
 fn prepared(name: &str, aspect: f32, quality: BvhQuality) -> (Scene, Camera, Accel) {
     let mut scene = load(&SceneSource::File(scene_path(name))).unwrap();
-    fill_in_defaults(&mut scene, aspect);
+    fill_in_defaults(&mut scene, aspect).unwrap();
     let camera = scene.cameras[0].clone();
     let accel = Accel::build(std::mem::take(&mut scene.meshes), quality);
     (scene, camera, accel)

@@ -20,7 +20,7 @@ fn scene_json(name: &str) -> Value {
 fn render_json(gltf: &Value, w: u32, h: u32, max_depth: u32) -> (Film, Counters) {
     let bytes = serde_json::to_vec(gltf).unwrap();
     let mut scene = load_slice(&bytes, "variant.gltf", None).unwrap();
-    fill_in_defaults(&mut scene, w as f32 / h as f32);
+    fill_in_defaults(&mut scene, w as f32 / h as f32).unwrap();
     let camera = scene.cameras[0].clone();
     let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
     let out = render(&scene, &accel, &camera, &FilmSpec::new(w, h), &Settings::with_depth(max_depth), &|_, _| {});

@@ -85,7 +85,7 @@ fn centre(material: &str) -> Rgb {
 
 fn centre_of(file: Vec<u8>) -> Rgb {
     let mut scene = load_slice(&file, "plane.gltf", None).unwrap();
-    fill_in_defaults(&mut scene, 1.0);
+    fill_in_defaults(&mut scene, 1.0).unwrap();
     let camera = scene.cameras[0].clone();
     let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
     let r = render(&scene, &accel, &camera, &FilmSpec::new(33, 33), &Settings::with_depth(0), &|_, _| {});
@@ -170,7 +170,7 @@ fn files_in_viewer_units_get_a_background_that_follows_their_lights() {
     let pbr = r#"{"pbrMetallicRoughness": {"metallicFactor": 1, "roughnessFactor": 0}}"#;
     let loaded = |file: Vec<u8>| {
         let mut scene = load_slice(&file, "plane.gltf", None).unwrap();
-        fill_in_defaults(&mut scene, 1.0);
+        fill_in_defaults(&mut scene, 1.0).unwrap();
         scene
     };
     let viewer = loaded(plane_file(pbr));
@@ -219,7 +219,7 @@ fn single_sided_surfaces_are_invisible_from_behind() {
             r#"{"camera": 0, "translation": [0, 0, -5], "rotation": [1, 0, 0, 0]}"#,
         );
         let mut scene = load_slice(file.as_bytes(), "plane.gltf", None).unwrap();
-        fill_in_defaults(&mut scene, 1.0);
+        fill_in_defaults(&mut scene, 1.0).unwrap();
         let camera = scene.cameras[0].clone();
         let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
         let r = render(&scene, &accel, &camera, &FilmSpec::new(33, 33), &Settings::with_depth(0), &|_, _| {});
@@ -235,7 +235,7 @@ fn single_sided_surfaces_are_invisible_from_behind() {
 /// The centre pixel of the plane made of `material`, with its `emission` layer.
 fn centre_with_emission(material: &str) -> (Rgb, Rgb) {
     let mut scene = load_slice(&plane_file(material), "plane.gltf", None).unwrap();
-    fill_in_defaults(&mut scene, 1.0);
+    fill_in_defaults(&mut scene, 1.0).unwrap();
     let camera = scene.cameras[0].clone();
     let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
     let r = render(&scene, &accel, &camera, &FilmSpec::new(33, 33), &Settings::with_depth(0), &|_, _| {});
@@ -293,7 +293,7 @@ fn brdf_switch_normalises_classic_materials() {
     );
     let render_with = |brdf: bool| {
         let mut scene = load_slice(&plane_file(&material), "plane.gltf", None).unwrap();
-        fill_in_defaults(&mut scene, 1.0);
+        fill_in_defaults(&mut scene, 1.0).unwrap();
         let camera = scene.cameras[0].clone();
         let accel = Accel::build(std::mem::take(&mut scene.meshes), BvhQuality::Medium);
         let settings = Settings { brdf, ..Settings::with_depth(0) };
