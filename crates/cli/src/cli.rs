@@ -470,6 +470,34 @@ fn stem(scene: &Path) -> String {
     scene.file_stem().map_or_else(|| "whitted".to_string(), |s| s.to_string_lossy().into_owned())
 }
 
+/// Writes to standard output as `print!`, but a closed stdout (`whitted ... | head`)
+/// ends the printing quietly instead of panicking: the outputs are written, only the
+/// message has no reader. Other write errors (a full disk behind a redirection) are
+/// errors.
+macro_rules! say {
+    ($($arg:tt)*) => {
+        write_stdout(&format!($($arg)*))?
+    };
+}
+
+/// [`say!`] with a newline.
+macro_rules! sayln {
+    ($($arg:tt)*) => {
+        write_stdout(&(format!($($arg)*) + "\n"))?
+    };
+}
+
+/// Writes `text` to standard output; a reader that has gone (broken pipe) is not an
+/// error.
+fn write_stdout(text: &str) -> std::io::Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        other => other,
+    }
+}
+
 /// Parses the process's arguments and runs the command.
 ///
 /// # Errors
@@ -514,9 +542,9 @@ pub fn run() -> anyhow::Result<()> {
             let job = c.options.job(SceneSource::File(c.scene), Vec::new(), MAX_DEPTH, &command_line);
             let comparison = compare::run(&job, &c.depths, &dir, &Terminal::new(c.options.view.quiet))?;
             for summary in &comparison.summaries {
-                println!("{}", summary.line());
+                sayln!("{}", summary.line());
             }
-            print!("{}", comparison.report());
+            say!("{}", comparison.report());
             Ok(())
         }
         Some(Command::Study(a)) => study(a, &command_line),
@@ -563,7 +591,7 @@ fn bench(a: &BenchArgs) -> anyhow::Result<()> {
                 whitted_geometry::BvhKind::Wide8,
             ] {
                 let g = bench::check_traversal(&SceneSource::File(file.clone()), (a.width, a.height), kind)?;
-                println!(
+                sayln!(
                     "{}: {kind:?} against all triangles: {} of {} primary rays differ ({} ties), {} of {} shadow rays differ",
                     file.display(),
                     g.primary_mismatches,
@@ -596,8 +624,8 @@ fn bench(a: &BenchArgs) -> anyhow::Result<()> {
         whitted::output::write_atomically(&a.dir.join("bench.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
         whitted::output::write_atomically(&a.dir.join("bench.md"), bench::table(&results).as_bytes())?;
     }
-    print!("{}", bench::table(&results));
-    println!("-> {}", a.dir.display());
+    say!("{}", bench::table(&results));
+    sayln!("-> {}", a.dir.display());
     Ok(())
 }
 
@@ -616,7 +644,7 @@ fn machine() -> String {
 
 fn render(job: &Job, quiet: bool) -> anyhow::Result<()> {
     let summary = job::run(job, &Terminal::new(quiet))?;
-    println!("{}", summary.line());
+    sayln!("{}", summary.line());
     Ok(())
 }
 
@@ -639,8 +667,8 @@ fn study(a: StudyArgs, command_line: &str) -> anyhow::Result<()> {
         repeats: a.repeats,
     };
     let study = study::run(&job, &plan, &dir, &Terminal::new(a.view.quiet))?;
-    print!("{}", study.summary());
-    println!("-> {}", dir.display());
+    say!("{}", study.summary());
+    sayln!("-> {}", dir.display());
     Ok(())
 }
 
@@ -649,7 +677,7 @@ fn diff(args: &DiffArgs) -> anyhow::Result<()> {
     let b = diff::read_exr(&args.b)?;
     let rows = diff::compare(&a, &b, &args.layer)
         .with_context(|| format!("{} against {}", args.a.display(), args.b.display()))?;
-    print!("{}", diff::table(&rows));
+    say!("{}", diff::table(&rows));
     if let Some(path) = &args.output {
         let bytes = diff::heat_map_png(&a, &b, &args.layer)?;
         whitted::output::write_atomically(path, &bytes)?;

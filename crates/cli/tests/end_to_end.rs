@@ -976,3 +976,35 @@ fn huge_scenes_without_a_camera_are_framed_or_refused() {
     }
     assert_clean_failure(&["render", &scaled("3e38"), "-q"], &dir, "too large to frame one: add a camera");
 }
+
+/// Issue 14, defect 3: a closed stdout (`whitted render ... | true`) panicked with exit
+/// 101 ("failed printing to stdout"). Now the message is dropped and the command ends as
+/// it would have: render, diff and compare exit 0 with their files written.
+#[test]
+fn a_closed_stdout_is_not_a_panic() {
+    use std::process::Stdio;
+    let dir = scratch("closed_stdout");
+    let scene = scene_path("cornell");
+    let run = |args: &[&str]| {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_whitted"))
+            .args(args)
+            .current_dir(&dir)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success() && !stderr.contains("panicked"), "{args:?}: {:?} {stderr}", out.status);
+    };
+    let (a, b) = (dir.join("a.exr"), dir.join("b.exr"));
+    let size = ["--width", "32", "--height", "24", "-q"];
+    run(&[&["render", scene.to_str().unwrap(), "-o", a.to_str().unwrap()][..], &size].concat());
+    run(&[&["render", scene.to_str().unwrap(), "--max-depth", "0", "-o", b.to_str().unwrap()][..], &size].concat());
+    assert!(a.exists() && b.exists());
+    run(&["diff", a.to_str().unwrap(), b.to_str().unwrap()]);
+    let out = dir.join("cmp");
+    run(&[&["compare", scene.to_str().unwrap(), "-o", out.to_str().unwrap()][..], &size].concat());
+    assert!(out.join("compare.png").exists());
+}
