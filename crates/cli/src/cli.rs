@@ -107,7 +107,7 @@ struct DiffArgs {
     #[arg(short, long, value_name = "HEAT.png")]
     output: Option<PathBuf>,
     /// Exit with status 1 when the overall RMSE is above X (for scripts).
-    #[arg(long, value_name = "X")]
+    #[arg(long, value_name = "X", value_parser = parse_limit)]
     fail_above: Option<f64>,
 }
 
@@ -211,7 +211,7 @@ struct StudyArgs {
 
     /// Without --reference and without a closed form for the scene: the reference is a
     /// render at this many spp.
-    #[arg(long, default_value_t = 256, value_name = "N")]
+    #[arg(long, default_value_t = 256, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
     reference_spp: u32,
 
     /// Timed runs per setting; the median time is reported.
@@ -328,7 +328,7 @@ struct RenderOptions {
 
     /// Mirror paths stop when the product of their reflectivities kr falls below this
     /// (as well as at --max-depth); the light they drop is counted in the EXR header.
-    #[arg(long, default_value_t = MIN_THROUGHPUT, value_name = "T")]
+    #[arg(long, default_value_t = MIN_THROUGHPUT, value_name = "T", value_parser = parse_throughput)]
     min_throughput: f32,
 
     /// Russian roulette from bounce D on: a mirror path goes on with probability
@@ -428,6 +428,22 @@ impl RenderOptions {
             strict: self.strict,
             command_line: command_line.to_string(),
         }
+    }
+}
+
+/// `--fail-above`: a number >= 0 (NaN would never fail, and a negative limit always).
+fn parse_limit(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(x) if x >= 0.0 => Ok(x),
+        _ => Err(format!("expected a number >= 0, not {s:?}")),
+    }
+}
+
+/// `--min-throughput`: a finite number >= 0.
+fn parse_throughput(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
+        _ => Err(format!("expected a finite number >= 0, not {s:?}")),
     }
 }
 
@@ -673,6 +689,13 @@ fn study(a: StudyArgs, command_line: &str) -> anyhow::Result<()> {
 }
 
 fn diff(args: &DiffArgs) -> anyhow::Result<()> {
+    // The heat map is a PNG: under another name it would be a PNG in disguise, and
+    // written over an input it would destroy it.
+    if let Some(path) = &args.output {
+        let png = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"));
+        anyhow::ensure!(png, "{}: diff -o writes a PNG heat map; name it .png", path.display());
+        whitted::output::check_not_input(path, &[args.a.clone(), args.b.clone()])?;
+    }
     let a = diff::read_exr(&args.a)?;
     let b = diff::read_exr(&args.b)?;
     let rows = diff::compare(&a, &b, &args.layer)

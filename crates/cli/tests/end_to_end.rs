@@ -1008,3 +1008,65 @@ fn a_closed_stdout_is_not_a_panic() {
     run(&[&["compare", scene.to_str().unwrap(), "-o", out.to_str().unwrap()][..], &size].concat());
     assert!(out.join("compare.png").exists());
 }
+
+/// Issue 14, defects 4, 5 and 10. `diff -o b.exr` replaced the input b.exr with a PNG
+/// and `-o heat.exr` wrote PNG bytes under an EXR name; a scene named s.png rendered
+/// with `-o s.png` was overwritten by its image (so would a texture be); NaN limits and
+/// a reference of 0 spp were accepted. Each is now refused before anything is written,
+/// the inputs left byte for byte as they were.
+#[test]
+fn outputs_never_replace_inputs_and_nonsense_options_are_refused() {
+    let dir = scratch("outputs_and_inputs");
+    let scene = scene_path("cornell");
+    let (a, b) = (dir.join("a.exr"), dir.join("b.exr"));
+    for (out, depth) in [(&a, "5"), (&b, "0")] {
+        let args = ["render", scene.to_str().unwrap(), "--width", "32", "--height", "24", "--max-depth", depth];
+        assert_success(&whitted(&[&args[..], &["-o", out.to_str().unwrap(), "-q"]].concat(), &dir));
+    }
+    let before = std::fs::read(&b).unwrap();
+    let (a, b) = (a.to_str().unwrap(), b.to_str().unwrap());
+    assert_clean_failure(&["diff", a, b, "-o", b], &dir, "diff -o writes a PNG heat map; name it .png");
+    assert_clean_failure(&["diff", a, b, "-o", "heat.exr"], &dir, "name it .png");
+    assert!(!dir.join("heat.exr").exists());
+    // An input named .png is an input all the same.
+    std::fs::copy(b, dir.join("b.png")).unwrap();
+    assert_clean_failure(&["diff", a, "b.png", "-o", "./b.png"], &dir, "which the command reads");
+    assert_eq!(std::fs::read(dir.join("b.png")).unwrap(), before);
+    assert_eq!(std::fs::read(b).unwrap(), before);
+
+    // The scene file itself, reached by another path, and a texture it reads.
+    let folder = dir.join("scene");
+    std::fs::create_dir_all(&folder).unwrap();
+    let text = std::fs::read(&scene).unwrap();
+    std::fs::write(folder.join("s.png"), &text).unwrap();
+    assert_clean_failure(
+        &["render", "scene/s.png", "-o", "scene/../scene/s.png", "-q"],
+        &dir,
+        "which the command reads",
+    );
+    assert_eq!(std::fs::read(folder.join("s.png")).unwrap(), text);
+    let texture = image::RgbImage::from_pixel(2, 2, image::Rgb([200, 100, 50]));
+    texture.save(folder.join("tex.png")).unwrap();
+    let textured = String::from_utf8(text.clone())
+        .unwrap()
+        .replacen(
+            "\"materials\": [",
+            "\"images\": [{\"uri\": \"tex.png\"}], \"textures\": [{\"source\": 0}], \"materials\": [",
+            1,
+        )
+        .replacen("\"pbrMetallicRoughness\": {", "\"pbrMetallicRoughness\": {\"baseColorTexture\": {\"index\": 0}, ", 1);
+    std::fs::write(folder.join("t.gltf"), textured).unwrap();
+    let tex_before = std::fs::read(folder.join("tex.png")).unwrap();
+    assert_clean_failure(&["render", "scene/t.gltf", "-o", "scene/tex.png", "-q"], &dir, "which the command reads");
+    assert_eq!(std::fs::read(folder.join("tex.png")).unwrap(), tex_before);
+
+    for (args, message) in [
+        (vec!["diff", a, b, "--fail-above", "NaN"], "expected a number >= 0"),
+        (vec!["render", scene.to_str().unwrap(), "--min-throughput", "NaN"], "expected a finite number >= 0"),
+        (vec!["study", scene.to_str().unwrap(), "--reference-spp", "0"], "0 is not in 1.."),
+    ] {
+        let out = whitted(&args, &dir);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(String::from_utf8_lossy(&out.stderr).contains(message), "{args:?}");
+    }
+}

@@ -29,6 +29,9 @@ pub enum OutputError {
     /// Writing or renaming failed, or the output's folder does not exist.
     #[error("{path}: {error}")]
     Io { path: String, error: std::io::Error },
+    /// The output is a file the command reads.
+    #[error("{path}: this is {input}, which the command reads; write the output elsewhere")]
+    IsInput { path: String, input: String },
     /// The encoder refused the image.
     #[error("{path}: {message}")]
     Encode { path: String, message: String },

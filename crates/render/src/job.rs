@@ -365,6 +365,9 @@ pub fn prepare(job: &Job) -> Result<Prepared, Error> {
     if job.settings.spp == 0 {
         return Err(Error::NoSamples);
     }
+    for output in &job.outputs {
+        output::check_not_input(output, &scene.sources)?;
+    }
     if job.settings.ao_samples == 0 {
         return Err(Error::Occlusion("--ao-samples must be at least 1"));
     }

@@ -150,6 +150,32 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     write_parts_atomically(path, &[bytes])
 }
 
+/// Where `path` leads once links and `..` are resolved: the file's canonical path, or,
+/// for a file not there yet, its folder's joined with its name (`None` when the folder
+/// does not resolve either).
+pub fn resolved(path: &Path) -> Option<std::path::PathBuf> {
+    if let Ok(p) = path.canonicalize() {
+        return Some(p);
+    }
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    Some(dir.canonicalize().ok()?.join(path.file_name()?))
+}
+
+/// Refuses `output` when it is one of `inputs` (after links and `..`): writing it would
+/// destroy what the command reads.
+///
+/// # Errors
+/// [`OutputError::IsInput`] naming both.
+pub fn check_not_input(output: &Path, inputs: &[std::path::PathBuf]) -> Result<(), OutputError> {
+    let Some(target) = resolved(output) else { return Ok(()) };
+    match inputs.iter().find(|input| resolved(input).is_some_and(|i| i == target)) {
+        Some(input) => {
+            Err(OutputError::IsInput { path: output.display().to_string(), input: input.display().to_string() })
+        }
+        None => Ok(()),
+    }
+}
+
 /// [`write_atomically`] for a file made of `parts`, one after the other.
 ///
 /// # Errors

@@ -348,6 +348,9 @@ pub struct Scene {
     pub analytic_sphere: Option<AnalyticSphere>,
     /// What the loader filled in or left out, said once on stderr.
     pub notes: Vec<String>,
+    /// The files the scene was read from (canonical paths): the file itself and the
+    /// buffers and images it names. Outputs may not be any of them.
+    pub sources: Vec<std::path::PathBuf>,
 }
 
 impl Scene {

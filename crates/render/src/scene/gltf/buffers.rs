@@ -90,7 +90,9 @@ impl Loader<'_> {
         if meta.len() > MAX_FILE_BYTES {
             return Err(self.invalid(what, format!("URI {uri:?} is {} bytes, more than whitted reads", meta.len())));
         }
-        std::fs::read(&canonical).map_err(io)
+        let bytes = std::fs::read(&canonical).map_err(io)?;
+        self.files_read.borrow_mut().push(canonical);
+        Ok(bytes)
     }
 
     /// The bytes of a buffer view, checked against its buffer.

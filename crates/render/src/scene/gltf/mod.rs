@@ -106,7 +106,11 @@ pub fn load_read(path: &Path, bytes: &[u8]) -> Result<Scene, LoadError> {
 /// A [`LoadError`] naming the file and the problem; never panics on bad input.
 pub fn load_read_with(path: &Path, bytes: &[u8], options: &LoadOptions) -> Result<Scene, LoadError> {
     let base = path.parent().map(|p| if p.as_os_str().is_empty() { Path::new(".") } else { p });
-    load_slice_with(bytes, &path.display().to_string(), base, options)
+    let mut scene = load_slice_with(bytes, &path.display().to_string(), base, options)?;
+    if let Ok(file) = path.canonicalize() {
+        scene.sources.insert(0, file);
+    }
+    Ok(scene)
 }
 
 /// Loads glTF from memory. External URIs resolve against `base_dir`; without one, only
@@ -148,6 +152,8 @@ struct Loader<'a> {
     buffers: Vec<Cow<'a, [u8]>>,
     base_dir: Option<PathBuf>,
     options: LoadOptions,
+    /// The external files read (canonical paths), for [`Scene::sources`].
+    files_read: std::cell::RefCell<Vec<PathBuf>>,
 }
 
 impl<'a> Loader<'a> {
@@ -185,9 +191,12 @@ impl<'a> Loader<'a> {
             }
             None => None,
         };
-        let mut loader = Loader { doc: &document, name, buffers: Vec::new(), base_dir, options };
+        let mut loader =
+            Loader { doc: &document, name, buffers: Vec::new(), base_dir, options, files_read: Default::default() };
         loader.buffers = loader.load_buffers(blob)?;
-        loader.scene()
+        let mut scene = loader.scene()?;
+        scene.sources = loader.files_read.take();
+        Ok(scene)
     }
 
     fn invalid(&self, what: impl Into<String>, problem: impl Into<String>) -> LoadError {
