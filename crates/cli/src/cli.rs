@@ -239,21 +239,21 @@ struct StudyArgs {
 struct ViewOptions {
     /// Image width in pixels. Default: the scene's extras.whitted.width, else from the
     /// height and the camera's aspect ratio, else 640.
-    #[arg(long, value_name = "W")]
+    #[arg(long, value_name = "W", allow_negative_numbers = true)]
     width: Option<u32>,
 
     /// Image height in pixels. Default: the scene's extras.whitted.height, else from the
     /// width and the camera's aspect ratio, else 480.
-    #[arg(long, value_name = "H")]
+    #[arg(long, value_name = "H", allow_negative_numbers = true)]
     height: Option<u32>,
 
     /// Which camera to look through: the index among the scene's camera nodes, in the
     /// order of the node graph. A scene without cameras gets one that frames it.
-    #[arg(long, default_value_t = 0, value_name = "I")]
+    #[arg(long, default_value_t = 0, value_name = "I", allow_negative_numbers = true)]
     camera: usize,
 
     /// Worker threads; 0 uses every core. The image does not depend on it.
-    #[arg(long, default_value_t = 0, value_name = "N")]
+    #[arg(long, default_value_t = 0, value_name = "N", allow_negative_numbers = true)]
     threads: usize,
 
     /// Seed of the sample pattern (images with the same seed are identical).
@@ -273,7 +273,7 @@ struct RenderOptions {
 
     /// Samples per pixel. 1 traces each pixel's center; more are placed by --sampler
     /// (deterministic per pixel and --seed).
-    #[arg(long, default_value_t = 1, value_name = "N")]
+    #[arg(long, default_value_t = 1, value_name = "N", allow_negative_numbers = true)]
     spp: u32,
 
     /// Where a pixel's samples go: random (independent), stratified (jittered grid),

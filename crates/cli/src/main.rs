@@ -11,7 +11,7 @@ fn main() -> ExitCode {
     match cli::run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("whitted: {e:#}");
+            eprintln!("whitted: {}", progress::printable(&format!("{e:#}")));
             ExitCode::FAILURE
         }
     }

@@ -32,9 +32,16 @@ impl Terminal {
 
     fn note(&self, line: &str) {
         if !self.quiet {
-            eprintln!("whitted: {line}");
+            eprintln!("whitted: {}", printable(line));
         }
     }
+}
+
+/// `text` with its control characters (from names in a file: escape sequences, line
+/// breaks) written as `\u{1b}`, so that a message stays one line and cannot drive the
+/// terminal.
+pub fn printable(text: &str) -> String {
+    text.chars().map(|c| if c.is_control() { c.escape_unicode().to_string() } else { c.to_string() }).collect()
 }
 
 impl Observer for Terminal {
@@ -92,5 +99,14 @@ impl Observer for Terminal {
 
     fn step(&self, what: &str) {
         self.note(&format!("study: {what}"));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn control_characters_are_escaped() {
+        assert_eq!(super::printable("a\u{1b}[31mb\nc"), "a\\u{1b}[31mb\\u{a}c");
+        assert_eq!(super::printable("plain 'name' é"), "plain 'name' é");
     }
 }

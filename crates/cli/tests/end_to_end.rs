@@ -1054,7 +1054,11 @@ fn outputs_never_replace_inputs_and_nonsense_options_are_refused() {
             "\"images\": [{\"uri\": \"tex.png\"}], \"textures\": [{\"source\": 0}], \"materials\": [",
             1,
         )
-        .replacen("\"pbrMetallicRoughness\": {", "\"pbrMetallicRoughness\": {\"baseColorTexture\": {\"index\": 0}, ", 1);
+        .replacen(
+            "\"pbrMetallicRoughness\": {",
+            "\"pbrMetallicRoughness\": {\"baseColorTexture\": {\"index\": 0}, ",
+            1,
+        );
     std::fs::write(folder.join("t.gltf"), textured).unwrap();
     let tex_before = std::fs::read(folder.join("tex.png")).unwrap();
     assert_clean_failure(&["render", "scene/t.gltf", "-o", "scene/tex.png", "-q"], &dir, "which the command reads");
@@ -1069,4 +1073,42 @@ fn outputs_never_replace_inputs_and_nonsense_options_are_refused() {
         assert_eq!(out.status.code(), Some(2), "{args:?}");
         assert!(String::from_utf8_lossy(&out.stderr).contains(message), "{args:?}");
     }
+}
+
+/// Issue 14, defects 11 and 12: messages in words, not Rust's debug text or serde's
+/// "expected value at line 1 column 1"; names from a file cannot drive the terminal;
+/// negative sizes are named as such; asset.version 3.0 and glTF 1.0 are refused.
+#[test]
+fn messages_say_what_is_wrong_in_words() {
+    let dir = scratch("messages");
+    let write = |name: &str, bytes: &[u8]| {
+        std::fs::write(dir.join(name), bytes).unwrap();
+        name.to_string()
+    };
+    let bom = write("bom.gltf", b"\xEF\xBB\xBF{\"asset\":{\"version\":\"2.0\"}}");
+    let random = write("random.glb", &(0..300u32).map(|i| (i * 7919 % 251) as u8).collect::<Vec<_>>());
+    let v1 = write("v1.gltf", br#"{"asset":{"version":"1.0"},"meshes":{"a":{}}}"#);
+    let v3 = write("v3.gltf", br#"{"asset":{"version":"3.0"},"scenes":[{"nodes":[]}]}"#);
+    let light = |name: &str, range: &str| {
+        format!(
+            r#"{{"asset":{{"version":"2.0"}},"extensionsUsed":["KHR_lights_punctual"],"scenes":[{{"nodes":[0]}}],
+            "nodes":[{{"extensions":{{"KHR_lights_punctual":{{"light":0}}}}}}],
+            "extensions":{{"KHR_lights_punctual":{{"lights":[{{"type":"point","name":"{name}","range":{range}}}]}}}}}}"#
+        )
+    };
+    let ranged = write("range.gltf", light("lamp", "-1").as_bytes());
+    let escape = write("escape.gltf", light("red\\u001b[31mlamp", "-1").as_bytes());
+    for (file, expected) in [
+        (&bom, "bom.gltf: not a valid glTF 2.0 file: it begins with a byte order mark"),
+        (&random, "random.glb: not a valid glTF 2.0 file: it does not begin with GLB's magic 'glTF', nor is it JSON"),
+        (&v1, "v1.gltf: not a valid glTF 2.0 file: it is glTF 1.0; whitted reads glTF 2.0"),
+        (&v3, "v3.gltf: not a valid glTF 2.0 file: its asset.version is \"3.0\""),
+        (&ranged, "range -1 must be positive"),
+        (&escape, "red\\u{1b}[31mlamp"),
+    ] {
+        assert_clean_failure(&["render", file, "-q"], &dir, expected);
+    }
+    let out = whitted(&["render", &v3, "--width", "-64"], &dir);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("invalid value '-64' for '--width <W>'"));
 }

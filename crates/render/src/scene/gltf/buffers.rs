@@ -128,7 +128,10 @@ impl Loader<'_> {
     ) -> Result<Vec<T>, LoadError> {
         let what = format!("accessor {} ({what})", accessor.index());
         if accessor.dimensions().multiplicity() != n {
-            return Err(self.invalid(&what, format!("has type {:?}, expected {n} components", accessor.dimensions())));
+            return Err(self.invalid(
+                &what,
+                format!("has type {}, expected {n} components", dimensions_name(accessor.dimensions())),
+            ));
         }
         let count = accessor.count();
         if count == 0 || count > MAX_COUNT {
@@ -172,7 +175,17 @@ impl Loader<'_> {
             if needed.is_none_or(|needed| needed > bytes.len()) {
                 return Err(self.invalid(
                     &what,
-                    format!("needs bytes up to {needed:?} of buffer view {} but it has {}", view.index(), bytes.len()),
+                    match needed {
+                        Some(needed) => format!(
+                            "needs bytes up to {needed} of buffer view {} but it has {}",
+                            view.index(),
+                            bytes.len()
+                        ),
+                        None => format!(
+                            "needs more bytes than can be counted ({count} elements of stride {stride}) of buffer view {}",
+                            view.index()
+                        ),
+                    },
                 ));
             }
             // One loop per component type (the bounds were checked above): the common
@@ -273,6 +286,20 @@ impl Loader<'_> {
             );
         }
         self.components(accessor, 1, what, |v| v as u32)
+    }
+}
+
+/// glTF's name of an accessor type (`VEC3`), for messages.
+pub(super) fn dimensions_name(d: gltf::accessor::Dimensions) -> &'static str {
+    use gltf::accessor::Dimensions::*;
+    match d {
+        Scalar => "SCALAR",
+        Vec2 => "VEC2",
+        Vec3 => "VEC3",
+        Vec4 => "VEC4",
+        Mat2 => "MAT2",
+        Mat3 => "MAT3",
+        Mat4 => "MAT4",
     }
 }
 

@@ -24,12 +24,15 @@ impl Loader<'_> {
         if !(non_negative && intensity.is_finite() && color.is_finite()) {
             return Err(self.invalid(
                 what,
-                format!("intensity {intensity} and color {:?} must be finite and not negative", light.color()),
+                format!(
+                    "intensity {intensity} and color [{}, {}, {}] must be finite and not negative",
+                    color.r, color.g, color.b
+                ),
             ));
         }
         let range = light.range();
         if range.is_some_and(|r| r.is_nan() || r <= 0.0) {
-            return Err(self.invalid(what, format!("range {range:?} must be positive")));
+            return Err(self.invalid(what, format!("range {} must be positive", range.unwrap_or_default())));
         }
         let position = world.transform_point3(Vec3::ZERO);
         let direction = world.transform_vector3(Vec3::NEG_Z).normalize_or_zero();

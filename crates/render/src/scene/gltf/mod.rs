@@ -161,13 +161,45 @@ impl<'a> Loader<'a> {
         let parse_error = |e: gltf::Error| LoadError::Parse { path: name.into(), message: short_message(e) };
         // A GLB is split here, so that its binary chunk is borrowed from `bytes` rather
         // than copied (the gltf crate's own split copies it: 48 MB on big).
+        let not_gltf = |message: &str| LoadError::Parse { path: name.into(), message: message.into() };
+        // What serde would call "expected value at line 1 column 1", said plainly.
+        if bytes.starts_with(b"\xEF\xBB\xBF") {
+            return Err(not_gltf("it begins with a byte order mark, which glTF's JSON must not have"));
+        }
+        if !bytes.starts_with(b"glTF") && bytes.iter().find(|b| !b.is_ascii_whitespace()).is_none_or(|&b| b != b'{') {
+            let glb = name.to_ascii_lowercase().ends_with(".glb");
+            return Err(not_gltf(if glb {
+                "it does not begin with GLB's magic 'glTF', nor is it JSON"
+            } else {
+                "it is neither JSON (it does not begin with '{') nor GLB (it does not begin with 'glTF')"
+            }));
+        }
+        if let Some(version) = glb_version(bytes)
+            && version != 2
+        {
+            return Err(not_gltf(&format!("it is GLB version {version}; whitted reads glTF 2.0")));
+        }
         let (unvalidated, blob) = if bytes.starts_with(b"glTF") {
             let mut glb = gltf::binary::Glb::from_slice(bytes).map_err(parse_error)?;
             let bin = glb.bin.take();
             (gltf::Gltf::from_slice_without_validation(&glb.json).map_err(parse_error)?, bin)
         } else {
-            (gltf::Gltf::from_slice_without_validation(bytes).map_err(parse_error)?, None)
+            let parsed = gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| {
+                // A glTF 1.0 file fails on its first 1.0-shaped member; say what it is.
+                let version = serde_json::from_slice::<serde_json::Value>(bytes)
+                    .ok()
+                    .and_then(|v| v["asset"]["version"].as_str().map(str::to_string));
+                match version {
+                    Some(v) if !v.starts_with("2.") => not_gltf(&format!("it is glTF {v}; whitted reads glTF 2.0")),
+                    _ => parse_error(e),
+                }
+            })?;
+            (parsed, None)
         };
+        let version = &unvalidated.document.as_json().asset.version;
+        if version.split('.').next() != Some("2") {
+            return Err(not_gltf(&format!("its asset.version is {version:?}; whitted reads glTF 2.0")));
+        }
         // An unsupported required extension explains everything that follows (Draco files
         // fail validation in every accessor), so it is said first.
         let unsupported: Vec<&str> =
@@ -282,6 +314,12 @@ pub fn ignored_extension(ext: &str) -> Option<&'static str> {
         "KHR_draco_mesh_compression" | "EXT_meshopt_compression" => "the uncompressed fallback is used",
         _ => "not read",
     })
+}
+
+/// The version field of a GLB header, if `bytes` is long enough to hold one.
+fn glb_version(bytes: &[u8]) -> Option<u32> {
+    let v = bytes.strip_prefix(b"glTF")?.get(..4)?;
+    Some(u32::from_le_bytes([v[0], v[1], v[2], v[3]]))
 }
 
 /// The parser's message, with a long list of validation errors cut to the first three.

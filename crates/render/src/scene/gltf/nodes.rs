@@ -333,7 +333,7 @@ impl<'a> Loader<'a> {
             if n != 3 && n != 4 {
                 return Err(self.invalid(
                     format!("accessor {} ({what})", a.index()),
-                    format!("has type {:?}, expected VEC3 or VEC4", a.dimensions()),
+                    format!("has type {}, expected VEC3 or VEC4", super::buffers::dimensions_name(a.dimensions())),
                 ));
             }
             let values = self.components(&a, n, &what, |v| v as f32)?;
@@ -384,7 +384,7 @@ impl Loader<'_> {
         if a.dimensions() != gltf::accessor::Dimensions::Vec4 {
             return Err(self.invalid(
                 format!("accessor {} ({what})", a.index()),
-                format!("has type {:?}, expected VEC4", a.dimensions()),
+                format!("has type {}, expected VEC4", super::buffers::dimensions_name(a.dimensions())),
             ));
         }
         let values = self.components(a, 4, what, |v| v as f32)?;
