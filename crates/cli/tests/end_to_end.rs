@@ -1112,3 +1112,38 @@ fn messages_say_what_is_wrong_in_words() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("invalid value '-64' for '--width <W>'"));
 }
+
+/// Issue 14, defect 2: a closed kr = 1 mirror box at depth 3000 and more overflowed the
+/// stack in `render`, `compare --depths 0,100000` and `study --depth 100000`. Bounces
+/// are a loop now (a tree from an explicit stack with glass); each command runs to the
+/// end at depth 100000 on a small image, where a few paths bounce thousands of times.
+#[test]
+fn a_perfect_mirror_box_at_depth_100000_does_not_overflow() {
+    let dir = scratch("deep_box");
+    let text = std::fs::read_to_string(scene_path("mirror_box")).unwrap().replace("\"kr\": 0.9", "\"kr\": 1.0");
+    let scene = dir.join("perfect_box.gltf");
+    std::fs::write(&scene, text).unwrap();
+    let scene = scene.to_str().unwrap();
+    let tiny = ["--width", "64", "--height", "48", "--min-throughput", "0", "-q"];
+    assert_success(&whitted(
+        &[&["render", scene, "--max-depth", "100000", "-o", "deep.exr"][..], &tiny].concat(),
+        &dir,
+    ));
+    let (_, _, channels) = read_exr(&dir.join("deep.exr"));
+    assert!(channel(&channels, "R").iter().all(|v| v.is_finite()));
+    // Some paths bounce thousands of times (far past where the old recursion overflowed).
+    let header = String::from_utf8_lossy(&std::fs::read(dir.join("deep.exr")).unwrap()[..8192]).to_string();
+    let rays = header.split("whitted/reflectionRays").nth(1).unwrap();
+    let rays: u64 = rays
+        .chars()
+        .skip_while(|c| !c.is_ascii_digit())
+        .take_while(char::is_ascii_digit)
+        .collect::<String>()
+        .parse()
+        .unwrap();
+    assert!(rays > 10_000, "only {rays} reflection rays");
+    assert_success(&whitted(&[&["compare", scene, "--depths", "0,100000", "-o", "cmp"][..], &tiny].concat(), &dir));
+    assert!(dir.join("cmp/depth100000.exr").exists());
+    let study = ["study", scene, "--spp", "1", "--depth", "100000", "--reference-spp", "1", "-o", "study"];
+    assert_success(&whitted(&[&study[..], &tiny[..4], &["-q"]].concat(), &dir));
+}
