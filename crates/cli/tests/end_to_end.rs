@@ -1108,6 +1108,9 @@ fn messages_say_what_is_wrong_in_words() {
     ] {
         assert_clean_failure(&["render", file, "-q"], &dir, expected);
     }
+    // Issue 14, defect 9 (in part): thousands of threads took minutes to start.
+    let cornell = scene_path("cornell");
+    assert_clean_failure(&["render", cornell.to_str().unwrap(), "--threads", "5000", "-q"], &dir, "at most 1024");
     let out = whitted(&["render", &v3, "--width", "-64"], &dir);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("invalid value '-64' for '--width <W>'"));

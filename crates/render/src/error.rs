@@ -58,6 +58,9 @@ pub enum Error {
     /// A scene without a camera so large that no finite camera frames it.
     #[error("{scene}: the scene has no camera, and its extent ({extent:e}) is too large to frame one: add a camera")]
     Unframeable { scene: String, extent: f32 },
+    /// More worker threads than [`crate::job::MAX_THREADS`].
+    #[error("--threads {threads} is more than whitted starts (at most {max}; 0 uses every core)", max = crate::job::MAX_THREADS)]
+    TooManyThreads { threads: usize },
     /// A render needs at least one sample per pixel.
     #[error("--spp must be at least 1")]
     NoSamples,

@@ -399,8 +399,15 @@ pub fn prepare(job: &Job) -> Result<Prepared, Error> {
 /// # Errors
 /// [`Error::ThreadPool`] when the threads cannot be started.
 pub fn thread_pool(threads: usize) -> Result<rayon::ThreadPool, Error> {
+    if threads > MAX_THREADS {
+        return Err(Error::TooManyThreads { threads });
+    }
     rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(Error::ThreadPool)
 }
+
+/// The most worker threads a render starts: more only cost their start-up (5000 took
+/// minutes on a 64x48 image) on any machine whitted runs on.
+pub const MAX_THREADS: usize = 1024;
 
 /// Builds the BVH over the scene's meshes (which move into it).
 pub fn build_accel(scene: &mut Scene, quality: BvhQuality) -> Accel {
