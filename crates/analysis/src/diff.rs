@@ -35,7 +35,7 @@ impl Channels {
 /// When the file cannot be read or decoded.
 pub fn read_exr(path: &Path) -> Result<Channels, Error> {
     let image =
-        read_all_flat_layers_from_file(path).map_err(|source| Error::ReadExr { path: path.to_path_buf(), source })?;
+        read_all_flat_layers_from_file(path).map_err(|error| Error::ReadExr { path: path.to_path_buf(), error })?;
     let Some(layer) = image.layer_data.first() else {
         return Err(Error::NoImagePart { path: path.to_path_buf() });
     };

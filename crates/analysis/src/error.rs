@@ -14,9 +14,11 @@ pub enum Error {
     /// An output could not be written.
     #[error(transparent)]
     Output(#[from] whitted::OutputError),
-    /// A file could not be read or decoded as EXR.
-    #[error("{}: cannot read as EXR", path.display())]
-    ReadExr { path: PathBuf, source: exr::error::Error },
+    /// A file could not be read or decoded as EXR. The reader's error is said once, in
+    /// the message (as a source it printed the OS error twice: the EXR error's text is
+    /// the OS error's, and it is its source too).
+    #[error("{}: cannot read as EXR: {error}", path.display())]
+    ReadExr { path: PathBuf, error: exr::error::Error },
     /// An EXR file without any image part.
     #[error("{}: the EXR has no image part", path.display())]
     NoImagePart { path: PathBuf },

@@ -1108,6 +1108,12 @@ fn messages_say_what_is_wrong_in_words() {
     ] {
         assert_clean_failure(&["render", file, "-q"], &dir, expected);
     }
+    // diff named the OS error twice ("No such file or directory (os error 2): No such
+    // file or directory (os error 2)").
+    let missing = whitted(&["diff", "missing.exr", &v3], &dir);
+    let stderr = String::from_utf8_lossy(&missing.stderr).to_string();
+    assert_eq!(stderr.matches("os error 2").count(), 1, "{stderr}");
+    assert!(stderr.starts_with("whitted: missing.exr: cannot read as EXR: "), "{stderr}");
     // Issue 14, defect 9 (in part): thousands of threads took minutes to start.
     let cornell = scene_path("cornell");
     assert_clean_failure(&["render", cornell.to_str().unwrap(), "--threads", "5000", "-q"], &dir, "at most 1024");
