@@ -18,7 +18,7 @@ use whitted_shading::{
 use crate::camera::{Camera, PrimaryRays};
 use crate::film::{Film, FilmSpec, PixelValue};
 use crate::sampler::{Sampler, path_random};
-use crate::scene::Scene;
+use crate::scene::{self, Scene};
 
 /// The default of [`Settings::max_depth`].
 pub const MAX_DEPTH: u32 = 5;
@@ -262,12 +262,16 @@ pub fn render(
         n_light_slots: n_lights,
         transparent: scene.has_transparency() || (refractive && settings.shadow_rule == ShadowRule::Attenuate),
         refractive,
-        occlusion_layer: spec.occlusion,
+        first_hit_occlusion: spec.occlusion || settings.ambient == Ambient::Occlusion,
         // Only what measures occlusion needs its distance (the default reads every vertex).
         ao_distance: match (spec.occlusion || settings.ambient == Ambient::Occlusion, settings.ao_distance) {
             (false, _) => 0.0,
             (true, Some(d)) => d,
-            (true, None) => default_ao_distance(accel),
+            (true, None) => scene::bounds_of(accel.meshes()).map_or(1.0, |(lo, hi)| {
+                // A tenth of the diagonal (1 where it is 0 or overflows).
+                let d = (hi - lo).length() * 0.1;
+                if d > 0.0 && d.is_finite() { d } else { 1.0 }
+            }),
         },
     };
     let n_tiles = n_tiles(width, height);
@@ -420,20 +424,11 @@ struct Tracer<'a> {
     /// True when some material transmits ([`Scene::has_transmission`]): secondary rays
     /// then branch ([`Tracer::ray_tree`]) instead of following one mirror chain.
     refractive: bool,
-    /// True when the film records the first hit's ambient occlusion.
-    occlusion_layer: bool,
+    /// True when the occlusion at the first hit is measured: for the film's layer, or
+    /// for `--ambient occlusion`.
+    first_hit_occlusion: bool,
     /// How far occlusion rays look (resolved [`Settings::ao_distance`]).
     ao_distance: f32,
-}
-
-/// A tenth of the diagonal of the bounding box of `accel`'s vertices (1 for an empty or
-/// flat-as-a-point scene).
-fn default_ao_distance(accel: &Accel) -> f32 {
-    let mut points = accel.meshes().iter().flat_map(|m| m.positions().iter().copied()).filter(|p| p.is_finite());
-    let Some(first) = points.next() else { return 1.0 };
-    let (lo, hi) = points.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p)));
-    let d = (hi - lo).length() * 0.1;
-    if d > 0.0 && d.is_finite() { d } else { 1.0 }
 }
 
 /// Shadow rays from one shaded point, over the BVH's occlusion query.
@@ -530,13 +525,7 @@ impl ShadowRays<'_> {
             let coverage = material.coverage(&scene.textures, &uvs, hit.color);
             let passed = match (self.glass_passes, coverage > 0.0) {
                 (true, true) => material.transmission_at(&scene.textures, &uvs, hit.color).map(|t| {
-                    // The file's outward side: the geometric normal turned to the shading one's.
-                    let outward = if hit.geometric_normal.dot(hit.shading_normal) < 0.0 {
-                        -hit.geometric_normal
-                    } else {
-                        hit.geometric_normal
-                    };
-                    let leaving = !t.thin && outward.dot(ray.direction) > 0.0;
+                    let leaving = !t.thin && outward_normal(&hit).dot(ray.direction) > 0.0;
                     if leaving { t.kt() * t.absorbed((hit.point - segment_start).length()) } else { t.kt() }
                 }),
                 _ => None,
@@ -585,7 +574,7 @@ struct FirstHit {
     emission: Rgb,
     /// Share of the scene's lights that reach the first hit unblocked.
     lit: f32,
-    /// The first hit's ambient occlusion, when measured (-1 until it is).
+    /// The first hit's ambient occlusion, when measured (0 when not).
     occlusion: f32,
 }
 
@@ -665,6 +654,12 @@ impl Media {
         }
         self
     }
+}
+
+/// The geometric normal of `hit` on the side the file's normals face (turned to the
+/// shading normal's side, whatever the winding says): a solid's outside.
+fn outward_normal(hit: &Hit) -> Vec3 {
+    if hit.geometric_normal.dot(hit.shading_normal) < 0.0 { -hit.geometric_normal } else { hit.geometric_normal }
 }
 
 /// The mirror direction at `s`: about the shading normal, or, where that sends the ray
@@ -811,7 +806,7 @@ impl Tracer<'_> {
                 value.transmission += f.transmission;
                 value.emission += f.emission;
                 value.shadow += f.lit;
-                value.occlusion += f.occlusion.max(0.0);
+                value.occlusion += f.occlusion;
             }
             value.background += record.background;
             coverage += record.coverage;
@@ -917,11 +912,14 @@ impl Tracer<'_> {
             position: (s.hit.point.as_dvec3() + scene.render_origin).as_vec3(),
             material: s.hit.material,
             instance: s.hit.instance,
-            // Not measured yet (see `surface_light`).
-            occlusion: -1.0,
             ..FirstHit::default()
         };
-        let (mut radiance, visible) = self.surface_light(&s, coverage, &mut first, sample, counters, record, paths);
+        // The front surface's (as the shadow layer's), not the BLEND layers' behind it,
+        // which measure their own under --ambient occlusion.
+        let occlusion = self.first_hit_occlusion.then(|| self.occlusion(&s, counters));
+        first.occlusion = occlusion.unwrap_or(0.0);
+        let (mut radiance, visible) =
+            self.surface_light(&s, coverage, &mut first, sample, counters, record, paths, occlusion);
         first.lit = if scene.lights.is_empty() { 0.0 } else { visible / scene.lights.len() as f32 };
         record.coverage = coverage;
         if coverage < 1.0 {
@@ -946,15 +944,8 @@ impl Tracer<'_> {
         counters: &mut Counters,
         record: &mut SampleRecord,
         paths: &mut Paths,
+        occlusion: Option<f32>,
     ) -> (Rgb, f32) {
-        let occlusion =
-            (self.occlusion_layer || self.settings.ambient == Ambient::Occlusion).then(|| self.occlusion(s, counters));
-        // The front surface's own (as the shadow layer), not the BLEND layers' behind it.
-        if let Some(ao) = occlusion
-            && first.occlusion < 0.0
-        {
-            first.occlusion = ao;
-        }
         let (terms, visible) = self.local_at(s, share, record.lights, counters, occlusion);
         first.ambient += terms.ambient;
         first.diffuse += terms.diffuse;
@@ -1008,7 +999,7 @@ impl Tracer<'_> {
             };
             let s = self.shaded(h, ray);
             let share = weight * coverage;
-            radiance += self.surface_light(&s, share, first, sample, counters, record, paths).0;
+            radiance += self.surface_light(&s, share, first, sample, counters, record, paths, None).0;
             record.coverage += share;
             weight -= share;
             if coverage >= 1.0 {
@@ -1103,11 +1094,7 @@ impl Tracer<'_> {
         // both then turn to the viewer's side. A shading normal that still faces away
         // (smooth normals on a coarse mesh, seen at its silhouette) gives way to the
         // geometric one.
-        let geometric_normal = if hit.geometric_normal.dot(hit.shading_normal) < 0.0 {
-            -hit.geometric_normal
-        } else {
-            hit.geometric_normal
-        };
+        let geometric_normal = outward_normal(&hit);
         let sign = if geometric_normal.dot(to_viewer) < 0.0 { -1.0 } else { 1.0 };
         let geometric_normal = geometric_normal * sign;
         let material = &self.scene.materials[hit.material as usize];

@@ -68,7 +68,7 @@ fn occlusion_beside_a_wall_matches_the_segment_of_the_disk() {
         let want = open_share(1.0 - x, 1.0);
         worst = worst.max((mean - want).abs());
     }
-    // Measured: 0.0050 at worst over the 64 columns.
+    // Measured: 0.0038 at worst over the 64 columns.
     assert!(worst < 0.02, "largest column error {worst}");
     // Far from the wall nothing is in reach: exactly 1.
     assert_eq!(out.film.get(0, 0).occlusion, 1.0);

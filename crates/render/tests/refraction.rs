@@ -41,6 +41,14 @@ fn fresnel_between(theta_i: f64, n1: f64, n2: f64) -> f64 {
     0.5 * (s + p)
 }
 
+/// An orthographic camera looking at the origin from `degrees` off the +z axis (toward
+/// +x), 2 m away, 4 cm high: every pixel's ray meets the plane z = 0 at that angle.
+fn oblique_camera(degrees: f64) -> Camera {
+    let theta = degrees.to_radians();
+    let toward = Vec3::new(theta.sin() as f32, 0.0, -theta.cos() as f32);
+    Camera::look_at("c".into(), -toward * 2.0, Vec3::ZERO, Vec3::Y, Projection::Orthographic { ymag: 0.02 }).unwrap()
+}
+
 fn glass(ior: f32) -> SceneMaterial {
     let reflectance = Reflectance { ks: Rgb::BLACK, ..Reflectance::diffuse(Rgb::BLACK) };
     SceneMaterial::plain(Material {
@@ -92,10 +100,7 @@ fn a_slab_splits_light_by_fresnel_at_every_angle() {
     // transmitted terms inherit (the problem's conditioning, not the formula's).
     for (degrees, tolerance) in [(0.0f64, 1e-6), (30.0, 1e-6), (60.0, 1e-6), (80.0, 1e-6), (89.0, 1e-4)] {
         let theta = degrees.to_radians();
-        let toward = Vec3::new(theta.sin() as f32, 0.0, -theta.cos() as f32);
-        let eye = -toward * 2.0;
-        let camera =
-            Camera::look_at("c".into(), eye, Vec3::ZERO, Vec3::Y, Projection::Orthographic { ymag: 0.02 }).unwrap();
+        let camera = oblique_camera(degrees);
         let slab = shapes::cuboid(Vec3::new(-500.0, -500.0, -1.0), Vec3::new(500.0, 500.0, 0.0), false);
         let scene = glass_scene(vec![slab], n as f32, camera);
         // No throughput cutoff: the sum is followed to the bounce limit.
@@ -299,45 +304,6 @@ fn the_glass_scene_reflects_by_fresnel_and_inverts_the_wall() {
     assert!(darker > 200 && lighter == 0, "{darker} darker, {lighter} lighter");
 }
 
-/// Whitted's shadow rule: a thin sheet of tinted glass (kt = factor × tint = (1, 0.5,
-/// 0.25)) between a point light and a diffuse plane passes kt of the light, not bent,
-/// so the plane's diffuse term under it, kd I cos / d² = 0.5 × 4 / 2² = 0.5 without the
-/// sheet, is 0.5 kt; the blocking rule gives a full shadow.
-#[test]
-fn shadow_rays_pass_kt_through_glass_or_are_blocked() {
-    let camera = Camera::look_at(
-        "c".into(),
-        Vec3::new(2.0, 0.0, 2.0),
-        Vec3::ZERO,
-        Vec3::Y,
-        Projection::Orthographic { ymag: 0.01 },
-    )
-    .unwrap();
-    let plane = shapes::quad(Vec3::new(-1.0, -1.0, 0.0), Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.0, 2.0, 0.0));
-    let sheet =
-        shapes::quad(Vec3::new(-0.1, -0.1, 1.0), Vec3::new(0.2, 0.0, 0.0), Vec3::new(0.0, 0.2, 0.0)).with_ids(1, 1);
-    let mut tinted = glass(1.5);
-    tinted.material.transmission =
-        Some(Transmission { factor: 1.0, tint: Rgb::new(1.0, 0.5, 0.25), thin: true, ..Transmission::glass(1.5) });
-    let diffuse = Reflectance { ka: Rgb::BLACK, ..Reflectance::diffuse(Rgb::grey(0.5)) };
-    let scene = Scene {
-        name: "tinted shadow".into(),
-        meshes: vec![plane, sheet],
-        materials: vec![SceneMaterial::plain(Material { reflectance: diffuse, ..Material::default() }), tinted],
-        lights: vec![Light::point(Vec3::new(0.0, 0.0, 2.0), Rgb::grey(4.0))],
-        cameras: vec![camera],
-        ..Scene::default()
-    };
-    let diffuse_at_center = |rule: ShadowRule| {
-        rendered(&scene, 3, 3, &Settings { shadow_rule: rule, ..Settings::default() }).film.get(1, 1).diffuse
-    };
-    close(diffuse_at_center(ShadowRule::Attenuate), Rgb::new(0.5, 0.25, 0.125), 1e-6, "attenuated by kt");
-    assert_eq!(diffuse_at_center(ShadowRule::Block), Rgb::BLACK);
-    let mut clear = scene.clone();
-    clear.meshes.pop();
-    close(rendered(&clear, 3, 3, &Settings::default()).film.get(1, 1).diffuse, Rgb::grey(0.5), 1e-6, "no sheet");
-}
-
 /// Nested media: a glass slab (n 1.5, z in [-1.5, -0.5]) inside a water slab (n 1.33,
 /// z in [-2, 0]), seen at 60°. The ray enters the water (F1, air to water), meets the
 /// glass from the water (F2, 1.33 to 1.5 at the angle in water), leaves the glass back
@@ -348,10 +314,7 @@ fn shadow_rays_pass_kt_through_glass_or_are_blocked() {
 #[test]
 fn nested_media_take_the_index_of_the_medium_around() {
     let theta = 60f64.to_radians();
-    let toward = Vec3::new(theta.sin() as f32, 0.0, -theta.cos() as f32);
-    let camera =
-        Camera::look_at("c".into(), -toward * 2.0, Vec3::ZERO, Vec3::Y, Projection::Orthographic { ymag: 0.02 })
-            .unwrap();
+    let camera = oblique_camera(60.0);
     let water = shapes::cuboid(Vec3::new(-500.0, -500.0, -2.0), Vec3::new(500.0, 500.0, 0.0), false);
     let glass_slab =
         shapes::cuboid(Vec3::new(-500.0, -500.0, -1.5), Vec3::new(500.0, 500.0, -0.5), false).with_ids(1, 1);
@@ -400,10 +363,7 @@ fn a_thin_wall_reflects_f_and_passes_the_rest_straight_on() {
         |z: f32| shapes::quad(Vec3::new(-50.0, -50.0, z), Vec3::new(100.0, 0.0, 0.0), Vec3::new(0.0, 100.0, 0.0));
     for degrees in [0.0f64, 60.0] {
         let theta = degrees.to_radians();
-        let toward = Vec3::new(theta.sin() as f32, 0.0, -theta.cos() as f32);
-        let camera =
-            Camera::look_at("c".into(), -toward * 2.0, Vec3::ZERO, Vec3::Y, Projection::Orthographic { ymag: 0.02 })
-                .unwrap();
+        let camera = oblique_camera(degrees);
         let mut scene = glass_scene(vec![sheet(0.0)], 1.5, camera);
         scene.materials[0].material.transmission = Some(Transmission { tint, thin: true, ..Transmission::glass(1.5) });
         let f = fresnel(theta, 1.5) as f32;
@@ -434,12 +394,14 @@ fn a_thin_wall_reflects_f_and_passes_the_rest_straight_on() {
     }
 }
 
-/// Shadow rays through glass: two thin sheets of tint kt pass kt² (each crossing
-/// counts), and a solid slab 0.5 m thick of attenuation color c over 0.5 m passes c
-/// (clear kt 1 at both faces, and the segment inside absorbed), so the plane's diffuse
-/// term under them, 0.5 without them (kd I / d² = 0.5 × 4 / 4), is 0.5 kt² and 0.5 c.
+/// Shadow rays through glass, unbent, under a point light over a diffuse plane whose
+/// diffuse term is kd I / d² = 0.5 × 4 / 2² = 0.5 without glass: Whitted's rule passes
+/// kt = factor × tint = (1, 0.5, 0.25) through a thin sheet (0.5 kt), kt² through two
+/// (each crossing counts), and c through a solid slab 0.5 m thick absorbing to c over
+/// 0.5 m (clear kt 1 at both faces, the segment inside absorbed); the blocking rule
+/// gives a full shadow.
 #[test]
-fn shadow_rays_take_every_crossing_and_the_absorption_inside() {
+fn shadow_rays_pass_kt_through_glass_or_are_blocked() {
     let camera = Camera::look_at(
         "c".into(),
         Vec3::new(2.0, 0.0, 2.0),
@@ -467,11 +429,19 @@ fn shadow_rays_take_every_crossing_and_the_absorption_inside() {
         }
     };
     let thin = Transmission { tint: kt, thin: true, ..Transmission::glass(1.5) };
+    let diffuse_at_center = |scene: &Scene, rule: ShadowRule| {
+        rendered(scene, 3, 3, &Settings { shadow_rule: rule, ..Settings::default() }).film.get(1, 1).diffuse
+    };
+    let none = scene(vec![plane.clone()], thin);
+    close(diffuse_at_center(&none, ShadowRule::Attenuate), Rgb::grey(0.5), 1e-6, "no sheet");
+    let one = scene(vec![plane.clone(), sheet(1.0)], thin);
+    close(diffuse_at_center(&one, ShadowRule::Attenuate), kt * 0.5, 1e-6, "one sheet");
+    assert_eq!(diffuse_at_center(&one, ShadowRule::Block), Rgb::BLACK);
     let two = scene(vec![plane.clone(), sheet(1.0), sheet(1.2)], thin);
-    close(rendered(&two, 3, 3, &Settings::default()).film.get(1, 1).diffuse, kt * kt * 0.5, 1e-6, "two sheets");
+    close(diffuse_at_center(&two, ShadowRule::Attenuate), kt * kt * 0.5, 1e-6, "two sheets");
     let c = Rgb::new(1.0, 0.5, 0.25);
     let absorbing = Transmission { attenuation_color: c, attenuation_distance: 0.5, ..Transmission::glass(1.5) };
     let slab = shapes::cuboid(Vec3::new(-0.1, -0.1, 0.5), Vec3::new(0.1, 0.1, 1.0), false).with_ids(1, 1);
     let solid = scene(vec![plane, slab], absorbing);
-    close(rendered(&solid, 3, 3, &Settings::default()).film.get(1, 1).diffuse, c * 0.5, 1e-6, "absorbing slab");
+    close(diffuse_at_center(&solid, ShadowRule::Attenuate), c * 0.5, 1e-6, "absorbing slab");
 }

@@ -392,8 +392,13 @@ impl Scene {
 
     /// Axis-aligned bounds of all vertices, or `None` for an empty scene.
     pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
-        let mut points = self.meshes.iter().flat_map(|m| m.positions().iter().copied()).filter(|p| p.is_finite());
-        let first = points.next()?;
-        Some(points.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p))))
+        bounds_of(&self.meshes)
     }
+}
+
+/// Axis-aligned bounds of the finite vertices of `meshes`, or `None` without any.
+pub fn bounds_of(meshes: &[Mesh]) -> Option<(Vec3, Vec3)> {
+    let mut points = meshes.iter().flat_map(|m| m.positions().iter().copied()).filter(|p| p.is_finite());
+    let first = points.next()?;
+    Some(points.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p))))
 }
