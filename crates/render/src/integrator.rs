@@ -245,6 +245,7 @@ pub fn render(
 ) -> Rendered {
     let start = Instant::now();
     let refractive = scene.has_transmission();
+    let measures_occlusion = spec.occlusion || settings.ambient == Ambient::Occlusion;
     let max_depth = if scene.has_mirrors() || refractive { settings.max_depth } else { 0 };
     let bounce_names = bounce_names(spec.bounce_layers, max_depth);
     let n_lights = if spec.light_layers { scene.lights.len() } else { 0 };
@@ -262,9 +263,9 @@ pub fn render(
         n_light_slots: n_lights,
         transparent: scene.has_transparency() || (refractive && settings.shadow_rule == ShadowRule::Attenuate),
         refractive,
-        first_hit_occlusion: spec.occlusion || settings.ambient == Ambient::Occlusion,
+        first_hit_occlusion: measures_occlusion,
         // Only what measures occlusion needs its distance (the default reads every vertex).
-        ao_distance: match (spec.occlusion || settings.ambient == Ambient::Occlusion, settings.ao_distance) {
+        ao_distance: match (measures_occlusion, settings.ao_distance) {
             (false, _) => 0.0,
             (true, Some(d)) => d,
             (true, None) => scene::bounds_of(accel.meshes()).map_or(1.0, |(lo, hi)| {
