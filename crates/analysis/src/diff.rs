@@ -36,6 +36,28 @@ impl Channels {
 pub fn read_exr(path: &Path) -> Result<Channels, Error> {
     let image =
         read_all_flat_layers_from_file(path).map_err(|error| Error::ReadExr { path: path.to_path_buf(), error })?;
+    channels_of(image, path)
+}
+
+/// [`read_exr`] from the bytes of an EXR file; `name` is the path its errors give.
+///
+/// # Errors
+/// When the bytes cannot be decoded.
+pub fn decode_exr(bytes: &[u8], name: &Path) -> Result<Channels, Error> {
+    use exr::prelude::{ReadChannels, ReadLayers};
+    let image = exr::prelude::read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .all_layers()
+        .all_attributes()
+        .from_buffered(std::io::Cursor::new(bytes))
+        .map_err(|error| Error::ReadExr { path: name.to_path_buf(), error })?;
+    channels_of(image, name)
+}
+
+/// The first part of a decoded EXR, as f32 channels by name.
+fn channels_of(image: exr::image::FlatImage, path: &Path) -> Result<Channels, Error> {
     let Some(layer) = image.layer_data.first() else {
         return Err(Error::NoImagePart { path: path.to_path_buf() });
     };

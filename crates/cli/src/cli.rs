@@ -514,6 +514,15 @@ fn write_stdout(text: &str) -> std::io::Result<()> {
     }
 }
 
+/// Parses `args` (the program name first) as the command line, without running
+/// anything: what the fuzz target of the parser calls.
+///
+/// # Errors
+/// clap's usage error, as `whitted` would print it.
+pub fn parse(args: &[String]) -> Result<(), clap::Error> {
+    Cli::try_parse_from(args).map(|_| ())
+}
+
 /// Parses the process's arguments and runs the command.
 ///
 /// # Errors

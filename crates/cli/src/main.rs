@@ -1,39 +1,5 @@
-//! The `whitted` binary: parse the command line, run the command, print one error line
-//! on failure. The commands themselves live in the `whitted` and `whitted-analysis`
-//! libraries; this crate only turns flags into jobs and results into terminal output.
+//! The `whitted` binary (its code is the `whitted_cli` library beside it).
 
-mod cli;
-mod progress;
-
-use std::process::ExitCode;
-
-fn main() -> ExitCode {
-    match cli::run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("whitted: {}", progress::printable(&format!("{e:#}")));
-            ExitCode::FAILURE
-        }
-    }
+fn main() -> std::process::ExitCode {
+    whitted_cli::main()
 }
-
-/// Hands the memory the allocator holds free back to the system (glibc's
-/// `malloc_trim`), called when a render starts, after the BVH build.
-///
-/// glibc raises its threshold for giving a block its own mapping to the size of each
-/// mapped block freed (up to 32 MiB); blocks below it then come from its heaps (one per
-/// thread that allocates) and stay with the process when freed. The build frees
-/// hundreds of megabytes of such blocks (the parts built in parallel, the gather's
-/// scratch), which stayed in the process beside the film: big at 1280x720 to EXR peaked
-/// at 463-474 MiB, 359-372 MiB with the trim (docs/performance.md). Fixing the threshold
-/// instead (`mallopt`) made every large block fresh pages: 5-7% slower.
-#[cfg(all(target_os = "linux", target_env = "gnu"))]
-pub(crate) fn return_freed_memory() {
-    // SAFETY: malloc_trim only releases free memory of the allocator's own heaps.
-    unsafe {
-        libc::malloc_trim(0);
-    }
-}
-
-#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
-pub(crate) fn return_freed_memory() {}

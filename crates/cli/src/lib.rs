@@ -1,0 +1,42 @@
+//! The `whitted` binary's code, as a library so that its fuzz targets and tests reach the
+//! command line's parser: parse the flags, run the command, print one error line on
+//! failure with the exit code of its kind (README, "Exit codes"). The commands themselves
+//! live in the `whitted` and `whitted-analysis` libraries; this crate only turns flags
+//! into jobs and results into terminal output.
+
+pub mod cli;
+mod progress;
+
+use std::process::ExitCode;
+
+/// Runs the command line of this process and says how it ended.
+pub fn main() -> ExitCode {
+    match cli::run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("whitted: {}", progress::printable(&format!("{e:#}")));
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// Hands the memory the allocator holds free back to the system (glibc's
+/// `malloc_trim`), called when a render starts, after the BVH build.
+///
+/// glibc raises its threshold for giving a block its own mapping to the size of each
+/// mapped block freed (up to 32 MiB); blocks below it then come from its heaps (one per
+/// thread that allocates) and stay with the process when freed. The build frees
+/// hundreds of megabytes of such blocks (the parts built in parallel, the gather's
+/// scratch), which stayed in the process beside the film: big at 1280x720 to EXR peaked
+/// at 463-474 MiB, 359-372 MiB with the trim (docs/performance.md). Fixing the threshold
+/// instead (`mallopt`) made every large block fresh pages: 5-7% slower.
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+pub(crate) fn return_freed_memory() {
+    // SAFETY: malloc_trim only releases free memory of the allocator's own heaps.
+    unsafe {
+        libc::malloc_trim(0);
+    }
+}
+
+#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+pub(crate) fn return_freed_memory() {}
