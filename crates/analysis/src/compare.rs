@@ -76,6 +76,9 @@ pub fn run(job: &Job, depths: &[u32], dir: &Path, observer: &dyn Observer) -> Re
     let pool = job::thread_pool(job.threads)?;
     let accel = pool.install(|| job::build_accel(&mut prepared.scene, job.bvh));
     let mut summaries = Vec::new();
+    // The folder's files are replaced together at the end, or not at all: a failure or an
+    // interruption midway leaves the previous comparison whole.
+    let mut batch = output::Batch::new();
     // The panels' exposure, chosen as a render's PNG is (metered on the deepest render).
     let mut exposure = 0.0;
     for (&depth, exr) in depths.iter().zip(&exrs) {
@@ -88,12 +91,13 @@ pub fn run(job: &Job, depths: &[u32], dir: &Path, observer: &dyn Observer) -> Re
             let names = integrator::bounce_names(prepared.film.bounce_layers, template.settings.max_depth);
             rendered.film.pad_bounces(&names);
         }
-        summaries.push(job::finish(&one, &prepared, accel.stats(), &rendered, observer)?);
+        summaries.push(job::finish_into(&mut batch, &one, &prepared, accel.stats(), &rendered, observer)?);
         exposure = job::png_exposure(job.exposure, &prepared.scene, &rendered.film).0;
     }
     let display = Display { exposure, ..job.display };
 
-    let images: Vec<Channels> = exrs.iter().map(|p| diff::read_exr(p)).collect::<Result<_, _>>()?;
+    let staged = |p: &Path| batch.staged(p).expect("each depth's EXR is staged").to_path_buf();
+    let images: Vec<Channels> = exrs.iter().map(|p| diff::read_exr(&staged(p))).collect::<Result<_, _>>()?;
     let first = &images[0];
     let last = images.last().expect("at least two images");
     let metrics: Vec<Vec<Metrics>> =
@@ -127,7 +131,7 @@ pub fn run(job: &Job, depths: &[u32], dir: &Path, observer: &dyn Observer) -> Re
     let columns = vec![("R".into(), dr), ("G".into(), dg), ("B".into(), db), ("maxabs".into(), worst.clone())];
     let bytes = output::exr::encode_columns((first.width, first.height), columns, &provenance)
         .map_err(|e| Error::Encode { what: difference_path.display().to_string(), message: e.to_string() })?;
-    output::write_atomically(&difference_path, &bytes)?;
+    batch.stage(&difference_path, &[bytes])?;
 
     let max_abs = metrics.last().and_then(|m| m.last()).map_or(0.0, |m| m.max_abs);
     let scale = color_scale(&worst);
@@ -162,7 +166,8 @@ pub fn run(job: &Job, depths: &[u32], dir: &Path, observer: &dyn Observer) -> Re
     let bytes = sheet
         .encode_png()
         .map_err(|e| Error::Encode { what: png_path.display().to_string(), message: e.to_string() })?;
-    output::write_atomically(&png_path, &bytes)?;
+    batch.stage(&png_path, &[bytes])?;
+    batch.commit()?;
 
     let mut outputs = exrs;
     outputs.extend([difference_path, png_path]);

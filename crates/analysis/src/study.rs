@@ -221,7 +221,9 @@ pub fn run(job: &Job, plan: &Plan, dir: &Path, observer: &dyn Observer) -> Resul
     let columns = reference.channels.iter().filter(|(n, _)| matches!(n.as_str(), "R" | "G" | "B")).cloned().collect();
     let bytes = output::exr::encode_columns((width as usize, height as usize), columns, &provenance)
         .map_err(|e| Error::Encode { what: reference_exr.display().to_string(), message: e.to_string() })?;
-    output::write_atomically(&reference_exr, &bytes)?;
+    // The study's files are replaced together at the end, or not at all.
+    let mut batch = output::Batch::new();
+    batch.stage(&reference_exr, &[bytes])?;
 
     // The settings to run, with the reference each is measured against.
     struct Want {
@@ -362,7 +364,8 @@ pub fn run(job: &Job, plan: &Plan, dir: &Path, observer: &dyn Observer) -> Resul
         runs,
         slopes,
     };
-    study.write(dir)?;
+    study.stage(&mut batch, dir)?;
+    batch.commit()?;
     Ok(study)
 }
 
@@ -404,23 +407,31 @@ fn rgb_channels(width: u32, height: u32, pixels: impl Iterator<Item = [f32; 3]>)
 }
 
 impl Study {
-    /// Writes study.csv, study.json, study.svg, study.png and study.md into `dir`.
+    /// Writes study.csv, study.json, study.svg, study.png and study.md into `dir`, all
+    /// or none.
     ///
     /// # Errors
     /// A failed write.
     pub fn write(&self, dir: &Path) -> Result<(), Error> {
-        output::write_atomically(&dir.join("study.csv"), self.csv().as_bytes())?;
+        let mut batch = output::Batch::new();
+        self.stage(&mut batch, dir)?;
+        Ok(batch.commit()?)
+    }
+
+    /// [`Study::write`] into `batch`.
+    fn stage(&self, batch: &mut output::Batch, dir: &Path) -> Result<(), Error> {
+        batch.stage(&dir.join("study.csv"), &[self.csv()])?;
         let json = serde_json::to_string_pretty(&self.json())
             .map_err(|e| Error::Encode { what: "study.json".into(), message: e.to_string() })?;
-        output::write_atomically(&dir.join("study.json"), json.as_bytes())?;
+        batch.stage(&dir.join("study.json"), &[json])?;
         let plot = self.plot();
-        output::write_atomically(&dir.join("study.svg"), plot.to_svg(1000, 700).as_bytes())?;
+        batch.stage(&dir.join("study.svg"), &[plot.to_svg(1000, 700)])?;
         let png = plot
             .draw(1000, 700)
             .encode_png()
             .map_err(|e| Error::Encode { what: dir.join("study.png").display().to_string(), message: e.to_string() })?;
-        output::write_atomically(&dir.join("study.png"), &png)?;
-        output::write_atomically(&dir.join("study.md"), self.summary().as_bytes())?;
+        batch.stage(&dir.join("study.png"), &[png])?;
+        batch.stage(&dir.join("study.md"), &[self.summary()])?;
         Ok(())
     }
 

@@ -19,6 +19,7 @@ use whitted_analysis::{compare, diff, study};
 use whitted_geometry::BvhQuality;
 use whitted_shading::{Cone, Falloff, Model, Rgb};
 
+use crate::exit::{Differs, Usage};
 use crate::progress::Terminal;
 
 /// whitted: a CPU ray tracer for Phong local lighting and Whitted mirror reflections.
@@ -106,7 +107,7 @@ struct DiffArgs {
     /// white = the largest).
     #[arg(short, long, value_name = "HEAT.png")]
     output: Option<PathBuf>,
-    /// Exit with status 1 when the overall RMSE is above X (for scripts).
+    /// Exit with status 6 when the overall RMSE is above X (for scripts).
     #[arg(long, value_name = "X", value_parser = parse_limit)]
     fail_above: Option<f64>,
 }
@@ -152,6 +153,13 @@ struct RenderArgs {
     /// animated (docs/gltf-geometry.md).
     #[arg(long, value_name = "T", value_parser = parse_time, allow_negative_numbers = true)]
     time: Option<f64>,
+
+    /// When the render stops early (--time-limit, or Ctrl-C / SIGTERM): write the rows
+    /// rendered so far to every output, the others black with alpha 0, marked in the EXR
+    /// header (whitted/partial). The exit code still says why it stopped (4, 130, 143). A
+    /// second Ctrl-C stops at once, writing nothing.
+    #[arg(long)]
+    partial: bool,
 
     #[command(flatten)]
     options: RenderOptions,
@@ -263,6 +271,56 @@ struct ViewOptions {
     /// Print only the summary line: no notes, no progress bar.
     #[arg(short, long)]
     quiet: bool,
+
+    /// Refuse a render whose memory estimate (scene, BVH, film and layers, encoding) is
+    /// above this, before it allocates: a size such as 8G, 512M or 1.5G (binary units),
+    /// or `none`. Default: three quarters of this machine's memory (or of the cgroup's
+    /// limit, when lower). docs/reliability.md.
+    #[arg(long, value_name = "SIZE|none", value_parser = parse_memory)]
+    max_memory: Option<MemoryLimit>,
+}
+
+/// `--max-memory`: bytes, or no limit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum MemoryLimit {
+    Bytes(u64),
+    None,
+}
+
+/// `--max-memory`: a number with an optional K, M, G or T (powers of 1024), or `none`.
+fn parse_memory(text: &str) -> Result<MemoryLimit, String> {
+    if text == "none" {
+        return Ok(MemoryLimit::None);
+    }
+    let t = text.trim().trim_end_matches(['B', 'b']).trim_end_matches(['i', 'I']);
+    let (number, shift) = match t.char_indices().last() {
+        Some((i, 'k' | 'K')) => (&t[..i], 10),
+        Some((i, 'm' | 'M')) => (&t[..i], 20),
+        Some((i, 'g' | 'G')) => (&t[..i], 30),
+        Some((i, 't' | 'T')) => (&t[..i], 40),
+        _ => (t, 0),
+    };
+    match number.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() && x > 0.0 && x * ((1u64 << shift) as f64) < 1.8e19 => {
+            Ok(MemoryLimit::Bytes((x * (1u64 << shift) as f64) as u64))
+        }
+        _ => Err(format!("'{text}' is not a size such as 8G, 512M or 1.5G, or none")),
+    }
+}
+
+/// The default `--max-memory`: three quarters of the machine's memory, or of the cgroup's
+/// limit when that is lower (None where neither can be read).
+fn default_memory_limit() -> Option<u64> {
+    let total = std::fs::read_to_string("/proc/meminfo").ok().and_then(|s| {
+        let line = s.lines().find(|l| l.starts_with("MemTotal:"))?;
+        Some(line.split_whitespace().nth(1)?.parse::<u64>().ok()? * 1024)
+    });
+    let cgroup = std::fs::read_to_string("/sys/fs/cgroup/memory.max").ok().and_then(|s| s.trim().parse::<u64>().ok());
+    let limit = match (total, cgroup) {
+        (Some(t), Some(c)) => t.min(c),
+        (t, c) => t.or(c)?,
+    };
+    Some(limit / 4 * 3)
 }
 
 /// The options shared by `render` and `compare`.
@@ -374,7 +432,13 @@ struct RenderOptions {
     #[arg(long, value_name = "D")]
     ao_distance: Option<f32>,
 
-    /// Fail (exit 1, no output written) when the stability audit counts anything:
+    /// Stop rendering this many seconds after the command started (loading and the BVH
+    /// build count): no output is written (render --partial writes what was rendered),
+    /// and the exit code is 4. The rows under way are finished first.
+    #[arg(long, value_name = "SECONDS", value_parser = parse_seconds)]
+    time_limit: Option<std::time::Duration>,
+
+    /// Fail (exit 5, no output written) when the stability audit counts anything:
     /// non-finite samples, light terms clamped to stay finite, shadow rays blocked by
     /// their own triangle.
     #[arg(long)]
@@ -427,6 +491,13 @@ impl RenderOptions {
             bvh: self.bvh,
             strict: self.strict,
             command_line: command_line.to_string(),
+            time_limit: self.time_limit,
+            partial: false,
+            max_memory: match view.max_memory {
+                Some(MemoryLimit::Bytes(b)) => Some(b),
+                Some(MemoryLimit::None) => None,
+                None => default_memory_limit(),
+            },
         }
     }
 }
@@ -436,6 +507,16 @@ fn parse_limit(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
         Ok(x) if x >= 0.0 => Ok(x),
         _ => Err(format!("expected a number >= 0, not {s:?}")),
+    }
+}
+
+/// `--time-limit`: a finite number of seconds > 0.
+fn parse_seconds(s: &str) -> Result<std::time::Duration, String> {
+    match s.parse::<f64>() {
+        Ok(x) if x > 0.0 && x.is_finite() => {
+            std::time::Duration::try_from_secs_f64(x).map_err(|_| format!("{s} seconds is too long"))
+        }
+        _ => Err(format!("expected a number of seconds > 0, not {s:?}")),
     }
 }
 
@@ -530,7 +611,9 @@ pub fn parse(args: &[String]) -> Result<(), clap::Error> {
 pub fn run() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args_os().map(|a| a.to_string_lossy().into_owned()).collect();
     let command_line = args.join(" ");
-    match Cli::parse_from(&args).command {
+    let command = Cli::parse_from(&args).command;
+    crate::signals::keep_partial(matches!(&command, Some(Command::Render(r)) if r.partial));
+    match command {
         None => {
             let job = RenderOptions::defaults().job(
                 SceneSource::Builtin,
@@ -545,6 +628,7 @@ pub fn run() -> anyhow::Result<()> {
                 if r.outputs.is_empty() { vec![PathBuf::from(format!("{}.png", stem(&r.scene)))] } else { r.outputs };
             let mut job = r.options.job(SceneSource::File(r.scene), outputs, r.max_depth, &command_line);
             job.time = r.time;
+            job.partial = r.partial;
             let mut aovs = if r.aov.is_empty() { Aov::default_set() } else { r.aov.concat() };
             // A layer named twice is written once (twice made a file OpenEXR cannot read).
             let mut seen = Vec::new();
@@ -592,12 +676,18 @@ fn info(scene: &Path) -> anyhow::Result<()> {
 
 fn bench(a: &BenchArgs) -> anyhow::Result<()> {
     use whitted_analysis::bench;
-    anyhow::ensure!(a.runs > 0 && !a.threads.contains(&0), "--runs and --threads must be at least 1");
-    anyhow::ensure!(!a.scenes.is_empty() || !a.generated.is_empty(), "name a scene or --generated counts");
+    if a.runs == 0 || a.threads.contains(&0) {
+        return Err(Usage("--runs and --threads must be at least 1".into()).into());
+    }
+    if a.scenes.is_empty() && a.generated.is_empty() {
+        return Err(Usage("name a scene or --generated counts".into()).into());
+    }
     std::fs::create_dir_all(&a.dir).with_context(|| format!("{}: cannot make the folder", a.dir.display()))?;
     let mut files = a.scenes.clone();
     for &n in &a.generated {
-        anyhow::ensure!((2.0..=2e9).contains(&n), "--generated {n}: a count from 2 to 2e9 triangles");
+        if !(2.0..=2e9).contains(&n) {
+            return Err(Usage(format!("--generated {n}: a count from 2 to 2e9 triangles")).into());
+        }
         let side = whitted::scene::generate::terrain_side(n as u64) as u64;
         let path = a.dir.join("generated").join(format!("terrain-{}.glb", 2 * side * side));
         if !path.exists() {
@@ -646,8 +736,10 @@ fn bench(a: &BenchArgs) -> anyhow::Result<()> {
             "runs": a.runs,
             "scenes": results.iter().map(|b| b.json()).collect::<Vec<_>>(),
         });
-        whitted::output::write_atomically(&a.dir.join("bench.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
-        whitted::output::write_atomically(&a.dir.join("bench.md"), bench::table(&results).as_bytes())?;
+        let mut files = whitted::output::Batch::new();
+        files.stage(&a.dir.join("bench.json"), &[serde_json::to_string_pretty(&json)?])?;
+        files.stage(&a.dir.join("bench.md"), &[bench::table(&results)])?;
+        files.commit()?;
     }
     say!("{}", bench::table(&results));
     sayln!("-> {}", a.dir.display());
@@ -669,8 +761,19 @@ fn machine() -> String {
 
 fn render(job: &Job, quiet: bool) -> anyhow::Result<()> {
     let summary = job::run(job, &Terminal::new(quiet))?;
+    if !quiet && let Some(peak) = peak_resident_memory() {
+        let estimate = job::mib(summary.memory_estimate.peak());
+        eprintln!("whitted: memory: peak {} resident, estimated {estimate} (--max-memory)", job::mib(peak));
+    }
     sayln!("{}", summary.line());
     Ok(())
+}
+
+/// The most memory this process has held resident so far (Linux's VmHWM), in bytes.
+fn peak_resident_memory() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    Some(line.split_whitespace().nth(1)?.parse::<u64>().ok()? * 1024)
 }
 
 fn study(a: StudyArgs, command_line: &str) -> anyhow::Result<()> {
@@ -702,7 +805,9 @@ fn diff(args: &DiffArgs) -> anyhow::Result<()> {
     // written over an input it would destroy it.
     if let Some(path) = &args.output {
         let png = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"));
-        anyhow::ensure!(png, "{}: diff -o writes a PNG heat map; name it .png", path.display());
+        if !png {
+            return Err(Usage(format!("{}: diff -o writes a PNG heat map; name it .png", path.display())).into());
+        }
         whitted::output::check_not_input(path, &[args.a.clone(), args.b.clone()])?;
     }
     let a = diff::read_exr(&args.a)?;
@@ -718,7 +823,7 @@ fn diff(args: &DiffArgs) -> anyhow::Result<()> {
     if let Some(limit) = args.fail_above
         && overall > limit
     {
-        anyhow::bail!("overall RMSE {overall:.6e} is above --fail-above {limit:e}");
+        return Err(Differs(format!("overall RMSE {overall:.6e} is above --fail-above {limit:e}")).into());
     }
     Ok(())
 }

@@ -5,17 +5,21 @@
 //! into jobs and results into terminal output.
 
 pub mod cli;
+pub mod exit;
 mod progress;
+mod signals;
 
 use std::process::ExitCode;
 
 /// Runs the command line of this process and says how it ended.
 pub fn main() -> ExitCode {
+    // First, before any other thread starts: every thread inherits the signal mask.
+    signals::watch();
     match cli::run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("whitted: {}", progress::printable(&format!("{e:#}")));
-            ExitCode::FAILURE
+            ExitCode::from(exit::code(&e, signals::caught()))
         }
     }
 }

@@ -100,6 +100,10 @@ impl Observer for Terminal {
     fn step(&self, what: &str) {
         self.note(&format!("study: {what}"));
     }
+
+    fn interrupted(&self) -> bool {
+        crate::signals::caught().is_some()
+    }
 }
 
 #[cfg(test)]

@@ -2,33 +2,17 @@
 //! back, lights add in linear EXR,
 //! images do not depend on threads, and bad input fails with one clear line.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::Path;
 use std::process::{Command, Output};
+
+use common::{assert_clean_failure, assert_success, scene_path, scratch, whitted};
 
 use exr::prelude::FlatSamples;
 
 const SCENES: &[&str] =
     &["cornell", "shininess", "colors", "lights", "mirrors", "mirror_box", "shading", "light_terms", "blinn", "glass"];
-
-fn repo() -> PathBuf {
-    PathBuf::from(env!("WHITTED_ROOT"))
-}
-
-fn scene_path(name: &str) -> PathBuf {
-    repo().join("scenes").join(format!("{name}.gltf"))
-}
-
-/// A fresh folder under target/ for one test's files.
-fn scratch(test: &str) -> PathBuf {
-    let dir = repo().join("target/test-output").join(test);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn whitted(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_whitted")).args(args).current_dir(cwd).output().expect("whitted runs")
-}
 
 /// Whether `tool` (from Debian package `package`), which a test checks whitted against,
 /// can run. Under `CI=true` a missing tool fails the test, since .ci/run installs every
@@ -44,10 +28,6 @@ fn tool_available(tool: &str, package: &str) -> bool {
     assert!(std::env::var("CI").as_deref() != Ok("true"), "{missing}; under CI=true the tests need it");
     eprintln!("{missing}: check skipped");
     false
-}
-
-fn assert_success(out: &Output) {
-    assert!(out.status.success(), "whitted failed: {}", String::from_utf8_lossy(&out.stderr));
 }
 
 /// Every channel of a single-part EXR, by name (the reader `whitted diff` uses).
@@ -201,18 +181,6 @@ fn image_does_not_depend_on_thread_count() {
         images.push(read_exr(&exr).2);
     }
     assert_eq!(images[0], images[1]);
-}
-
-/// Runs whitted expecting failure: non-zero exit, one line on stderr naming the
-/// problem, no panic.
-fn assert_clean_failure(args: &[&str], cwd: &Path, expected: &str) {
-    let out = whitted(args, cwd);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "whitted {args:?} succeeded");
-    assert!(!stderr.contains("panicked"), "whitted {args:?} panicked: {stderr}");
-    let lines: Vec<&str> = stderr.lines().collect();
-    assert_eq!(lines.len(), 1, "whitted {args:?} printed more than one line: {stderr}");
-    assert!(lines[0].starts_with("whitted: ") && lines[0].contains(expected), "whitted {args:?}: {stderr}");
 }
 
 #[test]

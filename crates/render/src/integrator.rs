@@ -231,6 +231,21 @@ pub struct Rendered {
     pub max_depth: u32,
     /// How far occlusion rays looked ([`Settings::ao_distance`] resolved), when any did.
     pub ao_distance: Option<f32>,
+    /// The rows rendered, as sorted ranges `[start, end)`: all of the film's, unless
+    /// `stop` asked the render to end early. The other rows hold zeros (alpha 0).
+    pub rows_rendered: Vec<(u32, u32)>,
+}
+
+impl Rendered {
+    /// Whether every row was rendered.
+    pub fn complete(&self) -> bool {
+        self.n_rows_rendered() == self.film.height
+    }
+
+    /// How many rows were rendered.
+    pub fn n_rows_rendered(&self) -> u32 {
+        self.rows_rendered.iter().map(|(a, b)| b - a).sum()
+    }
 }
 
 /// Renders `scene` through `camera`. `progress` is called after each finished band of rows
@@ -242,6 +257,20 @@ pub fn render(
     spec: &FilmSpec,
     settings: &Settings,
     progress: &(dyn Fn(usize, usize) + Sync),
+) -> Rendered {
+    render_until(scene, accel, camera, spec, settings, progress, &|| false)
+}
+
+/// [`render`], asking `stop` before each row: once it says yes, the rows not yet started
+/// are left black (see [`Rendered::rows_rendered`]).
+pub fn render_until(
+    scene: &Scene,
+    accel: &Accel,
+    camera: &Camera,
+    spec: &FilmSpec,
+    settings: &Settings,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    stop: &(dyn Fn() -> bool + Sync),
 ) -> Rendered {
     let start = Instant::now();
     let refractive = scene.has_transmission();
@@ -279,11 +308,14 @@ pub fn render(
     let done = std::sync::atomic::AtomicUsize::new(0);
     let band_done = || progress(done.fetch_add(1, Ordering::Relaxed) + 1, n_tiles);
     let (mut bounces, mut lights) = (Vec::new(), Vec::new());
+    let rendered_rows = std::sync::Mutex::new(Vec::new());
+    let rows = Rows { stop, rendered: &rendered_rows };
     let (pixels, beauty, counters) = if spec.analysis {
-        let (pixels, counters) = tracer.fill_bands(&mut bounces, &mut lights, |v| v, &band_done);
+        let (pixels, counters) = tracer.fill_bands(&mut bounces, &mut lights, |v| v, &band_done, &rows);
         (pixels, Vec::new(), counters)
     } else {
-        let (beauty, counters) = tracer.fill_bands(&mut bounces, &mut lights, |v| (v.color, v.alpha), &band_done);
+        let (beauty, counters) =
+            tracer.fill_bands(&mut bounces, &mut lights, |v| (v.color, v.alpha), &band_done, &rows);
         (Vec::new(), beauty, counters)
     };
     let film = Film {
@@ -301,7 +333,22 @@ pub fn render(
         sum
     });
     let ao_distance = (counters.occlusion_rays > 0).then_some(tracer.ao_distance);
-    Rendered { film, counters, render_time: start.elapsed(), max_depth, ao_distance }
+    let mut ranges: Vec<(u32, u32)> = rendered_rows.into_inner().unwrap_or_else(|e| e.into_inner());
+    ranges.sort_unstable();
+    let mut rows_rendered: Vec<(u32, u32)> = Vec::new();
+    for (a, b) in ranges {
+        match rows_rendered.last_mut() {
+            Some(last) if last.1 == a => last.1 = b,
+            _ => rows_rendered.push((a, b)),
+        }
+    }
+    Rendered { film, counters, render_time: start.elapsed(), max_depth, ao_distance, rows_rendered }
+}
+
+/// Whether to go on with the next row, and which rows each band rendered.
+struct Rows<'a> {
+    stop: &'a (dyn Fn() -> bool + Sync),
+    rendered: &'a std::sync::Mutex<Vec<(u32, u32)>>,
 }
 
 /// Asks the kernel to map the pages under `slice` (memory about to be written) in one
@@ -690,6 +737,7 @@ impl Tracer<'_> {
         lights: &mut Vec<LocalTerms>,
         convert: impl Fn(PixelValue) -> T + Sync,
         band_done: &(impl Fn() + Sync),
+        rows_of: &Rows,
     ) -> (Vec<T>, Vec<Counters>) {
         let width = self.width as usize;
         let (nb, nl) = (self.n_bounce_slots, self.n_light_slots);
@@ -718,10 +766,25 @@ impl Tracer<'_> {
                     paths: Paths::default(),
                 };
                 let y0 = b * BAND_ROWS as usize;
+                let mut n_rendered = 0;
                 for (r, row) in rows.chunks_mut(width.max(1)).enumerate() {
+                    if (rows_of.stop)() {
+                        // Left as nothing seen, with the planes' parts of its pixels.
+                        for out in row.iter_mut() {
+                            out.write(convert(PixelValue::default()));
+                        }
+                        scratch.bounces.resize(scratch.bounces.len() + row.len() * nb, Rgb::BLACK);
+                        scratch.lights.resize(scratch.lights.len() + row.len() * nl, LocalTerms::default());
+                        continue;
+                    }
                     for (x, out) in row.iter_mut().enumerate() {
                         out.write(convert(self.pixel(x as u32, (y0 + r) as u32, &mut scratch)));
                     }
+                    n_rendered += 1;
+                }
+                if n_rendered > 0 {
+                    let (start, end) = (y0 as u32, (y0 + n_rendered) as u32);
+                    rows_of.rendered.lock().unwrap_or_else(|e| e.into_inner()).push((start, end));
                 }
                 // What the planes' set_len below relies on: the band's pixels left as many
                 // bounce and light values as its parts of the planes hold.

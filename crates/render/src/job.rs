@@ -64,6 +64,16 @@ pub struct Job {
     pub strict: bool,
     /// The command line, for the EXR header.
     pub command_line: String,
+    /// Stop rendering this long after the job started (`--time-limit`); the rows not yet
+    /// started stay black.
+    pub time_limit: Option<Duration>,
+    /// When the render stops early (the time limit, an interruption): write the outputs
+    /// anyway, marked partial in the EXR header (`whitted/partial`), instead of none.
+    pub partial: bool,
+    /// Refuse the render, before its BVH and film are allocated, when
+    /// [`estimate_memory`] says its peak is above this many bytes (`--max-memory`);
+    /// `None` does not check.
+    pub max_memory: Option<u64>,
 }
 
 impl Job {
@@ -88,6 +98,9 @@ impl Job {
             bvh: BvhQuality::default(),
             strict: false,
             command_line: String::new(),
+            time_limit: None,
+            partial: false,
+            max_memory: None,
         }
     }
 }
@@ -109,6 +122,11 @@ pub trait Observer: Sync {
     fn finished(&self, _summary: &Summary) {}
     /// A step of a longer job (a study's runs), in words.
     fn step(&self, _what: &str) {}
+    /// Whether the caller asks the job to stop (an interruption it caught): asked before
+    /// each row is rendered, and between the steps of a job.
+    fn interrupted(&self) -> bool {
+        false
+    }
 }
 
 impl Observer for () {}
@@ -137,6 +155,8 @@ pub struct Summary {
     /// The PNG exposure used in stops and where it came from (`"auto"`, `"scene"` or
     /// `"--exposure"`), when a PNG is written.
     pub exposure: Option<(f32, &'static str)>,
+    /// What the render was expected to hold at its peak ([`estimate_memory`]).
+    pub memory_estimate: MemoryEstimate,
 }
 
 impl Summary {
@@ -290,6 +310,8 @@ pub struct Prepared {
     pub load_time: Duration,
     /// FNV-1a 64 of the scene file's bytes, for the EXR header's provenance.
     pub scene_hash: u64,
+    /// When renders stop ([`Job::time_limit`] after the job started).
+    pub deadline: Option<Instant>,
 }
 
 impl Prepared {
@@ -299,11 +321,44 @@ impl Prepared {
     }
 }
 
+/// The most camera samples (pixels times spp) one render takes on: at ten million
+/// samples a second, more than a day (`--spp 4294967295` at 640x480 would be 40,000
+/// years).
+pub const MAX_SAMPLES: u64 = 1 << 40;
+
+/// Why a render ended before its last row.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stop {
+    /// The caller's [`Observer::interrupted`] said so (a signal).
+    Interrupted,
+    /// [`Job::time_limit`] passed.
+    TimeLimit(Duration),
+}
+
+impl std::fmt::Display for Stop {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Stop::Interrupted => f.write_str("interrupted"),
+            Stop::TimeLimit(limit) => write!(f, "stopped by --time-limit {}s", limit.as_secs_f64()),
+        }
+    }
+}
+
+/// Why `rendered` is incomplete, when it is.
+pub fn stop_reason(job: &Job, rendered: &Rendered, observer: &dyn Observer) -> Option<Stop> {
+    match (rendered.complete(), job.time_limit) {
+        (true, _) => None,
+        (false, Some(limit)) if !observer.interrupted() => Some(Stop::TimeLimit(limit)),
+        (false, _) => Some(Stop::Interrupted),
+    }
+}
+
 /// Runs a whole job.
 ///
 /// # Errors
 /// Bad input (scene, size, camera index, output name) or a failed write; no output is
-/// touched before the render has succeeded.
+/// touched before the render has succeeded. A render stopped early is
+/// [`Error::Stopped`], with its outputs written only under [`Job::partial`].
 pub fn run(job: &Job, observer: &dyn Observer) -> Result<Summary, Error> {
     for path in &job.outputs {
         output::check_writable(path)?;
@@ -318,6 +373,16 @@ pub fn run(job: &Job, observer: &dyn Observer) -> Result<Summary, Error> {
         // beside the film and the file being encoded (on big, 193 MB of the peak).
         (accel.stats(), rendered)
     });
+    if let Some(stop) = stop_reason(job, &rendered, observer) {
+        let written = if job.partial {
+            finish(job, &prepared, bvh, &rendered, observer)?;
+            job.outputs.clone()
+        } else {
+            Vec::new()
+        };
+        let (rows, height) = (rendered.n_rows_rendered(), rendered.film.height);
+        return Err(Error::Stopped { stop, rows, height, written });
+    }
     finish(job, &prepared, bvh, &rendered, observer)
 }
 
@@ -365,6 +430,10 @@ pub fn prepare(job: &Job) -> Result<Prepared, Error> {
     if job.settings.spp == 0 {
         return Err(Error::NoSamples);
     }
+    let samples = u64::from(width) * u64::from(height) * u64::from(job.settings.spp);
+    if samples > MAX_SAMPLES {
+        return Err(Error::TooManySamples { width, height, spp: job.settings.spp });
+    }
     for output in &job.outputs {
         output::check_not_input(output, &scene.sources)?;
     }
@@ -391,7 +460,128 @@ pub fn prepare(job: &Job) -> Result<Prepared, Error> {
         // PNG needs the beauty only; the EXR's beauty layer is written with its others.
         analysis: writes_exr,
     };
-    Ok(Prepared { scene, camera, film, settings: job.settings.clone(), load_time, scene_hash })
+    let deadline = job.time_limit.map(|limit| load_start + limit);
+    let prepared = Prepared { scene, camera, film, settings: job.settings.clone(), load_time, scene_hash, deadline };
+    if let Some(limit) = job.max_memory {
+        let estimate = estimate_memory(&prepared, &job.exr, &job.outputs);
+        if estimate.peak() > limit {
+            let scene = prepared.scene.name.clone();
+            return Err(Error::Memory { scene, estimate: estimate.peak(), limit, parts: estimate.to_string() });
+        }
+    }
+    Ok(prepared)
+}
+
+/// What a render is expected to hold, by part, in bytes: the estimate behind
+/// `--max-memory` (docs/reliability.md compares it with measured peaks).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MemoryEstimate {
+    /// The loaded scene: its meshes and decoded textures (already held).
+    pub scene: u64,
+    /// The BVH build's own peak, beyond the meshes.
+    pub build: u64,
+    /// The finished acceleration structure, held during the render.
+    pub accel: u64,
+    /// The film and its layers.
+    pub film: u64,
+    /// Encoding the outputs, beside the film (the structure is freed by then).
+    pub encode: u64,
+}
+
+/// Bytes the BVH build holds at its peak per triangle, beyond the meshes: 150-170 in the
+/// measured peaks of generated terrains of 1 and 4 million triangles on 2 threads
+/// (docs/reliability.md), with a margin for more threads.
+const BUILD_BYTES_PER_TRIANGLE: u64 = 220;
+/// Bytes the finished structure holds per triangle beyond the meshes (73 measured on
+/// big: 65 tree, 8 references; docs/performance.md), plus the leaf-ordered triangles.
+const ACCEL_BYTES_PER_TRIANGLE: u64 = 120;
+/// What the process holds whatever the scene (code, thread stacks, allocator).
+const BASE_BYTES: u64 = 32 << 20;
+
+impl MemoryEstimate {
+    /// The expected peak: the scene, the base, and the largest of the build, the render
+    /// (structure and film) and the write (film and encoder).
+    pub fn peak(&self) -> u64 {
+        BASE_BYTES + self.scene + self.build.max(self.accel + self.film).max(self.film + self.encode)
+    }
+}
+
+impl std::fmt::Display for MemoryEstimate {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "scene {}, BVH build {}, BVH {}, film {}, encoding {}",
+            mib(self.scene),
+            mib(self.build),
+            mib(self.accel),
+            mib(self.film),
+            mib(self.encode)
+        )
+    }
+}
+
+/// `bytes` in MiB for messages.
+pub fn mib(bytes: u64) -> String {
+    match bytes {
+        b if b >= 10 << 30 => format!("{:.0} GiB", b as f64 / (1u64 << 30) as f64),
+        b if b >= 1 << 30 => format!("{:.1} GiB", b as f64 / (1u64 << 30) as f64),
+        b if b >= 1 << 20 => format!("{:.0} MiB", b as f64 / (1u64 << 20) as f64),
+        b => format!("{} KiB", b.div_ceil(1024)),
+    }
+}
+
+/// What rendering `prepared` to `outputs` will hold at its peak (see [`MemoryEstimate`]).
+pub fn estimate_memory(prepared: &Prepared, exr: &ExrOptions, outputs: &[PathBuf]) -> MemoryEstimate {
+    use std::mem::size_of_val;
+    let scene = &prepared.scene;
+    let meshes: usize = scene
+        .meshes
+        .iter()
+        .map(|m| {
+            size_of_val(m.positions())
+                + m.normals().map_or(0, size_of_val)
+                + m.uvs().map_or(0, size_of_val)
+                + m.uvs1().map_or(0, size_of_val)
+                + m.tangents().map_or(0, size_of_val)
+                + m.colors().map_or(0, size_of_val)
+                + size_of_val(m.indices())
+        })
+        .sum();
+    let textures: usize = scene.textures.iter().map(|t| size_of_val(&t.texels[..]) + size_of_val(&t.alpha[..])).sum();
+    let triangles: u64 = scene.meshes.iter().map(|m| m.indices().len() as u64).sum();
+    let spec = &prepared.film;
+    let pixels = u64::from(spec.width) * u64::from(spec.height);
+    let max_depth = if scene.has_mirrors() || scene.has_transmission() { prepared.settings.max_depth } else { 0 };
+    let bounces = integrator::bounce_names(spec.bounce_layers, max_depth).len() as u64;
+    let lights = if spec.light_layers { scene.lights.len() as u64 } else { 0 };
+    let per_pixel = if spec.analysis {
+        std::mem::size_of::<crate::film::PixelValue>() as u64
+    } else {
+        std::mem::size_of::<(Rgb, f32)>() as u64
+    } + bounces * std::mem::size_of::<Rgb>() as u64
+        + lights * std::mem::size_of::<whitted_shading::LocalTerms>() as u64;
+    // Each EXR is encoded whole before it is written, block by block: its compressed
+    // blocks, at most about as large as the raw channels (noise does not compress), and
+    // under --half the half planes beside them (measured: 2048x2048 --aov all --half
+    // peaked at 1591 MiB, film 1.0 GiB); a PNG, its 8-bit pixels and the file.
+    let encode = outputs
+        .iter()
+        .map(|p| match output::Format::from_path(p) {
+            Ok(output::Format::Exr) => {
+                let channels = 4 + exr.aovs.iter().map(|a| a.channel_count(bounces, lights)).sum::<u64>();
+                channels * 4 * pixels
+            }
+            _ => 2 * 4 * pixels,
+        })
+        .max()
+        .unwrap_or(0);
+    MemoryEstimate {
+        scene: (meshes + textures) as u64,
+        build: BUILD_BYTES_PER_TRIANGLE * triangles,
+        accel: ACCEL_BYTES_PER_TRIANGLE * triangles,
+        film: per_pixel * pixels,
+        encode,
+    }
 }
 
 /// A pool of `threads` workers (0: one per core) for the BVH build and the render.
@@ -424,20 +614,41 @@ pub fn render(prepared: &Prepared, accel: &Accel, observer: &dyn Observer) -> Re
 pub fn render_with(prepared: &Prepared, settings: &Settings, accel: &Accel, observer: &dyn Observer) -> Rendered {
     let tiles = integrator::n_tiles(prepared.film.width, prepared.film.height);
     observer.render_started(tiles);
+    let deadline = prepared.deadline;
+    let stop = || observer.interrupted() || deadline.is_some_and(|d| Instant::now() >= d);
+    let progress = |done, total| observer.tiles_done(done, total);
     let rendered =
-        integrator::render(&prepared.scene, accel, &prepared.camera, &prepared.film, settings, &|done, total| {
-            observer.tiles_done(done, total)
-        });
+        integrator::render_until(&prepared.scene, accel, &prepared.camera, &prepared.film, settings, &progress, &stop);
     observer.render_finished();
     rendered
 }
 
 /// After a render: the summary (with the notes on left-out triangles and the stability
-/// audit, an error under `--strict` before anything is written), then every output.
+/// audit, an error under `--strict` before anything is written), then every output, all
+/// or none of them.
 ///
 /// # Errors
 /// [`Error::Strict`] with a non-empty audit; a failed write.
 pub fn finish(
+    job: &Job,
+    prepared: &Prepared,
+    bvh: BuildStats,
+    rendered: &Rendered,
+    observer: &dyn Observer,
+) -> Result<Summary, Error> {
+    let mut batch = output::Batch::new();
+    let summary = finish_into(&mut batch, job, prepared, bvh, rendered, observer)?;
+    batch.commit()?;
+    Ok(summary)
+}
+
+/// [`finish`], with the outputs staged in `batch` (committed by the caller, with the
+/// rest of a set of outputs).
+///
+/// # Errors
+/// As [`finish`].
+pub fn finish_into(
+    batch: &mut output::Batch,
     job: &Job,
     prepared: &Prepared,
     bvh: BuildStats,
@@ -476,14 +687,22 @@ pub fn finish(
         outputs: job.outputs.clone(),
         notes,
         audit,
+        memory_estimate: estimate_memory(prepared, &job.exr, &job.outputs),
     };
     observer.finished(&summary);
     let mut provenance = provenance(job, prepared.scene_hash, &summary, &prepared.camera);
+    if !rendered.complete() {
+        let why = stop_reason(job, rendered, observer).unwrap_or(Stop::Interrupted);
+        let ranges: Vec<String> = rendered.rows_rendered.iter().map(|(a, b)| format!("{a}-{}", b - 1)).collect();
+        let (n, height) = (rendered.n_rows_rendered(), rendered.film.height);
+        let rows = format!("{n} of {height} rows rendered ({})", ranges.join(", "));
+        provenance.push("partial", format!("{why}: {rows}; the others are 0 with alpha 0"));
+    }
     for (layer, name) in rendered.film.light_names.iter().zip(&scene.light_names) {
         provenance.push(layer.clone(), name.clone());
     }
     for path in &job.outputs {
-        output::write(&rendered.film, path, &display, &job.exr, &provenance)?;
+        batch.stage_film(&rendered.film, path, &display, &job.exr, &provenance)?;
     }
     Ok(summary)
 }

@@ -137,6 +137,16 @@ impl Aov {
         matches!(self, Aov::Depth | Aov::Position | Aov::MaterialId | Aov::InstanceId)
     }
 
+    /// How many channels the layer writes for a film with `bounces` bounce layers and
+    /// `lights` light layers.
+    pub fn channel_count(self, bounces: u64, lights: u64) -> u64 {
+        match self {
+            Aov::Bounces => 3 * bounces,
+            Aov::Lights => 9 * lights,
+            fixed => fixed.channels().len() as u64,
+        }
+    }
+
     /// The layer's channels of `film`, by name.
     fn columns(self, film: &Film) -> Vec<(String, Vec<f32>)> {
         let n = film.pixels.len();

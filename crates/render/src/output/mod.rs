@@ -7,7 +7,7 @@ mod exr_write;
 pub mod png;
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::error::OutputError;
 use crate::film::Film;
@@ -134,12 +134,24 @@ pub fn write(
     exr_options: &exr::ExrOptions,
     provenance: &Provenance,
 ) -> Result<(), OutputError> {
+    let mut batch = Batch::new();
+    batch.stage_film(film, path, display, exr_options, provenance)?;
+    batch.commit()
+}
+
+/// The bytes of `film` in the format `path`'s extension names.
+fn encode_film(
+    film: &Film,
+    path: &Path,
+    display: &Display,
+    exr_options: &exr::ExrOptions,
+    provenance: &Provenance,
+) -> Result<Vec<Vec<u8>>, OutputError> {
     let encode_error = |message: String| OutputError::Encode { path: path.display().to_string(), message };
-    let parts = match Format::from_path(path)? {
+    Ok(match Format::from_path(path)? {
         Format::Exr => exr::encode_parts(film, exr_options, provenance).map_err(|e| encode_error(e.to_string()))?,
         Format::Png => vec![png::encode(film, display).map_err(|e| encode_error(e.to_string()))?],
-    };
-    write_parts_atomically(path, &parts)
+    })
 }
 
 /// Writes `bytes` to a temporary file in `path`'s folder, then renames it over `path`.
@@ -148,6 +160,208 @@ pub fn write(
 /// [`OutputError::Io`]; the temporary file is removed on failure.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     write_parts_atomically(path, &[bytes])
+}
+
+/// [`write_atomically`] for a file made of `parts`, one after the other.
+///
+/// # Errors
+/// [`OutputError::Io`]; the temporary file is removed on failure.
+pub fn write_parts_atomically(path: &Path, parts: &[impl AsRef<[u8]>]) -> Result<(), OutputError> {
+    let mut batch = Batch::new();
+    batch.stage(path, parts)?;
+    batch.commit()
+}
+
+/// The temporary files of every [`Batch`] of the process, so that an interruption can
+/// remove them ([`abandon_temporaries`]). Held while a temporary file is created and
+/// while a batch renames its files, so that neither is ever cut in half.
+static TEMPORARIES: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+/// Numbers the temporary files of the process (two batches may stage the same name).
+static NEXT_TEMPORARY: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+fn temporaries() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    // A thread that panicked while holding the list left it whole: each change is one push
+    // or retain.
+    TEMPORARIES.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// Removes every temporary file that a [`Batch`] of this process has staged and not yet
+/// committed, and returns the lock on them: while the caller holds it, no batch creates a
+/// temporary file or renames one. For an interruption (Ctrl-C): take this, then exit the
+/// process while holding it. Every output is then as it was before the command, or, when
+/// a batch was renaming its files at the signal, all of that batch's files are new: the
+/// lock waits for the renames to end.
+pub fn abandon_temporaries() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    let mut list = temporaries();
+    for path in list.drain(..) {
+        let _ = std::fs::remove_file(path);
+    }
+    list
+}
+
+/// A set of outputs written all or nothing. Each file is written whole to a temporary
+/// name beside its target ([`Batch::stage`]); [`Batch::commit`] renames them all over
+/// their targets, and undoes the renames it made if a later one fails. A batch dropped
+/// without commit removes its temporary files: the targets are untouched.
+///
+/// An output that is a symbolic link is written to the file the link points to, and the
+/// link stays (as `cp` and shell redirection do).
+#[derive(Debug, Default)]
+pub struct Batch {
+    staged: Vec<Staged>,
+}
+
+#[derive(Debug)]
+struct Staged {
+    /// The path as named, for messages.
+    named: PathBuf,
+    /// Where the bytes go: `named`, or the file a link at `named` points to.
+    target: PathBuf,
+    temporary: PathBuf,
+}
+
+impl Batch {
+    /// An empty batch.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// [`Batch::stage`] for `film` in the format `path`'s extension names.
+    ///
+    /// # Errors
+    /// An [`OutputError`] naming the file.
+    pub fn stage_film(
+        &mut self,
+        film: &Film,
+        path: &Path,
+        display: &Display,
+        exr_options: &exr::ExrOptions,
+        provenance: &Provenance,
+    ) -> Result<(), OutputError> {
+        let parts = encode_film(film, path, display, exr_options, provenance)?;
+        self.stage(path, &parts)
+    }
+
+    /// Writes `parts`, one after the other, to a temporary file beside `path`'s target
+    /// and synchronises it to disk; `path` itself is replaced only by [`Batch::commit`].
+    ///
+    /// # Errors
+    /// [`OutputError::Io`]: the folder is missing or not writable, the disk is full,
+    /// `path` is a folder or is already in the batch. The temporary file is removed.
+    pub fn stage(&mut self, path: &Path, parts: &[impl AsRef<[u8]>]) -> Result<(), OutputError> {
+        let io = |error| OutputError::Io { path: path.display().to_string(), error };
+        let target = link_target(path).map_err(io)?;
+        if target.is_dir() {
+            return Err(io(std::io::Error::other("is a folder")));
+        }
+        if self.staged.iter().any(|s| s.target == target) {
+            return Err(io(std::io::Error::other("named twice among the outputs")));
+        }
+        let dir = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let file_name = target.file_name().ok_or_else(|| io(std::io::Error::other("not a file name")))?;
+        let n = NEXT_TEMPORARY.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let temporary = dir.join(format!(".{}.{}.{n}.tmp", file_name.to_string_lossy(), std::process::id()));
+        let file = {
+            let mut list = temporaries();
+            let file = std::fs::File::create_new(&temporary).map_err(io)?;
+            list.push(temporary.clone());
+            file
+        };
+        let written = (|| {
+            // Small parts (a ZIPS file has a chunk a scanline) are gathered into larger writes.
+            let mut f = std::io::BufWriter::with_capacity(1 << 20, file);
+            for part in parts {
+                f.write_all(part.as_ref())?;
+            }
+            f.into_inner().map_err(std::io::IntoInnerError::into_error)?.sync_all()
+        })();
+        self.staged.push(Staged { named: path.to_path_buf(), target, temporary });
+        written.map_err(io)
+    }
+
+    /// Where the bytes staged for `path` are until [`Batch::commit`] (to read them back).
+    pub fn staged(&self, path: &Path) -> Option<&Path> {
+        self.staged.iter().find(|s| s.named == path).map(|s| s.temporary.as_path())
+    }
+
+    /// Renames every staged file over its target. When one rename fails, the files already
+    /// renamed are put back as they were (an old file from a hard link kept beside it
+    /// until the end, a new one removed) and the rest are not renamed.
+    ///
+    /// # Errors
+    /// [`OutputError::Io`] naming the output that could not be replaced.
+    pub fn commit(mut self) -> Result<(), OutputError> {
+        let mut list = temporaries();
+        let mut done: Vec<(usize, Option<PathBuf>)> = Vec::new();
+        let mut failure = None;
+        for (i, s) in self.staged.iter().enumerate() {
+            // The old file stays reachable under a second name until every rename is done.
+            let backup = s.temporary.with_extension("old");
+            let kept = s.target.exists() && std::fs::hard_link(&s.target, &backup).is_ok();
+            match std::fs::rename(&s.temporary, &s.target) {
+                Ok(()) => done.push((i, kept.then_some(backup))),
+                Err(error) => {
+                    if kept {
+                        let _ = std::fs::remove_file(&backup);
+                    }
+                    failure = Some(OutputError::Io { path: s.named.display().to_string(), error });
+                    break;
+                }
+            }
+        }
+        for (i, backup) in &done {
+            let s = &self.staged[*i];
+            match (backup, &failure) {
+                (Some(old), Some(_)) => {
+                    let _ = std::fs::rename(old, &s.target);
+                }
+                (None, Some(_)) => {
+                    let _ = std::fs::remove_file(&s.target);
+                }
+                (Some(old), None) => {
+                    let _ = std::fs::remove_file(old);
+                }
+                (None, None) => {}
+            }
+        }
+        let staged = std::mem::take(&mut self.staged);
+        for s in &staged {
+            let _ = std::fs::remove_file(&s.temporary);
+        }
+        list.retain(|t| !staged.iter().any(|s| &s.temporary == t));
+        failure.map_or(Ok(()), Err)
+    }
+}
+
+impl Drop for Batch {
+    fn drop(&mut self) {
+        if self.staged.is_empty() {
+            return;
+        }
+        let mut list = temporaries();
+        for s in &self.staged {
+            let _ = std::fs::remove_file(&s.temporary);
+        }
+        list.retain(|t| !self.staged.iter().any(|s| &s.temporary == t));
+    }
+}
+
+/// Where writing `path` puts the bytes: `path` itself, or, when it is a symbolic link,
+/// the file the link (and any link it leads to) points to, which need not exist yet.
+fn link_target(path: &Path) -> std::io::Result<PathBuf> {
+    let mut target = path.to_path_buf();
+    for _ in 0..40 {
+        match std::fs::symlink_metadata(&target) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let to = std::fs::read_link(&target)?;
+                let dir = target.parent().unwrap_or(Path::new(""));
+                target = if to.is_absolute() { to } else { dir.join(to) };
+            }
+            _ => return Ok(target),
+        }
+    }
+    Err(std::io::Error::other("too many levels of symbolic links"))
 }
 
 /// Where `path` leads once links and `..` are resolved: the file's canonical path, or,
@@ -174,30 +388,6 @@ pub fn check_not_input(output: &Path, inputs: &[std::path::PathBuf]) -> Result<(
         }
         None => Ok(()),
     }
-}
-
-/// [`write_atomically`] for a file made of `parts`, one after the other.
-///
-/// # Errors
-/// [`OutputError::Io`]; the temporary file is removed on failure.
-pub fn write_parts_atomically(path: &Path, parts: &[impl AsRef<[u8]>]) -> Result<(), OutputError> {
-    let io = |error| OutputError::Io { path: path.display().to_string(), error };
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let file_name = path.file_name().ok_or_else(|| io(std::io::Error::other("not a file name")))?;
-    let tmp = dir.join(format!(".{}.{}.tmp", file_name.to_string_lossy(), std::process::id()));
-    let result = (|| {
-        // Small parts (a ZIPS file has a chunk a scanline) are gathered into larger writes.
-        let mut f = std::io::BufWriter::with_capacity(1 << 20, std::fs::File::create(&tmp)?);
-        for part in parts {
-            f.write_all(part.as_ref())?;
-        }
-        f.into_inner().map_err(std::io::IntoInnerError::into_error)?.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.map_err(io)
 }
 
 #[cfg(test)]

@@ -57,8 +57,21 @@ impl Loader<'_> {
             .map_err(|_| self.invalid(what, format!("URI {uri:?} does not decode to UTF-8")))?;
         let relative = Path::new(decoded.as_ref());
         let has_scheme = decoded.split_once(':').is_some_and(|(s, _)| !s.contains('/'));
-        let escapes =
-            relative.components().any(|c| !matches!(c, std::path::Component::Normal(_) | std::path::Component::CurDir));
+        // `..` is allowed where the path, read word by word, ends inside the scene's folder
+        // (`../scenes/a.bin` from scenes/); links are checked on the canonical path below.
+        let mut depth = 0i64;
+        let mut outside = false;
+        let mut rooted = false;
+        for c in relative.components() {
+            match c {
+                std::path::Component::Normal(_) => depth += 1,
+                std::path::Component::CurDir => {}
+                std::path::Component::ParentDir => depth -= 1,
+                std::path::Component::RootDir | std::path::Component::Prefix(_) => rooted = true,
+            }
+            outside |= depth < 0;
+        }
+        let escapes = rooted || (outside && !self.returns_inside(relative));
         if has_scheme {
             let scheme = decoded.split_once(':').map_or("", |(s, _)| s);
             return Err(self.invalid(
@@ -93,6 +106,27 @@ impl Loader<'_> {
         let bytes = std::fs::read(&canonical).map_err(io)?;
         self.files_read.borrow_mut().push(canonical);
         Ok(bytes)
+    }
+
+    /// Whether `relative`, which climbs above the scene's folder on the way, ends inside it
+    /// (`../scenes/a.bin` from scenes/), read word by word from the folder's canonical
+    /// path.
+    fn returns_inside(&self, relative: &Path) -> bool {
+        let Some(base) = &self.base_dir else { return false };
+        let mut path = base.clone();
+        for c in relative.components() {
+            match c {
+                std::path::Component::Normal(name) => path.push(name),
+                std::path::Component::ParentDir => {
+                    if !path.pop() {
+                        return false;
+                    }
+                }
+                std::path::Component::CurDir => {}
+                _ => return false,
+            }
+        }
+        path.starts_with(base) && path != *base
     }
 
     /// The bytes of a buffer view, checked against its buffer.

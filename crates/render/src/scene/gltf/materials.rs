@@ -306,6 +306,12 @@ impl Loader<'_> {
             gltf::image::Source::View { view, .. } => self.view_bytes(&view, &what)?.to_vec(),
             gltf::image::Source::Uri { uri, .. } => self.read_uri(uri, &what)?,
         };
+        // The JPEG decoder draws what a truncated file holds without an error; say so.
+        if image::guess_format(&bytes).ok() == Some(image::ImageFormat::Jpeg) && !ends_with_jpeg_eoi(&bytes) {
+            self.notes.borrow_mut().push(format!(
+                "{what}: the JPEG does not end with its end-of-image marker (truncated?); drawn as far as it decodes"
+            ));
+        }
         let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
             .with_guessed_format()
             .map_err(|e| self.invalid(&what, format!("cannot read: {e}")))?;
@@ -313,7 +319,8 @@ impl Loader<'_> {
         limits.max_image_width = Some(MAX_TEXTURE_SIDE);
         limits.max_image_height = Some(MAX_TEXTURE_SIDE);
         reader.limits(limits);
-        let image = reader.decode().map_err(|e| self.invalid(&what, format!("cannot decode: {e}")))?;
+        let image =
+            reader.decode().map_err(|e| self.invalid(&what, format!("cannot decode: {}", e.to_string().trim())))?;
         // glTF's alpha is linear, whatever the color's encoding.
         let alpha = if alpha && image.color().has_alpha() {
             image.to_rgba8().pixels().map(|p| p[3] as f32 / 255.0).collect()
@@ -341,6 +348,12 @@ impl Loader<'_> {
             nearest: sampler.mag_filter() == Some(gltf::texture::MagFilter::Nearest),
         })
     }
+}
+
+/// Whether a JPEG file ends with its end-of-image marker (FF D9), padding zeros aside.
+fn ends_with_jpeg_eoi(bytes: &[u8]) -> bool {
+    let end = bytes.iter().rposition(|&b| b != 0).map_or(0, |i| i + 1);
+    bytes[..end].ends_with(&[0xFF, 0xD9])
 }
 
 /// A texture reference with its KHR_texture_transform (whose texCoord wins).

@@ -154,6 +154,8 @@ struct Loader<'a> {
     options: LoadOptions,
     /// The external files read (canonical paths), for [`Scene::sources`].
     files_read: std::cell::RefCell<Vec<PathBuf>>,
+    /// Notes on what was read leniently (a truncated JPEG), for [`Scene::notes`].
+    notes: std::cell::RefCell<Vec<String>>,
 }
 
 impl<'a> Loader<'a> {
@@ -178,6 +180,16 @@ impl<'a> Loader<'a> {
             && version != 2
         {
             return Err(not_gltf(&format!("it is GLB version {version}; whitted reads glTF 2.0")));
+        }
+        // The header's length is the whole file's (glTF 2.0, 4.4.2): another says the file
+        // was cut short or has something appended, and the chunks cannot be trusted.
+        if let Some(declared) = glb_length(bytes)
+            && declared != bytes.len() as u64
+        {
+            return Err(not_gltf(&format!(
+                "its GLB header says the file is {declared} bytes long, but it is {} (truncated or appended to?)",
+                bytes.len()
+            )));
         }
         let (unvalidated, blob) = if bytes.starts_with(b"glTF") {
             let mut glb = gltf::binary::Glb::from_slice(bytes).map_err(parse_error)?;
@@ -223,11 +235,19 @@ impl<'a> Loader<'a> {
             }
             None => None,
         };
-        let mut loader =
-            Loader { doc: &document, name, buffers: Vec::new(), base_dir, options, files_read: Default::default() };
+        let mut loader = Loader {
+            doc: &document,
+            name,
+            buffers: Vec::new(),
+            base_dir,
+            options,
+            files_read: Default::default(),
+            notes: Default::default(),
+        };
         loader.buffers = loader.load_buffers(blob)?;
         let mut scene = loader.scene()?;
         scene.sources = loader.files_read.take();
+        scene.notes.extend(loader.notes.take());
         Ok(scene)
     }
 
@@ -314,6 +334,12 @@ pub fn ignored_extension(ext: &str) -> Option<&'static str> {
         "KHR_draco_mesh_compression" | "EXT_meshopt_compression" => "the uncompressed fallback is used",
         _ => "not read",
     })
+}
+
+/// The length field of a GLB header, if `bytes` is long enough to hold one.
+fn glb_length(bytes: &[u8]) -> Option<u64> {
+    let v = bytes.strip_prefix(b"glTF")?.get(4..8)?;
+    Some(u64::from(u32::from_le_bytes([v[0], v[1], v[2], v[3]])))
 }
 
 /// The version field of a GLB header, if `bytes` is long enough to hold one.
