@@ -87,6 +87,11 @@ pub fn run(job: &Job, depths: &[u32], dir: &Path, observer: &dyn Observer) -> Re
         one.outputs = vec![exr.clone()];
         prepared.settings.max_depth = depth;
         let mut rendered = pool.install(|| job::render(&prepared, &accel, observer));
+        // A render cut short (--time-limit) writes nothing: the folder stays as it was.
+        if let Some(stop) = job::stop_reason(&one, &rendered, observer) {
+            let (rows, height) = (rendered.n_rows_rendered(), rendered.film.height);
+            return Err(whitted::Error::Stopped { stop, rows, height, written: Vec::new() }.into());
+        }
         if prepared.film.bounce_layers > 0 && prepared.scene.has_mirrors() {
             let names = integrator::bounce_names(prepared.film.bounce_layers, template.settings.max_depth);
             rendered.film.pad_bounces(&names);

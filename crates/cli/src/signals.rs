@@ -7,7 +7,8 @@
 //! being renamed into place to finish) and ends the process with 128 + the signal:
 //! every previous output is as it was. Under `render --partial` the first signal
 //! instead asks the render to stop after the rows under way and write what it has
-//! (marked partial); a second one ends the process at once as above.
+//! (marked partial); a second one ends the process at once as above. A signal that the
+//! parent process ignores (a background job of a shell script) stays ignored.
 
 use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 
@@ -41,8 +42,16 @@ pub fn watch() {
     let set = unsafe {
         let mut set: libc::sigset_t = std::mem::zeroed();
         libc::sigemptyset(&mut set);
-        libc::sigaddset(&mut set, libc::SIGINT);
-        libc::sigaddset(&mut set, libc::SIGTERM);
+        for signal in [libc::SIGINT, libc::SIGTERM] {
+            // A signal the parent set to be ignored stays ignored: a shell script's
+            // background job (`whitted ... &`) must outlive a Ctrl-C to the script.
+            let mut inherited: libc::sigaction = std::mem::zeroed();
+            let ignored = libc::sigaction(signal, std::ptr::null(), &mut inherited) == 0
+                && inherited.sa_sigaction == libc::SIG_IGN;
+            if !ignored {
+                libc::sigaddset(&mut set, signal);
+            }
+        }
         if libc::pthread_sigmask(libc::SIG_BLOCK, &set, std::ptr::null_mut()) != 0 {
             return;
         }

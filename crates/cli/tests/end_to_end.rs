@@ -579,7 +579,7 @@ fn compare_matches_diff_on_its_own_files() {
     assert!(png.width() > 3 * 80 && png.height() > 60, "{}x{}", png.width(), png.height());
 
     let bad = whitted(&["compare", scene.to_str().unwrap(), "--depths", "5", "-o", out.to_str().unwrap()], &dir);
-    assert_eq!(bad.status.code(), Some(1));
+    assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("at least two"));
 }
 
@@ -909,7 +909,7 @@ fn occlusion_options_are_checked() {
         let out = dir.join("never.png");
         let args = ["render", scene.to_str().unwrap(), "--ambient", "occlusion", option, value, "-o"];
         let bad = whitted(&[&args[..], &[out.to_str().unwrap(), "-q"]].concat(), &dir);
-        assert_eq!(bad.status.code(), Some(1), "{option} {value}");
+        assert_eq!(bad.status.code(), Some(2), "{option} {value}");
         assert_eq!(String::from_utf8_lossy(&bad.stderr).trim(), format!("whitted: {message}"), "{option} {value}");
         assert!(!out.exists());
     }

@@ -73,6 +73,7 @@ fn exit_codes_are_the_documented_ones() {
         (4, vec!["render", cornell, "--spp", "4294967295", "-q"]),
         (4, render(&["--threads", "5000"])),
         (4, vec!["render", cornell, "--time-limit", "0.001", "--spp", "4096", "-q"]),
+        (4, vec!["compare", cornell, "--time-limit", "0.001", "--spp", "4096", "-q", "-o", "cmp"]),
         (6, vec!["diff", "a.exr", "b.exr", "--fail-above", "0"]),
     ];
     let mut hot: serde_json::Value = serde_json::from_slice(&std::fs::read(cornell).unwrap()).unwrap();
@@ -90,6 +91,7 @@ fn exit_codes_are_the_documented_ones() {
         }
     }
     assert!(!dir.join("x.exr").exists() && !dir.join("missing-folder").exists());
+    assert_eq!(listing(&dir.join("cmp")), Vec::<String>::new(), "a compare stopped by its time limit wrote files");
     for (codes, meaning) in documented_codes() {
         for code in codes {
             let tested = cases.iter().any(|(c, _)| *c == code) || [130, 143].contains(&code);
@@ -105,6 +107,17 @@ fn exit_codes_are_the_documented_ones() {
 /// Sends `signal` to `child` after `delay`; returns its exit code (None: killed by a
 /// signal, which must never happen).
 fn interrupt(mut command: Command, delay: Duration, signal: i32) -> Option<i32> {
+    use std::os::unix::process::CommandExt;
+    // As a terminal starts it: a harness that runs the tests in the background may have
+    // set SIGINT to be ignored, and whitted keeps what it inherits.
+    // SAFETY: signal() is async-signal-safe; it changes only the child's dispositions.
+    unsafe {
+        command.pre_exec(|| {
+            libc::signal(libc::SIGINT, libc::SIG_DFL);
+            libc::signal(libc::SIGTERM, libc::SIG_DFL);
+            Ok(())
+        });
+    }
     let child = command.stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
     std::thread::sleep(delay);
     // SAFETY: kill only sends a signal to the child we started (still ours: not waited for).
@@ -196,6 +209,32 @@ fn interrupted_runs_keep_every_previous_output_and_leave_no_temporary() {
             other => panic!("compare interrupted at {ms} ms exited {other:?}"),
         }
     }
+}
+
+/// A SIGINT that the parent ignores (a shell script's background job) stays ignored:
+/// the render runs to the end and writes its output.
+#[test]
+fn an_ignored_sigint_stays_ignored() {
+    use std::os::unix::process::CommandExt;
+    let dir = scratch("ignored_sigint");
+    let mut c = bin();
+    c.args(["render", scene_path("cornell").to_str().unwrap(), "--width", "160", "--height", "120", "--spp", "16"]);
+    c.args(["-o", "a.png", "-q"]).current_dir(&dir).stdout(Stdio::null()).stderr(Stdio::null());
+    // SAFETY: as in `interrupt`.
+    unsafe {
+        c.pre_exec(|| {
+            libc::signal(libc::SIGINT, libc::SIG_IGN);
+            Ok(())
+        });
+    }
+    let mut child = c.spawn().unwrap();
+    std::thread::sleep(Duration::from_millis(100));
+    // SAFETY: as in `interrupt`.
+    unsafe {
+        libc::kill(child.id() as i32, libc::SIGINT);
+    }
+    assert_eq!(child.wait().unwrap().code(), Some(0));
+    assert!(std::fs::read(dir.join("a.png")).unwrap().starts_with(b"\x89PNG"));
 }
 
 /// The EXR header's text attribute `whitted/NAME`, if present.

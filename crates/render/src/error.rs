@@ -149,6 +149,20 @@ pub fn json_pointer(what: &str, problem: &str) -> Option<String> {
         }
         pointer
     };
+    // An extension or the extras of the element, named after it.
+    if problem.starts_with("extras ") && !words.iter().any(|w| w.starts_with("extras.")) {
+        return Some(pointer + "/extras");
+    }
+    for w in words.iter().chain(problem.split_whitespace().next().as_ref()) {
+        if let Some(extras) = w.strip_prefix("extras.") {
+            pointer += &format!("/extras/{extras}");
+            break;
+        }
+        if (w.starts_with("KHR_") || w.starts_with("EXT_")) && !pointer.contains(*w) {
+            pointer += &format!("/extensions/{w}");
+            break;
+        }
+    }
     const PROPERTIES: [(&str, &str); 9] = [
         ("has count", "/count"),
         ("has type", "/type"),
@@ -189,7 +203,13 @@ mod tests {
             ("mesh 3 'm' primitive 2", "has no POSITION", Some("/meshes/3/primitives/2")),
             ("input of animation 1 'walk' channel 4", "key time 2 is not finite", Some("/animations/1/channels/4")),
             ("inverseBindMatrices of skin 2 'rig'", "element 3 is not finite", Some("/skins/2")),
-            ("material 5 'glass'", "extras.whitted_phong kt 2 is above 1", Some("/materials/5")),
+            ("material 5 'glass'", "extras.whitted_phong kt 2 is above 1", Some("/materials/5/extras/whitted_phong")),
+            ("material 0 'm' extras.whitted_phong", "kd must be a number", Some("/materials/0/extras/whitted_phong")),
+            (
+                "material 1 KHR_materials_volume",
+                "attenuationDistance 0 is not a number > 0",
+                Some("/materials/1/extensions/KHR_materials_volume"),
+            ),
             ("node 6 'cam'", "camera yfov 4 is not in (0, pi)", Some("/nodes/6")),
             ("file", "malformed glTF (the parser failed)", None),
             ("the animation time (--time)", "inf is not finite", None),

@@ -430,7 +430,7 @@ mod tests {
         let decreasing = animated_file("", [2.0, 0.0]);
         assert_eq!(
             error(&decreasing, Some(1.0)),
-            "t.gltf: accessor 2 (input of animation 0 'move' channel 0) key times decrease (2 then 0)"
+            "t.gltf: accessor 2 (input of animation 0 'move' channel 0) key times decrease (2 then 0) (at /accessors/2)"
         );
         assert_eq!(loaded(&decreasing, None).0[0].0[0], Vec3::new(0.0, 0.0, 5.0));
         let short = String::from_utf8(animated_file("", [0.0, 2.0]))
@@ -438,7 +438,7 @@ mod tests {
             .replace(r#""count": 6, "type": "VEC3""#, r#""count": 5, "type": "VEC3""#);
         assert_eq!(
             error(short.as_bytes(), Some(1.0)),
-            "t.gltf: accessor 7 (output of animation 1 'turn' channel 1) has 5 elements for 2 CubicSpline keys, which need 6"
+            "t.gltf: accessor 7 (output of animation 1 'turn' channel 1) has 5 elements for 2 CubicSpline keys, which need 6 (at /accessors/7)"
         );
         assert_eq!(error(&decreasing, Some(f64::NAN)), "t.gltf: the animation time (--time) NaN is not finite");
     }

@@ -532,11 +532,21 @@ mod tests {
         load_slice(file, "bad.gltf", None).map_or_else(|e| e.to_string(), |_| "ok".into())
     }
 
+    /// `expected`, then the JSON pointer the message ends with.
     fn check_material(extras: &str, expected: &str) {
+        let member = if expected.contains(" extras are not") { "" } else { "/whitted_phong" };
+        let expected = if expected == "ok" {
+            expected.to_string()
+        } else {
+            format!("{expected} (at /materials/0/extras{member})")
+        };
         assert_eq!(message(&extras_file(extras, "", "")), expected, "material extras {extras}");
     }
 
     fn check_light(extras: &str, expected: &str) {
+        let member = if expected.contains(" extras are not") { "" } else { "/whitted_light" };
+        let pointer = format!(" (at /extensions/KHR_lights_punctual/lights/0/extras{member})");
+        let expected = if expected == "ok" { expected.to_string() } else { format!("{expected}{pointer}") };
         assert_eq!(message(&extras_file("", extras, "")), expected, "light extras {extras}");
     }
 

@@ -750,7 +750,11 @@ mod tests {
         let thin_phong = r#""whitted_phong": {"thin": true}"#;
         assert!(load(r#""metallicFactor": 0"#, transmission, thin_phong).unwrap().unwrap().thin);
         assert_eq!(load(r#""metallicFactor": 0"#, transmission, r#""whitted_phong": {"kt": 0}"#).unwrap(), None);
-        let bad = |extensions: &str, extras: &str| load(r#""metallicFactor": 0"#, extensions, extras).unwrap_err();
+        // The message without the JSON pointer it ends with.
+        let bad = |extensions: &str, extras: &str| {
+            let message = load(r#""metallicFactor": 0"#, extensions, extras).unwrap_err();
+            message.split(" (at /").next().unwrap().to_string()
+        };
         let volume = |v: &str| format!(r#"{transmission}, "KHR_materials_volume": {{"thicknessFactor": 1, {v}}}"#);
         assert!(bad(&volume(r#""attenuationDistance": 0"#), "").ends_with("attenuationDistance 0 is not a number > 0"));
         assert!(

@@ -678,12 +678,12 @@ pub(super) mod tests {
         });
         assert_eq!(
             error(&cycle, None),
-            "t.gltf: skin 0 joint node 1 is not below a root node (it is in a cycle, or below a node with two parents)"
+            "t.gltf: skin 0 joint node 1 is not below a root node (it is in a cycle, or below a node with two parents) (at /skins/0)"
         );
         let two_parents = skin(&|s| {
             s.replace(r#""scenes": [{"nodes": [0, 1]}]"#, r#""scenes": [{"nodes": [0]}]"#)
                 .replace(r#""mesh": 0, "skin": 0,"#, r#""mesh": 0, "skin": 0, "children": [2],"#)
         });
-        assert_eq!(error(&two_parents, None), "t.gltf: skin 0 joint node 2 has more than one parent");
+        assert_eq!(error(&two_parents, None), "t.gltf: skin 0 joint node 2 has more than one parent (at /skins/0)");
     }
 }
