@@ -34,6 +34,9 @@ impl Channels {
 /// # Errors
 /// When the file cannot be read or decoded.
 pub fn read_exr(path: &Path) -> Result<Channels, Error> {
+    let meta = exr::meta::MetaData::read_from_file(path, false)
+        .map_err(|error| Error::ReadExr { path: path.to_path_buf(), error })?;
+    check_size(&meta, path)?;
     let image =
         read_all_flat_layers_from_file(path).map_err(|error| Error::ReadExr { path: path.to_path_buf(), error })?;
     channels_of(image, path)
@@ -45,6 +48,9 @@ pub fn read_exr(path: &Path) -> Result<Channels, Error> {
 /// When the bytes cannot be decoded.
 pub fn decode_exr(bytes: &[u8], name: &Path) -> Result<Channels, Error> {
     use exr::prelude::{ReadChannels, ReadLayers};
+    let meta = exr::meta::MetaData::read_from_buffered(bytes, false)
+        .map_err(|error| Error::ReadExr { path: name.to_path_buf(), error })?;
+    check_size(&meta, name)?;
     let image = exr::prelude::read()
         .no_deep_data()
         .largest_resolution_level()
@@ -54,6 +60,26 @@ pub fn decode_exr(bytes: &[u8], name: &Path) -> Result<Channels, Error> {
         .from_buffered(std::io::Cursor::new(bytes))
         .map_err(|error| Error::ReadExr { path: name.to_path_buf(), error })?;
     channels_of(image, name)
+}
+
+/// The most values (pixels times channels, all parts) whitted reads from one EXR: 16 GiB
+/// as f32. A header may claim any size; the reader would allocate it before finding the
+/// file too short (a fuzzed 10000000x10000000 data window ran out of memory).
+pub const MAX_EXR_VALUES: u64 = 1 << 32;
+
+/// Refuses an EXR whose headers ask for more than whitted reads, before its pixels are
+/// read.
+fn check_size(meta: &exr::meta::MetaData, path: &Path) -> Result<(), Error> {
+    let mut values = 0u64;
+    for header in &meta.headers {
+        let (w, h) = (header.layer_size.0 as u64, header.layer_size.1 as u64);
+        let pixels = w.saturating_mul(h);
+        values = values.saturating_add(pixels.saturating_mul(header.channels.list.len() as u64));
+        if pixels > whitted::job::MAX_PIXELS || values > MAX_EXR_VALUES {
+            return Err(Error::ExrTooLarge { path: path.to_path_buf(), width: w, height: h });
+        }
+    }
+    Ok(())
 }
 
 /// The first part of a decoded EXR, as f32 channels by name.

@@ -19,6 +19,9 @@ pub enum Error {
     /// the OS error's, and it is its source too).
     #[error("{}: cannot read as EXR: {error}", path.display())]
     ReadExr { path: PathBuf, error: exr::error::Error },
+    /// An EXR whose header asks for more pixels or values than whitted reads.
+    #[error("{}: the EXR's data window is {width}x{height} pixels, more than whitted reads (at most {} pixels a part, {} values in all)", path.display(), whitted::job::MAX_PIXELS, crate::diff::MAX_EXR_VALUES)]
+    ExrTooLarge { path: PathBuf, width: u64, height: u64 },
     /// An EXR file without any image part.
     #[error("{}: the EXR has no image part", path.display())]
     NoImagePart { path: PathBuf },

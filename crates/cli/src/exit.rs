@@ -65,6 +65,7 @@ fn kind(e: &(dyn std::error::Error + 'static), signal: Option<i32>) -> Option<u8
             AnalysisError::Render(e) => render_code(e, signal),
             AnalysisError::Output(_) | AnalysisError::Folder { .. } | AnalysisError::Encode { .. } => IO,
             AnalysisError::Options(_) | AnalysisError::NoChannel { .. } => USAGE,
+            AnalysisError::ExrTooLarge { .. } => LIMIT,
             _ => BAD_INPUT,
         });
     }

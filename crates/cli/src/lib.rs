@@ -15,6 +15,25 @@ use std::process::ExitCode;
 pub fn main() -> ExitCode {
     // First, before any other thread starts: every thread inherits the signal mask.
     signals::watch();
+    // A panic is a bug: said in one line. The loader's, which it catches and reports as
+    // an error of the file, is not said twice.
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if whitted::scene::gltf::catching_panics() {
+            return;
+        }
+        if std::env::var_os("RUST_BACKTRACE").is_some() {
+            return default_hook(info);
+        }
+        let message = info
+            .payload()
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| info.payload().downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        let at = info.location().map(|l| format!(" at {}:{}", l.file(), l.line())).unwrap_or_default();
+        eprintln!("whitted: internal error (a bug; please report it): {}{at}", progress::printable(&message));
+    }));
     match cli::run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -536,3 +536,58 @@ fn lenient_and_strict_cases_are_decided() {
     assert!(stderr.contains("image 0 cannot decode: ") && stderr.trim_end().ends_with("(at /images/0)"), "{stderr}");
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
 }
+
+/// How a fuzz finding is replayed: the command and the file it reads, from the finding's
+/// bytes (a `gltf_posed` input starts with the byte that picks the time: b/16 seconds).
+fn replay(target: &str, bytes: &[u8]) -> (Vec<String>, Vec<u8>) {
+    let render = |time: Option<f32>| {
+        let mut args: Vec<String> =
+            ["render", "--width", "8", "--height", "6", "-q", "-o", "x.png"].map(String::from).into();
+        if let Some(t) = time {
+            args.extend(["--time".to_string(), t.to_string()]);
+        }
+        args
+    };
+    match target {
+        "exr" => (vec!["diff".into()], bytes.to_vec()),
+        "gltf_posed" if bytes.first().is_some_and(|&b| b <= 0xEF) => {
+            (render(Some(f32::from(bytes[0]) / 16.0)), bytes[1..].to_vec())
+        }
+        _ => (render(None), bytes.to_vec()),
+    }
+}
+
+/// Every input with which fuzzing found a crash (fuzz/regressions/TARGET/NAME; each was a
+/// panic, an abort or an out-of-memory) ends with the exit code and the one line in
+/// NAME.expected, and no panic.
+#[test]
+fn fuzz_findings_end_in_their_expected_errors() {
+    let dir = scratch("fuzz_findings");
+    let root = repo().join("fuzz/regressions");
+    let mut n = 0;
+    for target in listing(&root) {
+        for name in listing(&root.join(&target)).into_iter().filter(|n| !n.ends_with(".expected")) {
+            let bytes = std::fs::read(root.join(&target).join(&name)).unwrap();
+            let (args, file) = replay(&target, &bytes);
+            std::fs::write(dir.join(&name), file).unwrap();
+            let mut c = bin();
+            c.args(&args[..1]).arg(&name);
+            if target == "exr" {
+                c.arg(&name);
+            }
+            let out = c.args(&args[1..]).current_dir(&dir).output().unwrap();
+            let got = format!(
+                "exit {}\n{}",
+                out.status.code().map_or("by a signal".into(), |c| c.to_string()),
+                String::from_utf8_lossy(&out.stderr)
+            );
+            let expected_path = root.join(&target).join(format!("{name}.expected"));
+            let expected = std::fs::read_to_string(&expected_path)
+                .unwrap_or_else(|_| panic!("{}: no expected error; whitted says:\n{got}", expected_path.display()));
+            assert_eq!(got, expected, "{target}/{name}");
+            assert_eq!(got.lines().count(), 2, "{target}/{name}: {got}");
+            n += 1;
+        }
+    }
+    assert!(n > 0, "no findings under {}", root.display());
+}

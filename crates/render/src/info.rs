@@ -328,7 +328,7 @@ pub fn describe(path: &Path) -> Result<Info, LoadError> {
     // The loader has parsed and validated the same bytes; the gltf crate's accessors
     // index by the file's indices, which that validation has checked. Kept from
     // unwinding anyway, like the loader.
-    let gathered = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| gather(&bytes, &name, scene)));
+    let gathered = crate::scene::gltf::caught(|| gather(&bytes, &name, scene));
     gathered.unwrap_or_else(|_| {
         Err(LoadError::Invalid {
             path: name.clone(),

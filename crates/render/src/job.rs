@@ -312,6 +312,9 @@ pub struct Prepared {
     pub scene_hash: u64,
     /// When renders stop ([`Job::time_limit`] after the job started).
     pub deadline: Option<Instant>,
+    /// What the render is expected to hold at its peak, estimated before the BVH build
+    /// takes the meshes ([`estimate_memory`]).
+    pub memory_estimate: MemoryEstimate,
 }
 
 impl Prepared {
@@ -461,13 +464,23 @@ pub fn prepare(job: &Job) -> Result<Prepared, Error> {
         analysis: writes_exr,
     };
     let deadline = job.time_limit.map(|limit| load_start + limit);
-    let prepared = Prepared { scene, camera, film, settings: job.settings.clone(), load_time, scene_hash, deadline };
-    if let Some(limit) = job.max_memory {
-        let estimate = estimate_memory(&prepared, &job.exr, &job.outputs);
-        if estimate.peak() > limit {
-            let scene = prepared.scene.name.clone();
-            return Err(Error::Memory { scene, estimate: estimate.peak(), limit, parts: estimate.to_string() });
-        }
+    let mut prepared = Prepared {
+        scene,
+        camera,
+        film,
+        settings: job.settings.clone(),
+        load_time,
+        scene_hash,
+        deadline,
+        memory_estimate: MemoryEstimate::default(),
+    };
+    let estimate = estimate_memory(&prepared, &job.exr, &job.outputs);
+    prepared.memory_estimate = estimate;
+    if let Some(limit) = job.max_memory
+        && estimate.peak() > limit
+    {
+        let scene = prepared.scene.name.clone();
+        return Err(Error::Memory { scene, estimate: estimate.peak(), limit, parts: estimate.to_string() });
     }
     Ok(prepared)
 }
@@ -687,7 +700,7 @@ pub fn finish_into(
         outputs: job.outputs.clone(),
         notes,
         audit,
-        memory_estimate: estimate_memory(prepared, &job.exr, &job.outputs),
+        memory_estimate: prepared.memory_estimate,
     };
     observer.finished(&summary);
     let mut provenance = provenance(job, prepared.scene_hash, &summary, &prepared.camera);

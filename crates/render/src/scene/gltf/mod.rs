@@ -133,8 +133,7 @@ pub fn load_slice_with(
     options: &LoadOptions,
 ) -> Result<Scene, LoadError> {
     // The gltf crate has panicked on crafted files before; never let that escape.
-    let result =
-        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| Loader::run(bytes, name, base_dir, *options)));
+    let result = caught(|| Loader::run(bytes, name, base_dir, *options));
     result.unwrap_or_else(|_| {
         Err(LoadError::Invalid {
             path: name.into(),
@@ -228,6 +227,8 @@ impl<'a> Loader<'a> {
         // attributes in buffers.rs, EXT_mesh_gpu_instancing in nodes.rs), so the ones the
         // crate does not know are taken off its list.
         json.extensions_required.retain(|ext| gltf::json::extensions::ENABLED_EXTENSIONS.contains(&ext.as_str()));
+        dangling_reference(&json)
+            .map_or(Ok(()), |(what, problem)| Err(LoadError::Invalid { path: name.into(), what, problem }))?;
         let document = gltf::Document::from_json(json).map_err(parse_error)?;
         let base_dir = match base_dir {
             Some(dir) => {
@@ -334,6 +335,87 @@ pub fn ignored_extension(ext: &str) -> Option<&'static str> {
         "KHR_draco_mesh_compression" | "EXT_meshopt_compression" => "the uncompressed fallback is used",
         _ => "not read",
     })
+}
+
+std::thread_local! {
+    /// Whether this thread runs inside [`caught`].
+    static CATCHING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Runs `f`, catching a panic (of the gltf crate, on a crafted file) as an `Err`. While it
+/// runs, [`catching_panics`] is true on this thread.
+pub(crate) fn caught<T>(f: impl FnOnce() -> T) -> std::thread::Result<T> {
+    let before = CATCHING.with(|c| c.replace(true));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    CATCHING.with(|c| c.set(before));
+    result
+}
+
+/// Whether a panic on this thread now would be caught by the loader and come back as an
+/// error: a panic hook asks, so as to stay silent (the error says it in one line).
+pub fn catching_panics() -> bool {
+    CATCHING.with(std::cell::Cell::get)
+}
+
+/// The first reference of `json` that the gltf crate would follow without checking it
+/// (its validation indexes primitives' accessors, its image and animation accessors
+/// unwrap), as the element and the problem: found by fuzzing (fuzz/README.md), each a
+/// panic inside the crate before.
+fn dangling_reference(json: &gltf::json::Root) -> Option<(String, String)> {
+    use gltf::json::validation::Checked;
+    let n_accessors = json.accessors.len();
+    let missing =
+        |index: usize| (index >= n_accessors).then(|| format!("names accessor {index}, which does not exist"));
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            let what = |part: &str| format!("mesh {m} primitive {p} {part}");
+            for (semantic, accessor) in &primitive.attributes {
+                let name = match semantic {
+                    Checked::Valid(s) => s.to_string(),
+                    Checked::Invalid => "attribute".into(),
+                };
+                if let Some(problem) = missing(accessor.value()) {
+                    return Some((what(&name), problem));
+                }
+            }
+            if let Some(problem) = primitive.indices.and_then(|i| missing(i.value())) {
+                return Some((what("indices"), problem));
+            }
+            for (t, target) in primitive.targets.iter().flatten().enumerate() {
+                for accessor in [target.positions, target.normals, target.tangents].into_iter().flatten() {
+                    if let Some(problem) = missing(accessor.value()) {
+                        return Some((what(&format!("morph target {t}")), problem));
+                    }
+                }
+            }
+        }
+    }
+    for (i, image) in json.images.iter().enumerate() {
+        let what = format!("image {i}");
+        match (&image.uri, image.buffer_view, &image.mime_type) {
+            (None, None, _) => return Some((what, "has neither a uri nor a bufferView".into())),
+            (None, Some(_), None) => return Some((what, "has a bufferView but no mimeType".into())),
+            _ => {}
+        }
+    }
+    for (a, animation) in json.animations.iter().enumerate() {
+        for (c, channel) in animation.channels.iter().enumerate() {
+            let what = format!("animation {a} channel {c}");
+            if channel.target.node.value() >= json.nodes.len() {
+                return Some((what, format!("targets node {}, which does not exist", channel.target.node.value())));
+            }
+            if matches!(channel.target.path, Checked::Invalid) {
+                return Some((what, "has a target path that is not translation, rotation, scale or weights".into()));
+            }
+            let Some(sampler) = animation.samplers.get(channel.sampler.value()) else {
+                return Some((what, format!("uses sampler {}, which does not exist", channel.sampler.value())));
+            };
+            if let Some(problem) = missing(sampler.input.value()).or_else(|| missing(sampler.output.value())) {
+                return Some((what, format!("has a sampler that {problem}")));
+            }
+        }
+    }
+    None
 }
 
 /// The length field of a GLB header, if `bytes` is long enough to hold one.
