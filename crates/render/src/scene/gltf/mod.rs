@@ -192,6 +192,11 @@ impl<'a> Loader<'a> {
         }
         let (unvalidated, blob) = if bytes.starts_with(b"glTF") {
             let mut glb = gltf::binary::Glb::from_slice(bytes).map_err(parse_error)?;
+            // The JSON chunk must be JSON: given another GLB, the gltf crate would split
+            // that one too (and, found by fuzzing, underflow on its header).
+            if glb.json.iter().find(|b| !b.is_ascii_whitespace()).is_none_or(|&b| b != b'{') {
+                return Err(not_gltf("its JSON chunk does not hold JSON (it does not begin with '{')"));
+            }
             let bin = glb.bin.take();
             (gltf::Gltf::from_slice_without_validation(&glb.json).map_err(parse_error)?, bin)
         } else {
