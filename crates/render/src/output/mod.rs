@@ -293,14 +293,16 @@ impl Batch {
     /// [`OutputError::Io`] naming the output that could not be replaced.
     pub fn commit(mut self) -> Result<(), OutputError> {
         let mut list = temporaries();
-        let mut done: Vec<(usize, Option<PathBuf>)> = Vec::new();
+        // Each rename done: the staged file, the old file's second name, whether there was one.
+        let mut done: Vec<(usize, Option<PathBuf>, bool)> = Vec::new();
         let mut failure = None;
         for (i, s) in self.staged.iter().enumerate() {
             // The old file stays reachable under a second name until every rename is done.
             let backup = s.temporary.with_extension("old");
-            let kept = s.target.exists() && std::fs::hard_link(&s.target, &backup).is_ok();
+            let existed = s.target.exists();
+            let kept = existed && std::fs::hard_link(&s.target, &backup).is_ok();
             match std::fs::rename(&s.temporary, &s.target) {
-                Ok(()) => done.push((i, kept.then_some(backup))),
+                Ok(()) => done.push((i, kept.then_some(backup), existed)),
                 Err(error) => {
                     if kept {
                         let _ = std::fs::remove_file(&backup);
@@ -310,19 +312,21 @@ impl Batch {
                 }
             }
         }
-        for (i, backup) in &done {
+        for (i, backup, existed) in &done {
             let s = &self.staged[*i];
             match (backup, &failure) {
                 (Some(old), Some(_)) => {
                     let _ = std::fs::rename(old, &s.target);
                 }
-                (None, Some(_)) => {
+                // A new file is taken back; an old one that could not be linked (a file
+                // system without hard links) stays replaced, the one case not undone.
+                (None, Some(_)) if !existed => {
                     let _ = std::fs::remove_file(&s.target);
                 }
                 (Some(old), None) => {
                     let _ = std::fs::remove_file(old);
                 }
-                (None, None) => {}
+                _ => {}
             }
         }
         let staged = std::mem::take(&mut self.staged);
@@ -399,6 +403,30 @@ mod tests {
         assert_eq!(Format::from_path(Path::new("a/b.EXR")).unwrap(), Format::Exr);
         assert_eq!(Format::from_path(Path::new("b.png")).unwrap(), Format::Png);
         assert!(Format::from_path(Path::new("b.jpg")).is_err());
+    }
+
+    /// When a rename fails midway, the files already renamed are put back: an old one
+    /// from its second name, a new one removed; nothing temporary is left.
+    #[test]
+    fn a_batch_whose_last_rename_fails_undoes_the_others() {
+        let dir = std::env::temp_dir().join(format!("whitted-batch-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("old.bin"), b"old").unwrap();
+        let mut batch = Batch::new();
+        batch.stage(&dir.join("old.bin"), &[b"new".as_slice()]).unwrap();
+        batch.stage(&dir.join("fresh.bin"), &[b"new".as_slice()]).unwrap();
+        batch.stage(&dir.join("last.bin"), &[b"new".as_slice()]).unwrap();
+        // The last target becomes a folder that is not empty: its rename fails.
+        std::fs::create_dir_all(dir.join("last.bin/inside")).unwrap();
+        assert!(batch.commit().is_err());
+        assert_eq!(std::fs::read(dir.join("old.bin")).unwrap(), b"old");
+        assert!(!dir.join("fresh.bin").exists());
+        let mut names: Vec<String> =
+            std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        names.sort();
+        assert_eq!(names, ["last.bin", "old.bin"]);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
