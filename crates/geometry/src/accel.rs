@@ -393,19 +393,7 @@ impl Accel {
             Tree::Wide4(b) => b.memory(),
             Tree::Wide8(b) => b.memory(),
         };
-        let meshes = self
-            .meshes
-            .iter()
-            .map(|m| {
-                size_of_val(m.positions())
-                    + m.normals().map_or(0, size_of_val)
-                    + m.uvs().map_or(0, size_of_val)
-                    + m.uvs1().map_or(0, size_of_val)
-                    + m.tangents().map_or(0, size_of_val)
-                    + m.colors().map_or(0, size_of_val)
-                    + size_of_val(m.indices())
-            })
-            .sum();
+        let meshes = self.meshes.iter().map(Mesh::bytes).sum();
         MemoryStats {
             tree,
             leaf_triangles: size_of_val(&self.leaf_triangles[..]) + size_of_val(&self.leaf_refs[..]),

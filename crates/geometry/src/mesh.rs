@@ -44,6 +44,19 @@ pub enum MeshError {
 }
 
 impl Mesh {
+    /// The bytes its vertex data and indices hold (the vectors' lengths).
+    pub fn bytes(&self) -> usize {
+        use std::mem::size_of_val;
+        let m = self;
+        size_of_val(m.positions())
+            + m.normals().map_or(0, size_of_val)
+            + m.uvs().map_or(0, size_of_val)
+            + m.uvs1().map_or(0, size_of_val)
+            + m.tangents().map_or(0, size_of_val)
+            + m.colors().map_or(0, size_of_val)
+            + size_of_val(m.indices())
+    }
+
     /// A mesh of positions and triangles, with no normals or UVs.
     ///
     /// # Errors

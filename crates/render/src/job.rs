@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use glam::Vec3;
-use whitted_geometry::{Accel, BuildStats, BvhQuality};
+use whitted_geometry::{Accel, BuildStats, BvhQuality, Mesh};
 use whitted_shading::{Cone, Falloff, Light, Model, Rgb};
 
 use crate::camera::{Camera, Projection};
@@ -547,19 +547,7 @@ pub fn mib(bytes: u64) -> String {
 pub fn estimate_memory(prepared: &Prepared, exr: &ExrOptions, outputs: &[PathBuf]) -> MemoryEstimate {
     use std::mem::size_of_val;
     let scene = &prepared.scene;
-    let meshes: usize = scene
-        .meshes
-        .iter()
-        .map(|m| {
-            size_of_val(m.positions())
-                + m.normals().map_or(0, size_of_val)
-                + m.uvs().map_or(0, size_of_val)
-                + m.uvs1().map_or(0, size_of_val)
-                + m.tangents().map_or(0, size_of_val)
-                + m.colors().map_or(0, size_of_val)
-                + size_of_val(m.indices())
-        })
-        .sum();
+    let meshes: usize = scene.meshes.iter().map(Mesh::bytes).sum();
     let textures: usize = scene.textures.iter().map(|t| size_of_val(&t.texels[..]) + size_of_val(&t.alpha[..])).sum();
     let triangles: u64 = scene.meshes.iter().map(|m| m.indices().len() as u64).sum();
     let spec = &prepared.film;
