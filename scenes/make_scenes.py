@@ -348,21 +348,24 @@ class Gltf:
         self.lights = []
         self.camera_info = None
         self.frame_points = []
+        self.animations = []
 
     # -- binary data
 
     def _view(self, data, target):
         while len(self.bin) % 4:
             self.bin.append(0)
-        view = {"buffer": 0, "byteOffset": len(self.bin), "byteLength": len(data), "target": target}
+        view = {"buffer": 0, "byteOffset": len(self.bin), "byteLength": len(data)}
+        if target is not None:  # animation data has no target
+            view["target"] = target
         self.bin += data
         self.buffer_views.append(view)
         return len(self.buffer_views) - 1
 
-    def _vec3_accessor(self, vectors, with_bounds):
+    def _vec3_accessor(self, vectors, with_bounds, target=ARRAY_BUFFER):
         data = b"".join(struct.pack("<3f", *v) for v in vectors)
         acc = {
-            "bufferView": self._view(data, ARRAY_BUFFER),
+            "bufferView": self._view(data, target),
             "componentType": FLOAT,
             "count": len(vectors),
             "type": "VEC3",
@@ -540,6 +543,31 @@ class Gltf:
         up = NEG_Z if abs(normalize(direction)[1]) > 0.99 else Y
         self._light(name, light, position, look_rotation(direction, up))
 
+    # -- animation
+
+    def animate_translation(self, name, node, times, positions):
+        """A LINEAR translation channel for node: positions[i] at times[i] seconds."""
+        data = struct.pack("<%df" % len(times), *times)
+        self.accessors.append(
+            {
+                "bufferView": self._view(data, None),
+                "componentType": FLOAT,
+                "count": len(times),
+                "type": "SCALAR",
+                "min": [short_f32(min(times))],
+                "max": [short_f32(max(times))],
+            }
+        )
+        times_acc = len(self.accessors) - 1
+        values_acc = self._vec3_accessor(positions, False, target=None)
+        self.animations.append(
+            {
+                "name": name,
+                "samplers": [{"input": times_acc, "output": values_acc, "interpolation": "LINEAR"}],
+                "channels": [{"sampler": 0, "target": {"node": node, "path": "translation"}}],
+            }
+        )
+
     # -- checks
 
     def must_see(self, label, point):
@@ -610,6 +638,8 @@ class Gltf:
         }
         if analytic is not None:
             doc["scenes"][0]["extras"]["whitted_analytic"] = analytic
+        if self.animations:
+            doc["animations"] = self.animations
         text = json.dumps(doc, indent=1, ensure_ascii=True)
         # keep short lists of numbers on one line
         text = re.sub(
@@ -630,6 +660,26 @@ class Gltf:
 def cornell():
     """Cornell box, 2 m cube x in [-1, 1], y in [0, 2], z in [-1, 1], open toward +Z."""
     g = Gltf("cornell")
+    cornell_box(g)
+    g.write(ambient=0.05, background=0.0, width=640, height=480)
+
+
+def bouncing():
+    """The Cornell box with its blue sphere bouncing, one bounce a second for 2 s (an
+    animation for render --frames, docs/farm.md): height r + 0.6 |sin(pi t)|, and
+    forward 0.3 m over the 2 s, linear between 41 keys."""
+    g = Gltf("bouncing")
+    blue_sphere = cornell_box(g)
+    r_b, (x, _, z) = 0.35, (0.45, 0.35, 0.3)
+    times = [i / 20.0 for i in range(41)]
+    positions = [(x, r_b + 0.6 * abs(math.sin(math.pi * t)), clean(z + 0.15 * t)) for t in times]
+    g.animate_translation("bounce", blue_sphere, times, positions)
+    g.must_see("blue_sphere top at its highest", (x, 2 * r_b + 0.6, z + 0.3))
+    g.write(ambient=0.05, background=0.0, width=640, height=480)
+
+
+def cornell_box(g):
+    """The Cornell box's walls, spheres, light and camera into g; returns the blue sphere's node."""
     white = g.material("white_wall", kd=0.75, double_sided=True)
     red = g.material("red_wall", kd=[0.75, 0.15, 0.12], double_sided=True)
     green = g.material("green_wall", kd=[0.15, 0.6, 0.15], double_sided=True)
@@ -651,7 +701,7 @@ def cornell():
     r_m, c_m = 0.4, (-0.45, 0.4, -0.35)
     r_b, c_b = 0.35, (0.45, 0.35, 0.3)
     g.node("mirror_sphere", mesh=g.mesh("mirror_sphere", g.geometry(uv_sphere(r_m)), mirror), translation=c_m)
-    g.node("blue_sphere", mesh=g.mesh("blue_sphere", g.geometry(uv_sphere(r_b)), blue), translation=c_b)
+    blue_sphere = g.node("blue_sphere", mesh=g.mesh("blue_sphere", g.geometry(uv_sphere(r_b)), blue), translation=c_b)
 
     # 1.75 m above the floor: 0.75 * 3.2 / 1.75^2 = 0.78 (+ ambient 0.05 * 0.75)
     g.point_light("ceiling_light", (0.0, 1.75, 0.0), 1.0, 3.2)
@@ -661,7 +711,7 @@ def cornell():
                     ("ceiling front-left", (-1, 2, 1)), ("ceiling front-right", (1, 2, 1)),
                     ("mirror_sphere top", add(c_m, (0, r_m, 0))), ("blue_sphere bottom", add(c_b, (0, -r_b, 0)))]:
         g.must_see(name, c)
-    g.write(ambient=0.05, background=0.0, width=640, height=480)
+    return blue_sphere
 
 
 def shininess():
@@ -1036,7 +1086,7 @@ def analytic_sphere():
 
 
 def main():
-    for build in (cornell, shininess, colors, lights, mirrors, mirror_box, analytic_sphere, shading, light_terms, blinn,
+    for build in (cornell, bouncing, shininess, colors, lights, mirrors, mirror_box, analytic_sphere, shading, light_terms, blinn,
                   glass):
         if VERBOSE:
             print("%s:" % build.__name__)

@@ -50,6 +50,13 @@ pub enum Error {
     /// Two renders of the same setting differed (a determinism bug).
     #[error("{scene}: a repeat of the same setting gave another image")]
     Unrepeatable { scene: String },
+    /// A part of a farm's render that `merge` or `check` cannot use: another render's, a
+    /// partial one, one that overlaps another, an EXR whitted did not write.
+    #[error("{}: {problem}", path.display())]
+    Part { path: PathBuf, problem: String },
+    /// The parts of a merge leave tiles, pixels or frames out.
+    #[error("{0}")]
+    Merge(String),
     /// An image or table could not be encoded; `what` names it (usually its file).
     #[error("{what}: {message}")]
     Encode { what: String, message: String },

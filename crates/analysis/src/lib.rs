@@ -3,7 +3,8 @@
 //! [`compare`] renders a scene at several bounce limits and shows what the mirror bounces
 //! add, [`study`] sweeps settings for error against run time, [`analytic`] computes the
 //! closed-form image of a lone sphere to measure against, and [`figure`] draws the plots
-//! and contact sheets. Like the renderer, it prints nothing: progress goes to a
+//! and contact sheets; [`farm`] merges and checks the parts of a render split over
+//! a farm's jobs. Like the renderer, it prints nothing: progress goes to a
 //! [`whitted::job::Observer`] and results come back as data.
 //!
 //! ```no_run
@@ -19,6 +20,7 @@ pub mod bench;
 pub mod compare;
 pub mod diff;
 mod error;
+pub mod farm;
 pub mod figure;
 pub mod study;
 

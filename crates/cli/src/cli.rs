@@ -7,8 +7,9 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
+use whitted::film::Region;
 use whitted::integrator::{Ambient, DEFAULT_AO_SAMPLES, Frequency, MAX_DEPTH, MIN_THROUGHPUT, Settings, ShadowRule};
-use whitted::job::{self, Job, SceneSource};
+use whitted::job::{self, Job, Part, SceneSource};
 use whitted::output::{
     Display, Exposure,
     exr::{Aov, ExrCompression, ExrOptions},
@@ -55,6 +56,14 @@ enum Command {
     /// their Phong mapping, lights in the file's units and in watts, cameras, textures,
     /// extensions honoured or ignored, the notes, and what a render adds (docs/info.md).
     Info(InfoArgs),
+    /// Join the regions or tiles of a render (`render --region`, `--tile`) into the whole
+    /// image, every layer; refuse parts of other scenes, settings or seeds, and report
+    /// missing or overlapping tiles and frames (docs/farm.md).
+    Merge(MergeArgs),
+    /// List what a folder of parts and frames lacks or holds inconsistently: missing
+    /// tiles, gaps and overlaps, missing frames, parts of other renders, partial images
+    /// (docs/farm.md). Exit 1 when anything is.
+    Check(CheckArgs),
 }
 
 #[derive(Args, Debug, Clone)]
@@ -161,8 +170,56 @@ struct RenderArgs {
     #[arg(long)]
     partial: bool,
 
+    /// Render only these pixels, columns x0 to x1 and rows y0 to y1 (the ends excluded,
+    /// from the top left). Each pixel and layer is what a whole render gives it; an EXR
+    /// stores the region as its data window inside the whole image's display window, a
+    /// PNG is the region alone. `whitted merge` joins regions (docs/farm.md).
+    #[arg(long, value_name = "X0,Y0,X1,Y1", conflicts_with = "tile")]
+    region: Option<Region>,
+
+    /// Render tile I of N (1 to N): the image cut into N bands of whole rows, for N jobs
+    /// of a farm (docs/farm.md). As --region otherwise.
+    #[arg(long, value_name = "I/N", value_parser = parse_tile)]
+    tile: Option<(u32, u32)>,
+
+    /// Render frames A to B of the scene's animations, frame F posed at F / --fps
+    /// seconds, each to the outputs with their run of '#' replaced by the frame number
+    /// (out.####.exr: out.0001.exr; a name without '#' gets .#### before its extension).
+    #[arg(long, value_name = "A-B", value_parser = parse_frames, conflicts_with = "time")]
+    frames: Option<(u32, u32)>,
+
+    /// Frames per second of --frames.
+    #[arg(long, value_name = "F", default_value_t = 24.0, value_parser = parse_fps, requires = "frames")]
+    fps: f64,
+
     #[command(flatten)]
     options: RenderOptions,
+}
+
+#[derive(Args, Debug, Clone)]
+struct MergeArgs {
+    /// The parts: EXR files of one render's regions or tiles (all layers), of one
+    /// frame or, with a '#' run in -o, of several.
+    #[arg(required = true)]
+    parts: Vec<PathBuf>,
+    /// The merged EXR; for parts of several frames, a name with a run of '#' for the
+    /// frame number (full.####.exr).
+    #[arg(short = 'o', long = "output", value_name = "FULL.exr")]
+    output: PathBuf,
+    /// With a '#' run in -o: the frames that must all have parts. Default: from the
+    /// first to the last frame the parts' jobs rendered.
+    #[arg(long, value_name = "A-B", value_parser = parse_frames)]
+    frames: Option<(u32, u32)>,
+}
+
+#[derive(Args, Debug, Clone)]
+struct CheckArgs {
+    /// A folder of whitted's EXR parts and frames.
+    dir: PathBuf,
+    /// The frames the folder must hold. Default: from the first to the last frame its
+    /// files' jobs rendered.
+    #[arg(long, value_name = "A-B", value_parser = parse_frames)]
+    frames: Option<(u32, u32)>,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -498,6 +555,8 @@ impl RenderOptions {
                 Some(MemoryLimit::None) => None,
                 None => default_memory_limit(),
             },
+            part: None,
+            frame: None,
         }
     }
 }
@@ -541,6 +600,39 @@ fn parse_color(text: &str) -> Result<Rgb, String> {
         [g] if ok(&g) => Ok(Rgb::grey(g)),
         [r, g, b] if [r, g, b].iter().all(ok) => Ok(Rgb::new(r, g, b)),
         _ => Err(format!("'{text}' needs one or three finite numbers >= 0")),
+    }
+}
+
+/// `--tile I/N`: whole numbers, `1 <= I <= N`.
+fn parse_tile(text: &str) -> Result<(u32, u32), String> {
+    let parsed =
+        text.split_once('/').and_then(|(i, n)| Some((i.trim().parse::<u32>().ok()?, n.trim().parse::<u32>().ok()?)));
+    match parsed {
+        Some((i, n)) if (1..=n).contains(&i) => Ok((i, n)),
+        Some((_, n)) => Err(format!("'{text}': tiles are numbered from 1 to N ({n})")),
+        None => Err(format!("'{text}' is not I/N (tile I of N, e.g. 3/7)")),
+    }
+}
+
+/// `--frames A-B` (or one frame `A`): whole numbers, `A <= B`.
+fn parse_frames(text: &str) -> Result<(u32, u32), String> {
+    let number = |t: &str| t.trim().parse::<u32>().ok();
+    let parsed = match text.split_once('-') {
+        Some((a, b)) => number(a).zip(number(b)),
+        None => number(text).map(|a| (a, a)),
+    };
+    match parsed {
+        Some((a, b)) if a <= b => Ok((a, b)),
+        Some(_) => Err(format!("'{text}': the first frame comes after the last")),
+        None => Err(format!("'{text}' is not A-B (frames A to B, whole numbers >= 0)")),
+    }
+}
+
+/// `--fps`: a finite number > 0.
+fn parse_fps(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(f) if f.is_finite() && f > 0.0 => Ok(f),
+        _ => Err(format!("'{text}' is not a number of frames per second > 0")),
     }
 }
 
@@ -644,7 +736,15 @@ pub fn run() -> anyhow::Result<()> {
                 aovs.push(Aov::Occlusion);
             }
             job.exr = ExrOptions { aovs, half: r.half, compression: r.exr_compression };
-            render(&job, r.options.view.quiet)
+            job.part = match (r.region, r.tile) {
+                (Some(region), _) => Some(Part::Region(region)),
+                (None, Some((index, count))) => Some(Part::Tile { index, count }),
+                (None, None) => None,
+            };
+            match r.frames {
+                Some((first, last)) => render_frames(job, first, last, r.fps, r.options.view.quiet),
+                None => render(&job, r.options.view.quiet),
+            }
         }
         Some(Command::Compare(c)) => {
             let dir = c.dir.unwrap_or_else(|| PathBuf::from(format!("{}-compare", stem(&c.scene))));
@@ -660,7 +760,48 @@ pub fn run() -> anyhow::Result<()> {
         Some(Command::Diff(d)) => diff(&d),
         Some(Command::Bench(b)) => bench(&b),
         Some(Command::Info(i)) => info(&i.scene),
+        Some(Command::Merge(m)) => merge(&m, &command_line),
+        Some(Command::Check(c)) => check(&c.dir, c.frames),
     }
+}
+
+/// `render --frames`: each frame in turn, to its own outputs. A frame that fails stops
+/// the run (the frames before it are written, each whole).
+fn render_frames(mut job: Job, first: u32, last: u32, fps: f64, quiet: bool) -> anyhow::Result<()> {
+    let names = job.outputs.clone();
+    for number in first..=last {
+        let frame = job::Frame { number, first, last, fps };
+        job.frame = Some(frame);
+        job.time = Some(frame.time());
+        job.outputs = names.iter().map(|p| whitted::farm::frame_path(p, number)).collect();
+        if !quiet {
+            eprintln!(
+                "whitted: frame {number} ({} of {}), t = {:.4} s",
+                number - first + 1,
+                last - first + 1,
+                frame.time()
+            );
+        }
+        render(&job, quiet).with_context(|| format!("frame {number}"))?;
+    }
+    Ok(())
+}
+
+fn merge(m: &MergeArgs, command_line: &str) -> anyhow::Result<()> {
+    let merged = whitted_analysis::farm::merge(&m.parts, &m.output, m.frames, command_line)?;
+    for line in merged.lines() {
+        sayln!("{line}");
+    }
+    Ok(())
+}
+
+fn check(dir: &Path, frames: Option<(u32, u32)>) -> anyhow::Result<()> {
+    let report = whitted_analysis::farm::check(dir, frames)?;
+    say!("{}", report.text());
+    if !report.is_clean() {
+        anyhow::bail!("{}: {}", dir.display(), report.headline());
+    }
+    Ok(())
 }
 
 /// `whitted info`: the report on stdout; a reader that stops early (`| head`) is no error.

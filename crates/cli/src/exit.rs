@@ -89,7 +89,7 @@ fn render_code(e: &Error, signal: Option<i32>) -> u8 {
         Error::Load(_) | Error::Unframeable { .. } => BAD_INPUT,
         Error::Output(_) | Error::ThreadPool(_) => IO,
         Error::ImageSize { width, height } if *width == 0 || *height == 0 => USAGE,
-        Error::CameraOutOfRange { .. } | Error::NoSamples | Error::Occlusion(_) => USAGE,
+        Error::CameraOutOfRange { .. } | Error::NoSamples | Error::Occlusion(_) | Error::Region(_) => USAGE,
         Error::ImageSize { .. } | Error::TooManyThreads { .. } | Error::TooManySamples { .. } => LIMIT,
         Error::Memory { .. } => LIMIT,
         Error::Strict { .. } => AUDIT,

@@ -62,6 +62,9 @@ pub enum Error {
     /// More worker threads than [`crate::job::MAX_THREADS`].
     #[error("--threads {threads} is more than whitted starts (at most {max}; 0 uses every core)", max = crate::job::MAX_THREADS)]
     TooManyThreads { threads: usize },
+    /// `--region` or `--tile` names no pixels of the image.
+    #[error("{0}")]
+    Region(String),
     /// A render needs at least one sample per pixel.
     #[error("--spp must be at least 1")]
     NoSamples,

@@ -81,12 +81,94 @@ impl PixelValue {
     }
 }
 
-/// What a render records: the image size and the layers whose memory depends on the
-/// scene (they are recorded only when an output asks for them).
+/// A rectangle of an image's pixels: columns `x0..x1` and rows `y0..y1` (ends excluded),
+/// counted from the top left. `--region` and `--tile` render one (docs/farm.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Region {
+    pub x0: u32,
+    pub y0: u32,
+    pub x1: u32,
+    pub y1: u32,
+}
+
+impl Region {
+    /// The whole of a `width x height` image.
+    pub fn full(width: u32, height: u32) -> Self {
+        Self { x0: 0, y0: 0, x1: width, y1: height }
+    }
+
+    /// Tile `index` of `count` (1-based) of a `width x height` image: whole rows, from
+    /// `floor((index - 1) height / count)` to `floor(index height / count)`, so that the
+    /// tiles of a count follow one another without a gap and differ in height by at most
+    /// one row. `None` when `index` is not in `1..=count` or the tile has no rows.
+    pub fn tile(index: u32, count: u32, width: u32, height: u32) -> Option<Self> {
+        if index == 0 || index > count {
+            return None;
+        }
+        let row = |i: u32| (u64::from(i) * u64::from(height) / u64::from(count)) as u32;
+        let (y0, y1) = (row(index - 1), row(index));
+        (y1 > y0).then_some(Self { x0: 0, y0, x1: width, y1 })
+    }
+
+    pub fn width(&self) -> u32 {
+        self.x1 - self.x0
+    }
+
+    pub fn height(&self) -> u32 {
+        self.y1 - self.y0
+    }
+
+    /// How many pixels it holds.
+    pub fn pixels(&self) -> u64 {
+        u64::from(self.width()) * u64::from(self.height())
+    }
+
+    /// Whether it holds no pixel of `other` (rectangles that only touch are apart).
+    pub fn disjoint(&self, other: &Region) -> bool {
+        self.x1 <= other.x0 || other.x1 <= self.x0 || self.y1 <= other.y0 || other.y1 <= self.y0
+    }
+
+    /// Whether it has pixels and lies inside a `width x height` image.
+    pub fn fits(&self, width: u32, height: u32) -> bool {
+        self.x0 < self.x1 && self.y0 < self.y1 && self.x1 <= width && self.y1 <= height
+    }
+}
+
+impl std::fmt::Display for Region {
+    /// `x0,y0,x1,y1`, as `--region` takes it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{},{},{},{}", self.x0, self.y0, self.x1, self.y1)
+    }
+}
+
+impl std::str::FromStr for Region {
+    type Err = String;
+
+    /// `x0,y0,x1,y1`: four whole numbers, `x0 < x1` and `y0 < y1`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        let numbers: Vec<u32> = s
+            .split(',')
+            .map(|v| v.trim().parse::<u32>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| format!("'{s}' is not x0,y0,x1,y1 (four whole numbers of pixels)"))?;
+        match numbers[..] {
+            [x0, y0, x1, y1] if x0 < x1 && y0 < y1 => Ok(Self { x0, y0, x1, y1 }),
+            [_, _, _, _] => Err(format!("'{s}': the region needs x0 < x1 and y0 < y1 (the ends are excluded)")),
+            _ => Err(format!("'{s}' is not x0,y0,x1,y1 (four whole numbers of pixels)")),
+        }
+    }
+}
+
+/// What a render records: the image size, the part of it rendered, and the layers whose
+/// memory depends on the scene (they are recorded only when an output asks for them).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct FilmSpec {
+    /// The whole image's size: the camera's frame (an EXR's display window).
     pub width: u32,
     pub height: u32,
+    /// The pixels rendered, inside the image (an EXR's data window); the film holds
+    /// these only, each the same value as in a render of the whole image.
+    pub region: Region,
     /// Record what each mirror bounce brings: layers `bounce1` up to `bounceK`, with `K =
     /// min(this, max depth, MAX_BOUNCE_LAYERS)`, and `bounce_rest` for the deeper
     /// bounces when there are any. 0 records none.
@@ -103,17 +185,31 @@ pub struct FilmSpec {
 }
 
 impl FilmSpec {
-    /// `width x height` pixels with the fixed layers only.
+    /// `width x height` pixels, all of them, with the fixed layers only.
     pub fn new(width: u32, height: u32) -> Self {
-        Self { width, height, bounce_layers: 0, light_layers: false, occlusion: false, analysis: true }
+        Self {
+            width,
+            height,
+            region: Region::full(width, height),
+            bounce_layers: 0,
+            light_layers: false,
+            occlusion: false,
+            analysis: true,
+        }
     }
 }
 
-/// The image plane: `width * height` pixels, row by row from the top.
+/// The image plane, or the part of it rendered: `width * height` pixels, row by row from
+/// the top, the first at `origin` of an image of `full_size`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Film {
     pub width: u32,
     pub height: u32,
+    /// Where the film's first pixel lies in the whole image, `(0, 0)` unless a region was
+    /// rendered ([`FilmSpec::region`]).
+    pub origin: (u32, u32),
+    /// The whole image's width and height.
+    pub full_size: (u32, u32),
     /// Every fixed layer of every pixel, row by row; empty when the render recorded the
     /// beauty only ([`FilmSpec::analysis`] false), which is then in `beauty`. Read the
     /// beauty through [`Film::color`] and [`Film::colors`], which serve both.
@@ -139,6 +235,8 @@ impl Film {
         Self {
             width,
             height,
+            origin: (0, 0),
+            full_size: (width, height),
             pixels: vec![PixelValue::default(); width as usize * height as usize],
             beauty: Vec::new(),
             bounce_names: Vec::new(),
@@ -187,6 +285,12 @@ impl Film {
     /// When the film holds the beauty only.
     pub fn get(&self, x: u32, y: u32) -> &PixelValue {
         &self.pixels[y as usize * self.width as usize + x as usize]
+    }
+
+    /// The part of the image the film holds.
+    pub fn region(&self) -> Region {
+        let (x0, y0) = self.origin;
+        Region { x0, y0, x1: x0 + self.width, y1: y0 + self.height }
     }
 
     /// True when the film holds the fixed analysis layers, not only the beauty.

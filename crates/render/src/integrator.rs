@@ -16,7 +16,7 @@ use whitted_shading::{
 };
 
 use crate::camera::{Camera, PrimaryRays};
-use crate::film::{Film, FilmSpec, PixelValue};
+use crate::film::{Film, FilmSpec, PixelValue, Region};
 use crate::sampler::{Sampler, path_random};
 use crate::scene::{self, Scene};
 
@@ -231,8 +231,9 @@ pub struct Rendered {
     pub max_depth: u32,
     /// How far occlusion rays looked ([`Settings::ao_distance`] resolved), when any did.
     pub ao_distance: Option<f32>,
-    /// The rows rendered, as sorted ranges `[start, end)`: all of the film's, unless
-    /// `stop` asked the render to end early. The other rows hold zeros (alpha 0).
+    /// The rows rendered, as sorted ranges `[start, end)` of the whole image's rows: all
+    /// of the film's, unless `stop` asked the render to end early. The other rows hold
+    /// zeros (alpha 0).
     pub rows_rendered: Vec<(u32, u32)>,
 }
 
@@ -279,6 +280,9 @@ pub fn render_until(
     let bounce_names = bounce_names(spec.bounce_layers, max_depth);
     let n_lights = if spec.light_layers { scene.lights.len() } else { 0 };
     let (width, height) = (spec.width, spec.height);
+    let region = spec.region;
+    let inside = region.x0 <= region.x1 && region.y0 <= region.y1 && region.x1 <= width && region.y1 <= height;
+    assert!(inside, "region {region} outside the {width}x{height} image");
     let tracer = Tracer {
         scene,
         accel,
@@ -286,6 +290,7 @@ pub fn render_until(
         settings,
         width,
         height,
+        region,
         max_depth,
         rays: camera.rays(width as f32 / height as f32),
         n_bounce_slots: bounce_names.len(),
@@ -304,7 +309,7 @@ pub fn render_until(
             }),
         },
     };
-    let n_tiles = n_tiles(width, height);
+    let n_tiles = n_tiles(region.width(), region.height());
     let done = std::sync::atomic::AtomicUsize::new(0);
     let band_done = || progress(done.fetch_add(1, Ordering::Relaxed) + 1, n_tiles);
     let (mut bounces, mut lights) = (Vec::new(), Vec::new());
@@ -319,8 +324,10 @@ pub fn render_until(
         (Vec::new(), beauty, counters)
     };
     let film = Film {
-        width,
-        height,
+        width: region.width(),
+        height: region.height(),
+        origin: (region.x0, region.y0),
+        full_size: (width, height),
         pixels,
         beauty,
         bounce_names,
@@ -460,8 +467,11 @@ struct Tracer<'a> {
     /// The camera's rays for this image.
     rays: PrimaryRays<'a>,
     settings: &'a Settings,
+    /// The whole image's size, which places the camera's rays.
     width: u32,
     height: u32,
+    /// The pixels rendered.
+    region: Region,
     max_depth: u32,
     /// How many bounce and light layers the film records.
     n_bounce_slots: usize,
@@ -739,9 +749,10 @@ impl Tracer<'_> {
         band_done: &(impl Fn() + Sync),
         rows_of: &Rows,
     ) -> (Vec<T>, Vec<Counters>) {
-        let width = self.width as usize;
+        let width = self.region.width() as usize;
         let (nb, nl) = (self.n_bounce_slots, self.n_light_slots);
-        let n_pixels = width * self.height as usize;
+        let n_pixels = width * self.region.height() as usize;
+        let (x0, y0) = (self.region.x0, self.region.y0 as usize);
         // At least one pixel a band: an empty image has no rows to cut.
         let band = (BAND_ROWS as usize * width).max(1);
         let n_bands = n_pixels.div_ceil(band);
@@ -765,7 +776,7 @@ impl Tracer<'_> {
                     lights: Vec::with_capacity(li.len()),
                     paths: Paths::default(),
                 };
-                let y0 = b * BAND_ROWS as usize;
+                let y0 = y0 + b * BAND_ROWS as usize;
                 let mut n_rendered = 0;
                 for (r, row) in rows.chunks_mut(width.max(1)).enumerate() {
                     if (rows_of.stop)() {
@@ -778,7 +789,7 @@ impl Tracer<'_> {
                         continue;
                     }
                     for (x, out) in row.iter_mut().enumerate() {
-                        out.write(convert(self.pixel(x as u32, (y0 + r) as u32, &mut scratch)));
+                        out.write(convert(self.pixel(x0 + x as u32, (y0 + r) as u32, &mut scratch)));
                     }
                     n_rendered += 1;
                 }

@@ -12,7 +12,7 @@ use whitted_shading::{Cone, Falloff, Light, Model, Rgb};
 
 use crate::camera::{Camera, Projection};
 use crate::error::Error;
-use crate::film::FilmSpec;
+use crate::film::{FilmSpec, Region};
 use crate::integrator::{self, Counters, Rendered, Settings};
 use crate::output::{self, Display, Exposure, Provenance, exr::Aov, exr::ExrOptions};
 use crate::scene::{Scene, gltf};
@@ -74,6 +74,60 @@ pub struct Job {
     /// [`estimate_memory`] says its peak is above this many bytes (`--max-memory`);
     /// `None` does not check.
     pub max_memory: Option<u64>,
+    /// Render only this part of the image (`--region`, `--tile`); `None` is all of it.
+    pub part: Option<Part>,
+    /// The animation frame this job renders (`--frames`), for the EXR header; the pose
+    /// itself is [`Job::time`].
+    pub frame: Option<Frame>,
+}
+
+/// A part of the image to render (docs/farm.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Part {
+    /// These pixels (`--region x0,y0,x1,y1`).
+    Region(Region),
+    /// Tile `index` of `count`, 1-based (`--tile I/N`): bands of whole rows
+    /// ([`Region::tile`]).
+    Tile { index: u32, count: u32 },
+}
+
+impl Part {
+    /// The pixels of a `width x height` image this part names.
+    ///
+    /// # Errors
+    /// [`Error::Region`] when they are not inside the image, or the tile has no rows.
+    pub fn region(self, width: u32, height: u32) -> Result<Region, Error> {
+        match self {
+            Part::Region(r) if r.fits(width, height) => Ok(r),
+            Part::Region(r) => Err(Error::Region(format!("--region {r} is not inside the {width}x{height} image"))),
+            Part::Tile { index, count } => Region::tile(index, count, width, height).ok_or_else(|| {
+                Error::Region(if index == 0 || index > count {
+                    format!("--tile {index}/{count}: tiles are numbered from 1 to {count}")
+                } else {
+                    format!(
+                        "--tile {index}/{count}: an image {height} rows tall has at most {height} tiles of whole rows"
+                    )
+                })
+            }),
+        }
+    }
+}
+
+/// One frame of an animation render (`--frames A-B --fps F`): frame `number` of
+/// `first..=last` is the scene posed at `number / fps` seconds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
+    pub number: u32,
+    pub first: u32,
+    pub last: u32,
+    pub fps: f64,
+}
+
+impl Frame {
+    /// The time in seconds the frame poses the scene at.
+    pub fn time(&self) -> f64 {
+        f64::from(self.number) / self.fps
+    }
 }
 
 impl Job {
@@ -101,6 +155,8 @@ impl Job {
             time_limit: None,
             partial: false,
             max_memory: None,
+            part: None,
+            frame: None,
         }
     }
 }
@@ -135,8 +191,11 @@ impl Observer for () {}
 #[derive(Clone, Debug)]
 pub struct Summary {
     pub scene: String,
+    /// The whole image's size.
     pub width: u32,
     pub height: u32,
+    /// The part of it rendered.
+    pub region: Region,
     pub spp: u32,
     pub max_depth: u32,
     /// How far occlusion rays looked, when any did.
@@ -167,10 +226,15 @@ impl Summary {
         let rate = if secs > 0.0 { c.total_rays() as f64 / secs / 1e6 } else { 0.0 };
         let outputs: Vec<String> = self.outputs.iter().map(|p| p.display().to_string()).collect();
         format!(
-            "{}: {}x{}, {} spp, max depth {}; {} triangles, {} light{}; BVH {:.1} ms; render {:.3} s; rays: {} primary, {} shadow, {} reflection{} ({:.2} Mrays/s) -> {}",
+            "{}: {}x{}{}, {} spp, max depth {}; {} triangles, {} light{}; BVH {:.1} ms; render {:.3} s; rays: {} primary, {} shadow, {} reflection{} ({:.2} Mrays/s) -> {}",
             self.scene,
             self.width,
             self.height,
+            if self.region == Region::full(self.width, self.height) {
+                String::new()
+            } else {
+                format!(" (region {})", self.region)
+            },
             self.spp,
             self.max_depth,
             self.n_triangles,
@@ -433,8 +497,12 @@ pub fn prepare(job: &Job) -> Result<Prepared, Error> {
     if job.settings.spp == 0 {
         return Err(Error::NoSamples);
     }
-    let samples = u64::from(width) * u64::from(height) * u64::from(job.settings.spp);
-    if samples > MAX_SAMPLES {
+    let region = match job.part {
+        Some(part) => part.region(width, height)?,
+        None => Region::full(width, height),
+    };
+    if region.pixels() * u64::from(job.settings.spp) > MAX_SAMPLES {
+        let (width, height) = (region.width(), region.height());
         return Err(Error::TooManySamples { width, height, spp: job.settings.spp });
     }
     for output in &job.outputs {
@@ -450,6 +518,7 @@ pub fn prepare(job: &Job) -> Result<Prepared, Error> {
     let film = FilmSpec {
         width,
         height,
+        region,
         // The bounce and light layers take memory (three and nine floats a pixel each):
         // they are recorded only for an EXR that asks for them.
         bounce_layers: if writes_exr && job.exr.aovs.contains(&Aov::Bounces) {
@@ -551,7 +620,7 @@ pub fn estimate_memory(prepared: &Prepared, exr: &ExrOptions, outputs: &[PathBuf
     let textures: usize = scene.textures.iter().map(|t| size_of_val(&t.texels[..]) + size_of_val(&t.alpha[..])).sum();
     let triangles: u64 = scene.meshes.iter().map(|m| m.indices().len() as u64).sum();
     let spec = &prepared.film;
-    let pixels = u64::from(spec.width) * u64::from(spec.height);
+    let pixels = spec.region.pixels();
     let max_depth = if scene.has_mirrors() || scene.has_transmission() { prepared.settings.max_depth } else { 0 };
     let bounces = integrator::bounce_names(spec.bounce_layers, max_depth).len() as u64;
     let lights = if spec.light_layers { scene.lights.len() as u64 } else { 0 };
@@ -613,7 +682,8 @@ pub fn render(prepared: &Prepared, accel: &Accel, observer: &dyn Observer) -> Re
 
 /// [`render`] with other settings than the prepared ones (a study's sweep).
 pub fn render_with(prepared: &Prepared, settings: &Settings, accel: &Accel, observer: &dyn Observer) -> Rendered {
-    let tiles = integrator::n_tiles(prepared.film.width, prepared.film.height);
+    let region = prepared.film.region;
+    let tiles = integrator::n_tiles(region.width(), region.height());
     observer.render_started(tiles);
     let deadline = prepared.deadline;
     let stop = || observer.interrupted() || deadline.is_some_and(|d| Instant::now() >= d);
@@ -676,6 +746,7 @@ pub fn finish_into(
         scene: scene.name.clone(),
         width: prepared.film.width,
         height: prepared.film.height,
+        region: prepared.film.region,
         spp: prepared.settings.spp,
         max_depth: rendered.max_depth,
         ao_distance: rendered.ao_distance,
@@ -771,6 +842,18 @@ fn provenance(job: &Job, scene_hash: u64, s: &Summary, camera: &Camera) -> Prove
     p.push("scene", s.scene.clone());
     p.push("sceneHashFnv1a64", format!("{scene_hash:016x}"));
     p.push("resolution", format!("{}x{}", s.width, s.height));
+    // The part rendered (the data window holds the same), and how it was asked for:
+    // what `whitted merge` and `whitted check` read (docs/farm.md).
+    p.push("region", s.region.to_string());
+    if let Some(Part::Tile { index, count }) = job.part {
+        p.push("tile", format!("{index}/{count}"));
+    }
+    if let Some(f) = job.frame {
+        p.push("frame", f.number.to_string());
+        p.push("frames", format!("{}-{}", f.first, f.last));
+        p.push("fps", f.fps.to_string());
+    }
+    p.push("time", job.time.map_or("rest pose".into(), |t| t.to_string()));
     p.push("spp", s.spp.to_string());
     p.push("sampler", settings.sampler.name());
     p.push("layers", job.exr.aovs.iter().map(|a| a.name()).collect::<Vec<_>>().join(","));

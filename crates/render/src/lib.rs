@@ -19,6 +19,7 @@
 
 pub mod camera;
 pub mod error;
+pub mod farm;
 pub mod film;
 pub mod info;
 pub mod integrator;

@@ -30,7 +30,7 @@ use exr::prelude::*;
 
 use super::Provenance;
 use super::exr_write::{self, Field};
-use crate::film::{Film, PixelValue};
+use crate::film::{Film, PixelValue, Region};
 use whitted_shading::{LocalTerms, Rgb};
 
 /// A selectable group of EXR channels (`--aov`). Beauty `R G B A` is always written.
@@ -322,7 +322,6 @@ pub(crate) fn encode_parts(
         ExrCompression::Zip => exr_write::Method::Zip,
         ExrCompression::Piz => return encode_with_exr_crate(film, options, provenance).map(|bytes| vec![bytes]),
     };
-    let linear = |name: &str| !matches!(name.rsplit('.').next().unwrap_or_default(), "R" | "G" | "B");
     let mut channels: Vec<exr_write::Channel> = BEAUTY
         .into_iter()
         .map(|(name, field)| exr_write::Channel {
@@ -346,9 +345,87 @@ pub(crate) fn encode_parts(
             })),
         }
     }
+    Ok(exr_write::encode(film.region(), film.full_size, channels, method, &attributes(provenance)))
+}
+
+/// One channel of an image to write: its name, whether it is stored as float16, and its
+/// values, row by row over the data window.
+pub struct Plane {
+    pub name: String,
+    pub half: bool,
+    pub values: Vec<f32>,
+}
+
+/// Encodes `planes`, the pixels of `data` in an image of `display`, as an EXR file in
+/// pieces (to be written one after the other), with `provenance` as its `whitted/...`
+/// attributes: what `whitted merge` writes, in the same layout as a render's file.
+///
+/// # Errors
+/// The encoder's error.
+pub fn encode_planes(
+    data: Region,
+    display: (u32, u32),
+    planes: Vec<Plane>,
+    compression: ExrCompression,
+    provenance: &Provenance,
+) -> std::result::Result<Vec<Vec<u8>>, exr::error::Error> {
+    let method = match compression {
+        ExrCompression::None => exr_write::Method::None,
+        ExrCompression::Rle => exr_write::Method::Rle,
+        ExrCompression::Zips => exr_write::Method::Zips,
+        ExrCompression::Zip => exr_write::Method::Zip,
+        ExrCompression::Piz => {
+            let list = planes
+                .into_iter()
+                .map(|p| {
+                    let samples = if p.half {
+                        FlatSamples::F16(p.values.into_iter().map(|v| f16::from_f32(finite(v))).collect())
+                    } else {
+                        FlatSamples::F32(p.values.into_iter().map(finite).collect())
+                    };
+                    AnyChannel::new(p.name.as_str(), samples)
+                })
+                .collect();
+            return encode_channels(data, display, list, compression, provenance).map(|bytes| vec![bytes]);
+        }
+    };
+    let channels = planes
+        .into_iter()
+        .map(|p| exr_write::Channel {
+            linear: linear(&p.name),
+            name: p.name,
+            half: p.half,
+            source: exr_write::Source::Values(p.values),
+        })
+        .collect();
+    Ok(exr_write::encode(data, display, channels, method, &attributes(provenance)))
+}
+
+/// Whether a channel's values are perceptually linear (OpenEXR's pLinear hint): all but
+/// colors.
+fn linear(name: &str) -> bool {
+    !matches!(name.rsplit('.').next().unwrap_or_default(), "R" | "G" | "B")
+}
+
+/// The string attributes of a file whitted writes: the software and the provenance.
+fn attributes(provenance: &Provenance) -> Vec<(String, String)> {
     let mut attributes = vec![("software".to_string(), latin1(&format!("whitted {}", env!("CARGO_PKG_VERSION"))))];
     attributes.extend(provenance.entries().iter().map(|(key, value)| (format!("whitted/{key}"), latin1(value))));
-    Ok(exr_write::encode((film.width as usize, film.height as usize), channels, method, &attributes))
+    attributes
+}
+
+impl ExrCompression {
+    /// The method of an EXR file's `compression` attribute, when it is one whitted writes.
+    pub fn from_exr(compression: Compression) -> Option<Self> {
+        Some(match compression {
+            Compression::Uncompressed => ExrCompression::None,
+            Compression::RLE => ExrCompression::Rle,
+            Compression::ZIP1 => ExrCompression::Zips,
+            Compression::ZIP16 => ExrCompression::Zip,
+            Compression::PIZ => ExrCompression::Piz,
+            _ => return None,
+        })
+    }
 }
 
 /// [`encode`] through the exr crate, for the method this crate's writer lacks (PIZ).
@@ -374,7 +451,7 @@ fn encode_with_exr_crate(
     for aov in &options.aovs {
         list.extend(aov.columns(film).into_iter().map(|c| channel(c, options.half && !aov.keeps_f32())));
     }
-    encode_channels((film.width as usize, film.height as usize), list, options.compression, provenance)
+    encode_channels(film.region(), film.full_size, list, options.compression, provenance)
 }
 
 /// Encodes float32 channels by name (each `width * height` values, row by row) as an
@@ -393,11 +470,14 @@ pub fn encode_columns(
             AnyChannel::new(name.as_str(), FlatSamples::F32(values.into_iter().map(finite).collect()))
         })
         .collect();
-    encode_channels(size, list, ExrCompression::default(), provenance)
+    let (width, height) = (size.0 as u32, size.1 as u32);
+    encode_channels(Region::full(width, height), (width, height), list, ExrCompression::default(), provenance)
 }
 
+/// The channels of the pixels of `data` in an image of `display`, through the exr crate.
 fn encode_channels(
-    size: (usize, usize),
+    data: Region,
+    display: (u32, u32),
     list: Vec<AnyChannel<FlatSamples>>,
     compression: ExrCompression,
     provenance: &Provenance,
@@ -416,6 +496,7 @@ fn encode_channels(
     let channels: SmallVec<[AnyChannel<FlatSamples>; 4]> = SmallVec::from_vec(list);
     let mut attributes = LayerAttributes {
         software_name: Some(text(&format!("whitted {}", env!("CARGO_PKG_VERSION")))),
+        layer_position: Vec2(data.x0 as i32, data.y0 as i32),
         ..LayerAttributes::default()
     };
     for (key, value) in provenance.entries() {
@@ -423,9 +504,11 @@ fn encode_channels(
     }
     let encoding =
         Encoding { compression: compression.exr(), blocks: Blocks::ScanLines, line_order: LineOrder::Increasing };
+    let size = (data.width() as usize, data.height() as usize);
     let layer = Layer::new(size, attributes, encoding, AnyChannels::sort(channels));
+    let display = IntegerBounds::new((0, 0), (display.0 as usize, display.1 as usize));
     let mut bytes = std::io::Cursor::new(Vec::new());
-    Image::from_layer(layer).write().to_buffered(&mut bytes)?;
+    Image::new(ImageAttributes::new(display), layer).write().to_buffered(&mut bytes)?;
     Ok(bytes.into_inner())
 }
 

@@ -17,7 +17,7 @@
 use exr::prelude::f16;
 use rayon::prelude::*;
 
-use crate::film::PixelValue;
+use crate::film::{PixelValue, Region};
 
 /// Which of a pixel's floats ([`PixelValue::floats`]) make a channel's value: an index
 /// rather than an accessor function, so that gathering a row is a plain strided loop
@@ -79,10 +79,13 @@ impl Method {
 
 /// The file's bytes, in pieces to be written one after the other: the header with the
 /// table of chunk offsets, then each chunk (joined, they would be a second copy of the
-/// file in memory). `attributes` are extra string attributes (name, value). Non-finite
-/// values are written as 0 (the film never holds any; this is the last guard).
+/// file in memory). The channels hold the pixels of `data` (the data window), row by
+/// row, inside an image of `display` (the display window, from (0, 0)). `attributes`
+/// are extra string attributes (name, value). Non-finite values are written as 0 (the
+/// film never holds any; this is the last guard).
 pub(crate) fn encode(
-    (width, height): (usize, usize),
+    data: Region,
+    display: (u32, u32),
     mut channels: Vec<Channel>,
     method: Method,
     attributes: &[(String, String)],
@@ -105,9 +108,14 @@ pub(crate) fn encode(
     chlist.push(0);
     attribute(&mut header, "channels", "chlist", &chlist);
     attribute(&mut header, "compression", "compression", &[code]);
-    let window: Vec<u8> = [0i32, 0, width as i32 - 1, height as i32 - 1].iter().flat_map(|v| v.to_le_bytes()).collect();
-    attribute(&mut header, "dataWindow", "box2i", &window);
-    attribute(&mut header, "displayWindow", "box2i", &window);
+    let (width, height) = (data.width() as usize, data.height() as usize);
+    let first_row = data.y0 as usize;
+    // Boxes hold their first and last pixel, both included.
+    let bounds = |x0: u32, y0: u32, x1: u32, y1: u32| -> Vec<u8> {
+        [x0 as i32, y0 as i32, x1 as i32 - 1, y1 as i32 - 1].iter().flat_map(|v| v.to_le_bytes()).collect()
+    };
+    attribute(&mut header, "dataWindow", "box2i", &bounds(data.x0, data.y0, data.x1, data.y1));
+    attribute(&mut header, "displayWindow", "box2i", &bounds(0, 0, display.0, display.1));
     attribute(&mut header, "lineOrder", "lineOrder", &[0]);
     attribute(&mut header, "pixelAspectRatio", "float", &1f32.to_le_bytes());
     attribute(&mut header, "screenWindowCenter", "v2f", &[0u8; 8]);
@@ -146,7 +154,8 @@ pub(crate) fn encode(
                     }
                 };
                 let size = (out.len() - 8) as i32;
-                out[..4].copy_from_slice(&(y0 as i32).to_le_bytes());
+                // A chunk names its first scanline in the image's rows.
+                out[..4].copy_from_slice(&((first_row + y0) as i32).to_le_bytes());
                 out[4..8].copy_from_slice(&size.to_le_bytes());
                 out
             },

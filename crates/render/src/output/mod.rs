@@ -112,6 +112,11 @@ impl Provenance {
         Self(vec![("version".into(), env!("CARGO_PKG_VERSION").into()), ("commandLine".into(), command_line.into())])
     }
 
+    /// The provenance made of `entries` as they are (another file's, say).
+    pub fn from_entries(entries: Vec<(String, String)>) -> Self {
+        Self(entries)
+    }
+
     /// Adds `key = value` after the entries so far.
     pub fn push(&mut self, key: impl Into<String>, value: impl Into<String>) {
         self.0.push((key.into(), value.into()));
