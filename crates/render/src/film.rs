@@ -310,3 +310,41 @@ impl Film {
         a.iter().map(|p| p.color).chain(b.iter().map(|p| p.0))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tiles_are_bands_of_whole_rows_that_follow_one_another() {
+        for (height, count) in [(61, 7), (480, 4), (5, 5), (1000, 999), (7, 3)] {
+            let mut next = 0;
+            for i in 1..=count {
+                let t = Region::tile(i, count, 97, height).unwrap();
+                assert_eq!((t.x0, t.x1, t.y0), (0, 97, next), "{height} rows, tile {i}/{count}");
+                // floor(h/n) or ceil(h/n) rows each.
+                assert!(t.height() == height / count || t.height() == height.div_ceil(count));
+                next = t.y1;
+            }
+            assert_eq!(next, height);
+        }
+        assert_eq!(Region::tile(2, 7, 97, 61), Some(Region { x0: 0, y0: 8, x1: 97, y1: 17 }));
+        assert_eq!(Region::tile(0, 3, 10, 10), None);
+        assert_eq!(Region::tile(4, 3, 10, 10), None);
+        // More tiles than rows: some have none.
+        assert_eq!(Region::tile(1, 6, 7, 5), None);
+    }
+
+    #[test]
+    fn regions_parse_print_and_meet() {
+        let r: Region = "13,21,71,50".parse().unwrap();
+        assert_eq!((r.width(), r.height(), r.pixels()), (58, 29, 58 * 29));
+        assert_eq!(r.to_string(), "13,21,71,50");
+        assert!("5,5,5,9".parse::<Region>().is_err() && "1,2,3".parse::<Region>().is_err());
+        assert!("-1,0,3,3".parse::<Region>().is_err());
+        assert!(r.fits(71, 50) && !r.fits(70, 50));
+        let right = Region { x0: 71, y0: 0, x1: 80, y1: 60 };
+        assert!(r.disjoint(&right) && right.disjoint(&r));
+        assert!(!r.disjoint(&Region { x0: 70, y0: 49, x1: 72, y1: 51 }));
+    }
+}
