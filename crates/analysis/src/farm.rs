@@ -139,7 +139,13 @@ pub fn read_part(path: &Path) -> Result<Part, Error> {
     }
     let display = &header.shared_attributes.display_window;
     let position = header.own_attributes.layer_position;
-    let (w, h) = (display.size.0 as u32, display.size.1 as u32);
+    // The whole image is what merge allocates, whatever the part holds.
+    let (dw, dh) = (display.size.0 as u64, display.size.1 as u64);
+    if dw.saturating_mul(dh) > whitted::job::MAX_PIXELS || dw > u32::MAX as u64 || dh > u32::MAX as u64 {
+        let max = whitted::job::MAX_PIXELS;
+        return Err(problem(format!("its display window is {dw}x{dh} pixels, more than whitted renders ({max})")));
+    }
+    let (w, h) = (dw as u32, dh as u32);
     let region = Region {
         x0: position.0.max(0) as u32,
         y0: position.1.max(0) as u32,
