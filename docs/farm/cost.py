@@ -34,10 +34,10 @@ WIDTH, HEIGHT, SPP = 640, 480, 16
 BASE = [WHITTED, "render", SCENE, "--width", str(WIDTH), "--height", str(HEIGHT), "--spp", str(SPP), "--time", "0.5"]
 
 
-def run(args, cwd):
-    """Runs whitted; returns (wall seconds, summary line)."""
+def run(args, cwd, quiet=True):
+    """Runs whitted; returns (wall seconds, its last line)."""
     t0 = time.perf_counter()
-    out = subprocess.run(args + ["-q"], cwd=cwd, capture_output=True, text=True, check=True)
+    out = subprocess.run(args + (["-q"] if quiet else []), cwd=cwd, capture_output=True, text=True, check=True)
     return time.perf_counter() - t0, out.stdout.strip().splitlines()[-1]
 
 
@@ -86,6 +86,13 @@ def main():
     startup = measure("start-up: a 1-pixel region (process, load, BVH, write)",
                       lambda: run(BASE + ["--threads", "1", "--region", "0,0,1,1", "-o", "pixel.exr"], cwd)[0], cwd)
 
+    # A scene whose start-up is not negligible: a generated terrain of a million triangles.
+    subprocess.run([WHITTED, "bench", "--generated", "1e6", "--runs", "1", "--width", "8", "--height", "8",
+                    "--threads", "1", "-o", "gen"], cwd=cwd, capture_output=True, check=True)
+    terrain = next(os.path.join(cwd, "gen", "generated", f) for f in os.listdir(os.path.join(cwd, "gen", "generated")))
+    big_startup = measure(f"start-up of a {os.path.basename(terrain)[8:-4]}-triangle terrain (generated), 1 pixel",
+                          lambda: run([WHITTED, "render", terrain, "--width", str(WIDTH), "--height", str(HEIGHT),
+                                       "--threads", "1", "--region", "0,0,1,1", "-o", "pixel.exr"], cwd)[0], cwd)
     one = [counters(line) for threads, line in lines if threads == 1]
     render_1 = statistics.median(r for r, _, _ in one)
     bvh = statistics.median(b for _, b, _ in one)
@@ -130,29 +137,29 @@ def main():
         found = re.search(r'whitted/renderSeconds \(type string\): "([0-9.]+)"', header)
         tile_seconds.append(float(found.group(1)) if found else float("nan"))
     merge = measure("`whitted merge` of the 2 tiles", lambda: run([WHITTED, "merge", "t1.exr", "t2.exr", "-o", "m.exr"],
-                                                                 cwd)[0], cwd)
+                                                                 cwd, quiet=False)[0], cwd)
     predicted = startup + render_1 / 2
     slowest = startup + max(tile_seconds)
     print()
     print(f"Prediction for 2 jobs on the {cores} cores: s + W/2 = {startup:.3f} + {render_1 / 2:.3f} = "
           f"**{predicted:.2f} s**; measured **{two:.2f} s** ({100 * (two / predicted - 1):+.0f}%), plus "
           f"{merge:.2f} s to merge. The tiles' own render times were {tile_seconds[0]:.2f} s and "
-          f"{tile_seconds[1]:.2f} s: the rows are not equally costly (the top half of the frame holds the "
-          f"back wall, the bottom the spheres and their shadows), and the slowest tile sets the time: "
+          f"{tile_seconds[1]:.2f} s: rows are not equally costly (the spheres, their shadows and the mirror "
+          f"are not spread evenly over the frame), and the slowest tile sets the time: "
           f"s + the slowest tile = {slowest:.2f} s. Two cores of one machine also share its caches and memory "
           f"bandwidth, which two machines would not. For comparison, one process on {cores} threads: "
           f"{t2:.2f} s, and one thread: {t1:.2f} s.\n")
 
     print("## What the model predicts for 10 and 100 machines\n")
-    print(f"Machines like this one ({cores} cores, R = {rate / 1e6:.2f} Mrays/s a core), s = {startup:.2f} s a job "
-          f"(on a farm, add the scheduler's dispatch of each job and reading the scene from shared storage), "
-          f"the tiles' imbalance ignored (more tiles than cores evens it out). T = ceil(J / (M C)) (s + W / J).\n")
+    print(f"Machines like this one ({cores} cores, R = {rate / 1e6:.2f} Mrays/s a core), s = {startup:.3f} s a job "
+          f"unless said, the tiles' imbalance ignored (more tiles than cores evens it out). "
+          f"T = ceil(J / (M C)) (s + W / J), merge not counted.\n")
     print("| work | W (one core) | jobs J | 1 machine | 10 machines | 100 machines |")
     print("|---|---|---|---|---|---|")
 
-    def predict(work, jobs, machines):
+    def predict(work, jobs, machines, s=startup):
         waves = math.ceil(jobs / (machines * cores))
-        return waves * (startup + work / jobs)
+        return waves * (s + work / jobs)
 
     def fmt(seconds):
         if seconds >= 3600:
@@ -163,23 +170,27 @@ def main():
 
     frame = render_1
     big_frame = frame * (1920 * 1080) / pixels * 64 / SPP
-    for label, work, jobs in [
-        (f"this frame, {WIDTH}x{HEIGHT} {SPP} spp, in 2 tiles", frame, 2),
-        (f"this frame in 20 tiles", frame, 20),
-        (f"this frame in 200 tiles", frame, 200),
-        ("a 1920x1080 frame at 64 spp, 200 tiles", big_frame, 200),
-        ("240 such frames, a job per frame", 240 * big_frame, 240),
-        ("240 such frames, 4 tiles each", 240 * big_frame, 960),
+    for label, work, jobs, s in [
+        (f"this frame, {WIDTH}x{HEIGHT} {SPP} spp, in 2 tiles", frame, 2, startup),
+        ("this frame in 20 tiles", frame, 20, startup),
+        ("this frame in 200 tiles", frame, 200, startup),
+        ("this frame's work in 200 tiles, with the terrain's start-up", frame, 200, big_startup),
+        ("a 1920x1080 frame at 64 spp, 200 tiles", big_frame, 200, startup),
+        ("240 such frames, a job per frame", 240 * big_frame, 240, startup),
+        ("240 such frames, 4 tiles each", 240 * big_frame, 960, startup),
     ]:
-        cells = [fmt(predict(work, jobs, m)) for m in (1, 10, 100)]
+        cells = [fmt(predict(work, jobs, m, s)) for m in (1, 10, 100)]
         print(f"| {label} | {fmt(work)} | {jobs} | " + " | ".join(cells) + " |")
     print()
-    print(f"A job can never take less than its start-up, {startup:.2f} s: splitting this frame over 100 "
-          f"machines gives at best {fmt(predict(frame, 200, 100))}, "
-          f"{frame / predict(frame, 200, 100):.0f}x one core, not 200x. Splitting pays while the work of a "
-          f"job, W / J, is large against s: at W / J = s half the farm's time is start-up. Animations split "
-          f"best by frame (one start-up per frame, whatever the size); tiles are for frames too slow for one "
-          f"machine. The 240-frame rows assume the scene loads in {startup:.2f} s on each job as it does here.")
+    print(f"A job never takes less than its start-up. Here that is {startup:.3f} s, so this frame over 100 "
+          f"machines takes {fmt(predict(frame, 200, 100))}, {frame / predict(frame, 200, 100):.0f}x one core. "
+          f"With the terrain's {big_startup:.2f} s it takes {fmt(predict(frame, 200, 100, big_startup))}, "
+          f"{frame / predict(frame, 200, 100, big_startup):.0f}x one core: the start-up is "
+          f"{100 * big_startup / (big_startup + frame / 200):.0f}% of each job. Splitting pays while a job's "
+          f"work W / J is large against s; at W / J = s, half the farm's time is start-up. Animations split "
+          f"best by frame, with one start-up per frame whatever the frame's size. Tiles are for frames too "
+          f"slow for one machine. On a farm, s also holds the scheduler's dispatch of each job and reading "
+          f"the scene from shared storage; docs/farm.md has what Slurm's dispatch measured here.")
 
 
 if __name__ == "__main__":

@@ -22,6 +22,7 @@ spp=${SPP:-16}
 size=(--width "${WIDTH:-640}" --height "${HEIGHT:-480}")
 out=${OUT:-$root/target/farm/parallel}
 
+export DEBIAN_FRONTEND=noninteractive
 command -v parallel >/dev/null || {
   echo "parallel.sh: installing GNU parallel (Debian package parallel)"
   apt-get install -y --no-install-recommends parallel >/dev/null ||

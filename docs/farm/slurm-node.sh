@@ -96,6 +96,24 @@ SelectType=select/cons_tres
 SelectTypeParameters=CR_Core
 # A node that went down (e.g. slurmd restarted) comes back by itself.
 ReturnToService=2
+# Many short tasks. An epilog that does nothing starts the next array task at once.
+# Without one, slurmd answers the end of a job with "already complete", and slurmctld
+# only queues a scheduling pass for its background loop, which runs at most once per
+# batch_sched_delay (3 s): a freed CPU sat idle 2.5 s (median) between one task's end
+# and the next one's start. With an epilog, slurmd sends an epilog-complete message, on
+# which slurmctld schedules at once: 0.06 s. 48 tasks of 'sleep 0.5' on 2 CPUs then end
+# at 13 s instead of 63-70 s, and slurm.sh's 48 render tasks at 30-31 s (median of 6)
+# instead of 69 s; GNU parallel -j2 took 26-32 s for them in the same hour.
+# (batch_sched_delay=0 without the epilog: 0.5 s gaps, the loop's 1 s tick; with it:
+# no further gain, so it is left at its default.)
+Epilog=/bin/true
+# MinJobAge stays 300 s although it slows sbatch --wait: that polls after 2 s, 8 s more,
+# then every 32 s (at 2, 10, 42, 74 s ...), lengthening the poll only while it is under
+# MinJobAge / 2, so the arrays above return at 42 s (74 s without the epilog). At
+# MinJobAge=4 it polls every 2 s (48 x 'sleep 0.5': 14 s), but a task's record is
+# purged 4-14 s after it ends, and sbatch takes the exit codes, in effect, from the
+# records left at its last poll (each poll stops at the first task still running): an
+# array whose task 2 exited 3 at once then made sbatch --wait return 0.
 # Only CPUs is given (no sockets/cores/threads), so each CPU counts as a core
 # even on a hyperthreaded machine and a 1-CPU task never takes two.
 NodeName=$NODE NodeAddr=127.0.0.1 CPUs=$CPUS RealMemory=$MEM State=UNKNOWN

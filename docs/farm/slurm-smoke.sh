@@ -17,8 +17,9 @@ EOF
 
 start=$EPOCHREALTIME
 # --wait: sbatch returns when every task has ended, with the highest exit code
-#   of any task (it polls slurmctld, every 2 s growing to 10 s, so expect a lag
-#   of up to ~10 s after the last task).
+#   of any task. It polls slurmctld 2 s after submitting, 8 s later, then every
+#   32 s (while the finished tasks' records are younger than MinJobAge / 2), so it
+#   returns up to 32 s after the last task (slurm-node.sh says why MinJobAge stays).
 # --cpus-per-task=1: one core per task, so on N cores N tasks run side by side.
 # --chdir: the tasks' working directory, and where the relative --output
 #   slurm-%A_%a.out lands (default for both: the directory sbatch ran in).
