@@ -230,6 +230,11 @@ fn merge_refuses_what_is_not_one_render() {
     a[1] = mirrors.to_str().unwrap();
     a.extend(["-q", "-o", "scene.exr"]);
     assert_success(&whitted(&a, &dir));
+    // Stopped at once by its time limit, written anyway: marked partial.
+    let s = cornell.to_str().unwrap();
+    let stopped = ["render", s, "--width", "64", "--height", "48", "--spp", "4096", "--tile", "2/3", "-q"];
+    let out = whitted(&[&stopped[..], &["--time-limit", "0.001", "--partial", "-o", "partial.exr"]].concat(), &dir);
+    assert_eq!(out.status.code(), Some(4), "{}", String::from_utf8_lossy(&out.stderr));
     let before: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
     for (second, expected) in [
         ("seed.exr", "seed.exr: not part of the same render as t1.exr: another seed (1, not 0)"),
@@ -237,6 +242,7 @@ fn merge_refuses_what_is_not_one_render() {
         ("scene.exr", "scene.exr: not part of the same render as t1.exr: another scene file (content hash"),
         ("layers.exr", "layers.exr: not part of the same render as t1.exr: layers \"Z\", not"),
         ("t1.exr", "t1.exr: named twice among the parts"),
+        ("partial.exr", "partial.exr: a partial image (stopped by --time-limit 0.001s"),
     ] {
         assert_clean_failure(&["merge", "t1.exr", second, "t3.exr", "-o", "m.exr"], &dir, expected);
     }
@@ -245,7 +251,6 @@ fn merge_refuses_what_is_not_one_render() {
         &dir,
         "1 tile of 3 missing: tile 2/3 (rows 16-31)",
     );
-    let s = cornell.to_str().unwrap();
     let region = ["render", s, "--width", "64", "--height", "48", "--spp", "2", "--region", "0,10,64,20", "-q"];
     assert_success(&whitted(&[&region[..], &["-o", "r.exr"]].concat(), &dir));
     assert_clean_failure(
