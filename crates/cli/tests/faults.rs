@@ -177,8 +177,11 @@ fn interrupted_runs_keep_every_previous_output_and_leave_no_temporary() {
             Some(c) => {
                 assert_eq!(c, 128 + signal, "signal {signal} at {ms} ms");
                 interrupted += 1;
-                assert_eq!(std::fs::read(&exr).unwrap(), b"old exr", "at {ms} ms");
-                assert_eq!(std::fs::read(&png).unwrap(), b"old png", "at {ms} ms");
+                // Both old, or both new when the signal came as the set was renamed (the
+                // watcher waits for the renames to end: docs/reliability.md, defect 7).
+                let (e, p) = (std::fs::read(&exr).unwrap(), std::fs::read(&png).unwrap());
+                let both_new = e.starts_with(&[0x76, 0x2f, 0x31, 0x01]) && p.starts_with(b"\x89PNG");
+                assert!((e == b"old exr" && p == b"old png") || both_new, "a mixed set at {ms} ms");
             }
             None => panic!("whitted was killed by signal {signal} at {ms} ms instead of exiting"),
         }
@@ -201,6 +204,8 @@ fn interrupted_runs_keep_every_previous_output_and_leave_no_temporary() {
         let after: Vec<(String, Vec<u8>)> =
             listing(&folder).into_iter().map(|n| (n.clone(), std::fs::read(folder.join(&n)).unwrap())).collect();
         match code {
+            // All old, or all new when the signal came as the folder was renamed.
+            Some(130) if after.len() == 4 && after.iter().zip(&before).all(|(a, b)| a.1 != b.1) => {}
             Some(130) => assert_eq!(after, before, "compare interrupted at {ms} ms"),
             Some(0) => {
                 assert_eq!(after.len(), 4);
