@@ -18,8 +18,10 @@ use whitted::output::{Batch, Provenance};
 use crate::Error;
 
 /// The header entries that differ from part to part of one render: how the part was
-/// asked for, which pixels it holds, what it cost and whether it was stopped.
-pub const PER_PART: [&str; 6] = ["commandLine", "region", "tile", "partial", "mergedFrom", "partCommandLine"];
+/// asked for (the scene's path too: jobs on other machines may reach the same file by
+/// another path; its contents' hashes are what must agree), which pixels it holds, what
+/// it cost and whether it was stopped.
+pub const PER_PART: [&str; 7] = ["commandLine", "scene", "region", "tile", "partial", "mergedFrom", "partCommandLine"];
 
 /// The entries that differ from frame to frame of one animation render: the frame, its
 /// time, and the frames its job rendered (a farm's job renders a chunk of them).
@@ -184,8 +186,17 @@ fn mismatch(first: &Part, part: &Part) -> Option<String> {
     let keys: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
     // The questions users ask first come first.
     let mut keys: Vec<&String> = keys.into_iter().collect();
-    const FIRST: [&str; 8] =
-        ["sceneHashFnv1a64", "seed", "spp", "displayWindow", "version", "layers", "precision", "channels"];
+    const FIRST: [&str; 9] = [
+        "sceneHashFnv1a64",
+        "externalFilesHashFnv1a64",
+        "seed",
+        "spp",
+        "displayWindow",
+        "version",
+        "layers",
+        "precision",
+        "channels",
+    ];
     let rank = |k: &str| FIRST.iter().position(|p| *p == k).unwrap_or(FIRST.len());
     keys.sort_by_key(|k| rank(k));
     let key = keys.into_iter().find(|k| a.get(*k) != b.get(*k))?;
@@ -193,6 +204,7 @@ fn mismatch(first: &Part, part: &Part) -> Option<String> {
     let (was, is) = (a.get(key).unwrap_or(&none), b.get(key).unwrap_or(&none));
     Some(match key.as_str() {
         "sceneHashFnv1a64" => format!("another scene file (content hash {is}, not {was})"),
+        "externalFilesHashFnv1a64" => format!("other buffers or images beside the scene file ({is}, not {was})"),
         "seed" => format!("another seed ({is}, not {was})"),
         "spp" => format!("another spp ({is}, not {was})"),
         "displayWindow" => format!("another image size ({is}, not {was})"),

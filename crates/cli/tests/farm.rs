@@ -262,6 +262,24 @@ fn merge_refuses_what_is_not_one_render() {
     assert_clean_failure(&["merge", "t1.exr", "missing.exr", "-o", "m.exr"], &dir, "missing.exr");
     let after: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(after.len(), before.len() + 1, "only r.exr is new: {after:?}");
+
+    // The same .gltf, its buffer an external file changed between two tiles: the scene
+    // file's hash is the same, the external files' is not.
+    use base64::Engine;
+    let mut gltf: serde_json::Value = serde_json::from_slice(&std::fs::read(&cornell).unwrap()).unwrap();
+    let uri = gltf["buffers"][0]["uri"].as_str().unwrap().to_string();
+    let mut bin = base64::engine::general_purpose::STANDARD.decode(uri.split_once(',').unwrap().1).unwrap();
+    gltf["buffers"][0]["uri"] = serde_json::json!("external.bin");
+    std::fs::write(dir.join("external.gltf"), serde_json::to_vec(&gltf).unwrap()).unwrap();
+    std::fs::write(dir.join("external.bin"), &bin).unwrap();
+    let external = ["render", "external.gltf", "--width", "64", "--height", "48", "--spp", "2", "-q"];
+    assert_success(&whitted(&[&external[..], &["--tile", "1/2", "-o", "e1.exr"]].concat(), &dir));
+    // The lowest bit of the first vertex's x: the floor a hair wider, the same size.
+    bin[0] ^= 1;
+    std::fs::write(dir.join("external.bin"), &bin).unwrap();
+    assert_success(&whitted(&[&external[..], &["--tile", "2/2", "-o", "e2.exr"]].concat(), &dir));
+    let expected = "e2.exr: not part of the same render as e1.exr: other buffers or images beside the scene file";
+    assert_clean_failure(&["merge", "e1.exr", "e2.exr", "-o", "e.exr"], &dir, expected);
     let out = whitted(&["merge", "t3.exr", "t1.exr", "t2.exr", "-o", "m.exr"], &dir);
     assert_success(&out);
     assert!(String::from_utf8_lossy(&out.stdout).contains("m.exr: 64x48 merged from 3 parts"));

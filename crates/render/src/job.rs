@@ -374,6 +374,9 @@ pub struct Prepared {
     pub load_time: Duration,
     /// FNV-1a 64 of the scene file's bytes, for the EXR header's provenance.
     pub scene_hash: u64,
+    /// FNV-1a 64 of the external files the scene read (buffers, images), one after the
+    /// other in the loader's order, and how many; `None` for a scene in one file.
+    pub external_hash: Option<(u64, usize)>,
     /// When renders stop ([`Job::time_limit`] after the job started).
     pub deadline: Option<Instant>,
     /// What the render is expected to hold at its peak, estimated before the BVH build
@@ -475,6 +478,8 @@ pub fn prepare(job: &Job) -> Result<Prepared, Error> {
         }
         SceneSource::Builtin => (load(&job.scene)?, fnv1a64(crate::DEFAULT_SCENE)),
     };
+    // A farm's parts must come from the same files: the buffers and images too.
+    let external_hash = external_files_hash(scene.sources.get(1..).unwrap_or_default())?;
     let load_time = load_start.elapsed();
     if let Some(background) = job.background {
         (scene.background, scene.background_given) = (background, true);
@@ -540,6 +545,7 @@ pub fn prepare(job: &Job) -> Result<Prepared, Error> {
         settings: job.settings.clone(),
         load_time,
         scene_hash,
+        external_hash,
         deadline,
         memory_estimate: MemoryEstimate::default(),
     };
@@ -762,7 +768,7 @@ pub fn finish_into(
         memory_estimate: prepared.memory_estimate,
     };
     observer.finished(&summary);
-    let mut provenance = provenance(job, prepared.scene_hash, &summary, &prepared.camera);
+    let mut provenance = provenance(job, prepared, &summary);
     if !rendered.complete() {
         let why = stop_reason(job, rendered, observer).unwrap_or(Stop::Interrupted);
         let ranges: Vec<String> = rendered.rows_rendered.iter().map(|(a, b)| format!("{a}-{}", b - 1)).collect();
@@ -826,7 +832,8 @@ pub fn left_out(scene: &Scene, settings: &Settings) -> Vec<String> {
 
 /// The EXR header's record of a render: what was asked, what the scene was, what it
 /// cost and what the stability audit counted.
-fn provenance(job: &Job, scene_hash: u64, s: &Summary, camera: &Camera) -> Provenance {
+fn provenance(job: &Job, prepared: &Prepared, s: &Summary) -> Provenance {
+    let (scene_hash, camera) = (prepared.scene_hash, &prepared.camera);
     let model = match job.settings.model {
         Some(Model::Phong) => "phong (all materials)",
         Some(Model::Blinn) => "blinn (all materials)",
@@ -841,6 +848,12 @@ fn provenance(job: &Job, scene_hash: u64, s: &Summary, camera: &Camera) -> Prove
     let mut p = Provenance::new(&job.command_line);
     p.push("scene", s.scene.clone());
     p.push("sceneHashFnv1a64", format!("{scene_hash:016x}"));
+    p.push(
+        "externalFilesHashFnv1a64",
+        prepared.external_hash.map_or("none (the scene is one file)".into(), |(h, n)| {
+            format!("{h:016x} ({n} file{})", if n == 1 { "" } else { "s" })
+        }),
+    );
     p.push("resolution", format!("{}x{}", s.width, s.height));
     // The part rendered (the data window holds the same), and how it was asked for:
     // what `whitted merge` and `whitted check` read (docs/farm.md).
@@ -895,7 +908,38 @@ fn provenance(job: &Job, scene_hash: u64, s: &Summary, camera: &Camera) -> Prove
 
 /// FNV-1a, 64 bit: a short fingerprint of the scene file for the EXR header.
 fn fnv1a64(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf29ce484222325, |h, &b| (h ^ b as u64).wrapping_mul(0x100000001b3))
+    fnv1a64_from(0xcbf29ce484222325, bytes)
+}
+
+/// FNV-1a 64 of `bytes` after those that gave `hash`.
+fn fnv1a64_from(hash: u64, bytes: &[u8]) -> u64 {
+    bytes.iter().fold(hash, |h, &b| (h ^ b as u64).wrapping_mul(0x100000001b3))
+}
+
+/// FNV-1a 64 of the contents of `files` one after the other, read in pieces (a buffer
+/// may be gigabytes), and how many; `None` for none.
+///
+/// # Errors
+/// [`LoadError::Io`] for a file that cannot be read again.
+fn external_files_hash(files: &[PathBuf]) -> Result<Option<(u64, usize)>, Error> {
+    use std::io::Read;
+    if files.is_empty() {
+        return Ok(None);
+    }
+    let mut hash = 0xcbf29ce484222325;
+    let mut piece = vec![0u8; 1 << 20];
+    for path in files {
+        let io = |error| crate::LoadError::Io { path: path.display().to_string(), error };
+        let mut file = std::fs::File::open(path).map_err(io)?;
+        loop {
+            let n = file.read(&mut piece).map_err(io)?;
+            if n == 0 {
+                break;
+            }
+            hash = fnv1a64_from(hash, &piece[..n]);
+        }
+    }
+    Ok(Some((hash, files.len())))
 }
 
 #[cfg(test)]
@@ -920,5 +964,17 @@ mod tests {
     fn fnv_reference_values() {
         assert_eq!(fnv1a64(b""), 0xcbf29ce484222325);
         assert_eq!(fnv1a64(b"a"), 0xaf63dc4c8601ec8c);
+        // In pieces as in one: "ab" is "b" after "a".
+        assert_eq!(fnv1a64_from(fnv1a64(b"a"), b"b"), fnv1a64(b"ab"));
+        let dir = std::env::temp_dir().join(format!("whitted-fnv-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (a, b) = (dir.join("a.bin"), dir.join("b.bin"));
+        std::fs::write(&a, vec![7u8; 3 << 20]).unwrap();
+        std::fs::write(&b, b"xyz").unwrap();
+        let mut both = vec![7u8; 3 << 20];
+        both.extend_from_slice(b"xyz");
+        assert_eq!(external_files_hash(&[a, b]).unwrap(), Some((fnv1a64(&both), 2)));
+        assert_eq!(external_files_hash(&[]).unwrap(), None);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
