@@ -12,6 +12,8 @@ use std::path::{Path, PathBuf};
 
 use exr::meta::attribute::{AttributeValue, SampleType};
 use whitted::film::Region;
+use whitted::integrator::Counters;
+use whitted::job::{TIME_KEYS, counter_entries};
 use whitted::output::exr::{ExrCompression, Plane};
 use whitted::output::{Batch, Provenance};
 
@@ -27,28 +29,12 @@ pub const PER_PART: [&str; 7] = ["commandLine", "scene", "region", "tile", "part
 /// time, and the frames its job rendered (a farm's job renders a chunk of them).
 pub const PER_FRAME: [&str; 3] = ["frame", "time", "frames"];
 
-/// The counters a part's header holds: a merged image's are the sums of its parts'.
-pub const COUNTERS: [&str; 16] = [
-    "primaryRays",
-    "shadowRays",
-    "reflectionRays",
-    "refractionRays",
-    "totalInternalReflections",
-    "occlusionRays",
-    "passThroughRays",
-    "nonFiniteSamples",
-    "clampedLightTerms",
-    "selfHitsAvoided",
-    "ownSurfaceShadowRays",
-    "lightsBehindSurface",
-    "pathsCutAtDepth",
-    "pathsCutByThroughput",
-    "pathsEndedByRoulette",
-    "droppedThroughput",
-];
-
-/// The times a part's header holds, summed too: a merged image's are the jobs' total.
-pub const TIMES: [&str; 2] = ["bvhBuildSeconds", "renderSeconds"];
+/// Whether a header entry is one of the counters or times a render records (the list
+/// is [`whitted::job::counter_entries`], where the header is written): a merged image's
+/// are the sums of its parts'.
+pub fn is_summed(key: &str) -> bool {
+    TIME_KEYS.contains(&key) || counter_entries(&Counters::default()).iter().any(|(k, _)| *k == key)
+}
 
 /// What a part's EXR header says about it.
 #[derive(Clone, Debug)]
@@ -115,7 +101,7 @@ impl Part {
 }
 
 fn is_per_part(key: &str) -> bool {
-    PER_PART.contains(&key) || COUNTERS.contains(&key) || TIMES.contains(&key)
+    PER_PART.contains(&key) || is_summed(key)
 }
 
 /// Reads the header of a part (or of any image whitted rendered).
@@ -425,7 +411,8 @@ fn join(group: &[&Part], command_line: &str) -> Result<(Vec<Plane>, Provenance, 
     // The first part's entries, the per-part ones made the whole's: the counters and
     // times summed, the region the whole image, the parts named.
     let mut entries = first.entries.clone();
-    for key in COUNTERS.iter().chain(&TIMES) {
+    let summed = counter_entries(&Counters::default()).map(|(k, _)| k);
+    for key in summed.iter().chain(&TIME_KEYS) {
         let values: Vec<&str> = group.iter().filter_map(|p| p.get(key)).collect();
         if values.len() < group.len() {
             entries.remove(*key);
@@ -435,7 +422,7 @@ fn join(group: &[&Part], command_line: &str) -> Result<(Vec<Plane>, Provenance, 
             values.iter().map(|v| v.parse::<u64>().unwrap_or(0)).sum::<u64>().to_string()
         } else {
             let total: f64 = values.iter().map(|v| v.parse::<f64>().unwrap_or(f64::NAN)).sum();
-            if TIMES.contains(key) { format!("{total:.6}") } else { format!("{total:e}") }
+            if TIME_KEYS.contains(key) { format!("{total:.6}") } else { format!("{total:e}") }
         };
         entries.insert(key.to_string(), sum);
     }

@@ -844,7 +844,6 @@ fn provenance(job: &Job, prepared: &Prepared, s: &Summary) -> Provenance {
         Projection::Orthographic { ymag } => format!("orthographic ymag {ymag}"),
     };
     let settings = &job.settings;
-    let c = &s.counters;
     let mut p = Provenance::new(&job.command_line);
     p.push("scene", s.scene.clone());
     p.push("sceneHashFnv1a64", format!("{scene_hash:016x}"));
@@ -883,27 +882,42 @@ fn provenance(job: &Job, prepared: &Prepared, s: &Summary) -> Provenance {
     p.push("falloff", job.falloff.name());
     p.push("spot", job.cone.name());
     p.push("camera", format!("{} ({projection})", camera.name));
-    p.push("bvhBuildSeconds", format!("{:.6}", s.bvh.build_time.as_secs_f64()));
-    p.push("renderSeconds", format!("{:.6}", s.render_time.as_secs_f64()));
-    p.push("primaryRays", c.primary_rays.to_string());
-    p.push("shadowRays", c.shadow_rays.to_string());
-    p.push("reflectionRays", c.reflection_rays.to_string());
-    p.push("refractionRays", c.refraction_rays.to_string());
-    p.push("totalInternalReflections", c.total_internal_reflections.to_string());
-    p.push("occlusionRays", c.occlusion_rays.to_string());
-    p.push("passThroughRays", c.pass_through_rays.to_string());
-    p.push("nonFiniteSamples", c.non_finite_samples.to_string());
-    p.push("clampedLightTerms", c.clamped_terms.to_string());
-    p.push("selfHitsAvoided", c.self_hits_avoided.to_string());
-    p.push("ownSurfaceShadowRays", c.own_surface_shadows.to_string());
-    p.push("lightsBehindSurface", c.below_surface.to_string());
-    p.push("pathsCutAtDepth", c.depth_limited.to_string());
-    p.push("pathsCutByThroughput", c.throughput_cut.to_string());
-    p.push("droppedThroughput", format!("{:e}", c.dropped_throughput));
     p.push("minThroughput", settings.min_throughput.to_string());
     p.push("rouletteFrom", settings.roulette_from.map_or("off".into(), |d| d.to_string()));
-    p.push("pathsEndedByRoulette", c.roulette_stopped.to_string());
+    p.push(TIME_KEYS[0], format!("{:.6}", s.bvh.build_time.as_secs_f64()));
+    p.push(TIME_KEYS[1], format!("{:.6}", s.render_time.as_secs_f64()));
+    for (key, value) in counter_entries(&s.counters) {
+        p.push(key, value);
+    }
     p
+}
+
+/// The header's names of the times a render records: the BVH build's and the render's,
+/// in seconds. `whitted merge` sums them over the parts.
+pub const TIME_KEYS: [&str; 2] = ["bvhBuildSeconds", "renderSeconds"];
+
+/// The counters a render records, by their header names, as the header writes them.
+/// The one list of them: `whitted merge` sums exactly these over the parts (and does
+/// not take them for settings the parts must share).
+pub fn counter_entries(c: &Counters) -> [(&'static str, String); 16] {
+    [
+        ("primaryRays", c.primary_rays.to_string()),
+        ("shadowRays", c.shadow_rays.to_string()),
+        ("reflectionRays", c.reflection_rays.to_string()),
+        ("refractionRays", c.refraction_rays.to_string()),
+        ("totalInternalReflections", c.total_internal_reflections.to_string()),
+        ("occlusionRays", c.occlusion_rays.to_string()),
+        ("passThroughRays", c.pass_through_rays.to_string()),
+        ("nonFiniteSamples", c.non_finite_samples.to_string()),
+        ("clampedLightTerms", c.clamped_terms.to_string()),
+        ("selfHitsAvoided", c.self_hits_avoided.to_string()),
+        ("ownSurfaceShadowRays", c.own_surface_shadows.to_string()),
+        ("lightsBehindSurface", c.below_surface.to_string()),
+        ("pathsCutAtDepth", c.depth_limited.to_string()),
+        ("pathsCutByThroughput", c.throughput_cut.to_string()),
+        ("pathsEndedByRoulette", c.roulette_stopped.to_string()),
+        ("droppedThroughput", format!("{:e}", c.dropped_throughput)),
+    ]
 }
 
 /// FNV-1a, 64 bit: a short fingerprint of the scene file for the EXR header.
@@ -958,6 +972,38 @@ mod tests {
         assert_eq!(resolution(Some(300), None, &scene, Some(1.5)).unwrap(), (300, 200));
         assert!(resolution(Some(0), Some(10), &scene, None).is_err());
         assert!(resolution(Some(100_000), Some(100_000), &scene, None).is_err());
+    }
+
+    /// Every counter reaches the header under its own name: the literal names every field
+    /// (a new counter does not compile here until it is listed), each with its own value.
+    #[test]
+    fn every_counter_has_one_header_entry() {
+        let c = Counters {
+            primary_rays: 1,
+            shadow_rays: 2,
+            reflection_rays: 3,
+            refraction_rays: 4,
+            occlusion_rays: 5,
+            total_internal_reflections: 6,
+            pass_through_rays: 7,
+            non_finite_samples: 8,
+            depth_limited: 9,
+            throughput_cut: 10,
+            roulette_stopped: 11,
+            dropped_throughput: 12.0,
+            self_hits_avoided: 13,
+            own_surface_shadows: 14,
+            clamped_terms: 15,
+            below_surface: 16,
+        };
+        let entries = counter_entries(&c);
+        let mut values: Vec<f64> = entries.iter().map(|(_, v)| v.parse().unwrap()).collect();
+        values.sort_by(f64::total_cmp);
+        assert_eq!(values, (1..=16).map(f64::from).collect::<Vec<_>>());
+        let mut keys: Vec<&str> = entries.iter().map(|(k, _)| *k).collect();
+        keys.sort_unstable();
+        keys.dedup();
+        assert_eq!(keys.len(), 16);
     }
 
     #[test]
