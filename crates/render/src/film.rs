@@ -128,9 +128,14 @@ impl Region {
         self.x1 <= other.x0 || other.x1 <= self.x0 || self.y1 <= other.y0 || other.y1 <= self.y0
     }
 
+    /// Whether it lies inside a `width x height` image, with pixels or empty.
+    pub fn inside(&self, width: u32, height: u32) -> bool {
+        self.x0 <= self.x1 && self.y0 <= self.y1 && self.x1 <= width && self.y1 <= height
+    }
+
     /// Whether it has pixels and lies inside a `width x height` image.
     pub fn fits(&self, width: u32, height: u32) -> bool {
-        self.x0 < self.x1 && self.y0 < self.y1 && self.x1 <= width && self.y1 <= height
+        self.x0 < self.x1 && self.y0 < self.y1 && self.inside(width, height)
     }
 }
 
@@ -342,7 +347,10 @@ mod tests {
         assert_eq!(r.to_string(), "13,21,71,50");
         assert!("5,5,5,9".parse::<Region>().is_err() && "1,2,3".parse::<Region>().is_err());
         assert!("-1,0,3,3".parse::<Region>().is_err());
-        assert!(r.fits(71, 50) && !r.fits(70, 50));
+        assert!(r.fits(71, 50) && !r.fits(70, 50) && !r.fits(71, 49));
+        // An empty region (a band of a tile with no rows) is inside but does not fit.
+        let empty = Region { x0: 3, y0: 7, x1: 3, y1: 9 };
+        assert!(empty.inside(3, 9) && !empty.fits(3, 9) && !empty.inside(2, 9));
         let right = Region { x0: 71, y0: 0, x1: 80, y1: 60 };
         assert!(r.disjoint(&right) && right.disjoint(&r));
         assert!(!r.disjoint(&Region { x0: 70, y0: 49, x1: 72, y1: 51 }));

@@ -281,8 +281,7 @@ pub fn render_until(
     let n_lights = if spec.light_layers { scene.lights.len() } else { 0 };
     let (width, height) = (spec.width, spec.height);
     let region = spec.region;
-    let inside = region.x0 <= region.x1 && region.y0 <= region.y1 && region.x1 <= width && region.y1 <= height;
-    assert!(inside, "region {region} outside the {width}x{height} image");
+    assert!(region.inside(width, height), "region {region} outside the {width}x{height} image");
     let tracer = Tracer {
         scene,
         accel,
