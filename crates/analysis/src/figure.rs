@@ -135,9 +135,13 @@ impl Canvas {
 
     /// The color of pixel `(x, y)`, or `None` outside the canvas.
     pub fn get(&self, x: i32, y: i32) -> Option<[u8; 3]> {
-        let inside = (0..self.width as i64).contains(&(x as i64)) && (0..self.height as i64).contains(&(y as i64));
-        let i = 3 * (y as usize * self.width as usize + x as usize);
-        inside.then(|| [self.data[i], self.data[i + 1], self.data[i + 2]])
+        let (x, y) = (usize::try_from(x).ok()?, usize::try_from(y).ok()?);
+        let (w, h) = (self.width as usize, self.height as usize);
+        if x >= w || y >= h {
+            return None;
+        }
+        let i = 3 * (y * w + x);
+        Some([self.data[i], self.data[i + 1], self.data[i + 2]])
     }
 
     /// Runs `paint` on a plotters drawing area over the whole canvas.
