@@ -4,8 +4,9 @@
 //! A part's header says what render it belongs to: the scene file's hash, the settings,
 //! the seed, the size (the display window) and the frame; and which part it is (its
 //! data window, `whitted/region`, `whitted/tile`) and what it cost (the counters). Parts
-//! belong together when every entry but those of [`PER_PART`] and [`PER_FRAME`] is the
-//! same and their channels are. docs/farm.md shows the recipes.
+//! belong together when every entry but those of [`PER_PART`] (and, for frames of
+//! `--frames`, of [`PER_FRAME`]) is the same and their channels are. docs/farm.md shows
+//! the recipes.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -22,12 +23,18 @@ use crate::Error;
 /// The header entries that differ from part to part of one render: how the part was
 /// asked for (the scene's path too: jobs on other machines may reach the same file by
 /// another path; its contents' hashes are what must agree), which pixels it holds, what
-/// it cost and whether it was stopped.
-pub const PER_PART: [&str; 7] = ["commandLine", "scene", "region", "tile", "partial", "mergedFrom", "partCommandLine"];
+/// it cost, whether it was stopped, and the frames its job rendered (a farm's job renders
+/// a chunk of them).
+pub const PER_PART: [&str; 8] =
+    ["commandLine", "scene", "region", "tile", "partial", "mergedFrom", "partCommandLine", "frames"];
 
-/// The entries that differ from frame to frame of one animation render: the frame, its
-/// time, and the frames its job rendered (a farm's job renders a chunk of them).
-pub const PER_FRAME: [&str; 3] = ["frame", "time", "frames"];
+/// The entries that differ from frame to frame of one animation render: the frame, and
+/// what follows from its time (the pose: the camera's, and the occlusion distance, which
+/// is a tenth of the posed scene's bounds unless `--ao-distance` gives it). For frames of
+/// `--frames` they are functions of the frame and of the entries that must agree (the
+/// scene's hash, `fps`, the camera); for images without a `frame`, they must agree too:
+/// a part at `--time 0.1` and one at `--time 0.9` are two renders.
+pub const PER_FRAME: [&str; 4] = ["frame", "time", "cameraPose", "aoDistance"];
 
 /// Whether a header entry is one of the counters or times a render records (the list
 /// is [`whitted::job::counter_entries`], where the header is written): a merged image's
@@ -79,14 +86,13 @@ impl Part {
     }
 
     /// What identifies the render it belongs to: every entry but those of [`PER_PART`],
-    /// [`PER_FRAME`], the counters and times, with the size and the channels.
+    /// the counters and times (and [`PER_FRAME`]'s for a frame), with the size and the
+    /// channels.
     fn identity(&self) -> BTreeMap<String, String> {
-        let mut id: BTreeMap<String, String> = self
-            .entries
-            .iter()
-            .filter(|(k, _)| !is_per_part(k) && !PER_FRAME.contains(&k.as_str()))
-            .map(|(k, v)| (k.clone(), v.clone()))
-            .collect();
+        let frame = self.entries.contains_key("frame");
+        let varies = |k: &str| is_per_part(k) || (frame && PER_FRAME.contains(&k));
+        let mut id: BTreeMap<String, String> =
+            self.entries.iter().filter(|(k, _)| !varies(k)).map(|(k, v)| (k.clone(), v.clone())).collect();
         id.insert("displayWindow".into(), format!("{}x{}", self.display.0, self.display.1));
         let channels: Vec<String> =
             self.channels.iter().map(|(n, half)| format!("{n}:{}", if *half { "half" } else { "float" })).collect();

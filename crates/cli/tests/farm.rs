@@ -131,6 +131,37 @@ fn seven_tiles_merge_into_the_whole_render_exactly() {
     }
 }
 
+/// Under ambient occlusion, a tile that sees only the background traces no occlusion
+/// ray, yet says the distance the others used: the tiles merge into the whole render,
+/// header and all.
+#[test]
+fn tiles_without_occlusion_rays_belong_to_an_occlusion_render() {
+    let dir = scratch("farm_occlusion");
+    let scene = scene_path("analytic_sphere");
+    let extra = ["--ambient", "occlusion", "--ao-samples", "2"];
+    let whole = dir.join("whole.exr");
+    render(&scene, &extra, &whole, &dir);
+    let mut tiles = Vec::new();
+    for i in 1..=10 {
+        let tile = dir.join(format!("t{i}.exr"));
+        render(&scene, &[&extra[..], &["--tile", &format!("{i}/10")]].concat(), &tile, &dir);
+        tiles.push(tile.to_str().unwrap().to_string());
+    }
+    // The top band misses the sphere.
+    let top = header(&dir.join("t1.exr")).2;
+    assert_eq!(top["occlusionRays"], "0");
+    assert_eq!(top["aoDistance"], header(&whole).2["aoDistance"]);
+    let merged = dir.join("merged.exr");
+    let mut args = vec!["merge"];
+    args.extend(tiles.iter().map(String::as_str));
+    args.extend(["-o", merged.to_str().unwrap()]);
+    assert_success(&whitted(&args, &dir));
+    assert!(channels(&merged) == channels(&whole), "merged channels differ from the whole render");
+    assert_eq!(without_run_entries(header(&merged).2), without_run_entries(header(&whole).2));
+    let out = whitted(&["check", dir.to_str().unwrap()], &dir);
+    assert_success(&out);
+}
+
 /// A region that is not whole rows, in float16 and PIZ (the other encoder) and in
 /// ZIP with its first row inside a 16-row block: the crop of the whole render, in every
 /// channel; OpenEXR's own tools see both windows; a PNG of it is the crop of the PNG.
@@ -225,6 +256,8 @@ fn merge_refuses_what_is_not_one_render() {
     tile(2, "seed.exr", &["--seed", "1"]);
     tile(2, "spp.exr", &["--spp", "4"]);
     tile(2, "layers.exr", &["--aov", "Z"]);
+    tile(2, "time.exr", &["--time", "0.5"]);
+    tile(2, "background.exr", &["--background", "1,0,0"]);
     let mut a = vec!["render", "SCENE", "--width", "64", "--height", "48", "--spp", "2", "--tile", "2/3"];
     let mirrors = scene_path("mirrors");
     a[1] = mirrors.to_str().unwrap();
@@ -241,6 +274,11 @@ fn merge_refuses_what_is_not_one_render() {
         ("spp.exr", "spp.exr: not part of the same render as t1.exr: another spp (4, not 2)"),
         ("scene.exr", "scene.exr: not part of the same render as t1.exr: another scene file (content hash"),
         ("layers.exr", "layers.exr: not part of the same render as t1.exr: layers \"Z\", not"),
+        ("time.exr", "time.exr: not part of the same render as t1.exr: time \"0.5\", not \"rest pose\""),
+        (
+            "background.exr",
+            "background.exr: not part of the same render as t1.exr: background \"1 0 0\", not \"0 0 0\"",
+        ),
         ("t1.exr", "t1.exr: named twice among the parts"),
         ("partial.exr", "partial.exr: a partial image (stopped by --time-limit 0.001s"),
     ] {
@@ -280,6 +318,23 @@ fn merge_refuses_what_is_not_one_render() {
     assert_success(&whitted(&[&external[..], &["--tile", "2/2", "-o", "e2.exr"]].concat(), &dir));
     let expected = "e2.exr: not part of the same render as e1.exr: other buffers or images beside the scene file";
     assert_clean_failure(&["merge", "e1.exr", "e2.exr", "-o", "e.exr"], &dir, expected);
+
+    // Two nodes of one glTF camera, the second 0.3 to the right: `--camera 0` and
+    // `--camera 1` give the same camera entry but not the same pose.
+    let mut nodes = gltf["nodes"].as_array().unwrap().clone();
+    let mut moved = nodes.iter().find(|n| n.get("camera").is_some()).unwrap().clone();
+    moved["translation"][0] = serde_json::json!(0.3);
+    nodes.push(moved);
+    let n = nodes.len() - 1;
+    gltf["nodes"] = serde_json::Value::Array(nodes);
+    gltf["scenes"][0]["nodes"].as_array_mut().unwrap().push(serde_json::json!(n));
+    std::fs::write(dir.join("cameras.gltf"), serde_json::to_vec(&gltf).unwrap()).unwrap();
+    let cameras = ["render", "cameras.gltf", "--width", "64", "--height", "48", "--spp", "2", "-q"];
+    assert_success(&whitted(&[&cameras[..], &["--tile", "1/2", "-o", "c1.exr"]].concat(), &dir));
+    assert_success(&whitted(&[&cameras[..], &["--tile", "2/2", "--camera", "1", "-o", "c2.exr"]].concat(), &dir));
+    let expected = "c2.exr: not part of the same render as c1.exr: cameraPose \"position 0.3";
+    assert_clean_failure(&["merge", "c1.exr", "c2.exr", "-o", "c.exr"], &dir, expected);
+
     let out = whitted(&["merge", "t3.exr", "t1.exr", "t2.exr", "-o", "m.exr"], &dir);
     assert_success(&out);
     assert!(String::from_utf8_lossy(&out.stdout).contains("m.exr: 64x48 merged from 3 parts"));

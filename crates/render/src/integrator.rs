@@ -229,7 +229,8 @@ pub struct Rendered {
     pub render_time: Duration,
     /// The bounce limit actually used (0 when nothing reflects).
     pub max_depth: u32,
-    /// How far occlusion rays looked ([`Settings::ao_distance`] resolved), when any did.
+    /// How far occlusion rays look ([`Settings::ao_distance`] resolved), when occlusion is
+    /// measured (by `--ambient occlusion` or the occlusion layer).
     pub ao_distance: Option<f32>,
     /// The rows rendered, as sorted ranges `[start, end)` of the whole image's rows: all
     /// of the film's, unless `stop` asked the render to end early. The other rows hold
@@ -338,7 +339,9 @@ pub fn render_until(
         sum += c;
         sum
     });
-    let ao_distance = (counters.occlusion_rays > 0).then_some(tracer.ao_distance);
+    // Whenever occlusion is measured, whether or not this region's rays found a surface
+    // to measure it at: the parts of one render must say the same.
+    let ao_distance = measures_occlusion.then_some(tracer.ao_distance);
     let mut ranges: Vec<(u32, u32)> = rendered_rows.into_inner().unwrap_or_else(|e| e.into_inner());
     ranges.sort_unstable();
     let mut rows_rendered: Vec<(u32, u32)> = Vec::new();

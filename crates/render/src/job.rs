@@ -882,6 +882,13 @@ fn provenance(job: &Job, prepared: &Prepared, s: &Summary) -> Provenance {
     p.push("falloff", job.falloff.name());
     p.push("spot", job.cone.name());
     p.push("camera", format!("{} ({projection})", camera.name));
+    let v = |v: Vec3| format!("{} {} {}", v.x, v.y, v.z);
+    p.push(
+        "cameraPose",
+        format!("position {}, forward {}, up {}", v(camera.position), v(camera.forward), v(camera.up)),
+    );
+    let b = prepared.scene.background;
+    p.push("background", format!("{} {} {}", b.r, b.g, b.b));
     p.push("minThroughput", settings.min_throughput.to_string());
     p.push("rouletteFrom", settings.roulette_from.map_or("off".into(), |d| d.to_string()));
     p.push(TIME_KEYS[0], format!("{:.6}", s.bvh.build_time.as_secs_f64()));
