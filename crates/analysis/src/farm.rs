@@ -283,20 +283,16 @@ pub fn merge(
                 output.display()
             )));
         };
-        let missing: Vec<u32> = (a..=b).filter(|f| !by_frame.contains_key(&Some(*f))).collect();
-        if !missing.is_empty() {
-            return Err(Error::Merge(format!(
-                "no parts for {} of {a}-{b}: {}",
-                count(missing.len(), "frame"),
-                ranges(&missing)
-            )));
+        let (n, missing) = missing_frames((a, b), by_frame.keys().flatten().copied());
+        if n > 0 {
+            return Err(Error::Merge(format!("no parts for {} of {a}-{b}: {}", count(n, "frame"), ranges(&missing))));
         }
     } else if by_frame.len() > 1 {
         let frames: Vec<u32> = by_frame.keys().flatten().copied().collect();
         return Err(Error::Options(format!(
             "the parts are of {} frames ({}): name the output with a '#' run for the frame number (full.####.exr)",
             by_frame.len(),
-            ranges(&frames)
+            ranges(&spans(&frames))
         )));
     }
     for group in by_frame.values() {
@@ -454,19 +450,45 @@ fn count(n: usize, thing: &str) -> String {
     format!("{n} {thing}{}", if n == 1 { "" } else { "s" })
 }
 
-/// Sorted numbers as ranges: `1-3, 5, 7-8`.
-fn ranges(numbers: &[u32]) -> String {
-    let mut out: Vec<String> = Vec::new();
-    let mut i = 0;
-    while i < numbers.len() {
-        let mut j = i;
-        while j + 1 < numbers.len() && numbers[j + 1] == numbers[j] + 1 {
-            j += 1;
+/// Sorted numbers as runs of consecutive ones, `(first, last)`.
+fn spans(numbers: &[u32]) -> Vec<(u32, u32)> {
+    let mut out: Vec<(u32, u32)> = Vec::new();
+    for &n in numbers {
+        match out.last_mut() {
+            Some((_, last)) if last.checked_add(1) == Some(n) => *last = n,
+            _ => out.push((n, n)),
         }
-        out.push(if j > i { format!("{}-{}", numbers[i], numbers[j]) } else { numbers[i].to_string() });
-        i = j + 1;
     }
-    out.join(", ")
+    out
+}
+
+/// Runs as text: `1-3, 5, 7-8`.
+fn ranges(spans: &[(u32, u32)]) -> String {
+    let text = |&(a, b): &(u32, u32)| if a == b { a.to_string() } else { format!("{a}-{b}") };
+    spans.iter().map(text).collect::<Vec<_>>().join(", ")
+}
+
+/// How many frames of `first..=last` are not in `present` (sorted), and their runs. It
+/// walks the frames present, not the range: `--frames 0-4294967295` costs what the
+/// folder holds.
+fn missing_frames((first, last): (u32, u32), present: impl Iterator<Item = u32>) -> (usize, Vec<(u32, u32)>) {
+    let mut runs = Vec::new();
+    let mut next = Some(first);
+    for f in present.filter(|f| (first..=last).contains(f)) {
+        if let Some(n) = next
+            && n < f
+        {
+            runs.push((n, f - 1));
+        }
+        next = f.checked_add(1);
+    }
+    if let Some(n) = next
+        && n <= last
+    {
+        runs.push((n, last));
+    }
+    let n = runs.iter().map(|&(a, b)| (b - a) as usize + 1).sum();
+    (n, runs)
 }
 
 /// What [`check`] found in a folder.
@@ -571,9 +593,9 @@ fn check_render(render: &[Part], frames: Option<(u32, u32)>, lines: &mut Vec<Str
         by_frame.entry(part.frame()).or_default().push(part);
     }
     if let Some((a, b)) = frames {
-        let missing: Vec<u32> = (a..=b).filter(|f| !by_frame.contains_key(&Some(*f))).collect();
-        if !missing.is_empty() {
-            problems.push(format!("{} of {a}-{b} missing: {}", count(missing.len(), "frame"), ranges(&missing)));
+        let (n, missing) = missing_frames((a, b), by_frame.keys().flatten().copied());
+        if n > 0 {
+            problems.push(format!("{} of {a}-{b} missing: {}", count(n, "frame"), ranges(&missing)));
         }
     }
     for (frame, group) in by_frame {
@@ -625,8 +647,19 @@ mod tests {
 
     #[test]
     fn numbers_read_as_ranges() {
-        assert_eq!(ranges(&[1, 2, 3, 5, 7, 8]), "1-3, 5, 7-8");
-        assert_eq!(ranges(&[4]), "4");
+        assert_eq!(ranges(&spans(&[1, 2, 3, 5, 7, 8])), "1-3, 5, 7-8");
+        assert_eq!(ranges(&spans(&[4])), "4");
+        assert_eq!(ranges(&spans(&[u32::MAX - 1, u32::MAX])), "4294967294-4294967295");
         assert_eq!(ranges(&[]), "");
+    }
+
+    #[test]
+    fn missing_frames_are_the_range_less_those_present() {
+        assert_eq!(missing_frames((0, 11), [0, 1, 2, 5, 11].into_iter()), (7, vec![(3, 4), (6, 10)]));
+        assert_eq!(missing_frames((3, 5), [0, 9].into_iter()), (3, vec![(3, 5)]));
+        assert_eq!(missing_frames((3, 5), [3, 4, 5].into_iter()), (0, vec![]));
+        // The whole of u32: the frames present cost, not the range.
+        let (n, runs) = missing_frames((0, u32::MAX), [0, 7, u32::MAX].into_iter());
+        assert_eq!((n, runs), (u32::MAX as usize - 2, vec![(1, 6), (8, u32::MAX - 1)]));
     }
 }

@@ -777,8 +777,8 @@ fn render_frames(mut job: Job, first: u32, last: u32, fps: f64, quiet: bool) -> 
         if !quiet {
             eprintln!(
                 "whitted: frame {number} ({} of {}), t = {:.4} s",
-                number - first + 1,
-                last - first + 1,
+                u64::from(number - first) + 1,
+                u64::from(last - first) + 1,
                 frame.time()
             );
         }
