@@ -44,6 +44,10 @@ pub enum Error {
     /// An output folder that cannot be made.
     #[error("{}: cannot make the output folder", path.display())]
     Folder { path: PathBuf, source: std::io::Error },
+    /// A folder to read (`check`'s) that is missing, not a folder, or unreadable: bad
+    /// input, as a missing scene file is.
+    #[error("{}: cannot list the folder", path.display())]
+    ListFolder { path: PathBuf, source: std::io::Error },
     /// The closed-form image does not apply to the scene.
     #[error("{scene}: {problem}")]
     NotAnalytic { scene: String, problem: String },

@@ -535,7 +535,7 @@ impl Check {
 /// # Errors
 /// When the folder cannot be listed.
 pub fn check(dir: &Path, frames: Option<(u32, u32)>) -> Result<Check, Error> {
-    let entries = std::fs::read_dir(dir).map_err(|source| Error::Folder { path: dir.into(), source })?;
+    let entries = std::fs::read_dir(dir).map_err(|source| Error::ListFolder { path: dir.into(), source })?;
     let mut files: Vec<PathBuf> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")))

@@ -64,6 +64,7 @@ fn exit_codes_are_the_documented_ones() {
         (1, vec!["diff", "not.exr", "a.exr"]),
         (1, vec!["merge", "a.exr", "b.exr", "-o", "m.exr"]),
         (1, vec!["check", "."]),
+        (1, vec!["check", "no-such-folder"]),
         (2, render(&["--no-such-flag"])),
         (2, vec!["render", cornell, "--width", "0", "-q"]),
         (2, render(&["--camera", "9"])),
