@@ -40,8 +40,10 @@ render=("$whitted" render "$scene" "${size[@]}" --spp "$spp" --fps 24 --threads 
 
 start=$EPOCHREALTIME
 # One job per frame and tile: {1} the frame, {2} the tile. --halt now,fail=1 stops at
-# the first failed job; --joblog records each job's time and exit code.
-parallel --jobs "$jobs" --halt now,fail=1 --joblog "$out/jobs.log" \
+# the first failed job; --joblog records each job's time and exit code. --quote passes
+# each word as it is (parallel runs the command through a shell): a checkout whose path
+# has a space works.
+parallel --quote --jobs "$jobs" --halt now,fail=1 --joblog "$out/jobs.log" \
   "${render[@]}" --frames {1}-{1} --tile {2}/"$tiles" -o "parts/t{2}.####.exr" \
   ::: $(seq "$first" "$last") ::: $(seq 1 "$tiles") >/dev/null
 split=$(awk "BEGIN {print $EPOCHREALTIME - $start}")

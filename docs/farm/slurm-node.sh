@@ -145,7 +145,8 @@ pgrep -x slurmd >/dev/null || slurmd || die "slurmd failed to start"
 # 5. Wait until the node is schedulable.
 state=
 for _ in $(seq 60); do
-  state=$(sinfo -h -n "$NODE" -o '%T' 2>/dev/null | head -n1)
+  # Until slurmctld answers, sinfo fails: under pipefail that must not end the script.
+  state=$(sinfo -h -n "$NODE" -o '%T' 2>/dev/null | head -n1) || state=
   case $state in idle|mixed|allocated|completing) break ;; esac
   sleep 1
 done

@@ -40,7 +40,7 @@ sbatch --array=1-"$n_tasks" --cpus-per-task=1 --wait --quiet "$here/render.sbatc
   { echo "slurm: a task failed; its log is in $out/logs" >&2; exit 1; }
 split=$(awk "BEGIN {print $EPOCHREALTIME - $start}")
 printf 'slurm: array of %d tasks (%s frames x %d tiles) on %d CPUs: %.1f s\n' \
-  "$n_tasks" "$frames" "$tiles" "$(sinfo -h -o %C | awk -F/ '{print $4}')" "$split"
+  "$n_tasks" "$frames" "$tiles" "$(sinfo -h -o %C | head -n1 | awk -F/ '{print $4}')" "$split"
 
 "$whitted" check parts --frames "$frames" | tail -1
 "$whitted" merge parts/*.exr --frames "$frames" -o "merged.####.exr" | tail -1
