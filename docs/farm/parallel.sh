@@ -25,8 +25,10 @@ out=${OUT:-$root/target/farm/parallel}
 export DEBIAN_FRONTEND=noninteractive
 command -v parallel >/dev/null || {
   echo "parallel.sh: installing GNU parallel (Debian package parallel)"
-  apt-get install -y --no-install-recommends parallel >/dev/null ||
-    { apt-get update >/dev/null && apt-get install -y --no-install-recommends parallel >/dev/null; }
+  log=/tmp/parallel-apt.log
+  apt-get install -y --no-install-recommends parallel >"$log" 2>&1 ||
+    { apt-get update >>"$log" 2>&1 && apt-get install -y --no-install-recommends parallel >>"$log" 2>&1; } ||
+    { tail -n 20 "$log" >&2; echo "parallel.sh: apt-get install parallel failed" >&2; exit 1; }
 }
 whitted=$root/target/release/whitted
 [ -x "$whitted" ] || (cd "$root" && cargo build --release --quiet)
