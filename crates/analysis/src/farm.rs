@@ -205,6 +205,15 @@ fn mismatch(first: &Part, part: &Part) -> Option<String> {
     })
 }
 
+/// How `part` differs from `first`, a part of the same frame, in what follows from the
+/// frame's time ([`PER_FRAME`]): `None` when they agree. (Parts of different frames
+/// differ there; parts of one frame must not: two camera nodes differ only in the pose.)
+fn frame_mismatch(first: &Part, part: &Part) -> Option<String> {
+    let key = PER_FRAME.iter().find(|k| first.get(k) != part.get(k))?;
+    let (was, is) = (first.get(key).unwrap_or("nothing"), part.get(key).unwrap_or("nothing"));
+    Some(format!("{key} {is:?}, not {was:?}"))
+}
+
 /// What [`merge`] wrote.
 pub struct Merged {
     /// Each merged image: its file, size, parts and primary rays.
@@ -296,6 +305,12 @@ pub fn merge(
         )));
     }
     for group in by_frame.values() {
+        for part in group {
+            if let Some(different) = frame_mismatch(group[0], part) {
+                let problem = format!("not part of the same frame as {}: {different}", group[0].path.display());
+                return Err(Error::Part { path: part.path.clone(), problem });
+            }
+        }
         coverage(group)?;
     }
     // Decoded and written one frame at a time: at most one frame's parts and image are held.
@@ -600,6 +615,15 @@ fn check_render(render: &[Part], frames: Option<(u32, u32)>, lines: &mut Vec<Str
     }
     for (frame, group) in by_frame {
         let label = frame.map_or_else(|| "image".to_string(), |f| format!("frame {f}"));
+        for p in &group {
+            if let Some(different) = frame_mismatch(group[0], p) {
+                problems.push(format!(
+                    "{label}: {} is not of the same frame as {}: {different}",
+                    p.name(),
+                    group[0].name()
+                ));
+            }
+        }
         for p in group.iter().filter(|p| p.get("partial").is_some()) {
             problems.push(format!("{label}: {} is a partial image ({})", p.name(), p.get("partial").unwrap_or("")));
         }

@@ -334,6 +334,14 @@ fn merge_refuses_what_is_not_one_render() {
     assert_success(&whitted(&[&cameras[..], &["--tile", "2/2", "--camera", "1", "-o", "c2.exr"]].concat(), &dir));
     let expected = "c2.exr: not part of the same render as c1.exr: cameraPose \"position 0.3";
     assert_clean_failure(&["merge", "c1.exr", "c2.exr", "-o", "c.exr"], &dir, expected);
+    // The same as tiles of one frame of `--frames`, where the pose may change from
+    // frame to frame: the parts of one frame must still agree.
+    let frame = ["--frames", "3-3", "--fps", "24"];
+    assert_success(&whitted(&[&cameras[..], &frame, &["--tile", "1/2", "-o", "f1.####.exr"]].concat(), &dir));
+    let second = ["--tile", "2/2", "--camera", "1", "-o", "f2.####.exr"];
+    assert_success(&whitted(&[&cameras[..], &frame, &second].concat(), &dir));
+    let expected = "f2.0003.exr: not part of the same frame as f1.0003.exr: cameraPose \"position 0.3";
+    assert_clean_failure(&["merge", "f1.0003.exr", "f2.0003.exr", "-o", "f.exr"], &dir, expected);
 
     let out = whitted(&["merge", "t3.exr", "t1.exr", "t2.exr", "-o", "m.exr"], &dir);
     assert_success(&out);
