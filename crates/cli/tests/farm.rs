@@ -320,7 +320,7 @@ fn merge_refuses_what_is_not_one_render() {
     assert_clean_failure(&["merge", "e1.exr", "e2.exr", "-o", "e.exr"], &dir, expected);
 
     // Two nodes of one glTF camera, the second 0.3 to the right: `--camera 0` and
-    // `--camera 1` give the same camera entry but not the same pose.
+    // `--camera 1` give the same camera entry but not the same index or pose.
     let mut nodes = gltf["nodes"].as_array().unwrap().clone();
     let mut moved = nodes.iter().find(|n| n.get("camera").is_some()).unwrap().clone();
     moved["translation"][0] = serde_json::json!(0.3);
@@ -332,7 +332,7 @@ fn merge_refuses_what_is_not_one_render() {
     let cameras = ["render", "cameras.gltf", "--width", "64", "--height", "48", "--spp", "2", "-q"];
     assert_success(&whitted(&[&cameras[..], &["--tile", "1/2", "-o", "c1.exr"]].concat(), &dir));
     assert_success(&whitted(&[&cameras[..], &["--tile", "2/2", "--camera", "1", "-o", "c2.exr"]].concat(), &dir));
-    let expected = "c2.exr: not part of the same render as c1.exr: cameraPose \"position 0.3";
+    let expected = "c2.exr: not part of the same render as c1.exr: cameraIndex \"1\", not \"0\"";
     assert_clean_failure(&["merge", "c1.exr", "c2.exr", "-o", "c.exr"], &dir, expected);
     // The same as tiles of one frame of `--frames`, where the pose may change from
     // frame to frame: the parts of one frame must still agree.
@@ -340,8 +340,16 @@ fn merge_refuses_what_is_not_one_render() {
     assert_success(&whitted(&[&cameras[..], &frame, &["--tile", "1/2", "-o", "f1.####.exr"]].concat(), &dir));
     let second = ["--tile", "2/2", "--camera", "1", "-o", "f2.####.exr"];
     assert_success(&whitted(&[&cameras[..], &frame, &second].concat(), &dir));
-    let expected = "f2.0003.exr: not part of the same frame as f1.0003.exr: cameraPose \"position 0.3";
+    let expected = "f2.0003.exr: not part of the same render as f1.0003.exr: cameraIndex \"1\", not \"0\"";
     assert_clean_failure(&["merge", "f1.0003.exr", "f2.0003.exr", "-o", "f.exr"], &dir, expected);
+    // Tiles of one frame whose occlusion distances differ (one given, one a tenth of the
+    // posed scene's size, which may change from frame to frame): two renders.
+    let occlusion = ["--frames", "3-3", "--fps", "24", "--ambient", "occlusion", "--ao-samples", "1"];
+    let given = ["--ao-distance", "0.5", "--tile", "1/2", "-o", "a1.####.exr"];
+    assert_success(&whitted(&[&cameras[..], &occlusion, &given].concat(), &dir));
+    assert_success(&whitted(&[&cameras[..], &occlusion, &["--tile", "2/2", "-o", "a2.####.exr"]].concat(), &dir));
+    let expected = "a2.0003.exr: not part of the same frame as a1.0003.exr: aoDistance";
+    assert_clean_failure(&["merge", "a1.0003.exr", "a2.0003.exr", "-o", "a.exr"], &dir, expected);
 
     let out = whitted(&["merge", "t3.exr", "t1.exr", "t2.exr", "-o", "m.exr"], &dir);
     assert_success(&out);

@@ -882,6 +882,7 @@ fn provenance(job: &Job, prepared: &Prepared, s: &Summary) -> Provenance {
     p.push("falloff", job.falloff.name());
     p.push("spot", job.cone.name());
     p.push("camera", format!("{} ({projection})", camera.name));
+    p.push("cameraIndex", job.camera.to_string());
     let v = |v: Vec3| format!("{} {} {}", v.x, v.y, v.z);
     p.push(
         "cameraPose",
