@@ -53,6 +53,23 @@ fn without_run_entries(mut entries: BTreeMap<String, String>) -> BTreeMap<String
     entries
 }
 
+/// A copy of the EXR at `path` at `out`, its header's `whitted/{key}` set to `value`.
+fn with_entry(path: &Path, key: &str, value: &str, out: &Path) {
+    use exr::prelude::{ReadChannels, ReadLayers, WritableImage};
+    let mut image = exr::prelude::read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .all_layers()
+        .all_attributes()
+        .from_file(path)
+        .unwrap();
+    let name = exr::meta::attribute::Text::from(format!("whitted/{key}").as_str());
+    let text = exr::meta::attribute::AttributeValue::Text(exr::meta::attribute::Text::from(value));
+    image.layer_data[0].attributes.other.insert(name, text);
+    image.write().to_file(out).unwrap();
+}
+
 /// The crop `(x0, y0, w, h)` of an image `width` wide, row by row.
 fn crop(values: &[u32], width: usize, (x0, y0, w, h): (usize, usize, usize, usize)) -> Vec<u32> {
     (y0..y0 + h).flat_map(|y| values[y * width + x0..y * width + x0 + w].iter().copied()).collect()
@@ -348,8 +365,17 @@ fn merge_refuses_what_is_not_one_render() {
     let given = ["--ao-distance", "0.5", "--tile", "1/2", "-o", "a1.####.exr"];
     assert_success(&whitted(&[&cameras[..], &occlusion, &given].concat(), &dir));
     assert_success(&whitted(&[&cameras[..], &occlusion, &["--tile", "2/2", "-o", "a2.####.exr"]].concat(), &dir));
-    let expected = "a2.0003.exr: not part of the same frame as a1.0003.exr: aoDistance";
+    let expected = "a2.0003.exr: not part of the same render as a1.0003.exr: aoDistanceGiven";
     assert_clean_failure(&["merge", "a1.0003.exr", "a2.0003.exr", "-o", "a.exr"], &dir, expected);
+    // Tiles of one frame that agree in every setting but not in the pose they came to (a
+    // farm of two kinds of machine rounding apart; here a header edited by hand): merge
+    // compares the parts of one frame in the per-frame entries too.
+    assert_success(&whitted(&[&cameras[..], &occlusion, &["--tile", "1/2", "-o", "a1.####.exr"]].concat(), &dir));
+    assert_success(&whitted(&["merge", "a1.0003.exr", "a2.0003.exr", "-o", "a.exr"], &dir));
+    let edited = dir.join("a3.0003.exr");
+    with_entry(&dir.join("a2.0003.exr"), "cameraPose", "position 0 1 3.9000001, forward 0 0 -1, up 0 1 0", &edited);
+    let expected = "a3.0003.exr: not part of the same frame as a1.0003.exr: cameraPose \"position 0 1 3.9000001";
+    assert_clean_failure(&["merge", "a1.0003.exr", "a3.0003.exr", "-o", "b.exr"], &dir, expected);
 
     let out = whitted(&["merge", "t3.exr", "t1.exr", "t2.exr", "-o", "m.exr"], &dir);
     assert_success(&out);

@@ -879,6 +879,11 @@ fn provenance(job: &Job, prepared: &Prepared, s: &Summary) -> Provenance {
     p.push("ambient", format!("{:?}", settings.ambient).to_lowercase());
     p.push("aoSamples", settings.ao_samples.to_string());
     p.push("aoDistance", s.ao_distance.map_or("none (no occlusion measured)".into(), |d| d.to_string()));
+    // What was asked, beside what it came to: a frame's default distance follows its pose.
+    p.push(
+        "aoDistanceGiven",
+        settings.ao_distance.map_or("no (a tenth of the posed scene's size)".into(), |d| d.to_string()),
+    );
     p.push("falloff", job.falloff.name());
     p.push("spot", job.cone.name());
     p.push("camera", format!("{} ({projection})", camera.name));
