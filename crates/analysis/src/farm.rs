@@ -29,12 +29,14 @@ pub const PER_PART: [&str; 8] =
     ["commandLine", "scene", "region", "tile", "partial", "mergedFrom", "partCommandLine", "frames"];
 
 /// The entries that differ from frame to frame of one animation render: the frame, and
-/// what follows from its time (the pose: the camera's, and the occlusion distance, which
-/// is a tenth of the posed scene's bounds unless `--ao-distance` gives it). For frames of
-/// `--frames` they are functions of the frame and of the entries that must agree (the
-/// scene's hash, `fps`, the camera); for images without a `frame`, they must agree too:
-/// a part at `--time 0.1` and one at `--time 0.9` are two renders.
-pub const PER_FRAME: [&str; 4] = ["frame", "time", "cameraPose", "aoDistance"];
+/// what follows from its time (the pose: the camera's; the occlusion distance, a tenth
+/// of the posed scene's bounds unless `--ao-distance` gives it; the background, a grey
+/// from the posed scene's bounds and lights for a scene in viewer units that sets none).
+/// For frames of `--frames` they are functions of the frame and of the entries that must
+/// agree (the scene's hash, `fps`, the camera, `aoDistanceGiven`, `backgroundGiven`);
+/// for images without a `frame`, they must agree too: a part at `--time 0.1` and one at
+/// `--time 0.9` are two renders.
+pub const PER_FRAME: [&str; 5] = ["frame", "time", "cameraPose", "aoDistance", "background"];
 
 /// Whether a header entry is one of the counters or times a render records (the list
 /// is [`whitted::job::counter_entries`], where the header is written): a merged image's
@@ -71,7 +73,8 @@ impl Part {
     /// The frames its job rendered, `(first, last)`.
     pub fn frames(&self) -> Option<(u32, u32)> {
         let (a, b) = self.get("frames")?.split_once('-')?;
-        Some((a.parse().ok()?, b.parse().ok()?))
+        let (a, b) = (a.parse().ok()?, b.parse().ok()?);
+        (a <= b).then_some((a, b))
     }
 
     /// `(index, count)` for a tile of `render --tile`.
@@ -240,7 +243,8 @@ impl Merged {
 /// Joins `parts`, regions of one render, into the whole image at `output` (a name with a
 /// run of `#` for parts of several frames: one image per frame). With a `#` run, every
 /// frame of `frames` must have parts (default: from the first to the last frame the
-/// parts' jobs rendered). Nothing is written unless every frame is whole.
+/// parts' jobs rendered), and parts of frames outside `frames` are left out. Nothing is
+/// written unless every frame is whole.
 ///
 /// # Errors
 /// [`Error::Part`] naming a part of another render, a partial one, or two that overlap;
@@ -280,11 +284,16 @@ pub fn merge(
             return Err(Error::Part { path: part.path.clone(), problem });
         }
     }
+    let pattern = whitted::farm::has_frame_pattern(output);
+    // With --frames, the frames asked for: parts of others (a folder's `*.exr`) are left.
+    let asked = |part: &&Part| match (pattern, frames, part.frame()) {
+        (true, Some((a, b)), Some(f)) => (a..=b).contains(&f),
+        _ => true,
+    };
     let mut by_frame: BTreeMap<Option<u32>, Vec<&Part>> = BTreeMap::new();
-    for part in &parts {
+    for part in parts.iter().filter(asked) {
         by_frame.entry(part.frame()).or_default().push(part);
     }
-    let pattern = whitted::farm::has_frame_pattern(output);
     if pattern {
         let Some((a, b)) = frames.or_else(|| frame_span(&parts)) else {
             return Err(Error::Options(format!(
@@ -578,6 +587,11 @@ pub fn check(dir: &Path, frames: Option<(u32, u32)>) -> Result<Check, Error> {
     // not the folder's render.
     if let Some(main) = renders.first() {
         check_render(main, frames, &mut lines, &mut problems);
+    } else if let Some((a, b)) = frames {
+        // A farm whose jobs all failed leaves an empty folder: every frame is missing.
+        problems.push(format!("{} of {a}-{b} missing: {a}-{b}", count(b as usize - a as usize + 1, "frame")));
+    } else if problems.is_empty() {
+        problems.push("no image whitted rendered".into());
     }
     for render in renders.iter().skip(1) {
         let names: Vec<String> = render.iter().map(Part::name).collect();

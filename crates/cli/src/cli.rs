@@ -206,8 +206,9 @@ struct MergeArgs {
     /// frame number (full.####.exr).
     #[arg(short = 'o', long = "output", value_name = "FULL.exr")]
     output: PathBuf,
-    /// With a '#' run in -o: the frames that must all have parts. Default: from the
-    /// first to the last frame the parts' jobs rendered.
+    /// With a '#' run in -o: the frames to merge, which must all have parts (parts of
+    /// other frames are left out). Default: from the first to the last frame the parts'
+    /// jobs rendered.
     #[arg(long, value_name = "A-B", value_parser = parse_frames)]
     frames: Option<(u32, u32)>,
 }

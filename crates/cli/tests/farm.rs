@@ -434,6 +434,22 @@ fn frames_render_to_numbered_files_and_check_lists_what_is_missing() {
     }
     let a = merge(&parts, "full.exr");
     assert_clean_failure(&a.iter().map(String::as_str).collect::<Vec<_>>(), &dir, "name the output with a '#' run");
+    // --frames merges the frames asked for, and leaves the other parts out.
+    std::fs::create_dir_all(dir.join("some")).unwrap();
+    let a = [merge(&parts, "some/m.####.exr"), vec!["--frames".into(), "1-2".into()]].concat();
+    assert_success(&whitted(&a.iter().map(String::as_str).collect::<Vec<_>>(), &dir));
+    let mut written: Vec<String> =
+        std::fs::read_dir(dir.join("some")).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    written.sort();
+    assert_eq!(written, ["m.0001.exr", "m.0002.exr"]);
+    // An empty folder (every job failed) is not a complete render.
+    std::fs::create_dir_all(dir.join("empty")).unwrap();
+    let out = whitted(&["check", "empty", "--frames", "0-3"], &dir);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("4 frames of 0-3 missing: 0-3"));
+    let out = whitted(&["check", "empty"], &dir);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("no image whitted rendered"));
 
     let check = |expected: &[&str]| {
         let out = whitted(&["check", "parts"], &dir);
@@ -459,4 +475,25 @@ fn frames_render_to_numbered_files_and_check_lists_what_is_missing() {
     let a = merge(&parts, "again.####.exr");
     assert_clean_failure(&a.iter().map(String::as_str).collect::<Vec<_>>(), &dir, "no parts for 1 frame of 0-3: 3");
     assert!(!dir.join("again.0000.exr").exists());
+
+    // The scene in viewer units (no whitted_phong, no background of its own), its light
+    // the node that moves: whitted's default grey follows the posed light and bounds, so
+    // the background differs from frame to frame, and the frames are one render still.
+    let mut gltf: serde_json::Value = serde_json::from_slice(&std::fs::read(&scene).unwrap()).unwrap();
+    for material in gltf["materials"].as_array_mut().unwrap() {
+        material.as_object_mut().unwrap().remove("extras");
+    }
+    gltf["scenes"][0]["extras"]["whitted"].as_object_mut().unwrap().remove("background");
+    let light = gltf["nodes"].as_array().unwrap().iter().position(|n| n["name"] == "ceiling_light").unwrap();
+    gltf["animations"][0]["channels"][0]["target"]["node"] = serde_json::json!(light);
+    std::fs::create_dir_all(dir.join("pbr")).unwrap();
+    std::fs::write(dir.join("pbr.gltf"), serde_json::to_vec(&gltf).unwrap()).unwrap();
+    let pbr = ["render", "pbr.gltf", "--width", "32", "--height", "24", "--frames", "0-2", "--fps", "4", "-q"];
+    assert_success(&whitted(&[&pbr[..], &["-o", "pbr/f.####.exr"]].concat(), &dir));
+    let backgrounds: Vec<String> =
+        (0..3).map(|f| header(&dir.join(format!("pbr/f.{f:04}.exr"))).2["background"].clone()).collect();
+    assert!(backgrounds[0] != backgrounds[1] && backgrounds[1] != backgrounds[2], "{backgrounds:?}");
+    let out = whitted(&["check", "pbr"], &dir);
+    assert_success(&out);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("nothing missing"));
 }

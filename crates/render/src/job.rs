@@ -895,6 +895,14 @@ fn provenance(job: &Job, prepared: &Prepared, s: &Summary) -> Provenance {
     );
     let b = prepared.scene.background;
     p.push("background", format!("{} {} {}", b.r, b.g, b.b));
+    // Where it came from: a default grey follows the posed scene, so it may change from
+    // frame to frame where a given one does not.
+    let from = match (job.background, prepared.scene.background_given) {
+        (Some(c), _) => format!("--background {} {} {}", c.r, c.g, c.b),
+        (None, true) => "by the scene".into(),
+        (None, false) => "no (whitted's default for the scene)".into(),
+    };
+    p.push("backgroundGiven", from);
     p.push("minThroughput", settings.min_throughput.to_string());
     p.push("rouletteFrom", settings.roulette_from.map_or("off".into(), |d| d.to_string()));
     p.push(TIME_KEYS[0], format!("{:.6}", s.bvh.build_time.as_secs_f64()));
