@@ -315,12 +315,8 @@ pub(crate) fn encode_parts(
     if !film.has_analysis() {
         return Err(exr::error::Error::Invalid("the film recorded the beauty only (FilmSpec::analysis false)".into()));
     }
-    let method = match options.compression {
-        ExrCompression::None => exr_write::Method::None,
-        ExrCompression::Rle => exr_write::Method::Rle,
-        ExrCompression::Zips => exr_write::Method::Zips,
-        ExrCompression::Zip => exr_write::Method::Zip,
-        ExrCompression::Piz => return encode_with_exr_crate(film, options, provenance).map(|bytes| vec![bytes]),
+    let Some(method) = options.compression.own_method() else {
+        return encode_with_exr_crate(film, options, provenance).map(|bytes| vec![bytes]);
     };
     let mut channels: Vec<exr_write::Channel> = BEAUTY
         .into_iter()
@@ -369,25 +365,9 @@ pub fn encode_planes(
     compression: ExrCompression,
     provenance: &Provenance,
 ) -> std::result::Result<Vec<Vec<u8>>, exr::error::Error> {
-    let method = match compression {
-        ExrCompression::None => exr_write::Method::None,
-        ExrCompression::Rle => exr_write::Method::Rle,
-        ExrCompression::Zips => exr_write::Method::Zips,
-        ExrCompression::Zip => exr_write::Method::Zip,
-        ExrCompression::Piz => {
-            let list = planes
-                .into_iter()
-                .map(|p| {
-                    let samples = if p.half {
-                        FlatSamples::F16(p.values.into_iter().map(|v| f16::from_f32(finite(v))).collect())
-                    } else {
-                        FlatSamples::F32(p.values.into_iter().map(finite).collect())
-                    };
-                    AnyChannel::new(p.name.as_str(), samples)
-                })
-                .collect();
-            return encode_channels(data, display, list, compression, provenance).map(|bytes| vec![bytes]);
-        }
+    let Some(method) = compression.own_method() else {
+        let list = planes.into_iter().map(|p| crate_channel(&p.name, p.values, p.half)).collect();
+        return encode_channels(data, display, list, compression, provenance).map(|bytes| vec![bytes]);
     };
     let channels = planes
         .into_iter()
@@ -415,6 +395,18 @@ fn attributes(provenance: &Provenance) -> Vec<(String, String)> {
 }
 
 impl ExrCompression {
+    /// The method of whitted's own writer ([`exr_write`]); `None` for PIZ, which it lacks
+    /// and the exr crate writes.
+    fn own_method(self) -> Option<exr_write::Method> {
+        Some(match self {
+            ExrCompression::None => exr_write::Method::None,
+            ExrCompression::Rle => exr_write::Method::Rle,
+            ExrCompression::Zips => exr_write::Method::Zips,
+            ExrCompression::Zip => exr_write::Method::Zip,
+            ExrCompression::Piz => return None,
+        })
+    }
+
     /// The method of an EXR file's `compression` attribute, when it is one whitted writes.
     pub fn from_exr(compression: Compression) -> Option<Self> {
         Some(match compression {
@@ -434,24 +426,26 @@ fn encode_with_exr_crate(
     options: &ExrOptions,
     provenance: &Provenance,
 ) -> std::result::Result<Vec<u8>, exr::error::Error> {
-    let channel = |(name, values): (String, Vec<f32>), half: bool| {
-        let samples = if half {
-            FlatSamples::F16(values.into_iter().map(|v| f16::from_f32(finite(v))).collect())
-        } else {
-            FlatSamples::F32(values.into_iter().map(finite).collect())
-        };
-        AnyChannel::new(name.as_str(), samples)
-    };
     let mut list: Vec<AnyChannel<FlatSamples>> = BEAUTY
         .into_iter()
-        .map(|(name, field)| {
-            channel((name.to_string(), film.pixels.iter().map(|p| field.of(p)).collect()), options.half)
-        })
+        .map(|(name, field)| crate_channel(name, film.pixels.iter().map(|p| field.of(p)).collect(), options.half))
         .collect();
     for aov in &options.aovs {
-        list.extend(aov.columns(film).into_iter().map(|c| channel(c, options.half && !aov.keeps_f32())));
+        let half = options.half && !aov.keeps_f32();
+        list.extend(aov.columns(film).into_iter().map(|(name, values)| crate_channel(&name, values, half)));
     }
     encode_channels(film.region(), film.full_size, list, options.compression, provenance)
+}
+
+/// A channel for the exr crate, in float16 or float32; non-finite values are written as
+/// 0 (the last guard, as in [`exr_write::encode`]).
+fn crate_channel(name: &str, values: Vec<f32>, half: bool) -> AnyChannel<FlatSamples> {
+    let samples = if half {
+        FlatSamples::F16(values.into_iter().map(|v| f16::from_f32(finite(v))).collect())
+    } else {
+        FlatSamples::F32(values.into_iter().map(finite).collect())
+    };
+    AnyChannel::new(name, samples)
 }
 
 /// Encodes float32 channels by name (each `width * height` values, row by row) as an
@@ -464,12 +458,7 @@ pub fn encode_columns(
     columns: Vec<(String, Vec<f32>)>,
     provenance: &Provenance,
 ) -> std::result::Result<Vec<u8>, exr::error::Error> {
-    let list = columns
-        .into_iter()
-        .map(|(name, values)| {
-            AnyChannel::new(name.as_str(), FlatSamples::F32(values.into_iter().map(finite).collect()))
-        })
-        .collect();
+    let list = columns.into_iter().map(|(name, values)| crate_channel(&name, values, false)).collect();
     let (width, height) = (size.0 as u32, size.1 as u32);
     encode_channels(Region::full(width, height), (width, height), list, ExrCompression::default(), provenance)
 }
