@@ -209,8 +209,9 @@ fn mismatch(first: &Part, part: &Part) -> Option<String> {
 }
 
 /// How `part` differs from `first`, a part of the same frame, in what follows from the
-/// frame's time ([`PER_FRAME`]): `None` when they agree. (Parts of different frames
-/// differ there; parts of one frame must not: two camera nodes differ only in the pose.)
+/// frame's time ([`PER_FRAME`]): `None` when they agree. Parts of different frames
+/// differ there; parts of one frame, rendered with the same settings, differ only when
+/// their machines computed the pose apart.
 fn frame_mismatch(first: &Part, part: &Part) -> Option<String> {
     let key = PER_FRAME.iter().find(|k| first.get(k) != part.get(k))?;
     let (was, is) = (first.get(key).unwrap_or("nothing"), part.get(key).unwrap_or("nothing"));
@@ -351,27 +352,43 @@ fn frame_span(parts: &[Part]) -> Option<(u32, u32)> {
     Some((spans.iter().map(|s| s.0).min()?, spans.iter().map(|s| s.1).max()?))
 }
 
-/// Checks that `group`'s regions cover the image once: no two overlap and no pixel is
-/// left out (missing tiles are named).
-fn coverage(group: &[&Part]) -> Result<(), Error> {
+/// How a frame's parts cover the image.
+enum Tiling<'a> {
+    /// Each pixel once.
+    Complete,
+    /// The first two parts that share pixels.
+    Overlap(&'a Part, &'a Part),
+    /// No two overlap, but some pixels are in none ([`gaps`] says which).
+    Gaps,
+}
+
+/// How `group`'s regions cover the image.
+fn tiling<'a>(group: &[&'a Part]) -> Tiling<'a> {
     for (i, a) in group.iter().enumerate() {
         if let Some(b) = group[i + 1..].iter().find(|b| !a.region.disjoint(&b.region)) {
-            let problem = format!(
-                "overlaps {} (regions {} and {}): each pixel must come from one part",
-                b.path.display(),
-                a.region,
-                b.region
-            );
-            return Err(Error::Part { path: a.path.clone(), problem });
+            return Tiling::Overlap(a, b);
         }
     }
     let (w, h) = group[0].display;
     let covered: u64 = group.iter().map(|p| p.region.pixels()).sum();
-    if covered == u64::from(w) * u64::from(h) {
-        return Ok(());
+    if covered == u64::from(w) * u64::from(h) { Tiling::Complete } else { Tiling::Gaps }
+}
+
+/// Checks that `group`'s regions cover the image once: no two overlap and no pixel is
+/// left out (missing tiles are named).
+fn coverage(group: &[&Part]) -> Result<(), Error> {
+    match tiling(group) {
+        Tiling::Complete => Ok(()),
+        Tiling::Overlap(a, b) => {
+            let (regions, other) = (format!("{} and {}", a.region, b.region), b.path.display());
+            let problem = format!("overlaps {other} (regions {regions}): each pixel must come from one part");
+            Err(Error::Part { path: a.path.clone(), problem })
+        }
+        Tiling::Gaps => {
+            let frame = group[0].frame().map(|f| format!("frame {f}: ")).unwrap_or_default();
+            Err(Error::Merge(format!("{frame}{}", gaps(group))))
+        }
     }
-    let frame = group[0].frame().map(|f| format!("frame {f}: ")).unwrap_or_default();
-    Err(Error::Merge(format!("{frame}{}", gaps(group))))
 }
 
 /// What is missing from `group`'s regions, in words: the tiles missing when the parts are
@@ -648,31 +665,24 @@ fn check_render(render: &[Part], frames: Option<(u32, u32)>, lines: &mut Vec<Str
             state.push(format!("whole in {}", names.join(", ")));
         }
         if !pieces.is_empty() {
-            let overlap = pieces
-                .iter()
-                .enumerate()
-                .find_map(|(i, a)| pieces[i + 1..].iter().find(|b| !a.region.disjoint(&b.region)).map(|b| (a, b)));
-            let covered: u64 = pieces.iter().map(|p| p.region.pixels()).sum();
-            let complete = overlap.is_none() && covered == u64::from(w) * u64::from(h);
-            state.push(
-                format!("{} {}", count(pieces.len(), "part"), if complete { "tiling it" } else { "" })
-                    .trim_end()
-                    .to_string(),
-            );
+            let parts = count(pieces.len(), "part");
             // With a whole image of the frame beside them, the parts' gaps are said but
             // are no problem: the frame is there.
-            if let Some((a, b)) = overlap {
-                problems.push(format!(
-                    "{label}: {} and {} overlap (regions {} and {})",
-                    a.name(),
-                    b.name(),
-                    a.region,
-                    b.region
-                ));
-            } else if !complete && whole.is_empty() {
-                problems.push(format!("{label}: {}", gaps(&pieces)));
-            } else if !complete {
-                state.push(format!("the parts lack {}", gaps(&pieces)));
+            match tiling(&pieces) {
+                Tiling::Complete => state.push(format!("{parts} tiling it")),
+                Tiling::Overlap(a, b) => {
+                    state.push(parts);
+                    let (x, y) = (a.name(), b.name());
+                    problems.push(format!("{label}: {x} and {y} overlap (regions {} and {})", a.region, b.region));
+                }
+                Tiling::Gaps if whole.is_empty() => {
+                    state.push(parts);
+                    problems.push(format!("{label}: {}", gaps(&pieces)));
+                }
+                Tiling::Gaps => {
+                    state.push(parts);
+                    state.push(format!("the parts lack {}", gaps(&pieces)));
+                }
             }
         }
         lines.push(format!("  {label}: {}", state.join("; ")));
