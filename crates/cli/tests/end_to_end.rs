@@ -7,28 +7,12 @@ mod common;
 use std::path::Path;
 use std::process::{Command, Output};
 
-use common::{assert_clean_failure, assert_success, scene_path, scratch, whitted};
+use common::{assert_clean_failure, assert_success, scene_path, scratch, tool_available, whitted};
 
 use exr::prelude::FlatSamples;
 
 const SCENES: &[&str] =
     &["cornell", "shininess", "colors", "lights", "mirrors", "mirror_box", "shading", "light_terms", "blinn", "glass"];
-
-/// Whether `tool` (from Debian package `package`), which a test checks whitted against,
-/// can run. Under `CI=true` a missing tool fails the test, since .ci/run installs every
-/// one; elsewhere the caller skips its check and this says so on stderr.
-///
-/// # Panics
-/// If the tool cannot be started and the environment variable `CI` is `true`.
-fn tool_available(tool: &str, package: &str) -> bool {
-    if Command::new(tool).arg("--help").output().is_ok() {
-        return true;
-    }
-    let missing = format!("{tool} (Debian package {package}) is not installed");
-    assert!(std::env::var("CI").as_deref() != Ok("true"), "{missing}; under CI=true the tests need it");
-    eprintln!("{missing}: check skipped");
-    false
-}
 
 /// Every channel of a single-part EXR, by name (the reader `whitted diff` uses).
 fn read_exr(path: &Path) -> (usize, usize, Vec<(String, Vec<f32>)>) {

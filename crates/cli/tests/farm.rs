@@ -9,7 +9,7 @@ mod common;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use common::{assert_clean_failure, assert_success, scene_path, scratch, whitted};
+use common::{assert_clean_failure, assert_success, scene_path, scratch, tool_available, whitted};
 
 /// Every channel of an EXR by name, as bits (a half reads back as the float it holds).
 fn channels(path: &Path) -> BTreeMap<String, Vec<u32>> {
@@ -198,7 +198,7 @@ fn a_region_is_the_crop_of_the_whole_render_in_every_encoding() {
         for (channel, values) in &cut {
             assert!(*values == crop(&full[channel], 97, (13, 21, 58, 29)), "{tag}: channel {channel} differs");
         }
-        if tag == "zip" && std::process::Command::new("exrheader").arg("--help").output().is_ok() {
+        if tag == "zip" && tool_available("exrheader", "openexr") {
             let text = std::process::Command::new("exrheader").arg(&part).output().unwrap();
             let text = String::from_utf8_lossy(&text.stdout);
             assert!(text.contains("dataWindow (type box2i): (13 21) - (70 49)"), "{text}");

@@ -1,5 +1,6 @@
 //! What the binary's test files share: where the repository is, a scratch folder per
-//! test, running `whitted`, and the checks of a clean failure.
+//! test, running `whitted`, the checks of a clean failure, and whether a tool the tests
+//! check whitted against is installed.
 #![allow(dead_code)] // each test file uses its own part
 
 use std::path::{Path, PathBuf};
@@ -39,4 +40,20 @@ pub fn assert_clean_failure(args: &[&str], cwd: &Path, expected: &str) {
     let lines: Vec<&str> = stderr.lines().collect();
     assert_eq!(lines.len(), 1, "whitted {args:?} printed more than one line: {stderr}");
     assert!(lines[0].starts_with("whitted: ") && lines[0].contains(expected), "whitted {args:?}: {stderr}");
+}
+
+/// Whether `tool` (from Debian package `package`), which a test checks whitted against,
+/// can run. Under `CI=true` a missing tool fails the test, since .ci/run installs every
+/// one; elsewhere the caller skips its check and this says so on stderr.
+///
+/// # Panics
+/// If the tool cannot be started and the environment variable `CI` is `true`.
+pub fn tool_available(tool: &str, package: &str) -> bool {
+    if Command::new(tool).arg("--help").output().is_ok() {
+        return true;
+    }
+    let missing = format!("{tool} (Debian package {package}) is not installed");
+    assert!(std::env::var("CI").as_deref() != Ok("true"), "{missing}; under CI=true the tests need it");
+    eprintln!("{missing}: check skipped");
+    false
 }
